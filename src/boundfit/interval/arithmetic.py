@@ -1,0 +1,174 @@
+"""The four operations: tightest enclosures of {x o y : x in X, y in Y}.
+
+Each bound is the float result rounded in the safe direction through the exact
+error terms of :mod:`rounding`, so +, -, x, / give the tightest binary64 enclosure wherever
+the error-free transformations apply (all but the tiny/huge ranges, where one ulp is added).
+Division by an interval containing zero returns the hull of the quotient set;
+:func:`div_extended` returns it as two pieces.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import rounding as rnd
+from .array import IntervalArray
+from .kernel import apply
+
+INF = rnd.INF
+
+
+def _add_kernel(al, ah, bl, bh):
+    return rnd.add_down(al, bl), rnd.add_up(ah, bh)
+
+
+def _sub_kernel(al, ah, bl, bh):
+    return rnd.add_down(al, -bh), rnd.add_up(ah, -bl)
+
+
+def _neg_kernel(al, ah):
+    return -ah, -al
+
+
+def _rounded_extremes(candidates):
+    """Lower and upper bounds from candidate (value, error) pairs, rounded outward.
+
+    The bound is the min (max) of the values; its error is the most unfavourable error
+    among the candidates attaining it (NaN, unknown, propagates and forces widening).
+    NaN values (0 * inf, inf / inf) are skipped; if all are NaN the result is 0.
+    """
+    values = [v for v, _ in candidates]
+    lo = values[0]
+    hi = values[0]
+    for v in values[1:]:
+        lo = np.fmin(lo, v)
+        hi = np.fmax(hi, v)
+    e_lo = e_hi = None
+    for v, e in candidates:
+        el = np.where(v == lo, e, INF)
+        eh = np.where(v == hi, e, -INF)
+        e_lo = el if e_lo is None else np.minimum(e_lo, el)
+        e_hi = eh if e_hi is None else np.maximum(e_hi, eh)
+    lo_r = np.fmin(rnd.round_down(lo, e_lo), rnd.MAX)
+    hi_r = np.fmax(rnd.round_up(hi, e_hi), -rnd.MAX)
+    nan = np.isnan(lo)
+    if nan.any():
+        lo_r = np.where(nan, 0.0, lo_r)
+        hi_r = np.where(nan, 0.0, hi_r)
+    return lo_r, hi_r
+
+
+def _mul_kernel(al, ah, bl, bh):
+    return _rounded_extremes([rnd.two_prod(x, y)
+                              for x, y in ((al, bl), (al, bh), (ah, bl), (ah, bh))])
+
+
+def _regular_div(al, ah, bl, bh):
+    return _rounded_extremes([rnd.div_remainder(x, y)
+                              for x, y in ((al, bl), (al, bh), (ah, bl), (ah, bh))])
+
+
+def _div_kernel(al, ah, bl, bh):
+    b_has0 = (bl <= 0) & (bh >= 0)
+    if not b_has0.any():
+        return _regular_div(al, ah, bl, bh) + (None,)
+    safe_bl = np.where(b_has0, 1.0, bl)
+    safe_bh = np.where(b_has0, 1.0, bh)
+    lo, hi = _regular_div(al, ah, safe_bl, safe_bh)
+    (lo1, hi1), (lo2, hi2) = _zero_divisor_pieces(al, ah, bl, bh)
+    lo = np.where(b_has0, np.fmin(lo1, lo2), lo)
+    hi = np.where(b_has0, np.fmax(hi1, hi2), hi)
+    empty = b_has0 & (lo > hi)
+    return lo, hi, empty
+
+
+def _zero_divisor_pieces(al, ah, bl, bh):
+    """The two pieces of X / Y for Y containing 0 (each may be empty: lo > hi).
+
+    With a = X and Y = [bl, bh] containing 0: 0 in X gives entire (or [0, 0] if X = [0, 0]);
+    X > 0 gives [-inf, al/bl] (if bl < 0) and [al/bh, inf] (if bh > 0); X < 0 mirrors.
+    Y = [0, 0] gives empty.
+    """
+    a_pos = al > 0
+    a_neg = ah < 0
+    a_has0 = ~a_pos & ~a_neg
+    a_zero = (al == 0) & (ah == 0)
+    b_zero = (bl == 0) & (bh == 0)
+    with np.errstate(all="ignore"):
+        left_hi = np.where(a_pos, rnd.div_up(al, bl), rnd.div_up(ah, bh))
+        right_lo = np.where(a_pos, rnd.div_down(al, bh), rnd.div_down(ah, bl))
+    has_left = np.where(a_pos, bl < 0, bh > 0)
+    has_right = np.where(a_pos, bh > 0, bl < 0)
+    lo1 = np.where(has_left, -INF, INF)
+    hi1 = np.where(has_left, left_hi, -INF)
+    lo2 = np.where(has_right, right_lo, INF)
+    hi2 = np.where(has_right, INF, -INF)
+    # 0 in X: one piece, entire (or [0, 0] when X = [0, 0]); Y = [0, 0]: nothing.
+    lo1 = np.where(a_has0, np.where(a_zero, 0.0, -INF), lo1)
+    hi1 = np.where(a_has0, np.where(a_zero, 0.0, INF), hi1)
+    lo2 = np.where(a_has0, INF, lo2)
+    hi2 = np.where(a_has0, -INF, hi2)
+    lo1 = np.where(b_zero, INF, lo1)
+    hi1 = np.where(b_zero, -INF, hi1)
+    lo2 = np.where(b_zero, INF, lo2)
+    hi2 = np.where(b_zero, -INF, hi2)
+    return (lo1, hi1), (lo2, hi2)
+
+
+def add(a: Any, b: Any) -> IntervalArray:
+    """[a] + [b] = [a_lo + b_lo rounded down, a_hi + b_hi rounded up]."""
+    return apply(_add_kernel, a, b)
+
+
+def sub(a: Any, b: Any) -> IntervalArray:
+    """[a] - [b] = [a_lo - b_hi, a_hi - b_lo], rounded outward."""
+    return apply(_sub_kernel, a, b)
+
+
+def neg(a: Any) -> IntervalArray:
+    return apply(_neg_kernel, a)
+
+
+def mul(a: Any, b: Any) -> IntervalArray:
+    """[a] * [b]: min and max of the four bound products, rounded outward (0 * inf = 0)."""
+    return apply(_mul_kernel, a, b)
+
+
+def div(a: Any, b: Any) -> IntervalArray:
+    """[a] / [b]: the hull of {x / y : x in a, y in b, y != 0}.
+
+    [1, 2] / [-1, 1] is entire, [1, 2] / [0, 1] is [1, inf], x / [0, 0] is empty.
+    """
+    return apply(_div_kernel, a, b, creates_empty=True)
+
+
+def div_extended(a: Any, b: Any) -> tuple[IntervalArray, IntervalArray]:
+    """The quotient set {x / y : y != 0} as two intervals (lower piece first).
+
+    Where b contains 0 in its interior and a excludes 0, the set has two unbounded
+    pieces, e.g. [1, 2] / [-1, 1] = [-inf, -1] and [1, inf]; elsewhere the first piece is
+    ``div(a, b)`` and the second is empty.
+    """
+    return (apply(_div_piece_kernel(0), a, b, creates_empty=True),
+            apply(_div_piece_kernel(1), a, b, creates_empty=True))
+
+
+def _div_piece_kernel(piece: int):
+    def kernel(al, ah, bl, bh):
+        b_has0 = (bl <= 0) & (bh >= 0)
+        pieces = _zero_divisor_pieces(al, ah, bl, bh)
+        if piece == 0:
+            lo, hi = _div_kernel(al, ah, bl, bh)[:2]
+        else:
+            lo, hi = np.full(al.shape, INF), np.full(al.shape, -INF)
+        lo = np.where(b_has0, pieces[piece][0], lo)
+        hi = np.where(b_has0, pieces[piece][1], hi)
+        return lo, hi, lo > hi
+    return kernel
+
+
+def recip(a: Any) -> IntervalArray:
+    """1 / [a], with the same zero rules as :func:`div`."""
+    return div(1.0, a)

@@ -1,0 +1,335 @@
+"""IntervalArray: an n-dimensional array of closed real intervals, stored as two float arrays.
+
+Bare intervals of the IEEE 1788-2015 set-based flavour over binary64. An element is a
+nonempty interval [lo, hi] with lo <= hi, lo < +inf, hi > -inf (unbounded ends allowed), or
+the empty set, stored as lo = +inf, hi = -inf. Arrays are immutable values: operations
+return new arrays; ``lo`` and ``hi`` are read-only views.
+"""
+
+from __future__ import annotations
+
+import numbers
+from fractions import Fraction
+from typing import Any, Iterator
+
+import numpy as np
+
+from . import rounding as rnd
+
+INF = rnd.INF
+
+
+def _as_float_bounds(value: Any, name: str, direction: int) -> np.ndarray:
+    """Convert array-like to float64, rounding integers too large for a double outward."""
+    arr = np.asarray(value)
+    if arr.dtype == object:
+        try:
+            items = [_exact_to_float(v, direction) for v in arr.ravel()]
+        except TypeError as exc:
+            raise TypeError(f"{name} must be numeric, got {exc}") from None
+        return np.array(items, dtype=np.float64).reshape(arr.shape)
+    kind = arr.dtype.kind
+    if kind == "f":
+        return arr.astype(np.float64, copy=False)
+    if kind in "iu":
+        out = arr.astype(np.float64)
+        big = np.abs(out) >= 2.0**53
+        if big.any():
+            flat = out.reshape(-1).copy()
+            src = arr.reshape(-1)
+            for i in np.flatnonzero(big.reshape(-1)):
+                flat[i] = _exact_to_float(int(src[i]), direction)
+            out = flat.reshape(arr.shape)
+        return out
+    if kind == "b":
+        raise TypeError(f"{name} must be numeric, got booleans")
+    raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}")
+
+
+def _exact_to_float(v: Any, direction: int) -> float:
+    """A float below (direction -1) or above (+1) the exact value of an int or rational."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+        raise TypeError(f"{type(v).__name__} {v!r}")
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    exact = Fraction(v)
+    try:
+        f = float(exact)
+    except OverflowError:
+        big = rnd.MAX if (exact > 0) == (direction < 0) else INF
+        return big if exact > 0 else -big
+    if direction < 0 and Fraction(f) > exact:
+        f = float(np.nextafter(f, -INF))
+    elif direction > 0 and Fraction(f) < exact:
+        f = float(np.nextafter(f, INF))
+    return f
+
+
+class IntervalArray:
+    """An array of intervals [lo, hi] with numpy broadcasting and rigorous arithmetic.
+
+    ``IntervalArray(lo, hi)`` broadcasts ``lo`` and ``hi`` together; ``IntervalArray(x)``
+    gives point intervals. Raises ValueError for NaN, lo > hi, lo = +inf or hi = -inf;
+    TypeError for non-numeric data. Use :func:`empty` for empty sets.
+    """
+
+    __slots__ = ("_lo", "_hi", "_may_be_empty")
+    __array_priority__ = 100
+
+    def __init__(self, lo: Any, hi: Any = None):
+        lo_f = _as_float_bounds(lo, "lo", -1)
+        hi_f = _as_float_bounds(lo if hi is None else hi, "hi", +1)
+        try:
+            lo_f, hi_f = np.broadcast_arrays(lo_f, hi_f)
+        except ValueError:
+            raise ValueError(
+                f"lo and hi have shapes {np.shape(lo_f)} and {np.shape(hi_f)}, "
+                "which do not broadcast together"
+            ) from None
+        if np.isnan(lo_f).any() or np.isnan(hi_f).any():
+            raise ValueError("interval bounds must not be NaN")
+        bad = lo_f > hi_f
+        if bad.any():
+            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
+            raise ValueError(
+                f"lo > hi at index {tuple(int(k) for k in i)}: "
+                f"[{lo_f[i]!r}, {hi_f[i]!r}] is not an interval (use iv.empty() for the empty set)"
+            )
+        if (lo_f == INF).any() or (hi_f == -INF).any():
+            raise ValueError("an interval's lower bound must be < +inf and its upper bound > -inf")
+        self._init(np.array(lo_f, dtype=np.float64), np.array(hi_f, dtype=np.float64), False)
+
+    def _init(self, lo: np.ndarray, hi: np.ndarray, may_be_empty: bool) -> None:
+        lo.flags.writeable = False
+        hi.flags.writeable = False
+        self._lo = lo
+        self._hi = hi
+        self._may_be_empty = may_be_empty
+
+    @classmethod
+    def _make(cls, lo: np.ndarray, hi: np.ndarray, may_be_empty: bool = True) -> "IntervalArray":
+        """Wrap already-valid bounds without checks (internal)."""
+        obj = cls.__new__(cls)
+        obj._init(np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64), may_be_empty)
+        return obj
+
+    # --- bounds and shape ------------------------------------------------------------
+    @property
+    def lo(self) -> np.ndarray:
+        """Lower bounds (read-only; +inf for empty elements)."""
+        return self._lo
+
+    @property
+    def hi(self) -> np.ndarray:
+        """Upper bounds (read-only; -inf for empty elements)."""
+        return self._hi
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self._lo.shape
+
+    @property
+    def ndim(self) -> int:
+        return self._lo.ndim
+
+    @property
+    def size(self) -> int:
+        return self._lo.size
+
+    def __len__(self) -> int:
+        if self.ndim == 0:
+            raise TypeError("len() of a 0-d IntervalArray")
+        return self.shape[0]
+
+    def __iter__(self) -> Iterator["IntervalArray"]:
+        if self.ndim == 0:
+            raise TypeError("iteration over a 0-d IntervalArray")
+        for i in range(self.shape[0]):
+            yield self[i]
+
+    def __getitem__(self, key: Any) -> "IntervalArray":
+        if isinstance(key, IntervalArray):
+            raise TypeError("an IntervalArray cannot be used as an index")
+        return IntervalArray._make(self._lo[key], self._hi[key], self._may_be_empty)
+
+    def reshape(self, *shape: Any) -> "IntervalArray":
+        return IntervalArray._make(self._lo.reshape(*shape), self._hi.reshape(*shape),
+                                   self._may_be_empty)
+
+    def ravel(self) -> "IntervalArray":
+        return self.reshape(-1)
+
+    @property
+    def T(self) -> "IntervalArray":
+        return IntervalArray._make(self._lo.T, self._hi.T, self._may_be_empty)
+
+    def copy(self) -> "IntervalArray":
+        return IntervalArray._make(self._lo.copy(), self._hi.copy(), self._may_be_empty)
+
+    def __array__(self, *args: Any, **kwargs: Any):
+        raise TypeError(
+            "an IntervalArray has no single float value per element; "
+            "use .lo, .hi or .mid for float arrays"
+        )
+
+    # --- numeric properties (IEEE 1788 inf, sup, mid, wid, rad, mag, mig) -------------
+    @property
+    def is_empty(self) -> np.ndarray:
+        return self._lo > self._hi
+
+    @property
+    def is_entire(self) -> np.ndarray:
+        return (self._lo == -INF) & (self._hi == INF)
+
+    @property
+    def is_point(self) -> np.ndarray:
+        return self._lo == self._hi
+
+    @property
+    def mid(self) -> np.ndarray:
+        """Midpoint rounded to nearest; 0 for entire, +-MAX for half-lines, NaN if empty."""
+        lo, hi = self._lo, self._hi
+        with np.errstate(all="ignore"):
+            m = (lo + hi) * 0.5
+            m = np.where(np.isfinite(m), m, lo * 0.5 + hi * 0.5)
+            m = np.where(lo == -INF, np.where(hi == INF, 0.0, -rnd.MAX), m)
+            m = np.where(hi == INF, np.where(lo == -INF, 0.0, rnd.MAX), m)
+            m = np.where(self.is_empty, np.nan, m)
+        return m
+
+    @property
+    def wid(self) -> np.ndarray:
+        """Width hi - lo rounded up; NaN if empty."""
+        with np.errstate(all="ignore"):
+            w = rnd.sub_up(self._hi, self._lo)
+        return np.where(self.is_empty, np.nan, w)
+
+    @property
+    def rad(self) -> np.ndarray:
+        """Radius: the least r with [mid - r, mid + r] containing the interval; NaN if empty."""
+        m = self.mid
+        with np.errstate(all="ignore"):
+            r = np.maximum(rnd.sub_up(m, self._lo), rnd.sub_up(self._hi, m))
+        return np.where(self.is_empty, np.nan, r)
+
+    @property
+    def mag(self) -> np.ndarray:
+        """max |x| over the interval; NaN if empty."""
+        m = np.maximum(np.abs(self._lo), np.abs(self._hi))
+        return np.where(self.is_empty, np.nan, m)
+
+    @property
+    def mig(self) -> np.ndarray:
+        """min |x| over the interval; NaN if empty."""
+        m = np.where((self._lo <= 0) & (self._hi >= 0), 0.0,
+                     np.minimum(np.abs(self._lo), np.abs(self._hi)))
+        return np.where(self.is_empty, np.nan, m)
+
+    def contains(self, points: Any) -> np.ndarray:
+        """Elementwise: is the real number in the interval (broadcast)."""
+        p = np.asarray(points)
+        if p.dtype.kind not in "iuf":
+            raise TypeError(f"points must be real numbers, got dtype {p.dtype}")
+        if np.isnan(p).any():
+            raise ValueError("points must not be NaN")
+        return (self._lo <= p) & (p <= self._hi)
+
+    # --- operators -------------------------------------------------------------------
+    def __add__(self, other): return _arith.add(self, other)
+    def __radd__(self, other): return _arith.add(other, self)
+    def __sub__(self, other): return _arith.sub(self, other)
+    def __rsub__(self, other): return _arith.sub(other, self)
+    def __mul__(self, other): return _arith.mul(self, other)
+    def __rmul__(self, other): return _arith.mul(other, self)
+    def __truediv__(self, other): return _arith.div(self, other)
+    def __rtruediv__(self, other): return _arith.div(other, self)
+    def __neg__(self): return _arith.neg(self)
+    def __pos__(self): return self
+    def __abs__(self): return _elem.abs(self)
+    def __matmul__(self, other): return _linalg.matmul(self, other)
+    def __rmatmul__(self, other): return _linalg.matmul(other, self)
+
+    def __pow__(self, exponent):
+        if _is_integral(exponent):
+            return _elem.pown(self, int(exponent))
+        return _elem.pow(self, exponent)
+
+    def __rpow__(self, base):
+        return _elem.pow(base, self)
+
+    def __eq__(self, other):  # elementwise, like numpy
+        return _setops.equal(self, other)
+
+    def __ne__(self, other):
+        return ~_setops.equal(self, other)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __bool__(self):
+        raise TypeError("the truth value of an IntervalArray is ambiguous; "
+                        "use iv.subset, .contains or .is_empty")
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        from .ufuncs import dispatch_ufunc
+        return dispatch_ufunc(ufunc, method, inputs, kwargs)
+
+    # --- printing --------------------------------------------------------------------
+    def __repr__(self) -> str:
+        from .printing import format_array
+        return format_array(self)
+
+    __str__ = __repr__
+
+
+def _is_integral(x: Any) -> bool:
+    if isinstance(x, (bool, np.bool_)):
+        return False
+    if isinstance(x, numbers.Integral):
+        return True
+    if isinstance(x, (float, np.floating)) and np.isfinite(x) and float(x).is_integer():
+        return abs(x) < 2.0**31
+    return False
+
+
+def as_interval(x: Any) -> IntervalArray:
+    """An IntervalArray as it is, or numbers and arrays as point intervals."""
+    if isinstance(x, IntervalArray):
+        return x
+    return IntervalArray(x)
+
+
+def interval(lo: Any, hi: Any = None) -> IntervalArray:
+    """A 0-d interval [lo, hi]; ``interval(3)`` is the point [3, 3]."""
+    if np.ndim(lo) or np.ndim(hi):
+        raise ValueError("interval() makes a single interval; use IntervalArray for arrays")
+    return IntervalArray(lo, hi)
+
+
+def empty(shape: Any = ()) -> IntervalArray:
+    """An array of empty sets (lo = +inf, hi = -inf)."""
+    return IntervalArray._make(np.full(shape, INF), np.full(shape, -INF), True)
+
+
+def entire(shape: Any = ()) -> IntervalArray:
+    """An array of [-inf, inf]."""
+    return IntervalArray._make(np.full(shape, -INF), np.full(shape, INF), False)
+
+
+def stack(arrays: list, axis: int = 0) -> IntervalArray:
+    items = [as_interval(a) for a in arrays]
+    return IntervalArray._make(np.stack([a.lo for a in items], axis=axis),
+                               np.stack([a.hi for a in items], axis=axis),
+                               any(a._may_be_empty for a in items))
+
+
+def concatenate(arrays: list, axis: int = 0) -> IntervalArray:
+    items = [as_interval(a) for a in arrays]
+    return IntervalArray._make(np.concatenate([a.lo for a in items], axis=axis),
+                               np.concatenate([a.hi for a in items], axis=axis),
+                               any(a._may_be_empty for a in items))
+
+
+from . import arithmetic as _arith  # noqa: E402  (operators dispatch to these modules)
+from . import elementary as _elem  # noqa: E402
+from . import linalg as _linalg  # noqa: E402
+from . import setops as _setops  # noqa: E402

@@ -1,0 +1,40 @@
+"""numpy ufunc protocol: np.sin(X), np.add(X, 1.0), ... dispatch to the interval functions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _table():
+    from . import arithmetic as ar, elementary as el, linalg, setops, trig
+    from .array import _is_integral
+
+    def power(x, y):
+        return el.pown(x, int(y)) if _is_integral(y) else el.pow(x, y)
+
+    return {
+        np.add: ar.add, np.subtract: ar.sub, np.multiply: ar.mul,
+        np.true_divide: ar.div, np.negative: ar.neg, np.positive: lambda x: x,
+        np.absolute: el.abs, np.fabs: el.abs, np.square: el.sqr, np.sqrt: el.sqrt,
+        np.exp: el.exp, np.log: el.log, np.power: power, np.reciprocal: ar.recip,
+        np.sin: trig.sin, np.cos: trig.cos, np.tan: trig.tan, np.arctan: trig.atan,
+        np.minimum: setops.minimum, np.maximum: setops.maximum, np.matmul: linalg.matmul,
+    }
+
+
+_TABLE: dict | None = None
+
+
+def dispatch_ufunc(ufunc, method, inputs, kwargs):
+    global _TABLE
+    if _TABLE is None:
+        _TABLE = _table()
+    func = _TABLE.get(ufunc)
+    if func is None or method != "__call__":
+        raise TypeError(f"numpy.{ufunc.__name__}"
+                        + (f".{method}" if method != "__call__" else "")
+                        + " is not supported on IntervalArray")
+    if kwargs:
+        raise TypeError(f"numpy.{ufunc.__name__} on IntervalArray takes no keyword "
+                        f"arguments (got {', '.join(kwargs)})")
+    return func(*inputs)
