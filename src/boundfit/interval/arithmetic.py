@@ -32,42 +32,40 @@ def _neg_kernel(al, ah):
     return -ah, -al
 
 
-def _rounded_extremes(candidates):
-    """Lower and upper bounds from candidate (value, error) pairs, rounded outward.
-
-    The bound is the min (max) of the values; its error is the most unfavourable error
-    among the candidates attaining it (NaN, unknown, propagates and forces widening).
-    NaN values (0 * inf, inf / inf) are skipped; if all are NaN the result is 0.
-    """
-    values = [v for v, _ in candidates]
-    lo = values[0]
-    hi = values[0]
-    for v in values[1:]:
-        lo = np.fmin(lo, v)
-        hi = np.fmax(hi, v)
-    e_lo = e_hi = None
-    for v, e in candidates:
-        el = np.where(v == lo, e, INF)
-        eh = np.where(v == hi, e, -INF)
-        e_lo = el if e_lo is None else np.minimum(e_lo, el)
-        e_hi = eh if e_hi is None else np.maximum(e_hi, eh)
-    lo_r = np.fmin(rnd.round_down(lo, e_lo), rnd.MAX)
-    hi_r = np.fmax(rnd.round_up(hi, e_hi), -rnd.MAX)
-    nan = np.isnan(lo)
-    if nan.any():
-        lo_r = np.where(nan, 0.0, lo_r)
-        hi_r = np.where(nan, 0.0, hi_r)
-    return lo_r, hi_r
-
-
 def _mul_kernel(al, ah, bl, bh):
-    return _rounded_extremes([rnd.two_prod(x, y)
-                              for x, y in ((al, bl), (al, bh), (ah, bl), (ah, bh))])
+    """Select, by the signs of the bounds, the bound product that is each extreme.
+
+    Only when both factors contain 0 in their interior are there two candidates per bound
+    (al*bh or ah*bl for the lower, al*bl or ah*bh for the upper).
+    """
+    a_pos, a_neg = al >= 0, ah <= 0
+    b_pos, b_neg = bl >= 0, bh <= 0
+    a_mixed = ~a_pos & ~a_neg
+    x_lo = np.where(a_pos, np.where(b_pos, al, ah), np.where(a_neg, np.where(b_neg, ah, al),
+                                                               np.where(b_neg, ah, al)))
+    y_lo = np.where(a_pos, bl, np.where(a_neg, bh, np.where(b_neg, bl, bh)))
+    x_hi = np.where(a_pos, np.where(b_neg, al, ah), np.where(a_neg, np.where(b_pos, ah, al),
+                                                               np.where(b_pos, ah, al)))
+    y_hi = np.where(a_pos, bh, np.where(a_neg, bl, np.where(b_pos, bh, bl)))
+    lo = rnd.mul_down(x_lo, y_lo)
+    hi = rnd.mul_up(x_hi, y_hi)
+    both_mixed = a_mixed & ~b_pos & ~b_neg
+    if both_mixed.any():
+        lo = np.where(both_mixed, np.minimum(lo, rnd.mul_down(ah, bl)), lo)
+        hi = np.where(both_mixed, np.maximum(hi, rnd.mul_up(ah, bh)), hi)
+    return lo, hi
 
 
 def _regular_div(al, ah, bl, bh):
-    return _rounded_extremes([rnd.div_remainder(x, y)
-                              for x, y in ((al, bl), (al, bh), (ah, bl), (ah, bh))])
+    """X / Y for 0 not in Y: the quotient is monotone in each variable on the box, so each
+    bound is one quotient, chosen by the signs (for Y > 0: lo = al / (bh if al >= 0 else bl),
+    hi = ah / (bl if ah >= 0 else bh); Y < 0 mirrors)."""
+    b_pos = bl > 0
+    x_lo = np.where(b_pos, al, ah)
+    y_lo = np.where(b_pos, np.where(al >= 0, bh, bl), np.where(ah >= 0, bh, bl))
+    x_hi = np.where(b_pos, ah, al)
+    y_hi = np.where(b_pos, np.where(ah >= 0, bl, bh), np.where(al >= 0, bl, bh))
+    return rnd.div_down(x_lo, y_lo), rnd.div_up(x_hi, y_hi)
 
 
 def _div_kernel(al, ah, bl, bh):

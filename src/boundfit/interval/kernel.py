@@ -22,16 +22,21 @@ def finish(lo: np.ndarray, hi: np.ndarray, empty: np.ndarray | None,
            shape: tuple[int, ...]) -> IntervalArray:
     """Wrap kernel output, writing the canonical empty set where ``empty`` is true."""
     if empty is not None and empty.any():
-        lo = np.where(empty, INF, lo)
-        hi = np.where(empty, -INF, hi)
+        lo[empty] = INF
+        hi[empty] = -INF
         return IntervalArray._make(lo.reshape(shape), hi.reshape(shape), True)
     return IntervalArray._make(lo.reshape(shape), hi.reshape(shape), False)
+
+
+BLOCK = 1 << 13   # elements per chunk: temporaries (64 KiB) stay in cache and below
+                  # the allocator's mmap threshold (128 KiB), which costs page faults
 
 
 def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = False) -> IntervalArray:
     """Run ``kernel(lo1, hi1, lo2, hi2, ...)`` elementwise over broadcast operands.
 
-    The kernel returns (lo, hi) or (lo, hi, empty_mask) when ``creates_empty``.
+    The kernel sees 1-d chunks of at most BLOCK elements (size-1 operands stay size 1 and
+    broadcast) and returns (lo, hi), or (lo, hi, empty_mask) when ``creates_empty``.
     """
     rnd.check_rounding_mode()
     items = [as_interval(x) for x in operands]
@@ -40,23 +45,32 @@ def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = Fa
     except ValueError:
         raise ValueError("operand shapes " + " and ".join(str(x.shape) for x in items)
                          + " do not broadcast together") from None
-    work = shape if shape else (1,)
+    size = int(np.prod(shape))
     bounds = []
     for x in items:
-        bounds.append(np.broadcast_to(x.lo, shape).reshape(work))
-        bounds.append(np.broadcast_to(x.hi, shape).reshape(work))
+        bounds.append(_flat(x.lo, shape, size))
+        bounds.append(_flat(x.hi, shape, size))
+    may_be_empty = any(x._may_be_empty for x in items)
+    lo = np.empty(size)
+    hi = np.empty(size)
+    empty = np.zeros(size, dtype=bool) if (creates_empty or may_be_empty) else None
     with np.errstate(all="ignore"):
-        out = kernel(*bounds)
-    lo, hi = out[0], out[1]
-    empty = out[2] if creates_empty else None
-    if any(x._may_be_empty for x in items):
-        operand_empty = np.zeros(work, dtype=bool)
-        for k in range(0, len(bounds), 2):
-            operand_empty |= bounds[k] > bounds[k + 1]
-        empty = operand_empty if empty is None else (empty | operand_empty)
-    return finish(_full(lo, work), _full(hi, work), empty, shape)
+        for start in range(0, size, BLOCK):
+            part = slice(start, start + BLOCK)
+            args = [b if b.size == 1 else b[part] for b in bounds]
+            out = kernel(*args)
+            lo[part] = out[0]
+            hi[part] = out[1]
+            if creates_empty and out[2] is not None:
+                empty[part] = out[2]
+            if may_be_empty:
+                for k in range(0, len(args), 2):
+                    empty[part] |= args[k] > args[k + 1]
+    return finish(lo, hi, empty, shape)
 
 
-def _full(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    a = np.asarray(a, dtype=np.float64)
-    return a if a.shape == shape else np.array(np.broadcast_to(a, shape))
+def _flat(a: np.ndarray, shape: tuple[int, ...], size: int) -> np.ndarray:
+    """a broadcast to shape and flattened (a copy only where broadcasting needs one)."""
+    if a.size == 1:
+        return a.reshape(1)
+    return np.broadcast_to(a, shape).reshape(size)

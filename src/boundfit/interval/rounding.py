@@ -117,16 +117,24 @@ def _split(a):
 def two_prod(a, b):
     """p = fl(a * b) and e with a * b = p + e exactly; e is NaN where that may fail.
 
-    Exact when |p| >= TINY and both operands are normal and below HUGE (Dekker 1971);
-    an exact zero product (an operand is 0) has e = 0.
+    A zero operand gives p = e = 0 even against an infinite one (0 * inf = 0, the IEEE
+    1788 convention for bound products).
+
+    Dekker's product with Veltkamp's splitting is exact when |p| >= TINY (then the
+    exponents of a and b add up to at least e_min + 53, which Boldo (2006) shows suffices,
+    subnormal operands included) and no operand exceeds HUGE (beyond it the split
+    overflows and e comes out NaN); an exact zero product (an operand is 0) has e = 0.
     """
     p = a * b
     ah, al = _split(a)
     bh, bl = _split(b)
     e = ((ah * bh - p) + ah * bl + al * bh) + al * bl
-    ok = (np.abs(p) >= TINY) & (np.minimum(np.abs(a), np.abs(b)) >= SMALLEST_NORMAL)
-    ok |= (a == 0) | (b == 0)
-    return p, np.where(ok, e, np.nan)
+    ok = np.abs(p) >= TINY
+    if not ok.all():
+        zero = (a == 0) | (b == 0)          # exact, and 0 * inf is 0 for a bound product
+        p = np.where(zero, 0.0, p)
+        e = np.where(zero, 0.0, np.where(ok, e, np.nan))
+    return p, e
 
 
 # --- directed-rounding arithmetic on floats -------------------------------------------

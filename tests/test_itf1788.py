@@ -1,0 +1,267 @@
+"""IEEE 1788-2015 conformance of boundfit.interval against the ITF1788 test vectors.
+
+The Apache-2.0 vectors live in tests/data/itf1788_apache.json; the LGPL ones are read from
+../shared/itf1788/itf1788_vectors.json when present (see tests/data/README.md). All records of
+one op are evaluated in one vectorized call. Every interval result must contain the expected
+(tightest) one, and must equal it except for boundfit's documented widenings (docs/rounding.md):
+
+* exp, log, sin, cos, tan, atan: up to ``LIBM_ULPS`` ulps per side (libm is not correctly rounded);
+* sin, cos, tan of a non-point interval with an endpoint of magnitude >= 2**50: the full range;
+* pown with |n| > 2: binary powering rounds each product once (then 1/x**|n| for n < 0): a
+  relative error below (|n| - 1) * 2**-52, less than 2 |n| ulps;
+* add, sub, mul, div, sqr, sqrt, pown where an operand or result bound is tiny (< 2**-960,
+  subnormals included) or huge (> 2**995): one ulp, where the error-free transformations fail.
+
+How much wider each op is gets written to build/itf1788_report.txt (and printed with -s).
+"""
+
+from __future__ import annotations
+
+import json
+import operator
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from boundfit import interval as iv
+from boundfit.interval.rounding import LIBM_ULPS
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+APACHE_FILE = REPO_ROOT / "tests" / "data" / "itf1788_apache.json"
+LGPL_FILE = REPO_ROOT.parent / "shared" / "itf1788" / "itf1788_vectors.json"
+REPORT_FILE = REPO_ROOT / "build" / "itf1788_report.txt"
+INF = float("inf")
+
+INTERVAL_OPS = {
+    "add": operator.add, "sub": operator.sub, "mul": operator.mul, "div": operator.truediv,
+    "neg": operator.neg, "abs": abs, "sqr": iv.sqr, "sqrt": iv.sqrt, "pown": iv.pown,
+    "exp": iv.exp, "log": iv.log, "sin": iv.sin, "cos": iv.cos, "tan": iv.tan, "atan": iv.atan,
+    "min": iv.minimum, "max": iv.maximum, "hull": iv.hull, "intersection": iv.intersect,
+}
+NUMERIC_OPS = {
+    "inf": lambda x: x.lo, "sup": lambda x: x.hi, "mid": lambda x: x.mid,
+    "wid": lambda x: x.wid, "rad": lambda x: x.rad, "mag": lambda x: x.mag, "mig": lambda x: x.mig,
+}
+BOOLEAN_OPS = {"subset": iv.subset, "interior": iv.interior, "disjoint": iv.disjoint,
+               "equal": iv.equal}
+
+LIBM_OPS = {"exp", "log", "sin", "cos", "tan", "atan"}
+PERIODIC_OPS = {"sin", "cos", "tan"}
+EFT_OPS = {"add", "sub", "mul", "div", "sqr", "sqrt", "pown"}   # error-free transformations
+TINY, HUGE, QUADRANT_LIMIT = 2.0**-960, 2.0**995, 2.0**50
+
+
+# --- loading and parsing ---------------------------------------------------------------
+
+def _load() -> dict[str, dict[str, list]]:
+    """Records grouped as {part: {op: [record, ...]}}; the LGPL part only when present."""
+    parts = {"apache": json.loads(APACHE_FILE.read_text())}
+    if LGPL_FILE.exists():
+        parts["lgpl"] = [r for r in json.loads(LGPL_FILE.read_text())
+                         if r["license"] != "Apache-2.0"]
+    grouped = {}
+    for part, records in parts.items():
+        grouped[part] = defaultdict(list)
+        for r in records:
+            grouped[part][r["op"]].append(r)
+    return grouped
+
+
+RECORDS = _load()
+
+
+def _bounds(value) -> tuple[float, float]:
+    """(lo, hi) of an interval given in hex; the empty set (None) is (+inf, -inf)."""
+    return (INF, -INF) if value is None else (float.fromhex(value[0]), float.fromhex(value[1]))
+
+
+def _bound_arrays(values) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = np.array([_bounds(v) for v in values], dtype=float).reshape(-1, 2).T
+    return lo, hi
+
+
+def _intervals(values) -> iv.IntervalArray:
+    """One IntervalArray holding the given hex intervals, empty sets included."""
+    lo, hi = _bound_arrays(values)
+    empty = lo > hi
+    order = np.argsort(empty, kind="stable")            # nonempty first, then empty
+    stacked = iv.concatenate([iv.IntervalArray(lo[~empty], hi[~empty]),
+                              iv.empty(int(empty.sum()))])
+    return stacked[np.argsort(order)]
+
+
+def _ordinal(x: np.ndarray) -> list[int]:
+    """Doubles as integers in the same order, consecutive doubles one apart (-0 == +0)."""
+    bits = np.ascontiguousarray(x, dtype=np.float64).view(np.int64)
+    return np.where(bits < 0, -(bits & 0x7FFF_FFFF_FFFF_FFFF), bits).tolist()
+
+
+def _ulps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Signed number of ulp steps from b up to a."""
+    return np.array([x - y for x, y in zip(_ordinal(a), _ordinal(b))], dtype=float)
+
+
+def _describe(r: dict) -> str:
+    return f"{r['source']}: {r['itl']}"
+
+
+def _params(ops) -> list:
+    params = []
+    for part in ("apache", "lgpl"):
+        if part not in RECORDS:
+            params.append(pytest.param(None, part, id=part, marks=pytest.mark.skip(
+                reason=f"LGPL ITF1788 vectors not found at {LGPL_FILE}")))
+            continue
+        params += [pytest.param(op, part, id=f"{op}-{part}") for op in ops if RECORDS[part][op]]
+    return params
+
+
+# --- interval-valued operations ----------------------------------------------------------
+
+def _evaluate(op: str, records: list) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of op over all records, one vectorized call (one per exponent for pown)."""
+    if op == "pown":
+        x = _intervals([r["args_hex"][0] for r in records])
+        exponents = np.array([r["args_hex"][1] for r in records])
+        lo, hi = np.empty(len(records)), np.empty(len(records))
+        for n in np.unique(exponents):
+            sel = exponents == n
+            y = iv.pown(x[sel], int(n))
+            lo[sel], hi[sel] = y.lo, y.hi
+        return lo, hi
+    args = [_intervals(column) for column in zip(*(r["args_hex"] for r in records))]
+    y = INTERVAL_OPS[op](*args)
+    return np.asarray(y.lo, dtype=float), np.asarray(y.hi, dtype=float)
+
+
+def _interval_bounds(record) -> list:
+    """Finite bounds of every interval argument and of the expected result."""
+    values = [record["expected_hex"]] + [a for a in record["args_hex"] if not isinstance(a, int)]
+    return [b for v in values for b in _bounds(v) if np.isfinite(b)]
+
+
+def _documented(op: str, records: list, lo: np.ndarray, hi: np.ndarray):
+    """Per record: the documented widening in ulps per side, its name, and where the
+    documented full-range widening of sin/cos/tan (|endpoint| >= 2**50) applies."""
+    allowed, category = np.zeros(len(records)), [""] * len(records)
+    full_range = np.zeros(len(records), dtype=bool)
+    for k, r in enumerate(records):
+        if op in LIBM_OPS:
+            allowed[k], category[k] = LIBM_ULPS, "libm"
+        elif op == "pown" and abs(r["args_hex"][1]) > 2:
+            allowed[k], category[k] = 2 * abs(r["args_hex"][1]), "pown |n|>2"
+        elif op in EFT_OPS and any(b != 0 and not TINY <= abs(b) <= HUGE
+                                   for b in _interval_bounds(r)):
+            allowed[k], category[k] = 1, "tiny/huge"
+        if op in PERIODIC_OPS and r["args_hex"][0] is not None:
+            x_lo, x_hi = _bounds(r["args_hex"][0])
+            full_range[k] = x_lo != x_hi and max(abs(x_lo), abs(x_hi)) >= QUADRANT_LIMIT
+    full = (-1.0, 1.0) if op in ("sin", "cos") else (-INF, INF)
+    full_range &= (lo == full[0]) & (hi == full[1])
+    return allowed, category, full_range
+
+
+STATS: dict[str, dict] = defaultdict(lambda: defaultdict(int))
+
+
+def _fail(op: str, records: list, failures: list[str]) -> None:
+    if failures:
+        pytest.fail(f"{len(failures)} of {len(records)} {op} records fail:\n"
+                    + "\n".join(failures), pytrace=False)
+
+
+@pytest.mark.parametrize("op, part", _params(INTERVAL_OPS))
+def test_interval_op(op, part):
+    """Result contains the tightest one and equals it but for documented widenings."""
+    records = RECORDS[part][op]
+    lo, hi = _evaluate(op, records)
+    exp_lo, exp_hi = _bound_arrays([r["expected_hex"] for r in records])
+    contained = (lo <= exp_lo) & (hi >= exp_hi)       # true for any result if expected is empty
+    wider = np.maximum(_ulps(exp_lo, lo), _ulps(hi, exp_hi))   # 0 where tightest
+    allowed, category, full_range = _documented(op, records, lo, hi)
+    documented = contained & ((wider <= allowed) | full_range)
+    _record_stats(op, contained, wider, documented, full_range)
+    failures = [
+        f"{_describe(r)}  got [{lo[k]!r}, {hi[k]!r}]: "
+        + ("NOT CONTAINED" if not contained[k] else
+           f"{wider[k]:.0f} ulps wider, documented {allowed[k]:.0f} ({category[k] or 'tightest'})")
+        for k, r in enumerate(records) if not documented[k]]
+    _fail(op, records, failures)
+
+
+def _record_stats(op, contained, wider, documented, full_range) -> None:
+    stats = STATS[op]
+    stats["records"] += len(wider)
+    stats["tight"] += int(np.sum(contained & (wider == 0)))
+    stats["full range"] += int(np.sum(documented & full_range & (wider > 0)))
+    for name, sel in (("doc", documented & ~full_range & (wider > 0)),
+                      ("undoc", contained & ~documented)):
+        stats[f"{name} wider"] += int(sel.sum())
+        stats[f"{name} max ulps"] = max(stats[f"{name} max ulps"], int(wider[sel].max(initial=0)))
+    stats["NOT contained"] += int(np.sum(~contained))
+
+
+# --- numeric and boolean functions -------------------------------------------------------
+
+@pytest.mark.parametrize("op, part", _params(NUMERIC_OPS))
+def test_numeric_op(op, part):
+    """inf, sup, mag, mig exact; mid rounded to nearest; wid, rad rounded up; NaN if empty."""
+    records = RECORDS[part][op]
+    got = np.asarray(NUMERIC_OPS[op](_intervals([r["args_hex"][0] for r in records])), dtype=float)
+    expected = np.array([float.fromhex(r["expected_hex"]) for r in records])
+    both_nan = np.isnan(got) & np.isnan(expected)
+    ok = (got == expected) | both_nan
+    upper = (got >= expected) | both_nan        # wid, rad: must be an upper bound first of all
+    STATS[op]["records"] += len(records)
+    STATS[op]["tight"] += int(ok.sum())
+    STATS[op]["NOT contained"] += int(np.sum(~upper)) if op in ("wid", "rad") else 0
+    _fail(op, records, [f"{_describe(r)}  got {got[k]!r}" + ("" if upper[k] else " (BELOW it)")
+                        for k, r in enumerate(records) if not ok[k]])
+
+
+@pytest.mark.parametrize("op, part", _params(BOOLEAN_OPS))
+def test_boolean_op(op, part):
+    records = RECORDS[part][op]
+    x, y = (_intervals(column) for column in zip(*(r["args_hex"] for r in records)))
+    got = np.asarray(BOOLEAN_OPS[op](x, y), dtype=bool)
+    expected = np.array([r["expected_hex"] for r in records], dtype=bool)
+    STATS[op]["records"] += len(records)
+    STATS[op]["tight"] += int(np.sum(got == expected))
+    _fail(op, records, [f"{_describe(r)}  got {bool(got[k])}"
+                        for k, r in enumerate(records) if got[k] != expected[k]])
+
+
+def test_every_record_is_checked():
+    known = INTERVAL_OPS.keys() | NUMERIC_OPS.keys() | BOOLEAN_OPS.keys()
+    ops = {op for part in RECORDS.values() for op, records in part.items() if records}
+    assert ops <= known, f"vectors for unchecked ops: {sorted(ops - known)}"
+    assert sum(map(len, RECORDS["apache"].values())) == 1101
+    if "lgpl" in RECORDS:
+        assert sum(map(len, RECORDS["lgpl"].values())) == 1285
+
+
+# --- report ------------------------------------------------------------------------------
+
+COLUMNS = ("records", "tight", "doc wider", "doc max ulps", "full range",
+           "undoc wider", "undoc max ulps", "NOT contained")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def ulp_report():
+    """After the module: per op, how many results are tightest and how many ulps wider."""
+    yield
+    if not STATS:
+        return
+    def cell(v):
+        return f"{v:>15}" if v < 10**6 else f"{f'~2**{np.log2(v):.0f}':>15}"
+    lines = [f"ITF1788 conformance of boundfit.interval ({' + '.join(RECORDS)} vectors)",
+             "doc: within boundfit's documented widening; undoc: wider than documented (a bug);",
+             "ulps are per side, the larger side; full range: sin/cos/tan beyond 2**50", "",
+             f"{'op':<13}" + "".join(f"{c:>15}" for c in COLUMNS)]
+    lines += [f"{op:<13}" + "".join(cell(STATS[op][c]) for c in COLUMNS) for op in STATS]
+    text = "\n".join(lines) + "\n"
+    REPORT_FILE.parent.mkdir(parents=True, exist_ok=True)
+    REPORT_FILE.write_text(text)
+    print("\n" + text)
