@@ -183,12 +183,15 @@ def test_interval_op(op, part):
     allowed, category, full_range = _documented(op, records, lo, hi)
     documented = contained & ((wider <= allowed) | full_range)
     _record_stats(op, contained, wider, documented, full_range)
-    failures = [
-        f"{_describe(r)}  got [{lo[k]!r}, {hi[k]!r}]: "
+    _fail(op, records, [
+        f"{_describe(r)}  got [{float(lo[k])!r}, {float(hi[k])!r}]: "
         + ("NOT CONTAINED" if not contained[k] else
-           f"{wider[k]:.0f} ulps wider, documented {allowed[k]:.0f} ({category[k] or 'tightest'})")
-        for k, r in enumerate(records) if not documented[k]]
-    _fail(op, records, failures)
+           f"{_count(wider[k])} ulps wider, documented {allowed[k]:.0f} ({category[k] or 'tightest'})")
+        for k, r in enumerate(records) if not documented[k]])
+
+
+def _count(ulps: float) -> str:
+    return f"{ulps:.0f}" if ulps < 2**20 else f"~2**{np.log2(ulps):.0f}"
 
 
 def _record_stats(op, contained, wider, documented, full_range) -> None:
@@ -217,7 +220,7 @@ def test_numeric_op(op, part):
     STATS[op]["records"] += len(records)
     STATS[op]["tight"] += int(ok.sum())
     STATS[op]["NOT contained"] += int(np.sum(~upper)) if op in ("wid", "rad") else 0
-    _fail(op, records, [f"{_describe(r)}  got {got[k]!r}" + ("" if upper[k] else " (BELOW it)")
+    _fail(op, records, [f"{_describe(r)}  got {float(got[k])!r}" + ("" if upper[k] else " (BELOW it)")
                         for k, r in enumerate(records) if not ok[k]])
 
 
@@ -231,6 +234,14 @@ def test_boolean_op(op, part):
     STATS[op]["tight"] += int(np.sum(got == expected))
     _fail(op, records, [f"{_describe(r)}  got {bool(got[k])}"
                         for k, r in enumerate(records) if got[k] != expected[k]])
+
+
+def test_intervals_helper():
+    x = _intervals([None, ["-0x1p+0", "0x1p+1"], None, ["-inf", "inf"]])
+    assert x.is_empty.tolist() == [True, False, True, False]
+    assert x.lo[1] == -1 and x.hi[1] == 2 and x.lo[3] == -INF and x.hi[3] == INF
+    assert iv.sqrt(x).is_empty.tolist() == [True, False, True, False]
+    assert _ulps(np.array([1.0, 0.0, INF]), np.array([np.nextafter(1.0, 0), -0.0, -INF])).tolist()[:2] == [1, 0]
 
 
 def test_every_record_is_checked():
@@ -254,13 +265,11 @@ def ulp_report():
     yield
     if not STATS:
         return
-    def cell(v):
-        return f"{v:>15}" if v < 10**6 else f"{f'~2**{np.log2(v):.0f}':>15}"
     lines = [f"ITF1788 conformance of boundfit.interval ({' + '.join(RECORDS)} vectors)",
              "doc: within boundfit's documented widening; undoc: wider than documented (a bug);",
              "ulps are per side, the larger side; full range: sin/cos/tan beyond 2**50", "",
              f"{'op':<13}" + "".join(f"{c:>15}" for c in COLUMNS)]
-    lines += [f"{op:<13}" + "".join(cell(STATS[op][c]) for c in COLUMNS) for op in STATS]
+    lines += [f"{op:<13}" + "".join(f"{_count(STATS[op][c]):>15}" for c in COLUMNS) for op in STATS]
     text = "\n".join(lines) + "\n"
     REPORT_FILE.parent.mkdir(parents=True, exist_ok=True)
     REPORT_FILE.write_text(text)

@@ -33,26 +33,13 @@ def _neg_kernel(al, ah):
 
 
 def _mul_kernel(al, ah, bl, bh):
-    """Select, by the signs of the bounds, the bound product that is each extreme.
-
-    Only when both factors contain 0 in their interior are there two candidates per bound
-    (al*bh or ah*bl for the lower, al*bl or ah*bh for the upper).
-    """
-    a_pos, a_neg = al >= 0, ah <= 0
-    b_pos, b_neg = bl >= 0, bh <= 0
-    a_mixed = ~a_pos & ~a_neg
-    x_lo = np.where(a_pos, np.where(b_pos, al, ah), np.where(a_neg, np.where(b_neg, ah, al),
-                                                               np.where(b_neg, ah, al)))
-    y_lo = np.where(a_pos, bl, np.where(a_neg, bh, np.where(b_neg, bl, bh)))
-    x_hi = np.where(a_pos, np.where(b_neg, al, ah), np.where(a_neg, np.where(b_pos, ah, al),
-                                                               np.where(b_pos, ah, al)))
-    y_hi = np.where(a_pos, bh, np.where(a_neg, bl, np.where(b_pos, bh, bl)))
-    lo = rnd.mul_down(x_lo, y_lo)
-    hi = rnd.mul_up(x_hi, y_hi)
-    both_mixed = a_mixed & ~b_pos & ~b_neg
-    if both_mixed.any():
-        lo = np.where(both_mixed, np.minimum(lo, rnd.mul_down(ah, bl)), lo)
-        hi = np.where(both_mixed, np.maximum(hi, rnd.mul_up(ah, bh)), hi)
+    """For a fixed x, min over y in [bl, bh] of x*y is x*bl if x >= 0 else x*bh (max:
+    the other bound), so each bound of the product is the better of two products."""
+    lo_nonneg, hi_nonneg = al >= 0, ah >= 0
+    lo = np.minimum(rnd.mul_down(al, np.where(lo_nonneg, bl, bh)),
+                    rnd.mul_down(ah, np.where(hi_nonneg, bl, bh)))
+    hi = np.maximum(rnd.mul_up(al, np.where(lo_nonneg, bh, bl)),
+                    rnd.mul_up(ah, np.where(hi_nonneg, bh, bl)))
     return lo, hi
 
 
