@@ -3,12 +3,12 @@
 The Apache-2.0 vectors live in tests/data/itf1788_apache.json; the LGPL ones are read from
 ../shared/itf1788/itf1788_vectors.json when present (see tests/data/README.md). All records of
 one op are evaluated in one vectorized call. Every interval result must contain the expected
-(tightest) one, and must equal it except for boundfit's documented widenings (docs/rounding.md):
+(tightest) one, and must equal it but for boundfit's documented widenings (docs/rounding.md):
 
 * exp, log, sin, cos, tan, atan: up to ``LIBM_ULPS`` ulps per side (libm is not correctly rounded);
 * sin, cos, tan of a non-point interval with an endpoint of magnitude >= 2**50: the full range;
-* pown with |n| > 2: binary powering rounds each product once (then 1/x**|n| for n < 0): a
-  relative error below (|n| - 1) * 2**-52, less than 2 |n| ulps;
+* pown with |n| > 2 or n = -2: binary powering, each product rounded once: about 2 log2|n|
+  ulps (one more for n < 0, computed as 1 / x**|n|);
 * add, sub, mul, div, sqr, sqrt, pown where an operand or result bound is tiny (< 2**-960,
   subnormals included) or huge (> 2**995): one ulp, where the error-free transformations fail.
 
@@ -32,7 +32,7 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 APACHE_FILE = REPO_ROOT / "tests" / "data" / "itf1788_apache.json"
 LGPL_FILE = REPO_ROOT.parent / "shared" / "itf1788" / "itf1788_vectors.json"
 REPORT_FILE = REPO_ROOT / "build" / "itf1788_report.txt"
-INF = float("inf")
+INF, MAX = float("inf"), float(np.finfo(float).max)
 
 INTERVAL_OPS = {
     "add": operator.add, "sub": operator.sub, "mul": operator.mul, "div": operator.truediv,
@@ -150,8 +150,9 @@ def _documented(op: str, records: list, lo: np.ndarray, hi: np.ndarray):
     for k, r in enumerate(records):
         if op in LIBM_OPS:
             allowed[k], category[k] = LIBM_ULPS, "libm"
-        elif op == "pown" and abs(r["args_hex"][1]) > 2:
-            allowed[k], category[k] = 2 * abs(r["args_hex"][1]), "pown |n|>2"
+        elif op == "pown" and (abs(r["args_hex"][1]) > 2 or r["args_hex"][1] == -2):
+            n = r["args_hex"][1]
+            allowed[k], category[k] = np.ceil(2 * np.log2(abs(n))) + (n < 0), "pown |n|>2, n=-2"
         elif op in EFT_OPS and any(b != 0 and not TINY <= abs(b) <= HUGE
                                    for b in _interval_bounds(r)):
             allowed[k], category[k] = 1, "tiny/huge"
@@ -186,7 +187,8 @@ def test_interval_op(op, part):
     _fail(op, records, [
         f"{_describe(r)}  got [{float(lo[k])!r}, {float(hi[k])!r}]: "
         + ("NOT CONTAINED" if not contained[k] else
-           f"{_count(wider[k])} ulps wider, documented {allowed[k]:.0f} ({category[k] or 'tightest'})")
+           f"{_count(wider[k])} ulps wider, documented {allowed[k]:.0f} "
+           f"({category[k] or 'tightest'})")
         for k, r in enumerate(records) if not documented[k]])
 
 
@@ -220,7 +222,7 @@ def test_numeric_op(op, part):
     STATS[op]["records"] += len(records)
     STATS[op]["tight"] += int(ok.sum())
     STATS[op]["NOT contained"] += int(np.sum(~upper)) if op in ("wid", "rad") else 0
-    _fail(op, records, [f"{_describe(r)}  got {float(got[k])!r}" + ("" if upper[k] else " (BELOW it)")
+    _fail(op, records, [f"{_describe(r)}  got {float(got[k])!r}" + ("" if upper[k] else " (LOWER)")
                         for k, r in enumerate(records) if not ok[k]])
 
 
@@ -236,12 +238,13 @@ def test_boolean_op(op, part):
                         for k, r in enumerate(records) if got[k] != expected[k]])
 
 
-def test_intervals_helper():
+def test_helpers():
     x = _intervals([None, ["-0x1p+0", "0x1p+1"], None, ["-inf", "inf"]])
     assert x.is_empty.tolist() == [True, False, True, False]
-    assert x.lo[1] == -1 and x.hi[1] == 2 and x.lo[3] == -INF and x.hi[3] == INF
+    assert (x.lo[1], x.hi[1], x.lo[3], x.hi[3]) == (-1.0, 2.0, -INF, INF)
     assert iv.sqrt(x).is_empty.tolist() == [True, False, True, False]
-    assert _ulps(np.array([1.0, 0.0, INF]), np.array([np.nextafter(1.0, 0), -0.0, -INF])).tolist()[:2] == [1, 0]
+    a, b = np.array([1.0, 0.0, -0.0, INF]), np.array([np.nextafter(1.0, 0), -0.0, -5e-324, MAX])
+    assert _ulps(a, b).tolist() == [1, 0, 1, 1]
 
 
 def test_every_record_is_checked():

@@ -46,15 +46,18 @@ def test_two_sum_is_exact(xs, ys):
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(finite, min_size=1, max_size=20), st.lists(finite, min_size=1, max_size=20))
-def test_two_prod_is_exact_or_says_unknown(xs, ys):
+def test_two_prod_is_exact_or_gives_the_sign_or_says_unknown(xs, ys):
     from fractions import Fraction
     n = min(len(xs), len(ys))
     a, b = np.array(xs[:n]), np.array(ys[:n])
     with np.errstate(all="ignore"):
         p, e = rnd.two_prod(a, b)
     for ai, bi, pi, ei in zip(a, b, p, e):
-        if np.isfinite(pi) and np.isfinite(ei):
-            assert Fraction(ai) * Fraction(bi) == Fraction(pi) + Fraction(ei)
+        exact = Fraction(ai) * Fraction(bi)
+        if pi == 0 and exact != 0:      # underflow: e carries only the sign of the product
+            assert np.sign(ei) == (1 if exact > 0 else -1)
+        elif np.isfinite(pi) and np.isfinite(ei):
+            assert exact == Fraction(pi) + Fraction(ei)
 
 
 @settings(max_examples=300, deadline=None)

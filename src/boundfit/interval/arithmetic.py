@@ -72,12 +72,12 @@ def _div_kernel(al, ah, bl, bh):
 def _zero_divisor_pieces(al, ah, bl, bh):
     """The two pieces of X / Y for Y containing 0 (each may be empty: lo > hi).
 
-    With a = X and Y = [bl, bh] containing 0: 0 in X gives entire (or [0, 0] if X = [0, 0]);
-    X > 0 gives [-inf, al/bl] (if bl < 0) and [al/bh, inf] (if bh > 0); X < 0 mirrors.
+    With Y = [bl, bh] containing 0: 0 inside X gives entire, X = [0, 0] gives [0, 0];
+    X >= 0 gives [-inf, al/bl] (if bl < 0) and [al/bh, inf] (if bh > 0); X <= 0 mirrors.
     Y = [0, 0] gives empty.
     """
-    a_pos = al > 0
-    a_neg = ah < 0
+    a_pos = al >= 0
+    a_neg = ah <= 0
     a_has0 = ~a_pos & ~a_neg
     a_zero = (al == 0) & (ah == 0)
     b_zero = (bl == 0) & (bh == 0)
@@ -90,11 +90,12 @@ def _zero_divisor_pieces(al, ah, bl, bh):
     hi1 = np.where(has_left, left_hi, -INF)
     lo2 = np.where(has_right, right_lo, INF)
     hi2 = np.where(has_right, INF, -INF)
-    # 0 in X: one piece, entire (or [0, 0] when X = [0, 0]); Y = [0, 0]: nothing.
-    lo1 = np.where(a_has0, np.where(a_zero, 0.0, -INF), lo1)
-    hi1 = np.where(a_has0, np.where(a_zero, 0.0, INF), hi1)
-    lo2 = np.where(a_has0, INF, lo2)
-    hi2 = np.where(a_has0, -INF, hi2)
+    # 0 inside X: one piece, entire; X = [0, 0]: [0, 0]; Y = [0, 0]: nothing.
+    one_piece = a_has0 | a_zero
+    lo1 = np.where(one_piece, np.where(a_zero, 0.0, -INF), lo1)
+    hi1 = np.where(one_piece, np.where(a_zero, 0.0, INF), hi1)
+    lo2 = np.where(one_piece, INF, lo2)
+    hi2 = np.where(one_piece, -INF, hi2)
     lo1 = np.where(b_zero, INF, lo1)
     hi1 = np.where(b_zero, -INF, hi1)
     lo2 = np.where(b_zero, INF, lo2)

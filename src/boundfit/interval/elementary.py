@@ -128,7 +128,8 @@ def log(x: Any) -> IntervalArray:
 def pown(x: Any, n: int) -> IntervalArray:
     """X**n for an integer n (IEEE 1788 pown): defined for negative x; x**0 = 1.
 
-    Negative n gives 1 / X**|n| with the division's zero rules: pown([0, 0], -1) is empty.
+    Negative n gives 1 / X**|n| with the division's zero rules: pown([0, 0], -1) is empty,
+    pown([-1, 1], -2) = [1, inf].
     """
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"pown exponent must be an integer, got {type(n).__name__}")
@@ -141,8 +142,11 @@ def pown(x: Any, n: int) -> IntervalArray:
     if n == 2:
         return sqr(x)
     if n < 0:
-        from .arithmetic import div
-        return div(1.0, pown(x, -n))
+        # Both are enclosures; 1 / x**|n| is tight for moderate x, (1/x)**|n| where x**|n|
+        # would overflow. Their intersection keeps the better bound of each.
+        from .arithmetic import div, recip
+        from .setops import intersect
+        return intersect(div(1.0, pown(x, -n)), pown(recip(x), -n))
     return apply(_pown_kernel(n), x)
 
 

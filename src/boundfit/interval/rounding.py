@@ -32,6 +32,7 @@ MAX = float(np.finfo(np.float64).max)
 INF = float("inf")
 TINY = 2.0**-960            # below this a product's error term may underflow
 HUGE = 2.0**995             # above this Veltkamp's split overflows
+PRODUCT_MAX = 2.0**1020     # above this a partial product of Dekker's algorithm may overflow
 SMALLEST_NORMAL = 2.0**-1022
 LIBM_ULPS = 2               # widening of libm results, each side
 _PHI = 2.0**-53 * (1.0 + 2.0**-52)
@@ -120,20 +121,23 @@ def two_prod(a, b):
     A zero operand gives p = e = 0 even against an infinite one (0 * inf = 0, the IEEE
     1788 convention for bound products).
 
-    Dekker's product with Veltkamp's splitting is exact when |p| >= TINY (then the
-    exponents of a and b add up to at least e_min + 53, which Boldo (2006) shows suffices,
-    subnormal operands included) and no operand exceeds HUGE (beyond it the split
-    overflows and e comes out NaN); an exact zero product (an operand is 0) has e = 0.
+    Dekker's product with Veltkamp's splitting is exact when TINY <= |p| <= PRODUCT_MAX
+    (then the exponents of a and b add up to at least e_min + 53, which Boldo (2006) shows
+    suffices, subnormal operands included, and no partial product overflows) and no operand
+    exceeds HUGE (beyond it the split overflows and e comes out NaN); an exact zero product (an operand is 0) has e = 0.
     """
     p = a * b
     ah, al = _split(a)
     bh, bl = _split(b)
     e = ((ah * bh - p) + ah * bl + al * bh) + al * bl
-    ok = np.abs(p) >= TINY
+    size = np.abs(p)
+    ok = (size >= TINY) & (size <= PRODUCT_MAX)
     if not ok.all():
         zero = (a == 0) | (b == 0)          # exact, and 0 * inf is 0 for a bound product
         p = np.where(zero, 0.0, p)
-        e = np.where(zero, 0.0, np.where(ok, e, np.nan))
+        # an underflow to 0 leaves the error's sign known: that of the exact product
+        underflow_sign = np.where(p == 0, np.sign(a) * np.sign(b), np.nan)
+        e = np.where(zero, 0.0, np.where(ok, e, underflow_sign))
     return p, e
 
 

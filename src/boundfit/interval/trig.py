@@ -82,9 +82,9 @@ def _tan_kernel(lo, hi):
     pole = (_boundaries_between(n_lo, n_hi, 1) | _boundaries_between(n_lo, n_hi, 3)
             | ((unsure_lo | unsure_hi) & (lo != hi))
             | ~np.isfinite(lo) | ~np.isfinite(hi))
-    low = np.where(pole, -INF, rnd.libm_down(np.tan(lo)))
-    high = np.where(pole, INF, rnd.libm_up(np.tan(hi)))
-    return _exact_zero(lo, low, 0.0), _exact_zero(hi, high, 0.0)
+    low = np.where(pole, -INF, _exact_zero(lo, rnd.libm_down(np.tan(lo)), 0.0))
+    high = np.where(pole, INF, _exact_zero(hi, rnd.libm_up(np.tan(hi)), 0.0))
+    return low, high
 
 
 _HALF_PI_UP = float(np.nextafter(np.pi / 2, INF))   # fl(pi/2) < pi/2
