@@ -7,6 +7,7 @@ one op are evaluated in one vectorized call. Every interval result must contain 
 
 * exp, log, sin, cos, tan, atan: up to ``LIBM_ULPS`` ulps per side (libm is not correctly rounded);
 * sin, cos, tan of a non-point interval with an endpoint of magnitude >= 2**50: the full range;
+* sin, cos, tan at arguments of magnitude >= 2**20: the absolute argument-reduction margin;
 * pown with |n| > 2 or n = -2: binary powering, each product rounded once: about 2 log2|n|
   ulps (one more for n < 0, computed as 1 / x**|n|);
 * add, sub, mul, div, sqr, sqrt, pown where an operand or result bound is tiny (< 2**-960,
@@ -27,6 +28,7 @@ import pytest
 
 from boundfit import interval as iv
 from boundfit.interval.rounding import LIBM_ULPS
+from boundfit.interval.trig import REDUCTION_ERROR, REDUCTION_LIMIT
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 APACHE_FILE = REPO_ROOT / "tests" / "data" / "itf1788_apache.json"
@@ -159,9 +161,25 @@ def _documented(op: str, records: list, lo: np.ndarray, hi: np.ndarray):
         if op in PERIODIC_OPS and r["args_hex"][0] is not None:
             x_lo, x_hi = _bounds(r["args_hex"][0])
             full_range[k] = x_lo != x_hi and max(abs(x_lo), abs(x_hi)) >= QUADRANT_LIMIT
+            if max(abs(x_lo), abs(x_hi)) >= REDUCTION_LIMIT:
+                allowed[k] += _reduction_ulps(op, r["expected_hex"])
+                category[k] = "libm + huge-argument reduction"
     full = (-1.0, 1.0) if op in ("sin", "cos") else (-INF, INF)
     full_range &= (lo == full[0]) & (hi == full[1])
     return allowed, category, full_range
+
+
+def _reduction_ulps(op: str, expected) -> float:
+    """Ulps added by the absolute argument-reduction margin of huge trig arguments
+    (REDUCTION_ERROR, times tan's slope 1 + t**2), plus one for its rounding."""
+    if expected is None:
+        return 0.0
+    worst = 0.0
+    for t in _bounds(expected):
+        if np.isfinite(t):
+            slope = 1.0 + t * t if op == "tan" else 1.0
+            worst = max(worst, np.ceil(REDUCTION_ERROR * slope / np.spacing(max(abs(t), 1e-300))))
+    return worst + 1
 
 
 STATS: dict[str, dict] = defaultdict(lambda: defaultdict(int))

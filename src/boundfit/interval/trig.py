@@ -57,10 +57,10 @@ def _sincos_kernel(which: str):
         n_hi, unsure_hi = _quadrant(hi, s_hi, c_hi)
         f_lo, f_hi = (s_lo, s_hi) if which == "sin" else (c_lo, c_hi)
         at_zero = 0.0 if which == "sin" else 1.0
-        low = np.minimum(_exact_zero(lo, rnd.libm_down(f_lo), at_zero),
-                         _exact_zero(hi, rnd.libm_down(f_hi), at_zero))
-        high = np.maximum(_exact_zero(lo, rnd.libm_up(f_lo), at_zero),
-                          _exact_zero(hi, rnd.libm_up(f_hi), at_zero))
+        low = np.minimum(_reduction_margin(lo, _exact_zero(lo, rnd.libm_down(f_lo), at_zero), -1),
+                         _reduction_margin(hi, _exact_zero(hi, rnd.libm_down(f_hi), at_zero), -1))
+        high = np.maximum(_reduction_margin(lo, _exact_zero(lo, rnd.libm_up(f_lo), at_zero), 1),
+                          _reduction_margin(hi, _exact_zero(hi, rnd.libm_up(f_hi), at_zero), 1))
         full = (n_hi - n_lo >= 4.0) | ((unsure_lo | unsure_hi) & (lo != hi))
         full |= ~np.isfinite(lo) | ~np.isfinite(hi)
         high = np.where(full | _boundaries_between(n_lo, n_hi, top), 1.0, high)
@@ -68,6 +68,26 @@ def _sincos_kernel(which: str):
         return _clamp_unit(low, high)
 
     return kernel
+
+
+def _reduction_margin(x, value, direction, slope=None):
+    """Widen libm's value at arguments |x| >= REDUCTION_LIMIT by REDUCTION_ERROR absolute.
+
+    For huge arguments libm reduces x modulo pi/2 with a finite-precision pi, an absolute
+    error in the reduced argument; near a zero of the result it is many ulps (8 ulps of
+    cos measured at 6381956970095103 * 2**797, the double closest to a multiple of pi/2).
+    sin and cos have slope at most 1; tan's slope is 1 + tan**2 (``slope``).
+    """
+    far = np.abs(x) >= REDUCTION_LIMIT
+    if not far.any():
+        return value
+    margin = REDUCTION_ERROR if slope is None else rnd.mul_up(REDUCTION_ERROR, slope)
+    shifted = rnd.add_up(value, margin) if direction > 0 else rnd.add_down(value, -margin)
+    return np.where(far, shifted, value)
+
+
+REDUCTION_LIMIT = 2.0**20
+REDUCTION_ERROR = 2.0**-100
 
 
 def _exact_zero(x, value, exact):
@@ -82,8 +102,13 @@ def _tan_kernel(lo, hi):
     pole = (_boundaries_between(n_lo, n_hi, 1) | _boundaries_between(n_lo, n_hi, 3)
             | ((unsure_lo | unsure_hi) & (lo != hi))
             | ~np.isfinite(lo) | ~np.isfinite(hi))
-    low = np.where(pole, -INF, _exact_zero(lo, rnd.libm_down(np.tan(lo)), 0.0))
-    high = np.where(pole, INF, _exact_zero(hi, rnd.libm_up(np.tan(hi)), 0.0))
+    t_lo, t_hi = np.tan(lo), np.tan(hi)
+    low = _reduction_margin(lo, _exact_zero(lo, rnd.libm_down(t_lo), 0.0), -1,
+                            rnd.add_up(rnd.mul_up(t_lo, t_lo), 1.0))
+    high = _reduction_margin(hi, _exact_zero(hi, rnd.libm_up(t_hi), 0.0), 1,
+                             rnd.add_up(rnd.mul_up(t_hi, t_hi), 1.0))
+    low = np.where(pole, -INF, low)
+    high = np.where(pole, INF, high)
     return low, high
 
 

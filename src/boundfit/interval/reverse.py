@@ -1,0 +1,561 @@
+"""Reverse operations (IEEE 1788-2015 section 10.5.4): the backward rules of contractors.
+
+``f_rev(c, x)`` encloses the hull of ``{x' in x : f(x') in c}``, the part of ``x`` that
+``f`` maps into ``c`` (``x`` defaults to the entire line). It always contains that set
+(rigour) and is usually the tightest binary64 interval, or a few ulps wider
+(see "Tightness" below). Every function is vectorized: operands broadcast like numpy
+arrays and run through :func:`kernel.apply` in chunks, with no Python loop per element.
+Empty operands give empty results.
+
+=====================  ==============================================================
+``sqr_rev(c, x)``      ``x`` with ``x**2 in c``: ``x`` meets ``+-sqrt(c)``
+``abs_rev(c, x)``      ``|x| in c``
+``pown_rev(c, x, n)``  ``x**n in c`` for an integer ``n`` (IEEE ``pownRev``)
+``sqrt_rev(c, x)``     ``sqrt(x) in c``: ``x`` meets ``sqr(c & [0, inf])``
+``exp_rev(c, x)``      ``x`` meets ``log(c)``
+``log_rev(c, x)``      ``x`` meets ``exp(c)``
+``sin_rev(c, x)``      ``sin x in c``, ``x`` of any width (the hull inside ``x``)
+``cos_rev(c, x)``      ``cos x in c``
+``tan_rev(c, x)``      ``tan x in c``
+``atan_rev(c, x)``     ``atan x in c``
+``mul_rev(b, c, x)``   ``x`` with ``x*b' in c`` for some ``b'`` in ``b``
+``mul_rev_to_pair``    ``(b, c)``: the same set as two intervals (lower piece first)
+=====================  ==============================================================
+
+``add`` and ``sub`` need no function of their own: the reverse of ``z = x + y`` for ``x`` is
+``intersect(x, sub(z, y))``, of ``z = x - y`` it is ``intersect(x, add(z, y))``.
+
+How the results are made rigorous
+---------------------------------
+* Two-piece preimages (sqr, abs, even powers, mul) are intersected with ``x`` piece by
+  piece before the hull is taken, so ``sqr_rev([1, 4], [0, 5]) = [1, 2]``, not ``[-2, 2]``.
+* Roots in ``pown_rev`` are exact decisions, not libm: a candidate root ``r`` (from
+  ``numpy.power`` after an exact scaling by a power of two) is accepted as a lower bound
+  only when ``r**n <= c`` is *proved*, by binary powering in double-double arithmetic
+  (relative error below ``2**-98``, decided against a margin of ``2**-90``) or by
+  ``elementary.power_up`` (which decides exact powers such as ``2**3 = 8``). The result is
+  the tightest float enclosure of the root unless no candidate could be proved, where an
+  ``exp(log(c) / n)`` enclosure (libm with ``LIBM_ULPS`` margins) is used instead.
+* sin, cos, tan: the preimage of ``c`` is a union of branches ``[N pi/2 + T, N' pi/2 + T']``
+  repeating with the period, where ``T`` is an asin, acos or atan value of magnitude at most
+  ``pi/4`` (asin(v) = pi/2 - acos(v) for v > 1/sqrt 2, and so on), from libm widened by
+  ``LIBM_ULPS`` ulps (asin/acos/atan are checked against mpmath in tests/test_reverse.py).
+  ``N pi/2`` is enclosed from a three-part pi/2 (``fl(pi/2)`` plus a bracketed remainder:
+  ``N fl(pi/2)`` is exact via TwoProduct), added to ``T`` with one final outward rounding.
+  For each end of ``x`` the branches of the period holding it and of its neighbours are
+  enclosed; the lower bound is the start of the first branch that can reach ``x.lo`` (the
+  upper bound mirrors). An interval ``x`` spanning many periods costs the same.
+* An end of ``x`` that is infinite or of magnitude ``>= 2**50`` (where the period index is
+  not proved, as in trig.py) is kept as it is; the result is then emptied only when the
+  forward image ``f(x)`` misses ``c``.
+
+Tightness (binary64, measured on the ITF1788 reverse vectors, tests/test_reverse.py):
+sqr, abs, pown, sqrt, mul give the tightest result (up to one ulp where the error-free
+transformations of :mod:`rounding` do not apply: values below ``2**-960`` or above
+``2**995``); sin, cos, tan and atan are up to ``LIBM_ULPS + 1`` ulps wider, exp and log
+inherit the widening of the forward functions.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import rounding as rnd
+from .arithmetic import div_extended
+from .array import IntervalArray, as_interval, entire
+from .elementary import exp, log, power_down, power_up
+from .kernel import apply
+from .setops import intersect
+from .trig import _sincos_kernel, _tan_kernel
+
+INF = rnd.INF
+
+# pi/2 = _H1 + rem with _R_LO <= rem <= _R_HI (checked against mpmath in the tests).
+_H1 = float.fromhex("0x1.921fb54442d18p+0")          # fl(pi/2) < pi/2
+_R_LO = float.fromhex("0x1.1a62633145c06p-54")
+_R_HI = float.fromhex("0x1.1a62633145c07p-54")
+_HALF_PI_UP = float(np.nextafter(_H1, INF))         # the least float above pi/2
+_LIMIT = 2.0**50                                     # period index proved below this
+_SQRT_HALF = 0.7071067811865476                      # branch switch of asin/acos
+
+
+# --- helpers on floats ----------------------------------------------------------------
+
+def _entire_default(x: Any) -> IntervalArray:
+    return entire(()) if x is None else as_interval(x)
+
+
+def _exact_at(arg, value, at, exact):
+    hit = arg == at
+    return np.where(hit, exact, value) if hit.any() else value
+
+
+def _hull_of_pieces(xl, xh, pieces):
+    """Hull of x intersected with each piece [pl, ph] (a piece with pl > ph is empty)."""
+    lo = np.full(np.broadcast(xl, xh).shape, INF)
+    hi = np.full(lo.shape, -INF)
+    for pl, ph in pieces:
+        il = np.maximum(xl, pl)
+        ih = np.minimum(xh, ph)
+        ok = il <= ih
+        lo = np.where(ok, np.minimum(lo, il), lo)
+        hi = np.where(ok, np.maximum(hi, ih), hi)
+    return lo, hi, lo > hi
+
+
+def _half_pi_multiple_plus(n, t, up: bool):
+    """A bound (lower, or upper when ``up``) of the real n*pi/2 + t, n integer-valued.
+
+    n*fl(pi/2) = p + e exactly (TwoProduct; |n| < 2**52), n*rem lies in a rounded product
+    of n with [_R_LO, _R_HI], p + t = s + e2 exactly (TwoSum); the small terms are summed
+    with rounding in the safe direction and added to s with one final rounding.
+    """
+    p, e = rnd.two_prod(n, _H1)
+    if up:
+        r = rnd.mul_up(n, np.where(n >= 0, _R_HI, _R_LO))
+        s, e2 = rnd.two_sum(p, t)
+        return rnd.add_up(s, rnd.add_up(rnd.add_up(e, e2), r))
+    r = rnd.mul_down(n, np.where(n >= 0, _R_LO, _R_HI))
+    s, e2 = rnd.two_sum(p, t)
+    return rnd.add_down(s, rnd.add_down(rnd.add_down(e, e2), r))
+
+
+def _asin_parts(v, up: bool):
+    """asin(v) = N*pi/2 + T for v in [-1, 1], |T| <= pi/4; returns N and a bound of T.
+
+    |v| <= 1/sqrt(2): N = 0, T = asin v; v > 1/sqrt 2: N = 1, T = -acos v;
+    v < -1/sqrt 2: N = -1, T = acos(-v). asin 0 = 0 and acos 1 = 0 are exact.
+    """
+    a = np.abs(v)
+    asin = np.arcsin(v)
+    acos = np.arccos(a)
+    if up:
+        t_mid = rnd.libm_up(asin)
+        t_pos = np.minimum(-rnd.libm_down(acos), 0.0)
+        t_neg = rnd.libm_up(acos)
+    else:
+        t_mid = rnd.libm_down(asin)
+        t_pos = -rnd.libm_up(acos)
+        t_neg = np.maximum(rnd.libm_down(acos), 0.0)
+    t_mid = _exact_at(v, t_mid, 0.0, 0.0)
+    one = a == 1.0
+    t_pos = np.where(one, 0.0, t_pos)
+    t_neg = np.where(one, 0.0, t_neg)
+    n = np.where(v > _SQRT_HALF, 1.0, np.where(v < -_SQRT_HALF, -1.0, 0.0))
+    t = np.where(v > _SQRT_HALF, t_pos, np.where(v < -_SQRT_HALF, t_neg, t_mid))
+    return n, t
+
+
+def _atan_parts(v, up: bool):
+    """atan(v) = N*pi/2 + T, |T| <= pi/4: N = 0 for |v| <= 1, else N = sign v and
+    T = -atan(1/v) (1/v rounded in the safe direction); atan(+-inf) = +-pi/2 exactly."""
+    big = np.abs(v) > 1.0
+    safe = np.where(big, v, 2.0)
+    if up:
+        t_mid = rnd.libm_up(np.arctan(v))
+        inv = rnd.div_down(1.0, safe)
+        t_big = -rnd.libm_down(np.arctan(inv))
+        t_big = np.where(v > 0, np.minimum(t_big, 0.0), t_big)
+    else:
+        t_mid = rnd.libm_down(np.arctan(v))
+        inv = rnd.div_up(1.0, safe)
+        t_big = -rnd.libm_up(np.arctan(inv))
+        t_big = np.where(v < 0, np.maximum(t_big, 0.0), t_big)
+    t_mid = _exact_at(v, t_mid, 0.0, 0.0)
+    t_big = np.where(inv == 0, 0.0, t_big)
+    n = np.where(big, np.sign(v), 0.0)
+    return n, np.where(big, t_big, t_mid)
+
+
+# --- periodic preimages -----------------------------------------------------------------
+
+def _periodic_hull(xl, xh, branches, period: int, offset: int):
+    """Bounds of the hull of x intersected with a periodic union of branches.
+
+    ``branches`` lists, in increasing order, the branches of period 0 as
+    (sN, sT, eN, eT): the branch is [sN pi/2 + s, eN pi/2 + e] with sT <= s and e <= eT;
+    period j adds j*period to sN and eN. All branches of period j lie in
+    [(j*period + offset) pi/2, ((j+1)*period + offset) pi/2].
+
+    If x.lo lies in period j, the first branch ending at or after x.lo is in period j or
+    j+1, and the last branch starting at or before x.hi is in period j or j-1. The float
+    estimate of j is off by at most one for |x| < 2**50, so four periods are searched.
+    Among them the lower bound takes the start of the first branch whose upper-rounded end
+    reaches x.lo: that branch is the true one or an earlier one, so its start is a lower
+    bound. The upper bound mirrors. Ends of x that are infinite or huge are kept.
+    """
+    p_float = period * _H1
+
+    def index(x, ok):
+        return np.floor((np.where(ok, x, 0.0) - offset * _H1) / p_float)
+
+    ok_lo = np.abs(xl) < _LIMIT
+    ok_hi = np.abs(xh) < _LIMIT
+    shape = np.broadcast(xl, xh).shape
+
+    # lower bound: the first branch (in order) whose end may reach x.lo
+    j0 = index(xl, ok_lo)
+    sel_n = np.zeros(shape)
+    sel_t = np.zeros(shape)
+    found = np.zeros(shape, dtype=bool)
+    for dj in (2, 1, 0, -1):
+        base = (j0 + dj) * period
+        for s_n, s_t, e_n, e_t in reversed(branches):
+            reach = _half_pi_multiple_plus(base + e_n, e_t, up=True) >= xl
+            sel_n = np.where(reach, base + s_n, sel_n)
+            sel_t = np.where(reach, s_t, sel_t)
+            found |= reach
+    start = _half_pi_multiple_plus(sel_n, sel_t, up=False)
+    lo = np.where(ok_lo & found, np.maximum(xl, start), xl)
+
+    # upper bound: the last branch whose start may be at or below x.hi
+    j0 = index(xh, ok_hi)
+    sel_n = np.zeros(shape)
+    sel_t = np.zeros(shape)
+    found = np.zeros(shape, dtype=bool)
+    for dj in (-2, -1, 0, 1):
+        base = (j0 + dj) * period
+        for s_n, s_t, e_n, e_t in branches:
+            reach = _half_pi_multiple_plus(base + s_n, s_t, up=False) <= xh
+            sel_n = np.where(reach, base + e_n, sel_n)
+            sel_t = np.where(reach, e_t, sel_t)
+            found |= reach
+    end = _half_pi_multiple_plus(sel_n, sel_t, up=True)
+    hi = np.where(ok_hi & found, np.minimum(xh, end), xh)
+    return lo, hi, ~(ok_lo & ok_hi)
+
+
+def _forward_miss(forward, xl, xh, cl, ch, mask):
+    """Where mask: does the forward image f(x) miss c (so the preimage in x is empty)?"""
+    miss = np.zeros(mask.shape, dtype=bool)
+    if mask.any():
+        f_lo, f_hi = forward(xl[mask], xh[mask])[:2]
+        miss[mask] = (f_hi < cl[mask]) | (f_lo > ch[mask])
+    return miss
+
+
+def _sincos_rev_kernel(which: str):
+    shift = 0 if which == "sin" else -1        # cos x = sin(x + pi/2)
+    forward = _sincos_kernel(which)
+
+    def kernel(cl, ch, xl, xh):
+        cl, ch, xl, xh = np.broadcast_arrays(cl, ch, xl, xh)
+        lo_c = np.maximum(cl, -1.0)
+        hi_c = np.minimum(ch, 1.0)
+        no_c = lo_c > hi_c
+        lo_c = np.where(no_c, 0.0, lo_c)
+        hi_c = np.where(no_c, 0.0, hi_c)
+        a_n, a_t = _asin_parts(lo_c, up=False)     # asin(c.lo) >= a_n pi/2 + a_t
+        b_n, b_t = _asin_parts(hi_c, up=True)      # asin(c.hi) <= b_n pi/2 + b_t
+        # sin^-1 c = U_k [asin c.lo, asin c.hi] + 2k pi  u  [pi - asin c.hi, pi - asin c.lo] + 2k pi
+        branches = [(a_n + shift, a_t, b_n + shift, b_t),
+                    (2 - b_n + shift, -b_t, 2 - a_n + shift, -a_t)]
+        lo, hi, unproved = _periodic_hull(xl, xh, branches, 4, -1 + shift)
+        empty = no_c | (lo > hi)
+        empty |= _forward_miss(forward, xl, xh, cl, ch, unproved & ~empty)
+        return lo, hi, empty
+
+    return kernel
+
+
+def _tan_rev_kernel(cl, ch, xl, xh):
+    cl, ch, xl, xh = np.broadcast_arrays(cl, ch, xl, xh)
+    a_n, a_t = _atan_parts(cl, up=False)
+    b_n, b_t = _atan_parts(ch, up=True)
+    lo, hi, unproved = _periodic_hull(xl, xh, [(a_n, a_t, b_n, b_t)], 2, -1)
+    empty = lo > hi
+    empty |= _forward_miss(_tan_kernel, xl, xh, cl, ch, unproved & ~empty)
+    return lo, hi, empty
+
+
+# --- roots for pown_rev -------------------------------------------------------------------
+
+_DD_TOL = 2.0**-90          # decision margin of the double-double powers (error < 2**-98)
+_DD_MAX_N = 400             # scaled powers stay within [2**-800, 2**800]
+
+
+def _dd_mul(ah, al, bh, bl):
+    p, e = rnd.two_prod(ah, bh)
+    e = e + (ah * bl + al * bh)
+    h = p + e
+    return h, e - (h - p)
+
+
+def _dd_pow(r, n: int):
+    """r**n in double-double, by binary powering (r > 0 float, moderate magnitude)."""
+    result = None
+    sq = (r, np.zeros_like(r))
+    while True:
+        if n & 1:
+            result = sq if result is None else _dd_mul(*result, *sq)
+        n >>= 1
+        if not n:
+            return result
+        sq = _dd_mul(*sq, *sq)
+
+
+def _root(y, m: int, inverse: bool, up: bool):
+    """A bound (lower, or upper when ``up``) of y**(1/m), or of y**(-1/m) when ``inverse``,
+    for y >= 0 (0 and inf allowed) and an integer m >= 1. See the module docstring."""
+    zero, inf = y == 0, y == INF
+    special = np.where(zero, INF if inverse else 0.0, np.where(inf, 0.0 if inverse else INF, 0.0))
+    is_special = zero | inf
+    safe = np.where(is_special, 1.0, y)
+    if m == 1:
+        if not inverse:
+            value = safe
+        else:
+            value = rnd.div_up(1.0, safe) if up else rnd.div_down(1.0, safe)
+    elif m == 2 and not inverse:
+        value = rnd.sqrt_up(safe) if up else rnd.sqrt_down(safe)
+    else:
+        value = _root_search(safe, m, inverse, up) if m <= _DD_MAX_N else np.full(safe.shape, np.nan)
+        failed = np.isnan(value)
+        if failed.any():
+            value = np.where(failed, _root_via_log(safe, m, inverse, up), value)
+    return np.where(is_special, special, value)
+
+
+def _root_search(y, m: int, inverse: bool, up: bool):
+    """The tightest float bound of the root among candidates, each proved; NaN if none.
+
+    y = M 2**E (M in [0.5, 1)); with E = m s + t (direct) or -E = m s + t (inverse),
+    0 <= t < m, the root is 2**s times the root of the scaled y' = M 2**t (M 2**-t), which
+    lies in (0.5, 4): its m-th power stays in a moderate range where the double-double
+    product is accurate. G(r) = r**m A - B with (A, B) = (1, y') or (y', 1) is increasing
+    in r, zero at the root; a candidate is a lower bound when G(r) <= 0 is proved.
+    """
+    mant, expo = np.frexp(y)
+    expo = expo.astype(np.float64)
+    s = np.floor((-expo if inverse else expo) / m)
+    t = (-expo if inverse else expo) - m * s
+    scaled = np.ldexp(mant, (-t if inverse else t).astype(np.int64))
+    guess = np.power(scaled, (-1.0 if inverse else 1.0) / m)
+    result = np.full(y.shape, np.nan)
+    order = range(3, -4, -1) if up else range(-3, 4)
+    for k in order:
+        r = rnd.succ_n(guess, k) if k > 0 else rnd.pred_n(guess, -k)
+        h, l = _dd_pow(r, m)
+        if inverse:
+            h, e = rnd.two_prod(h, scaled)
+            l = e + l * scaled
+            d = (h - 1.0) + l
+        else:
+            d = (h - scaled) + l
+        if up:      # proved G(r) >= 0
+            lower_p = power_down(r, m)
+            proved = (d > _DD_TOL * h) | (
+                (rnd.mul_down(lower_p, scaled) >= 1.0) if inverse else (lower_p >= scaled))
+        else:       # proved G(r) <= 0
+            upper_p = power_up(r, m)
+            proved = (d < -_DD_TOL * h) | (
+                (rnd.mul_up(upper_p, scaled) <= 1.0) if inverse else (upper_p <= scaled))
+        result = np.where(proved, r, result)
+    return np.ldexp(result, s.astype(np.int64))
+
+
+def _root_via_log(y, m: int, inverse: bool, up: bool):
+    """exp(+-log(y) / m) with libm margins (a valid, looser fallback)."""
+    ly = np.log(y)
+    l_lo = _exact_at(y, rnd.libm_down(ly), 1.0, 0.0)
+    l_hi = _exact_at(y, rnd.libm_up(ly), 1.0, 0.0)
+    if inverse:
+        l_lo, l_hi = -l_hi, -l_lo
+    if up:
+        q = rnd.div_up(l_hi, float(m))
+        return _exact_at(q, rnd.libm_up(np.exp(q)), 0.0, 1.0)
+    q = rnd.div_down(l_lo, float(m))
+    return _exact_at(q, np.maximum(rnd.libm_down(np.exp(q)), 0.0), 0.0, 1.0)
+
+
+def _pown_rev_kernel(n: int):
+    m = abs(n)
+
+    def kernel(cl, ch, xl, xh):
+        cl, ch, xl, xh = np.broadcast_arrays(cl, ch, xl, xh)
+        if n == 0:                                  # x**0 = 1 everywhere
+            miss = (cl > 1.0) | (ch < 1.0)
+            return xl, xh, miss
+        if n > 0 and n % 2 == 1:                    # odd: increasing bijection
+            lo = np.where(cl >= 0, _root(np.abs(cl), m, False, False),
+                          -_root(np.abs(cl), m, False, True))
+            hi = np.where(ch >= 0, _root(np.abs(ch), m, False, True),
+                          -_root(np.abs(ch), m, False, False))
+            lo, hi = np.maximum(lo, xl), np.minimum(hi, xh)
+            return lo, hi, lo > hi
+        if n > 0:                                   # even: |x| in root(c & [0, inf])
+            c0 = np.maximum(cl, 0.0)
+            r_lo = _root(c0, m, False, False)
+            r_hi = _root(np.maximum(ch, 0.0), m, False, True)
+            r_lo = np.where(ch < 0, INF, r_lo)      # c misses [0, inf]: no piece
+            return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
+        # n < 0: x**n = 1 / x**m, never 0; positive values come from x > 0 (and, for even
+        # m, from x < 0), decreasing in |x|: |x| in [c.hi**(-1/m), max(c.lo, 0)**(-1/m)]
+        pos = ch > 0
+        r_lo = np.where(pos, _root(np.maximum(ch, 0.0), m, True, False), INF)
+        r_hi = np.where(pos, _root(np.maximum(cl, 0.0), m, True, True), -INF)
+        if m % 2 == 0:
+            return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
+        # odd m: negative values y in [c.lo, min(c.hi, 0)] come from x = -(-y)**(-1/m)
+        neg = cl < 0
+        n_lo = np.where(neg, -_root(-np.minimum(ch, 0.0), m, True, True), INF)
+        n_hi = np.where(neg, -_root(np.where(neg, -cl, 0.0), m, True, False), -INF)
+        return _hull_of_pieces(xl, xh, [(n_lo, n_hi), (r_lo, r_hi)])
+
+    return kernel
+
+
+# --- simple kernels ---------------------------------------------------------------------
+
+def _sqr_rev_kernel(cl, ch, xl, xh):
+    r_lo = rnd.sqrt_down(np.maximum(cl, 0.0))
+    r_hi = rnd.sqrt_up(np.maximum(ch, 0.0))
+    r_lo = np.where(ch < 0, INF, r_lo)
+    return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
+
+
+def _abs_rev_kernel(cl, ch, xl, xh):
+    c_lo = np.where(ch < 0, INF, np.maximum(cl, 0.0))
+    return _hull_of_pieces(xl, xh, [(-ch, -c_lo), (c_lo, ch)])
+
+
+def _sqrt_rev_kernel(cl, ch, xl, xh):
+    c_lo = np.maximum(cl, 0.0)
+    lo = np.maximum(np.maximum(rnd.mul_down(c_lo, c_lo), 0.0), xl)
+    hi = np.minimum(rnd.mul_up(ch, ch), xh)
+    return lo, hi, (ch < 0) | (lo > hi)
+
+
+def _atan_rev_kernel(cl, ch, xl, xh):
+    # atan maps onto (-pi/2, pi/2); a float c.lo <= -_HALF_PI_UP lies below -pi/2.
+    lo = np.where(cl <= -_HALF_PI_UP, -INF,
+                  _exact_at(cl, rnd.libm_down(np.tan(np.clip(cl, -_H1, _H1))), 0.0, 0.0))
+    hi = np.where(ch >= _HALF_PI_UP, INF,
+                  _exact_at(ch, rnd.libm_up(np.tan(np.clip(ch, -_H1, _H1))), 0.0, 0.0))
+    miss = (ch <= -_HALF_PI_UP) | (cl >= _HALF_PI_UP)
+    lo, hi = np.maximum(lo, xl), np.minimum(hi, xh)
+    return lo, hi, miss | (lo > hi)
+
+
+# --- public functions ---------------------------------------------------------------------
+
+def sqr_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : x'**2 in c}: x meets [-sqrt c.hi, -sqrt c.lo] or [sqrt c.lo, sqrt c.hi].
+
+    sqr_rev([0, 4]) = [-2, 2]; sqr_rev([1, 4], [0, 5]) = [1, 2]; sqr_rev([-2, -1]) is empty.
+    """
+    return apply(_sqr_rev_kernel, c, _entire_default(x), creates_empty=True)
+
+
+def abs_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : |x'| in c} (exact): abs_rev([1, 2]) = [-2, 2]."""
+    return apply(_abs_rev_kernel, c, _entire_default(x), creates_empty=True)
+
+
+def pown_rev(c: Any, x: Any = None, n: int | None = None) -> IntervalArray:
+    """Hull of {x' in x : x'**n in c} for an integer n (IEEE 1788 pownRev).
+
+    ``pown_rev(c, n=3)`` or ``pown_rev(c, x, 3)``. n = 0: x where 1 is in c, else empty;
+    n < 0: x = 0 is outside the domain (pown_rev([0, 0], x, -1) is empty), but the hull is
+    closed: pown_rev([-inf, 0], [-1, 1], -1) = [-1, 0].
+    """
+    if n is None:
+        if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)):
+            x, n = None, x
+        else:
+            raise TypeError("pown_rev needs the integer exponent n")
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"pown exponent must be an integer, got {type(n).__name__}")
+    return apply(_pown_rev_kernel(int(n)), c, _entire_default(x), creates_empty=True)
+
+
+def sqrt_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : sqrt(x') in c} = x intersected with sqr(c & [0, inf])."""
+    return apply(_sqrt_rev_kernel, c, _entire_default(x), creates_empty=True)
+
+
+def exp_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : exp(x') in c} = x intersected with log(c)."""
+    return intersect(_entire_default(x), log(c))
+
+
+def log_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : log(x') in c} = x intersected with exp(c)."""
+    return intersect(_entire_default(x), exp(c))
+
+
+def atan_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : atan(x') in c} = x meets tan(c & (-pi/2, pi/2))."""
+    return apply(_atan_rev_kernel, c, _entire_default(x), creates_empty=True)
+
+
+def sin_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : sin(x') in c}, for x of any width.
+
+    sin_rev([-1, 1]) is entire, sin_rev([0, 0], [3, 3.5]) = [pi] rounded out,
+    sin_rev([2, 3]) is empty.
+    """
+    return apply(_sincos_rev_kernel("sin"), c, _entire_default(x), creates_empty=True)
+
+
+def cos_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : cos(x') in c}, for x of any width."""
+    return apply(_sincos_rev_kernel("cos"), c, _entire_default(x), creates_empty=True)
+
+
+def tan_rev(c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : tan(x') in c} (poles excluded, the hull is closed)."""
+    return apply(_tan_rev_kernel, c, _entire_default(x), creates_empty=True)
+
+
+def _fix_zero_factor(b: IntervalArray, c: IntervalArray, pieces):
+    """x * 0 = 0: where b = [0, 0] and 0 is in c every x qualifies (div_extended says empty)."""
+    p1, p2 = pieces
+    every = ((b.lo == 0) & (b.hi == 0) & (c.lo <= 0) & (c.hi >= 0))
+    if not np.any(every):
+        return p1, p2
+    every = np.broadcast_to(every, p1.shape)
+    lo1 = np.where(every, -INF, p1.lo)
+    hi1 = np.where(every, INF, p1.hi)
+    lo2 = np.where(every, INF, p2.lo)
+    hi2 = np.where(every, -INF, p2.hi)
+    return IntervalArray._make(lo1, hi1, True), IntervalArray._make(lo2, hi2, True)
+
+
+def mul_rev_to_pair(b: Any, c: Any) -> tuple[IntervalArray, IntervalArray]:
+    """{x : x*b' in c for some b' in b} as two intervals, lower piece first (IEEE
+    mulRevToPair): the two-piece quotient c / b, with x*0 = 0 (b = [0, 0], 0 in c: entire).
+
+    mul_rev_to_pair([-2, 1.1], [-2.1, -0.4]) = ([-inf, -0.4/1.1], [0.2, inf]).
+    """
+    b, c = as_interval(b), as_interval(c)
+    return _fix_zero_factor(b, c, div_extended(c, b))
+
+
+def mul_rev(b: Any, c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : x'*b' in c for some b' in b} (each piece of c / b meets x first)."""
+    p1, p2 = mul_rev_to_pair(b, c)
+
+    def kernel(l1, h1, l2, h2, xl, xh):
+        return _hull_of_pieces(xl, xh, [(l1, h1), (l2, h2)])
+
+    # the pieces may be empty (lo > hi) on their own: pass them as bounds, not operands
+    lo1, hi1 = np.asarray(p1.lo), np.asarray(p1.hi)
+    lo2, hi2 = np.asarray(p2.lo), np.asarray(p2.hi)
+    xs = _entire_default(x)
+    shape = np.broadcast_shapes(p1.shape, xs.shape)
+    xl = np.broadcast_to(xs.lo, shape)
+    xh = np.broadcast_to(xs.hi, shape)
+    with np.errstate(all="ignore"):
+        lo, hi, empty = kernel(np.broadcast_to(lo1, shape), np.broadcast_to(hi1, shape),
+                               np.broadcast_to(lo2, shape), np.broadcast_to(hi2, shape), xl, xh)
+    empty = empty | (xl > xh)
+    lo = np.where(empty, INF, lo)
+    hi = np.where(empty, -INF, hi)
+    return IntervalArray._make(lo, hi, True)
+
+
+__all__ = ["sqr_rev", "abs_rev", "pown_rev", "sqrt_rev", "exp_rev", "log_rev", "atan_rev",
+           "sin_rev", "cos_rev", "tan_rev", "mul_rev", "mul_rev_to_pair"]
