@@ -18,11 +18,12 @@ trig arguments (``test_oracle_trig_precision`` checks that both agree); the expl
 from __future__ import annotations
 
 import math
+import os
 import sys
 
 import mpmath
 import numpy as np
-from hypothesis import strategies as st
+from hypothesis import settings, strategies as st
 from mpmath import mpf
 
 from boundfit import interval as iv
@@ -32,6 +33,14 @@ MIN_NORMAL = sys.float_info.min
 INF = math.inf
 EMPTY = (INF, -INF)
 ENTIRE = (-INF, INF)
+
+
+#: BOUNDFIT_EXAMPLES=20 runs every property test with 20 times its examples (bug hunting).
+_SCALE = float(os.environ.get("BOUNDFIT_EXAMPLES", "1"))
+
+
+def examples(n: int) -> settings:
+    return settings(max_examples=max(1, int(n * _SCALE)), deadline=None)
 
 
 def steps(x: float, k: int) -> float:
@@ -136,7 +145,7 @@ def near_overflow_pair(draw):
     """Point pairs (x, y) with x*y, x/y or x+y within a relative 2**-24 of MAX."""
     x = draw(st.floats(1.0, MAX / 2) | st.floats(2.0**-1000, 1.0))
     target = MAX * (1 - draw(st.floats(0.0, 2.0**-24)))
-    y = draw(st.sampled_from([target / x, target * x, target - x]))
+    y = draw(st.sampled_from([v for v in (target / x, target * x, target - x) if v < INF]))
     sx, sy = draw(st.sampled_from([(1, 1), (1, -1), (-1, 1), (-1, -1)]))
     return ((sx * x, sx * x), sx * x), ((sy * y, sy * y), sy * y)
 

@@ -10,16 +10,16 @@ import operator
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, strategies as st
 from mpmath import mpf
 
 from boundfit import interval as iv
-from strategies import (BINARY, ORACLE, UFUNC, UNARY, assert_valid, batch, encloses,
+from strategies import (BINARY, ORACLE, UFUNC, UNARY, assert_valid, batch, encloses, examples,
                         finite_floats, is_empty, near_overflow_pair, pow_oracle, pown_oracle, show, to_array,
                         with_point)
 
-FAST = settings(max_examples=100, deadline=None)
-FEW = settings(max_examples=40, deadline=None)
+FAST = examples(100)
+FEW = examples(40)
 
 
 def check(result, inputs, points, oracle):

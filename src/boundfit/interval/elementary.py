@@ -4,7 +4,8 @@ Set-based semantics: f(X) is the hull of {f(x) : x in X and in the domain of f};
 is empty when X misses the domain entirely (sqrt([-2, -1]), log([-2, 0])).
 sqr, sqrt and pown use the exact error terms of :mod:`rounding` (sqr and sqrt are tightest,
 pown is exact up to one rounding per multiplication); exp and log widen libm by
-``rounding.LIBM_ULPS`` and are exact where the value is known exactly (exp 0 = 1, log 1 = 0).
+``rounding.LIBM_ULPS`` and keep the known signs (exp x >= 1 for x >= 0, log x >= 0 for
+x >= 1), which makes them exact at exp 0 = 1 and log 1 = 0.
 """
 
 from __future__ import annotations
@@ -43,24 +44,21 @@ def _sqrt_kernel(lo, hi):
     return rnd.sqrt_down(lo_c), rnd.sqrt_up(hi_c), empty
 
 
-def _exact_at(x, value, at, exact):
-    """Replace value by ``exact`` where x == at (a libm result known exactly)."""
-    hit = x == at
-    return np.where(hit, exact, value) if hit.any() else value
-
-
 def _exp_kernel(lo, hi):
-    low = np.maximum(rnd.libm_down(np.exp(lo)), 0.0)
-    high = rnd.libm_up(np.exp(hi))
-    return _exact_at(lo, low, 0.0, 1.0), _exact_at(hi, high, 0.0, 1.0)
+    """exp, with exp(x) >= 1 for x >= 0 and <= 1 for x <= 0 imposed on the widened libm
+    values: exact at 0, and inclusion monotone there."""
+    low = np.maximum(rnd.libm_down(np.exp(lo)), lo >= 0)
+    high = np.minimum(rnd.libm_up(np.exp(hi)), np.where(hi <= 0, 1.0, INF))
+    return low, high
 
 
 def _log_kernel(lo, hi):
     empty = hi <= 0
     low = np.where(lo <= 0, -INF, rnd.libm_down(np.log(np.maximum(lo, 0.0))))
     high = rnd.libm_up(np.log(np.maximum(hi, 0.0)))
-    low = _exact_at(lo, low, 1.0, 0.0)
-    high = _exact_at(hi, high, 1.0, 0.0)
+    # log >= 0 from 1 on and <= 0 up to 1: exact at 1 and inclusion monotone there
+    low = np.maximum(low, np.where(lo >= 1, 0.0, -INF))
+    high = np.minimum(high, np.where(hi <= 1, 0.0, INF))
     return low, high, empty
 
 

@@ -67,8 +67,8 @@ from .arithmetic import div_extended
 from .array import IntervalArray, as_interval, entire
 from .elementary import exp, log, power_down, power_up
 from .kernel import apply
-from .setops import intersect
-from .trig import _sincos_kernel, _tan_kernel
+from .setops import hull, intersect
+from .trig import cos, sin, tan
 
 INF = rnd.INF
 
@@ -196,6 +196,7 @@ def _periodic_hull(xl, xh, branches, period: int, offset: int):
     shape = np.broadcast(xl, xh).shape
 
     # lower bound: the first branch (in order) whose end may reach x.lo
+    x_safe = np.where(ok_lo, xl, 0.0)
     j0 = index(xl, ok_lo)
     sel_n = np.zeros(shape)
     sel_t = np.zeros(shape)
@@ -203,7 +204,7 @@ def _periodic_hull(xl, xh, branches, period: int, offset: int):
     for dj in (2, 1, 0, -1):
         base = (j0 + dj) * period
         for s_n, s_t, e_n, e_t in reversed(branches):
-            reach = _half_pi_multiple_plus(base + e_n, e_t, up=True) >= xl
+            reach = _compare(base + e_n, e_t, x_safe, end=True)
             sel_n = np.where(reach, base + s_n, sel_n)
             sel_t = np.where(reach, s_t, sel_t)
             found |= reach
@@ -211,6 +212,7 @@ def _periodic_hull(xl, xh, branches, period: int, offset: int):
     lo = np.where(ok_lo & found, np.maximum(xl, start), xl)
 
     # upper bound: the last branch whose start may be at or below x.hi
+    x_safe = np.where(ok_hi, xh, 0.0)
     j0 = index(xh, ok_hi)
     sel_n = np.zeros(shape)
     sel_t = np.zeros(shape)
@@ -218,7 +220,7 @@ def _periodic_hull(xl, xh, branches, period: int, offset: int):
     for dj in (-2, -1, 0, 1):
         base = (j0 + dj) * period
         for s_n, s_t, e_n, e_t in branches:
-            reach = _half_pi_multiple_plus(base + s_n, s_t, up=False) <= xh
+            reach = _compare(base + s_n, s_t, x_safe, end=False)
             sel_n = np.where(reach, base + e_n, sel_n)
             sel_t = np.where(reach, e_t, sel_t)
             found |= reach
@@ -227,18 +229,39 @@ def _periodic_hull(xl, xh, branches, period: int, offset: int):
     return lo, hi, ~(ok_lo & ok_hi)
 
 
+def _compare(n, t, x, end: bool):
+    """end: may the branch end n pi/2 + t reach x (is its upper bound >= x)? Else: may the
+    start n pi/2 + t lie at or below x (is its lower bound <= x)?
+
+    Decided from the float value v = fl(fl(n fl(pi/2)) + t) where it is farther than
+    2**-49 (|n| + |v| + |x|) from x (its error, and that of v - x, are below half that);
+    only the rest get the rigorous bound. Either answer is valid there: "yes" because it is
+    the rigorous test, "no" because then the real endpoint is on the far side of x.
+    """
+    v = n * _H1 + t
+    diff = v - x
+    margin = 2.0**-49 * (np.abs(n) + np.abs(v) + np.abs(x))
+    answer = diff > margin if end else diff < -margin
+    unsure = np.abs(diff) <= margin
+    if unsure.any():
+        n, t, x = (np.broadcast_to(a, unsure.shape)[unsure] for a in (n, t, x))
+        bound = _half_pi_multiple_plus(n, t, up=end)
+        answer[unsure] = (bound >= x) if end else (bound <= x)
+    return answer
+
+
 def _forward_miss(forward, xl, xh, cl, ch, mask):
     """Where mask: does the forward image f(x) miss c (so the preimage in x is empty)?"""
     miss = np.zeros(mask.shape, dtype=bool)
     if mask.any():
-        f_lo, f_hi = forward(xl[mask], xh[mask])[:2]
-        miss[mask] = (f_hi < cl[mask]) | (f_lo > ch[mask])
+        image = forward(IntervalArray._make(xl[mask], xh[mask], False))
+        miss[mask] = (image.hi < cl[mask]) | (image.lo > ch[mask])
     return miss
 
 
 def _sincos_rev_kernel(which: str):
     shift = 0 if which == "sin" else -1        # cos x = sin(x + pi/2)
-    forward = _sincos_kernel(which)
+    forward = sin if which == "sin" else cos
 
     def kernel(cl, ch, xl, xh):
         cl, ch, xl, xh = np.broadcast_arrays(cl, ch, xl, xh)
@@ -266,7 +289,7 @@ def _tan_rev_kernel(cl, ch, xl, xh):
     b_n, b_t = _atan_parts(ch, up=True)
     lo, hi, unproved = _periodic_hull(xl, xh, [(a_n, a_t, b_n, b_t)], 2, -1)
     empty = lo > hi
-    empty |= _forward_miss(_tan_kernel, xl, xh, cl, ch, unproved & ~empty)
+    empty |= _forward_miss(tan, xl, xh, cl, ch, unproved & ~empty)
     return lo, hi, empty
 
 
@@ -325,33 +348,40 @@ def _root_search(y, m: int, inverse: bool, up: bool):
     0 <= t < m, the root is 2**s times the root of the scaled y' = M 2**t (M 2**-t), which
     lies in (0.5, 4): its m-th power stays in a moderate range where the double-double
     product is accurate. G(r) = r**m A - B with (A, B) = (1, y') or (y', 1) is increasing
-    in r, zero at the root; a candidate is a lower bound when G(r) <= 0 is proved.
+    in r, zero at the root. The numpy.power guess gets one Newton step (from the
+    double-double residual) and the four floats around it are tried: a candidate is a lower
+    bound when G(r) <= 0 is proved (an upper bound when G(r) >= 0 is).
     """
     mant, expo = np.frexp(y)
     expo = expo.astype(np.float64)
     s = np.floor((-expo if inverse else expo) / m)
     t = (-expo if inverse else expo) - m * s
     scaled = np.ldexp(mant, (-t if inverse else t).astype(np.int64))
-    guess = np.power(scaled, (-1.0 if inverse else 1.0) / m)
-    result = np.full(y.shape, np.nan)
-    order = range(3, -4, -1) if up else range(-3, 4)
-    for k in order:
-        r = rnd.succ_n(guess, k) if k > 0 else rnd.pred_n(guess, -k)
+
+    def residual(r):
         h, l = _dd_pow(r, m)
         if inverse:
             h, e = rnd.two_prod(h, scaled)
-            l = e + l * scaled
-            d = (h - 1.0) + l
-        else:
-            d = (h - scaled) + l
-        if up:      # proved G(r) >= 0
-            lower_p = power_down(r, m)
-            proved = (d > _DD_TOL * h) | (
-                (rnd.mul_down(lower_p, scaled) >= 1.0) if inverse else (lower_p >= scaled))
-        else:       # proved G(r) <= 0
-            upper_p = power_up(r, m)
-            proved = (d < -_DD_TOL * h) | (
-                (rnd.mul_up(upper_p, scaled) <= 1.0) if inverse else (upper_p <= scaled))
+            return (h - 1.0) + (e + l * scaled), h
+        return (h - scaled) + l, h
+
+    guess = np.power(scaled, (-1.0 if inverse else 1.0) / m)
+    d, h = residual(guess)
+    guess = guess - d * guess / (m * h)             # Newton: G'(r) = m r**(m-1) A ~ m h / r
+    result = np.full(y.shape, np.nan)
+    for k in ((2, 1, 0, -1) if up else (-2, -1, 0, 1)):
+        r = rnd.succ_n(guess, k) if k > 0 else rnd.pred_n(guess, -k)
+        d, h = residual(r)
+        proved = (d > _DD_TOL * h) if up else (d < -_DD_TOL * h)
+        unsure = ~proved & (np.abs(d) <= _DD_TOL * h)
+        if unsure.any():                            # exact powers: r**m A == B
+            ru, yu = r[unsure], scaled[unsure]
+            if up:
+                p = power_down(ru, m)
+                proved[unsure] = (rnd.mul_down(p, yu) >= 1.0) if inverse else (p >= yu)
+            else:
+                p = power_up(ru, m)
+                proved[unsure] = (rnd.mul_up(p, yu) <= 1.0) if inverse else (p <= yu)
         result = np.where(proved, r, result)
     return np.ldexp(result, s.astype(np.int64))
 
@@ -454,18 +484,14 @@ def abs_rev(c: Any, x: Any = None) -> IntervalArray:
     return apply(_abs_rev_kernel, c, _entire_default(x), creates_empty=True)
 
 
-def pown_rev(c: Any, x: Any = None, n: int | None = None) -> IntervalArray:
-    """Hull of {x' in x : x'**n in c} for an integer n (IEEE 1788 pownRev).
+def pown_rev(c: Any, x: Any, n: int) -> IntervalArray:
+    """Hull of {x' in x : x'**n in c} for an integer n (IEEE 1788 pownRev); x = None is
+    the entire line.
 
-    ``pown_rev(c, n=3)`` or ``pown_rev(c, x, 3)``. n = 0: x where 1 is in c, else empty;
-    n < 0: x = 0 is outside the domain (pown_rev([0, 0], x, -1) is empty), but the hull is
-    closed: pown_rev([-inf, 0], [-1, 1], -1) = [-1, 0].
+    n = 0: x where 1 is in c, else empty. n < 0: x = 0 is outside the domain
+    (pown_rev([0, 0], x, -1) is empty) but the hull is closed:
+    pown_rev([-inf, 0], [-1, 1], -1) = [-1, 0].
     """
-    if n is None:
-        if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)):
-            x, n = None, x
-        else:
-            raise TypeError("pown_rev needs the integer exponent n")
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"pown exponent must be an integer, got {type(n).__name__}")
     return apply(_pown_rev_kernel(int(n)), c, _entire_default(x), creates_empty=True)
@@ -511,9 +537,10 @@ def tan_rev(c: Any, x: Any = None) -> IntervalArray:
 
 
 def _fix_zero_factor(b: IntervalArray, c: IntervalArray, pieces):
-    """x * 0 = 0: where b = [0, 0] and 0 is in c every x qualifies (div_extended says empty)."""
+    """x * 0 = 0: where 0 is in both b and c every x qualifies (the quotient c / b of
+    div_extended leaves b' = 0 out: [-2, 0] / [-1, 0] = [0, inf], [0, 1] / [0, 0] empty)."""
     p1, p2 = pieces
-    every = ((b.lo == 0) & (b.hi == 0) & (c.lo <= 0) & (c.hi >= 0))
+    every = ((b.lo <= 0) & (b.hi >= 0) & (c.lo <= 0) & (c.hi >= 0))
     if not np.any(every):
         return p1, p2
     every = np.broadcast_to(every, p1.shape)
@@ -524,38 +551,93 @@ def _fix_zero_factor(b: IntervalArray, c: IntervalArray, pieces):
     return IntervalArray._make(lo1, hi1, True), IntervalArray._make(lo2, hi2, True)
 
 
+def _drop_lone_point(piece: IntervalArray, point: float, in_set: np.ndarray) -> IntervalArray:
+    """piece, emptied where it is exactly [point, point] and point is not in the set.
+
+    Closed hulls bring in limit points: x = c'/b' for b' -> -inf gives the closure [0, 21]
+    of (0, 21], and exp of it the closure of (1, ...]. Where such a piece meets x only in
+    the limit point, which is proved not to belong to the preimage, the piece is dropped.
+    """
+    lone = (piece.lo == point) & (piece.hi == point) & ~np.asarray(in_set)
+    return _masked(piece, lone)
+
+
 def mul_rev_to_pair(b: Any, c: Any) -> tuple[IntervalArray, IntervalArray]:
-    """{x : x*b' in c for some b' in b} as two intervals, lower piece first (IEEE
-    mulRevToPair): the two-piece quotient c / b, with x*0 = 0 (b = [0, 0], 0 in c: entire).
+    """{x : x*b' in c for some b' in b} as two intervals (IEEE mulRevToPair): the
+    two-piece quotient c / b, entire where 0 is in both b and c (x*0 = 0). When the set is
+    one interval it is the first, the second is empty.
 
     mul_rev_to_pair([-2, 1.1], [-2.1, -0.4]) = ([-inf, -0.4/1.1], [0.2, inf]).
     """
     b, c = as_interval(b), as_interval(c)
-    return _fix_zero_factor(b, c, div_extended(c, b))
+    p1, p2 = _fix_zero_factor(b, c, div_extended(c, b))
+    swap = np.broadcast_to(p1.is_empty & ~p2.is_empty, p1.shape)
+    if swap.any():
+        p1, p2 = (IntervalArray._make(np.where(swap, p2.lo, p1.lo), np.where(swap, p2.hi, p1.hi)),
+                  IntervalArray._make(np.where(swap, p1.lo, p2.lo), np.where(swap, p1.hi, p2.hi)))
+    return p1, p2
 
 
 def mul_rev(b: Any, c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : x'*b' in c for some b' in b} (each piece of c / b meets x first)."""
+    """Hull of {x' in x : x'*b' in c for some b' in b} (each piece of c / b meets x first).
+
+    mul_rev([-2, 1.1], [-2.1, -0.4], [-1, 0.1]) = [-1, -0.4/1.1] (not [-1, 0.1]).
+    """
+    b, c = as_interval(b), as_interval(c)
     p1, p2 = mul_rev_to_pair(b, c)
-
-    def kernel(l1, h1, l2, h2, xl, xh):
-        return _hull_of_pieces(xl, xh, [(l1, h1), (l2, h2)])
-
-    # the pieces may be empty (lo > hi) on their own: pass them as bounds, not operands
-    lo1, hi1 = np.asarray(p1.lo), np.asarray(p1.hi)
-    lo2, hi2 = np.asarray(p2.lo), np.asarray(p2.hi)
     xs = _entire_default(x)
-    shape = np.broadcast_shapes(p1.shape, xs.shape)
-    xl = np.broadcast_to(xs.lo, shape)
-    xh = np.broadcast_to(xs.hi, shape)
-    with np.errstate(all="ignore"):
-        lo, hi, empty = kernel(np.broadcast_to(lo1, shape), np.broadcast_to(hi1, shape),
-                               np.broadcast_to(lo2, shape), np.broadcast_to(hi2, shape), xl, xh)
-    empty = empty | (xl > xh)
-    lo = np.where(empty, INF, lo)
-    hi = np.where(empty, -INF, hi)
-    return IntervalArray._make(lo, hi, True)
+    zero_in = (c.lo <= 0) & (c.hi >= 0)             # x' = 0 qualifies iff 0 is in c
+    return hull(_drop_lone_point(intersect(xs, p1), 0.0, zero_in),
+                _drop_lone_point(intersect(xs, p2), 0.0, zero_in))
+
+
+def _masked(a: IntervalArray, empty: np.ndarray) -> IntervalArray:
+    """a, emptied where the mask is true."""
+    empty = np.broadcast_to(empty, a.shape)
+    if not empty.any():
+        return a
+    return IntervalArray._make(np.where(empty, INF, a.lo), np.where(empty, -INF, a.hi), True)
+
+
+def _where_point(mask: np.ndarray, lo: Any, hi: Any) -> IntervalArray:
+    """[lo, hi] where the mask is true, empty elsewhere."""
+    return IntervalArray._make(np.where(mask, lo, INF), np.where(mask, hi, -INF), True)
+
+
+def pow_rev1(b: Any, c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {x' in x : x'**y in c for some y in b} (IEEE 1788 powRev1, the base).
+
+    pow's domain is x' >= 0, with 0**y = 0 only for y > 0. For x' > 0, x'**y in c iff
+    log(x') * y lies in log(c): log(x') is in mul_rev_to_pair(b, log(c)), mapped back by exp
+    (x' = 1, log x' = 0, belongs iff 1 is in c; x' = 0 iff 0 is in c and b has y > 0).
+    A valid enclosure built from log, division and exp, so some ulps wider than tightest
+    (more where |log c| is large: exp amplifies the absolute error of its argument).
+    """
+    b, c, xs = as_interval(b), as_interval(c), _entire_default(x)
+    p1, p2 = mul_rev_to_pair(b, log(c))
+    one_in = (c.lo <= 1) & (c.hi >= 1)
+    pieces = [_drop_lone_point(intersect(xs, exp(p)), 1.0, one_in) for p in (p1, p2)]
+    positive = hull(*pieces)
+    positive = _masked(positive, positive.hi <= 0)  # only x' > 0 (exp's 0 is a limit)
+    zero = (xs.lo <= 0) & (xs.hi >= 0) & (c.lo <= 0) & (c.hi >= 0) & (b.hi > 0)
+    return hull(positive, _where_point(zero, 0.0, 0.0))
+
+
+def pow_rev2(a: Any, c: Any, x: Any = None) -> IntervalArray:
+    """Hull of {y in x : a'**y in c for some a' in a} (IEEE 1788 powRev2, the exponent).
+
+    For a' > 0, a'**y in c iff y * log(a') lies in log(c): y is in
+    mul_rev_to_pair(log(a), log(c)) (y = 0 belongs iff 1 is in c); a' = 0 adds every
+    y > 0 when 0 is in c.
+    """
+    a, c, xs = as_interval(a), as_interval(c), _entire_default(x)
+    p1, p2 = mul_rev_to_pair(log(a), log(c))
+    one_in = (c.lo <= 1) & (c.hi >= 1)
+    part = hull(_drop_lone_point(intersect(xs, p1), 0.0, one_in),
+                _drop_lone_point(intersect(xs, p2), 0.0, one_in))
+    zero_base = (a.lo <= 0) & (a.hi >= 0) & (c.lo <= 0) & (c.hi >= 0) & (xs.hi > 0)
+    return hull(part, _where_point(zero_base, np.maximum(xs.lo, 0.0), xs.hi))
 
 
 __all__ = ["sqr_rev", "abs_rev", "pown_rev", "sqrt_rev", "exp_rev", "log_rev", "atan_rev",
-           "sin_rev", "cos_rev", "tan_rev", "mul_rev", "mul_rev_to_pair"]
+           "sin_rev", "cos_rev", "tan_rev", "mul_rev", "mul_rev_to_pair", "pow_rev1", "pow_rev2"]

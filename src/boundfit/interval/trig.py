@@ -107,8 +107,9 @@ def _tan_kernel(lo, hi):
                             rnd.add_up(rnd.mul_up(t_lo, t_lo), 1.0))
     high = _reduction_margin(hi, _exact_zero(hi, rnd.libm_up(t_hi), 0.0), 1,
                              rnd.add_up(rnd.mul_up(t_hi, t_hi), 1.0))
-    low = np.where(pole, -INF, low)
-    high = np.where(pole, INF, high)
+    # tan >= 0 on [0, pi/2), <= 0 on [-pi/2, 0): exact at 0 and inclusion monotone there
+    low = np.where(pole, -INF, np.where((lo >= 0) & (n_lo == 0), np.maximum(low, 0.0), low))
+    high = np.where(pole, INF, np.where((hi <= 0) & (n_hi == -1), np.minimum(high, 0.0), high))
     return low, high
 
 
@@ -116,9 +117,10 @@ _HALF_PI_UP = float(np.nextafter(np.pi / 2, INF))   # fl(pi/2) < pi/2
 
 
 def _atan_kernel(lo, hi):
-    low = np.maximum(rnd.libm_down(np.arctan(lo)), -_HALF_PI_UP)
-    high = np.minimum(rnd.libm_up(np.arctan(hi)), _HALF_PI_UP)
-    return _exact_zero(lo, low, 0.0), _exact_zero(hi, high, 0.0)
+    """atan clamped to [-pi/2, pi/2] rounded out, with its sign imposed (exact at 0)."""
+    low = np.maximum(rnd.libm_down(np.arctan(lo)), np.where(lo >= 0, 0.0, -_HALF_PI_UP))
+    high = np.minimum(rnd.libm_up(np.arctan(hi)), np.where(hi <= 0, 0.0, _HALF_PI_UP))
+    return low, high
 
 
 def sin(x: Any) -> IntervalArray:
