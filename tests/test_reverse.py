@@ -127,14 +127,15 @@ def _targets(records: list):
     return [_bound_arrays(values)]
 
 
-def _ordinal(x: np.ndarray) -> np.ndarray:
+def _ordinal(x: np.ndarray) -> list[int]:
+    """Doubles as integers in the same order, consecutive doubles one apart (-0 == +0)."""
     bits = np.ascontiguousarray(x, dtype=np.float64).view(np.int64)
-    return np.where(bits < 0, -(bits & 0x7FFF_FFFF_FFFF_FFFF), bits)
+    return np.where(bits < 0, -(bits & 0x7FFF_FFFF_FFFF_FFFF), bits).tolist()
 
 
 def _ulps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Signed ulp steps from b up to a (as floats: the differences may exceed int64)."""
-    return _ordinal(a).astype(float) - _ordinal(b).astype(float)
+    """Signed ulp steps from b up to a (Python ints: the differences may exceed int64)."""
+    return np.array([p - q for p, q in zip(_ordinal(a), _ordinal(b))], dtype=float)
 
 
 STATS: dict[str, dict] = {}
@@ -194,7 +195,7 @@ def test_itf1788_cosh_rev():
 @pytest.fixture(scope="module", autouse=True)
 def _report():
     yield
-    if STATS:
+    if STATS or RANDOM_STATS:
         _write_report()
 
 
@@ -207,10 +208,118 @@ def _write_report():
         if s["nonempty_for_empty"]:
             line += f", {s['nonempty_for_empty']} nonempty where empty is tightest"
         lines.append(line)
+    if RANDOM_STATS:
+        lines += ["", "Random inputs against mpmath (the ITF vectors are mostly exact cases):", ""]
+        for op in sorted(RANDOM_STATS):
+            s = RANDOM_STATS[op]
+            lines.append(f"{op:13s} {s['records']:4d} cases:   {s['tight']:4d} tightest, "
+                         f"{s['wider']:3d} wider (median {s['median']:.0f}, max {s['max_ulps']:.0f} ulps)")
     text = "\n".join(lines) + "\n"
     REPORT_FILE.parent.mkdir(exist_ok=True)
     REPORT_FILE.write_text(text)
     print("\n" + text)
+
+
+# --- tightness on random inputs (against mpmath) ---------------------------------------------
+
+def _float_bounds_of(lo, hi) -> tuple[float, float]:
+    return _float_down(lo), _float_up(hi)
+
+
+def _wider_ulps(result_lo, result_hi, tight_lo, tight_hi) -> float:
+    return float(max(_ulps(np.array([tight_lo]), np.array([result_lo]))[0],
+                     _ulps(np.array([result_hi]), np.array([tight_hi]))[0]))
+
+
+def _true_periodic_hull(branches, period, xl, xh):
+    """Exact hull of x intersected with the branches (mpf pairs per period index k)."""
+    lo = hi = None
+    for k0 in (int(mpmath.floor(mpf(xl) / period)), int(mpmath.floor(mpf(xh) / period))):
+        for k in range(k0 - 2, k0 + 3):
+            for s, e in branches(k):
+                a, b = max(s, mpf(xl)), min(e, mpf(xh))
+                if a <= b:
+                    lo = a if lo is None else min(lo, a)
+                    hi = b if hi is None else max(hi, b)
+    return lo, hi
+
+
+RANDOM_ALLOWED = {"sinRev": LIBM_ULPS + 1, "cosRev": LIBM_ULPS + 1, "tanRev": LIBM_ULPS + 1,
+                  "pownRev": 0, "powRev1": 2**12, "powRev2": 2**12}
+
+
+@pytest.mark.parametrize("op", sorted(RANDOM_ALLOWED))
+def test_tightness_on_random_inputs(op):
+    """Generic inputs (the ITF vectors are mostly exact cases): how far from tightest."""
+    rng = np.random.default_rng(sum(map(ord, op)))
+    n = 300
+    cases = []
+    with mpmath.workprec(300):
+        pi = mpmath.pi
+        if op in ("sinRev", "cosRev", "tanRev"):
+            if op == "tanRev":
+                c = np.sort(np.tan(rng.uniform(-1.5, 1.5, (n, 2))), axis=1)
+            else:
+                c = np.sort(rng.uniform(-1, 1, (n, 2)), axis=1)
+            x = np.sort(rng.uniform(-1, 1, (n, 2)) * 10.0 ** rng.integers(0, 7, n)[:, None], axis=1)
+            f = {"sinRev": rev.sin_rev, "cosRev": rev.cos_rev, "tanRev": rev.tan_rev}[op]
+            r = f(iv.IntervalArray(c[:, 0], c[:, 1]), iv.IntervalArray(x[:, 0], x[:, 1]))
+            inv = mpmath.atan if op == "tanRev" else mpmath.asin
+            for i in range(n):
+                a, b = inv(mpf(c[i, 0])), inv(mpf(c[i, 1]))
+                if op == "sinRev":
+                    def br(k, a=a, b=b):
+                        return [(a + 2 * k * pi, b + 2 * k * pi), (pi - b + 2 * k * pi, pi - a + 2 * k * pi)]
+                elif op == "cosRev":
+                    def br(k, a=a, b=b):
+                        return [(a + 2 * k * pi - pi / 2, b + 2 * k * pi - pi / 2),
+                                (pi / 2 - b + 2 * k * pi, pi / 2 - a + 2 * k * pi)]
+                else:
+                    def br(k, a=a, b=b):
+                        return [(a + k * pi, b + k * pi)]
+                lo, hi = _true_periodic_hull(br, pi if op == "tanRev" else 2 * pi, x[i, 0], x[i, 1])
+                cases.append((r.lo[i], r.hi[i], None if lo is None else _float_bounds_of(lo, hi)))
+        elif op == "pownRev":
+            for m in (-7, -3, -2, -1, 3, 4, 5, 12, 101):
+                y = np.concatenate([10.0 ** rng.uniform(-300, 300, 30), rng.uniform(0, 4, 10)])
+                r = rev.pown_rev(iv.IntervalArray(y, y), None, m)
+                for i, v in enumerate(y):
+                    root = mpmath.root(mpf(v), abs(m))
+                    root = 1 / root if m < 0 else root
+                    lo = -root if m % 2 == 0 else root
+                    cases.append((r.lo[i], r.hi[i], _float_bounds_of(lo, root)))
+        else:
+            y = rng.uniform(0.5, 3, n) * np.sign(rng.uniform(-1, 1, n))
+            c1 = np.exp(rng.uniform(-10, 10, n))
+            c2 = c1 * (1 + rng.uniform(0, 1e-3, n))
+            if op == "powRev1":
+                r = rev.pow_rev1(iv.IntervalArray(y, y), iv.IntervalArray(c1, c2))
+                for i in range(n):
+                    a, b = (mpf(c1[i]) ** (1 / mpf(y[i])), mpf(c2[i]) ** (1 / mpf(y[i])))
+                    cases.append((r.lo[i], r.hi[i], _float_bounds_of(min(a, b), max(a, b))))
+            else:
+                base = np.abs(y) + 1
+                r = rev.pow_rev2(iv.IntervalArray(base, base), iv.IntervalArray(c1, c2))
+                for i in range(n):
+                    la = mpmath.log(mpf(base[i]))
+                    cases.append((r.lo[i], r.hi[i], _float_bounds_of(mpmath.log(mpf(c1[i])) / la,
+                                                                     mpmath.log(mpf(c2[i])) / la)))
+    widths = []
+    for lo, hi, tight in cases:
+        if tight is None:
+            assert lo > hi, "nonempty result where the preimage is empty"
+            widths.append(0.0)
+            continue
+        assert lo <= tight[0] and hi >= tight[1], f"[{lo!r}, {hi!r}] misses {tight}"
+        widths.append(_wider_ulps(lo, hi, *tight))
+    widths = np.array(widths)
+    RANDOM_STATS[op] = dict(records=len(widths), tight=int(np.sum(widths == 0)),
+                            wider=int(np.sum(widths > 0)), max_ulps=float(widths.max()),
+                            median=float(np.median(widths)))
+    assert widths.max() <= RANDOM_ALLOWED[op], f"{op}: up to {widths.max():.0f} ulps wider"
+
+
+RANDOM_STATS: dict[str, dict] = {}
 
 
 # --- examples ---------------------------------------------------------------------------
