@@ -46,7 +46,7 @@ def examples(n: int) -> settings:
 def steps(x: float, k: int) -> float:
     """The float k steps above (k < 0: below) x."""
     for _ in range(abs(k)):
-        x = float(np.nextafter(x, INF if k > 0 else -INF))
+        x = math.nextafter(x, INF if k > 0 else -INF)
     return x
 
 
@@ -77,6 +77,7 @@ def _magnitude(lo: float, hi: float):
 
 
 finite_floats = st.one_of(
+    st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 1.0, -1.0]),   # where exact values live
     st.sampled_from(SPECIALS),
     st.floats(allow_nan=False, allow_infinity=False),
     st.floats(-10.0, 10.0),
@@ -258,6 +259,28 @@ UFUNC = {
     "mul": np.multiply, "div": np.true_divide, "pow": np.power, "minimum": np.minimum,
     "maximum": np.maximum,
 }
+
+
+def ordinal(x: float) -> int:
+    """Position of x in the ordered set of floats (-0 and +0 share 0; inf follows MAX)."""
+    bits = int(np.array(x, dtype=np.float64).view(np.int64))
+    return bits if bits >= 0 else -(bits & 0x7FFFFFFFFFFFFFFF)
+
+
+def ulps(a: float, b: float) -> int:
+    """How many float steps b lies above a."""
+    return ordinal(b) - ordinal(a)
+
+
+def round_down(v) -> float:
+    """The greatest float <= the mpf v (MAX for v > MAX)."""
+    f = float(v)                  # nearest, +-inf beyond the range
+    return math.nextafter(f, -INF) if mpf(f) > v else f
+
+
+def round_up(v) -> float:
+    f = float(v)
+    return math.nextafter(f, INF) if mpf(f) < v else f
 
 
 def encloses(lo: float, hi: float, value) -> bool:

@@ -10,13 +10,13 @@ import operator
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import example, given, strategies as st
 from mpmath import mpf
 
 from boundfit import interval as iv
 from strategies import (BINARY, ORACLE, UFUNC, UNARY, assert_valid, batch, encloses, examples,
-                        finite_floats, is_empty, near_overflow_pair, pow_oracle, pown_oracle, show, to_array,
-                        with_point)
+                        finite_floats, is_empty, near_overflow_pair, pown_oracle, show,
+                        to_array, with_point)
 
 FAST = examples(100)
 FEW = examples(40)
@@ -40,8 +40,18 @@ def unzip(items):
     return [x for x, _ in items], [p for _, p in items]
 
 
+def unzip2(items):
+    """[((x, p), (y, q)), ...] -> (xs, ps), (ys, qs)"""
+    return unzip([a for a, _ in items]), unzip([b for _, b in items])
+
+
+# near MAX, where a partial product of Dekker's algorithm overflows
+NEAR_MAX = [1.797693108074601e308, 1.7976931213412211e308, 1.7976931348623157e308]
+
+
 @pytest.mark.parametrize("name", UNARY)
 @FAST
+@example(items=[((x, x), x) for x in NEAR_MAX] + [((-x, -x), -x) for x in NEAR_MAX])
 @given(items=batch(with_point()))
 def test_unary(name, items):
     xs, ps = unzip(items)
@@ -50,9 +60,12 @@ def test_unary(name, items):
 
 @pytest.mark.parametrize("name", BINARY)
 @FAST
+@example(items=[(((x, x), x), ((y, y), y)) for x, y in [
+    (3.4943941525546395e275, 5.1445058608754395e32), (1.7976931213412211e308, 3.07067370851388e267),
+]])
 @given(items=batch(st.tuples(with_point(), with_point()) | near_overflow_pair()))
 def test_binary(name, items):
-    (xs, ps), (ys, qs) = unzip([a for a, _ in items]), unzip([b for _, b in items])
+    (xs, ps), (ys, qs) = unzip2(items)
     result = BINARY[name](to_array(xs), to_array(ys))
     check(result, list(zip(xs, ys)), list(zip(ps, qs)), ORACLE[name])
 
@@ -119,7 +132,7 @@ def test_ufunc_unary(name, items):
 @FEW
 @given(items=batch(st.tuples(with_point(), with_point())))
 def test_ufunc_binary(name, items):
-    (xs, ps), (ys, qs) = unzip([a for a, _ in items]), unzip([b for _, b in items])
+    (xs, ps), (ys, qs) = unzip2(items)
     result = UFUNC[name](to_array(xs), to_array(ys))
     check(result, list(zip(xs, ys)), list(zip(ps, qs)), ORACLE[name])
 
@@ -127,7 +140,7 @@ def test_ufunc_binary(name, items):
 @FAST
 @given(items=batch(st.tuples(with_point(), with_point())))
 def test_div_extended(items):
-    (xs, ps), (ys, qs) = unzip([a for a, _ in items]), unzip([b for _, b in items])
+    (xs, ps), (ys, qs) = unzip2(items)
     A, B = iv.div_extended(to_array(xs), to_array(ys))
     assert_valid(A)
     assert_valid(B)
@@ -144,7 +157,7 @@ def test_div_extended(items):
 @FAST
 @given(items=batch(st.tuples(with_point(), with_point())))
 def test_hull_intersect(items):
-    (xs, ps), (ys, qs) = unzip([a for a, _ in items]), unzip([b for _, b in items])
+    (xs, ps), (ys, qs) = unzip2(items)
     X, Y = to_array(xs), to_array(ys)
     H, I = iv.hull(X, Y), iv.intersect(X, Y)
     assert_valid(H)
@@ -155,29 +168,6 @@ def test_hull_intersect(items):
                 assert H.contains(point)[i], f"hull({xs[i]}, {ys[i]}) = {H[i]} misses {point}"
         if p is not None and Y.contains(p)[i]:
             assert I.contains(p)[i], f"intersect({xs[i]}, {ys[i]}) = {I[i]} misses {p}"
-
-
-@FEW
-@given(data=st.data(), m=st.integers(1, 4), k=st.integers(1, 4), n=st.integers(1, 4))
-def test_matmul(data, m, k, n):
-    def matrix(rows, cols):
-        items = data.draw(st.lists(with_point(), min_size=rows * cols, max_size=rows * cols))
-        xs, ps = unzip(items)
-        return to_array(xs).reshape(rows, cols), xs, ps
-
-    A, xa, pa = matrix(m, k)
-    B, xb, pb = matrix(k, n)
-    C = A @ B
-    assert_valid(C)
-    assert C.shape == (m, n)
-    if any(p is None for p in pa + pb):
-        return
-    with mpmath.workprec(8000):   # a sum of k products of doubles, exactly
-        for i in range(m):
-            for j in range(n):
-                exact = mpmath.fsum(mpf(pa[i * k + t]) * mpf(pb[t * n + j]) for t in range(k))
-                assert encloses(C.lo[i, j], C.hi[i, j], exact), (
-                    f"C[{i},{j}] = {C[i, j]} misses {show(exact)}")
 
 
 def test_oracle_trig_precision():

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import example, given, strategies as st
 
 from boundfit import interval as iv
 from strategies import BINARY, UNARY, batch, examples, intervals, subinterval, to_array
@@ -40,8 +40,16 @@ def assert_monotone(name, fx, fy, xs, ys):
                              f"{name}({args_y}) = {fy[i]}")
 
 
+# next to the points where a value is known exactly (0 and 1), a widened libm bound must
+# not cross that value
+EXACT_POINT_NEIGHBOURS = [((5e-324, 1.0), (0.0, 1.0)), ((-1.0, -5e-324), (-1.0, 0.0)),
+                          ((1.0000000000000002, 2.0), (1.0, 2.0)),
+                          ((0.5, 0.9999999999999999), (0.5, 1.0))]
+
+
 @pytest.mark.parametrize("name", UNARY)
 @SETTINGS
+@example(items=[(pair,) for pair in EXACT_POINT_NEIGHBOURS])
 @given(items=nested_lists(1))
 def test_unary(name, items):
     xs, ys = split(items)
@@ -58,6 +66,7 @@ def test_pown(items, n):
 
 @pytest.mark.parametrize("name", list(BINARY) + list(SETOPS))
 @SETTINGS
+@example(items=[(((5.0, 5.0), (5.0, 5.0)), pair) for pair in EXACT_POINT_NEIGHBOURS])
 @given(items=nested_lists(2))
 def test_binary(name, items):
     xs, ys = split(items)

@@ -1,17 +1,21 @@
 """Reverse operations (boundfit.interval.reverse) against the ITF1788 reverse vectors and
 mpmath.
 
-The vectors live in tests/data/itf1788_reverse.json (licences in
-tests/data/itf1788_reverse_NOTICE.txt): sqrRev, absRev, pownRev, sinRev, cosRev, tanRev,
-mulRev, mulRevToPair, powRev1, powRev2 (coshRev is not copied: boundfit has no cosh). All
-records of one op go through one vectorized call (one per exponent for pownRev; the
-one-input forms get x = entire). Every result must contain the expected set (for the
-``valid`` records, which carry the tightest result in ``tightest``, that tightest result);
-how many are tightest and how many ulps wider the others are is written to
-build/reverse_report.txt (and printed with -s), and must stay within the documented bound.
+* ITF1788: tests/data/itf1788_reverse.json (licences in tests/data/itf1788_reverse_NOTICE.txt)
+  holds the suite's sqrRev, absRev, pownRev, sinRev, cosRev, tanRev, mulRev, mulRevToPair,
+  powRev1 and powRev2 vectors (coshRev is not copied: boundfit has no cosh). All records of
+  one op go through one vectorized call (one per exponent for pownRev; the one-input forms
+  get x = entire). Every result must contain the expected set (for the ``valid`` records,
+  which carry the tightest result in ``tightest``, that tightest result) and stay within
+  the documented distance from tightest (ALLOWED_ULPS).
+* Random inputs: the ITF vectors are mostly exact cases, so generic ones are compared with
+  the tightest enclosure of the exact preimage computed by mpmath (RANDOM_ALLOWED).
+* Properties (hypothesis): for x, a float p in x and c around f(p) (mpmath, c's bounds
+  rounded outward), p must lie in f_rev(c, x) and the result in x; x up to 2**49 and of
+  any width, half-lines and entire included.
 
-The property tests draw x, a point p in x and c around f(p) (f(p) from mpmath, c's bounds
-rounded outward from it) and require p in f_rev(c, x), with x up to 2**50 and any width.
+How many results are tightest and how many ulps wider the others are is written to
+build/reverse_report.txt (and printed with -s).
 """
 
 from __future__ import annotations
@@ -37,17 +41,18 @@ REPORT_FILE = REPO_ROOT / "build" / "reverse_report.txt"
 INF = math.inf
 MAX = float(np.finfo(np.float64).max)
 
-# The most ulps a bound may be wider than tightest, per op (a regression bound; see the
-# reverse module's docstring). Roots, square roots and quotients are exact decisions.
+# Most ulps a bound may be wider than tightest (regression bounds; see reverse.py's docstring).
+_TRIG = LIBM_ULPS + 1          # the libm margin on asin/acos/atan, one final rounding
 ALLOWED_ULPS = {
     "sqrRev": 0, "absRev": 0, "pownRev": 0, "mulRev": 0, "mulRevToPair": 0,
-    "sinRev": LIBM_ULPS + 1, "cosRev": LIBM_ULPS + 1, "tanRev": LIBM_ULPS + 1,
-    # log, division, exp: the absolute error of log(c)/y is amplified by exp
-    "powRev1": 2**12, "powRev2": 2**12,
+    "sinRev": _TRIG, "cosRev": _TRIG, "tanRev": _TRIG,
+    "powRev1": 16, "powRev2": 16,      # log, division, exp
 }
+RANDOM_ALLOWED = {"sinRev": _TRIG, "cosRev": _TRIG, "tanRev": _TRIG, "pownRev": 0,
+                  "powRev1": 2**10, "powRev2": 16}
 
 
-# --- loading --------------------------------------------------------------------------------
+# --- data and float helpers ---------------------------------------------------------------
 
 def _load() -> dict[str, list]:
     grouped = defaultdict(list)
@@ -57,6 +62,7 @@ def _load() -> dict[str, list]:
 
 
 RECORDS = _load()
+ENTIRE_HEX = ["-inf", "inf"]
 
 
 def _bounds(value) -> tuple[float, float]:
@@ -78,22 +84,94 @@ def _intervals(values) -> iv.IntervalArray:
     return stacked[np.argsort(order)]
 
 
-ENTIRE_HEX = ["-inf", "inf"]
-
-UNARY = {"sqrRev": rev.sqr_rev, "absRev": rev.abs_rev, "sinRev": rev.sin_rev,
-         "cosRev": rev.cos_rev, "tanRev": rev.tan_rev}
+def _arr(pairs) -> iv.IntervalArray:
+    return iv.IntervalArray([q[0] for q in pairs], [q[1] for q in pairs])
 
 
-def _evaluate(op: str, records: list):
-    """[(lo, hi)] per result piece over all records (one piece, two for mulRevToPair)."""
+def _ordinal(x) -> list[int]:
+    """Doubles as integers in the same order, consecutive doubles one apart (-0 == +0)."""
+    bits = np.ascontiguousarray(x, dtype=np.float64).view(np.int64)
+    return np.where(bits < 0, -(bits & 0x7FFF_FFFF_FFFF_FFFF), bits).tolist()
+
+
+def _ulps(a, b) -> np.ndarray:
+    """Signed ulp steps from b up to a (Python ints: the differences may exceed int64)."""
+    return np.array([p - q for p, q in zip(_ordinal(a), _ordinal(b))], dtype=float)
+
+
+def _float_down(v) -> float:
+    """The greatest float <= the real (mpf) v; -inf below -MAX."""
+    f = float(v)
+    if f == INF:
+        return MAX
+    if f != -INF and mpf(f) > v:
+        f = float(np.nextafter(f, -INF))
+    return f
+
+
+def _float_up(v) -> float:
+    """The least float >= the real (mpf) v; +inf above MAX."""
+    f = float(v)
+    if f == -INF:
+        return -MAX
+    if f != INF and mpf(f) < v:
+        f = float(np.nextafter(f, INF))
+    return f
+
+
+# --- the report -------------------------------------------------------------------------------
+
+ITF_STATS: dict[str, dict] = {}
+RANDOM_STATS: dict[str, dict] = {}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report():
+    yield
+    if ITF_STATS or RANDOM_STATS:
+        _write_report()
+
+
+def _write_report():
+    lines = ["ITF1788 reverse vectors: results tightest / wider (max ulps a bound is wider)", ""]
+    for op in sorted(ITF_STATS):
+        s = ITF_STATS[op]
+        line = (f"{op:13s} {s['n']:4d} records: {s['tight']:4d} tightest, "
+                f"{s['wider']:3d} wider (max {s['max']:.0f} ulps)")
+        if s["surplus"]:
+            line += f", {s['surplus']} nonempty where empty is tightest"
+        lines.append(line)
+    if RANDOM_STATS:
+        lines += ["", "Random inputs against mpmath (the ITF vectors are mostly exact cases):", ""]
+        for op in sorted(RANDOM_STATS):
+            s = RANDOM_STATS[op]
+            lines.append(f"{op:13s} {s['n']:4d} cases:   {s['tight']:4d} tightest, "
+                         f"{s['wider']:3d} wider (median {s['median']:.0f}, "
+                         f"max {s['max']:.0f} ulps)")
+    text = "\n".join(lines) + "\n"
+    REPORT_FILE.parent.mkdir(exist_ok=True)
+    REPORT_FILE.write_text(text)
+    print("\n" + text)
+
+
+# --- ITF1788 vectors --------------------------------------------------------------------------
+
+UNARY_ITF = {"sqrRev": rev.sqr_rev, "absRev": rev.abs_rev, "sinRev": rev.sin_rev,
+             "cosRev": rev.cos_rev, "tanRev": rev.tan_rev}
+
+
+def _evaluate(op: str, records: list) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Bounds of each result piece (two for mulRevToPair) over all records."""
     args = [r["args_hex"] for r in records]
-    if op in UNARY:
-        c = _intervals([a[0] for a in args])
-        x = _intervals([a[1] if len(a) == 2 else ENTIRE_HEX for a in args])
-        y = UNARY[op](c, x)
+
+    def column(k, optional_at=None):
+        return _intervals([a[k] if len(a) > (optional_at or k) else ENTIRE_HEX for a in args])
+
+    if op in UNARY_ITF:
+        y = UNARY_ITF[op](column(0), column(1))
         return [(y.lo, y.hi)]
-    if op == "pownRev":
-        c = _intervals([a[0] for a in args])
+    if op == "pownRev":                 # [c, p] or [c, x, p]
+        c = column(0)
         x = _intervals([a[1] if len(a) == 3 else ENTIRE_HEX for a in args])
         exponents = np.array([a[-1] for a in args])
         lo, hi = np.empty(len(records)), np.empty(len(records))
@@ -102,48 +180,24 @@ def _evaluate(op: str, records: list):
             y = rev.pown_rev(c[sel], x[sel], int(n))
             lo[sel], hi[sel] = y.lo, y.hi
         return [(lo, hi)]
-    if op == "mulRev":
-        b = _intervals([a[0] for a in args])
-        c = _intervals([a[1] for a in args])
-        x = _intervals([a[2] if len(a) == 3 else ENTIRE_HEX for a in args])
-        y = rev.mul_rev(b, c, x)
+    if op == "mulRev":                  # [b, c] or [b, c, x]
+        y = rev.mul_rev(column(0), column(1), column(2))
         return [(y.lo, y.hi)]
     if op == "mulRevToPair":
-        b = _intervals([a[0] for a in args])
-        c = _intervals([a[1] for a in args])
-        return [(p.lo, p.hi) for p in rev.mul_rev_to_pair(b, c)]
+        return [(p.lo, p.hi) for p in rev.mul_rev_to_pair(column(0), column(1))]
     if op in ("powRev1", "powRev2"):
         f = rev.pow_rev1 if op == "powRev1" else rev.pow_rev2
-        y = f(*(_intervals([a[k] for a in args]) for k in range(3)))
+        y = f(column(0), column(1), column(2))
         return [(y.lo, y.hi)]
     raise KeyError(op)
 
 
-def _targets(records: list):
-    """Per result piece, the bounds a tight result must have (tightest where given)."""
+def _targets(records: list) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per result piece, the tightest bounds (the ``tightest`` field where given)."""
     values = [r.get("tightest_hex", r["expected_hex"]) for r in records]
     if records[0]["op"] == "mulRevToPair":
         return [_bound_arrays([v[k] for v in values]) for k in range(2)]
     return [_bound_arrays(values)]
-
-
-def _ordinal(x: np.ndarray) -> list[int]:
-    """Doubles as integers in the same order, consecutive doubles one apart (-0 == +0)."""
-    bits = np.ascontiguousarray(x, dtype=np.float64).view(np.int64)
-    return np.where(bits < 0, -(bits & 0x7FFF_FFFF_FFFF_FFFF), bits).tolist()
-
-
-def _ulps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Signed ulp steps from b up to a (Python ints: the differences may exceed int64)."""
-    return np.array([p - q for p, q in zip(_ordinal(a), _ordinal(b))], dtype=float)
-
-
-STATS: dict[str, dict] = {}
-
-
-def _summarize(op, n, tight, wider, max_ulps, empty_expected_nonempty):
-    STATS[op] = dict(records=n, tight=tight, wider=wider, max_ulps=max_ulps,
-                     nonempty_for_empty=empty_expected_nonempty)
 
 
 @pytest.mark.parametrize("op", sorted(ALLOWED_ULPS))
@@ -151,34 +205,30 @@ def test_itf1788_reverse(op):
     records = RECORDS[op]
     assert records, f"no {op} vectors in {DATA_FILE}"
     pieces = _evaluate(op, records)
-    targets = _targets(records)
     n = len(records)
     contained = np.ones(n, dtype=bool)
     wider = np.zeros(n)
-    surplus = np.zeros(n, dtype=bool)       # nonempty where the target is empty
-    for (lo, hi), (t_lo, t_hi) in zip(pieces, targets):
-        t_empty = t_lo > t_hi
-        r_empty = lo > hi
+    surplus = np.zeros(n, dtype=bool)       # nonempty where the tightest result is empty
+    for (lo, hi), (t_lo, t_hi) in zip(pieces, _targets(records)):
+        assert np.all((lo <= hi) | ((lo == INF) & (hi == -INF))), "non-canonical empty set"
+        t_empty, r_empty = t_lo > t_hi, lo > hi
         contained &= t_empty | ((lo <= t_lo) & (hi >= t_hi))
         surplus |= t_empty & ~r_empty
-        both = ~t_empty & ~r_empty
         w = np.maximum(_ulps(t_lo, lo), _ulps(hi, t_hi))
-        wider = np.maximum(wider, np.where(both, w, 0.0))
-    assert all(np.all((lo < hi) | (lo == hi) | ((lo == INF) & (hi == -INF))) for lo, hi in pieces)
+        wider = np.maximum(wider, np.where(~t_empty & ~r_empty, w, 0.0))
 
     tight = contained & ~surplus & (wider == 0)
-    loose = contained & ~tight
-    _summarize(op, n, int(tight.sum()), int(loose.sum()),
-               float(np.where(loose & ~surplus, wider, 0).max(initial=0)), int(surplus.sum()))
+    ITF_STATS[op] = dict(n=n, tight=int(tight.sum()), wider=int((contained & ~tight).sum()),
+                         max=float(np.where(contained, wider, 0).max()),
+                         surplus=int(surplus.sum()))
 
     def show(k):
-        r = records[k]
         got = ", ".join(f"[{lo[k]!r}, {hi[k]!r}]" for lo, hi in pieces)
-        return f"{r['source']}: {r['itl']}  got {got}"
+        return f"{records[k]['source']}: {records[k]['itl']}  got {got}"
 
     missing = [show(k) for k in range(n) if not contained[k]]
-    assert not missing, f"{len(missing)} of {n} {op} results do not contain the expected set:\n" \
-        + "\n".join(missing)
+    assert not missing, (f"{len(missing)} of {n} {op} results miss the expected set:\n"
+                         + "\n".join(missing))
     allowed = ALLOWED_ULPS[op]
     too_wide = [show(k) + f"  ({wider[k]:.0f} ulps wider, allowed {allowed})"
                 for k in range(n) if wider[k] > allowed]
@@ -186,53 +236,16 @@ def test_itf1788_reverse(op):
     assert not too_wide, f"{len(too_wide)} of {n} {op} results too wide:\n" + "\n".join(too_wide)
 
 
-@pytest.mark.skip(reason="coshRev: boundfit has no cosh (and so no cosh_rev); "
-                         "its 10 vectors are not copied")
+@pytest.mark.skip(reason="coshRev: boundfit has no cosh, so no cosh_rev (its 10 vectors "
+                         "are not copied)")
 def test_itf1788_cosh_rev():
     pass
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _report():
-    yield
-    if STATS or RANDOM_STATS:
-        _write_report()
+# --- tightness on random inputs ---------------------------------------------------------------
 
-
-def _write_report():
-    lines = ["ITF1788 reverse operations: results tightest / wider (max ulps wider per bound)", ""]
-    for op in sorted(STATS):
-        s = STATS[op]
-        line = (f"{op:13s} {s['records']:4d} records: {s['tight']:4d} tightest, "
-                f"{s['wider']:3d} wider (max {s['max_ulps']:.0f} ulps)")
-        if s["nonempty_for_empty"]:
-            line += f", {s['nonempty_for_empty']} nonempty where empty is tightest"
-        lines.append(line)
-    if RANDOM_STATS:
-        lines += ["", "Random inputs against mpmath (the ITF vectors are mostly exact cases):", ""]
-        for op in sorted(RANDOM_STATS):
-            s = RANDOM_STATS[op]
-            lines.append(f"{op:13s} {s['records']:4d} cases:   {s['tight']:4d} tightest, "
-                         f"{s['wider']:3d} wider (median {s['median']:.0f}, max {s['max_ulps']:.0f} ulps)")
-    text = "\n".join(lines) + "\n"
-    REPORT_FILE.parent.mkdir(exist_ok=True)
-    REPORT_FILE.write_text(text)
-    print("\n" + text)
-
-
-# --- tightness on random inputs (against mpmath) ---------------------------------------------
-
-def _float_bounds_of(lo, hi) -> tuple[float, float]:
-    return _float_down(lo), _float_up(hi)
-
-
-def _wider_ulps(result_lo, result_hi, tight_lo, tight_hi) -> float:
-    return float(max(_ulps(np.array([tight_lo]), np.array([result_lo]))[0],
-                     _ulps(np.array([result_hi]), np.array([tight_hi]))[0]))
-
-
-def _true_periodic_hull(branches, period, xl, xh):
-    """Exact hull of x intersected with the branches (mpf pairs per period index k)."""
+def _periodic_hull_exact(branches, period, xl, xh):
+    """Exact hull of [xl, xh] intersected with the branches(k) (mpf pairs) of all periods k."""
     lo = hi = None
     for k0 in (int(mpmath.floor(mpf(xl) / period)), int(mpmath.floor(mpf(xh) / period))):
         for k in range(k0 - 2, k0 + 3):
@@ -244,87 +257,108 @@ def _true_periodic_hull(branches, period, xl, xh):
     return lo, hi
 
 
-RANDOM_ALLOWED = {"sinRev": LIBM_ULPS + 1, "cosRev": LIBM_ULPS + 1, "tanRev": LIBM_ULPS + 1,
-                  "pownRev": 0, "powRev1": 2**12, "powRev2": 2**12}
+def _trig_cases(op, rng, n):
+    pi = mpmath.pi
+    if op == "tanRev":
+        c = np.sort(np.tan(rng.uniform(-1.5, 1.5, (n, 2))), axis=1)
+    else:
+        c = np.sort(rng.uniform(-1, 1, (n, 2)), axis=1)
+    x = np.sort(rng.uniform(-1, 1, (n, 2)) * 10.0 ** rng.integers(0, 7, n)[:, None], axis=1)
+    f = {"sinRev": rev.sin_rev, "cosRev": rev.cos_rev, "tanRev": rev.tan_rev}[op]
+    r = f(iv.IntervalArray(c[:, 0], c[:, 1]), iv.IntervalArray(x[:, 0], x[:, 1]))
+    inverse = mpmath.atan if op == "tanRev" else mpmath.asin
+    shift = -pi / 2 if op == "cosRev" else 0          # cos x = sin(x + pi/2)
+    for i in range(n):
+        a, b = inverse(mpf(c[i, 0])), inverse(mpf(c[i, 1]))
+        if op == "tanRev":
+            def branches(k, a=a, b=b):
+                return [(a + k * pi, b + k * pi)]
+        else:
+            def branches(k, a=a, b=b):
+                base = 2 * k * pi + shift
+                return [(base + a, base + b), (base + pi - b, base + pi - a)]
+        lo, hi = _periodic_hull_exact(branches, pi if op == "tanRev" else 2 * pi, *x[i])
+        yield r.lo[i], r.hi[i], (None if lo is None else (_float_down(lo), _float_up(hi)))
+
+
+def _pown_cases(rng):
+    for m in (-7, -3, -2, -1, 2, 3, 4, 5, 12, 101):
+        y = np.concatenate([10.0 ** rng.uniform(-300, 300, 25), rng.uniform(0, 4, 10),
+                            2.0 ** rng.integers(-1074, 1024, 5).astype(float)])
+        r = rev.pown_rev(iv.IntervalArray(y, y), None, m)
+        for i, v in enumerate(y):
+            root = mpmath.root(mpf(v), abs(m))
+            root = 1 / root if m < 0 else root
+            lo = -root if m % 2 == 0 else root
+            yield r.lo[i], r.hi[i], (_float_down(lo), _float_up(root))
+
+
+def _pow_cases(op, rng, n):
+    y = rng.uniform(0.5, 3, n) * np.sign(rng.uniform(-1, 1, n))
+    c1 = np.exp(rng.uniform(-10, 10, n))
+    c2 = c1 * (1 + rng.uniform(0, 1e-3, n))
+    c = iv.IntervalArray(c1, c2)
+    if op == "powRev1":                 # x = c**(1/y)
+        r = rev.pow_rev1(iv.IntervalArray(y, y), c)
+        for i in range(n):
+            a, b = mpf(c1[i]) ** (1 / mpf(y[i])), mpf(c2[i]) ** (1 / mpf(y[i]))
+            yield r.lo[i], r.hi[i], (_float_down(min(a, b)), _float_up(max(a, b)))
+    else:                               # y = log(c) / log(a)
+        base = np.abs(y) + 1
+        r = rev.pow_rev2(iv.IntervalArray(base, base), c)
+        for i in range(n):
+            la = mpmath.log(mpf(base[i]))
+            yield r.lo[i], r.hi[i], (_float_down(mpmath.log(mpf(c1[i])) / la),
+                                     _float_up(mpmath.log(mpf(c2[i])) / la))
 
 
 @pytest.mark.parametrize("op", sorted(RANDOM_ALLOWED))
 def test_tightness_on_random_inputs(op):
-    """Generic inputs (the ITF vectors are mostly exact cases): how far from tightest."""
     rng = np.random.default_rng(sum(map(ord, op)))
-    n = 300
-    cases = []
     with mpmath.workprec(300):
-        pi = mpmath.pi
         if op in ("sinRev", "cosRev", "tanRev"):
-            if op == "tanRev":
-                c = np.sort(np.tan(rng.uniform(-1.5, 1.5, (n, 2))), axis=1)
-            else:
-                c = np.sort(rng.uniform(-1, 1, (n, 2)), axis=1)
-            x = np.sort(rng.uniform(-1, 1, (n, 2)) * 10.0 ** rng.integers(0, 7, n)[:, None], axis=1)
-            f = {"sinRev": rev.sin_rev, "cosRev": rev.cos_rev, "tanRev": rev.tan_rev}[op]
-            r = f(iv.IntervalArray(c[:, 0], c[:, 1]), iv.IntervalArray(x[:, 0], x[:, 1]))
-            inv = mpmath.atan if op == "tanRev" else mpmath.asin
-            for i in range(n):
-                a, b = inv(mpf(c[i, 0])), inv(mpf(c[i, 1]))
-                if op == "sinRev":
-                    def br(k, a=a, b=b):
-                        return [(a + 2 * k * pi, b + 2 * k * pi), (pi - b + 2 * k * pi, pi - a + 2 * k * pi)]
-                elif op == "cosRev":
-                    def br(k, a=a, b=b):
-                        return [(a + 2 * k * pi - pi / 2, b + 2 * k * pi - pi / 2),
-                                (pi / 2 - b + 2 * k * pi, pi / 2 - a + 2 * k * pi)]
-                else:
-                    def br(k, a=a, b=b):
-                        return [(a + k * pi, b + k * pi)]
-                lo, hi = _true_periodic_hull(br, pi if op == "tanRev" else 2 * pi, x[i, 0], x[i, 1])
-                cases.append((r.lo[i], r.hi[i], None if lo is None else _float_bounds_of(lo, hi)))
+            cases = list(_trig_cases(op, rng, 300))
         elif op == "pownRev":
-            for m in (-7, -3, -2, -1, 3, 4, 5, 12, 101):
-                y = np.concatenate([10.0 ** rng.uniform(-300, 300, 30), rng.uniform(0, 4, 10)])
-                r = rev.pown_rev(iv.IntervalArray(y, y), None, m)
-                for i, v in enumerate(y):
-                    root = mpmath.root(mpf(v), abs(m))
-                    root = 1 / root if m < 0 else root
-                    lo = -root if m % 2 == 0 else root
-                    cases.append((r.lo[i], r.hi[i], _float_bounds_of(lo, root)))
+            cases = list(_pown_cases(rng))
         else:
-            y = rng.uniform(0.5, 3, n) * np.sign(rng.uniform(-1, 1, n))
-            c1 = np.exp(rng.uniform(-10, 10, n))
-            c2 = c1 * (1 + rng.uniform(0, 1e-3, n))
-            if op == "powRev1":
-                r = rev.pow_rev1(iv.IntervalArray(y, y), iv.IntervalArray(c1, c2))
-                for i in range(n):
-                    a, b = (mpf(c1[i]) ** (1 / mpf(y[i])), mpf(c2[i]) ** (1 / mpf(y[i])))
-                    cases.append((r.lo[i], r.hi[i], _float_bounds_of(min(a, b), max(a, b))))
-            else:
-                base = np.abs(y) + 1
-                r = rev.pow_rev2(iv.IntervalArray(base, base), iv.IntervalArray(c1, c2))
-                for i in range(n):
-                    la = mpmath.log(mpf(base[i]))
-                    cases.append((r.lo[i], r.hi[i], _float_bounds_of(mpmath.log(mpf(c1[i])) / la,
-                                                                     mpmath.log(mpf(c2[i])) / la)))
+            cases = list(_pow_cases(op, rng, 300))
     widths = []
     for lo, hi, tight in cases:
         if tight is None:
-            assert lo > hi, "nonempty result where the preimage is empty"
+            assert lo > hi, f"[{lo!r}, {hi!r}] where the preimage is empty"
             widths.append(0.0)
             continue
         assert lo <= tight[0] and hi >= tight[1], f"[{lo!r}, {hi!r}] misses {tight}"
-        widths.append(_wider_ulps(lo, hi, *tight))
+        widths.append(max(_ulps([tight[0]], [lo])[0], _ulps([hi], [tight[1]])[0]))
     widths = np.array(widths)
-    RANDOM_STATS[op] = dict(records=len(widths), tight=int(np.sum(widths == 0)),
-                            wider=int(np.sum(widths > 0)), max_ulps=float(widths.max()),
+    RANDOM_STATS[op] = dict(n=len(widths), tight=int(np.sum(widths == 0)),
+                            wider=int(np.sum(widths > 0)), max=float(widths.max()),
                             median=float(np.median(widths)))
     assert widths.max() <= RANDOM_ALLOWED[op], f"{op}: up to {widths.max():.0f} ulps wider"
 
 
-RANDOM_STATS: dict[str, dict] = {}
+def test_roots_at_every_binade():
+    """pown_rev and sqr_rev on y = 2**k and its neighbours for every k (subnormals, overflow
+    of 1/y included): each bound is the tightest enclosure of the exact root."""
+    k = np.arange(-1074, 1024)
+    y = np.concatenate([2.0**k, np.nextafter(2.0**k, INF), np.nextafter(2.0**k[1:], 0)])
+    c = iv.IntervalArray(y, y)
+    for m in (-3, -2, -1, 2, 3, 7):
+        r = rev.sqr_rev(c) if m == 2 else rev.pown_rev(c, None, m)
+        with mpmath.workprec(200):
+            roots = [mpmath.root(mpf(v), abs(m)) for v in y.tolist()]
+            roots = [1 / t for t in roots] if m < 0 else roots
+            lo = np.array([_float_down(t) for t in roots])
+            hi = np.array([_float_up(t) for t in roots])
+        if m % 2 == 0:                  # the hull of +-root
+            lo = -hi
+        bad = np.flatnonzero((r.lo != lo) | (r.hi != hi))
+        assert not bad.size, [(m, y[i], r[i], lo[i], hi[i]) for i in bad[:5]]
 
 
-# --- examples ---------------------------------------------------------------------------
+# --- examples and API -------------------------------------------------------------------------
 
-def I(lo, hi=None):  # noqa: E743
+def I(lo, hi=None):  # noqa: E743  (a short name for a 0-d interval)
     return iv.interval(lo, hi)
 
 
@@ -340,57 +374,63 @@ def test_examples():
     assert _same(rev.pown_rev(I(0.25, 1), I(0, 10), -2), 1, 2)
     assert rev.pown_rev(I(0, 0), None, -3).is_empty
     assert rev.pown_rev(I(2, 3), None, 0).is_empty
+    assert _same(rev.pown_rev(I(1, 3), I(-5, 7), 0), -5, 7)
     assert _same(rev.sqrt_rev(I(1, 2), I(0, 3)), 1, 3)
     assert _same(rev.exp_rev(I(1, 1)), 0, 0)
     assert _same(rev.log_rev(I(0, 0)), 1, 1)
     assert _same(rev.atan_rev(I(0, 0)), 0, 0)
     assert rev.atan_rev(I(2, 3)).is_empty
     assert _same(rev.atan_rev(I(-2, 2)), -INF, INF)
-    m = rev.mul_rev(I(-2, 1.1), I(-2.1, -0.4), I(-1, 0.1))      # -0.4/1.1 rounded up
+    m = rev.mul_rev(I(-2, 1.1), I(-2.1, -0.4), I(-1, 0.1))     # -0.4/1.1 rounded up
     assert m.lo == -1 and m.hi == np.nextafter(-0.4 / 1.1, INF) and -0.4 / 1.1 < m.hi
-    assert rev.mul_rev(I(-INF, -0.1), I(-2.1, -0.4), I(-1, 0)).is_empty   # 0 is only a limit
-    assert _same(rev.mul_rev(I(0, 0), I(-1, 1), I(3, 4)), 3, 4)
+    assert rev.mul_rev(I(-INF, -0.1), I(-2.1, -0.4), I(-1, 0)).is_empty  # 0 is only a limit
+    assert _same(rev.mul_rev(I(0, 0), I(-1, 1), I(3, 4)), 3, 4)            # x * 0 = 0
+    p = rev.pow_rev1(I(2, 2), I(4, 9))         # exp(log(c) / 2): a few ulps around [2, 3]
+    assert p.lo <= 2 and p.hi >= 3 and _ulps([2.0], p.lo)[0] <= 8 and _ulps(p.hi, [3.0])[0] <= 8
+    assert _same(rev.pown_rev(I(4, 9), I(0, INF), 2), 2, 3)   # integer exponents: tightest
+    p = rev.pow_rev2(I(2, 2), I(4, 8))         # log(c) / log(a)
+    assert p.lo <= 2 and p.hi >= 3 and _ulps([2.0], p.lo)[0] <= 8 and _ulps(p.hi, [3.0])[0] <= 8
+    assert rev.pow_rev1(I(-INF, 0), I(-INF, 0.9), I(0, 1)).is_empty       # x**y >= 1 there
+    assert rev.pown_rev(I(-INF, 0), I(0, 1), -1).is_empty     # 1/x < 0 needs x < 0
+    assert rev.log_rev(I(-INF, 0), I(-1, 0)).is_empty            # log x <= 0 needs x > 0
     assert rev.sin_rev(I(2, 3)).is_empty
     assert rev.cos_rev(I(0.5, 0.6), I(-0.5, 0.5)).is_empty
     s = rev.sin_rev(I(0, 0), I(3, 3.5))
     assert s.lo == math.pi and s.hi == np.nextafter(math.pi, INF)
+    assert _same(rev.tan_rev(I(-INF, INF), I(-100, 100)), -100, 100)
 
 
 def test_broadcasting_and_empty_operands():
     c = iv.IntervalArray([0.0, 0.5, -3.0], [1.0, 0.6, -2.0])
     x = iv.interval(-10, 10)
     for f in (rev.sqr_rev, rev.abs_rev, rev.sqrt_rev, rev.exp_rev, rev.log_rev, rev.atan_rev,
-              rev.sin_rev, rev.cos_rev, rev.tan_rev):
-        y = f(c, x)
-        assert y.shape == (3,)
+              rev.sin_rev, rev.cos_rev, rev.tan_rev, lambda c, x: rev.pown_rev(c, x, -3),
+              lambda c, x: rev.mul_rev(c, c, x), lambda c, x: rev.pow_rev1(c, c, x),
+              lambda c, x: rev.pow_rev2(c, c, x)):
+        assert f(c, x).shape == (3,)
         assert f(iv.empty(3), x).is_empty.all()
         assert f(c, iv.empty()).is_empty.all()
         assert f(c.reshape(3, 1), iv.IntervalArray([-1.0, 0.0], [1.0, 2.0])).shape == (3, 2)
-    assert rev.pown_rev(c, x, 5).shape == (3,)
-    assert rev.mul_rev(c, c, x).shape == (3,)
-    assert rev.mul_rev(iv.empty(3), c, x).is_empty.all()
     with pytest.raises(TypeError):
         rev.pown_rev(c, x, 2.5)
 
 
 def test_wide_x_spanning_many_periods():
     """The hull inside x, from the periods of x.lo and x.hi, for x of any width."""
-    c = I(0.5, 0.5)
-    for lo, hi in [(-1e6, 1e6), (0.1, 1e12), (-7.0, 7.0), (-2.0**49, 2.0**49)]:
-        y = rev.sin_rev(c, I(lo, hi))
-        assert y.lo >= lo and y.hi <= hi
+    pi = mpmath.pi
+    for lo, hi in [(-1e6, 1e6), (0.1, 1e12), (-7.0, 7.0), (-2.0**49, 2.0**49), (-3e14, 5.0)]:
+        y = rev.sin_rev(I(0.5, 0.5), I(lo, hi))
+        assert lo <= y.lo and y.hi <= hi
         with mpmath.workprec(300):
             for bound in (y.lo.item(), y.hi.item()):     # each bound is next to a solution
-                k = mpmath.nint((mpf(bound) - mpmath.pi / 6) / (2 * mpmath.pi))
-                k2 = mpmath.nint((mpf(bound) - 5 * mpmath.pi / 6) / (2 * mpmath.pi))
-                near = min(abs(mpf(bound) - mpmath.pi / 6 - 2 * k * mpmath.pi),
-                           abs(mpf(bound) - 5 * mpmath.pi / 6 - 2 * k2 * mpmath.pi))
-                assert near <= 8 * mpmath.mpf(np.spacing(abs(bound))), (lo, hi, bound)
+                b = mpf(bound)
+                near = min(abs(b - t - 2 * pi * mpmath.nint((b - t) / (2 * pi)))
+                           for t in (pi / 6, 5 * pi / 6))
+                assert near <= 4 * np.spacing(abs(bound)), (lo, hi, bound)
 
 
 def test_huge_x_falls_back_to_x():
-    x = I(2.0**60, 2.0**61)
-    assert _same(rev.sin_rev(I(0.5, 0.6), x), 2.0**60, 2.0**61)
+    assert _same(rev.sin_rev(I(0.5, 0.6), I(2.0**60, 2.0**61)), 2.0**60, 2.0**61)
     p = 2.0**60
     with mpmath.workprec(400):
         v = float(mpmath.sin(mpf(p)))
@@ -399,7 +439,7 @@ def test_huge_x_falls_back_to_x():
     assert rev.sin_rev(I(far, far), I(p, p)).is_empty        # the forward image misses c
 
 
-# --- constants and libm -----------------------------------------------------------------------
+# --- constants and libm ---------------------------------------------------------------------
 
 def test_half_pi_parts():
     with mpmath.workprec(400):
@@ -407,6 +447,20 @@ def test_half_pi_parts():
         assert mpf(rev._R_LO) <= rem <= mpf(rev._R_HI)
         assert rev._R_HI == np.nextafter(rev._R_LO, INF)
         assert mpf(rev._HALF_PI_UP) > mpmath.pi / 2 > mpf(np.nextafter(rev._HALF_PI_UP, 0))
+
+
+def test_double_double_powers_within_the_decision_margin():
+    """The root search decides r**m against c with a margin of m 2**-96: the double-double
+    powers must be well inside it (bound 14 m 2**-106, see reverse.py)."""
+    rng = np.random.default_rng(7)
+    with mpmath.workprec(400):
+        for m in (2, 3, 7, 31, 64, 255, 256, 400):
+            r = np.concatenate([rng.uniform(0.5, 4, 60), 1 - rng.integers(1, 99, 20) * 2.0**-53])
+            r = r[np.abs(m * np.log2(r)) < 790]
+            h, l = rev._dd_pow(r, m)
+            for ri, hi, li in zip(r.tolist(), h.tolist(), l.tolist()):
+                exact = mpf(ri) ** m
+                assert abs(mpf(hi) + mpf(li) - exact) <= 14 * m * mpf(2) ** -106 * exact
 
 
 def _libm_error_ulps(f_np, f_mp, x: np.ndarray) -> float:
@@ -424,8 +478,8 @@ def _libm_error_ulps(f_np, f_mp, x: np.ndarray) -> float:
 
 
 def test_asin_acos_libm_accuracy():
-    """reverse.py widens numpy's arcsin and arccos by LIBM_ULPS, as trig.py does atan; check
-    their error against mpmath (whole range, near +-1, near 0, subnormal)."""
+    """reverse.py widens numpy's arcsin and arccos by LIBM_ULPS (as trig.py does arctan):
+    their error against mpmath over [-1, 1], near +-1, near 1/sqrt 2, tiny and subnormal."""
     rng = np.random.default_rng(1788)
     x = np.concatenate([
         rng.uniform(-1, 1, 1500),
@@ -435,39 +489,25 @@ def test_asin_acos_libm_accuracy():
     ])
     x = np.clip(x, -1, 1)
     worst_asin = _libm_error_ulps(np.arcsin, mpmath.asin, x)
-    worst_acos = _libm_error_ulps(np.arccos, mpmath.acos, np.abs(x))
+    worst_acos = _libm_error_ulps(np.arccos, mpmath.acos, x)
     assert worst_asin < LIBM_ULPS and worst_acos < LIBM_ULPS, (worst_asin, worst_acos)
 
 
-# --- property tests against mpmath ------------------------------------------------------------
+# --- properties against mpmath ----------------------------------------------------------------
 
-def _float_down(v) -> float:
-    """The greatest float <= the mpf v (-MAX..MAX, or -inf)."""
-    f = float(v)
-    if f == INF:
-        return MAX
-    if mpf(f) > v:
-        f = float(np.nextafter(f, -INF))
-    return f
-
-
-def _float_up(v) -> float:
-    f = float(v)
-    if f == -INF:
-        return -MAX
-    if mpf(f) < v:
-        f = float(np.nextafter(f, INF))
-    return f
+def _prec(*xs) -> int:
+    """Bits that resolve f(p): the argument reduction of sin(2**49) and cos(1e-300) =
+    1 - 5e-601 both need more than 53 + |exponent of p| bits."""
+    return 300 + 2 * max(abs(math.frexp(float(t))[1]) for t in xs)
 
 
 @st.composite
 def _c_around(draw, v):
-    """An interval of floats containing the real v, often tight, sometimes wide."""
+    """An interval of floats containing the real v: tight, a few ulps, wide or a half-line."""
     lo, hi = _float_down(v), _float_up(v)
     kind = draw(st.sampled_from(["tight", "tight", "ulps", "wide", "half"]))
     if kind == "ulps":
-        k = draw(st.integers(0, 4))
-        for _ in range(k):
+        for _ in range(draw(st.integers(0, 4))):
             lo, hi = float(np.nextafter(lo, -INF)), float(np.nextafter(hi, INF))
     elif kind == "wide":
         w = draw(st.floats(0, 10))
@@ -477,16 +517,17 @@ def _c_around(draw, v):
     return lo, hi
 
 
-_MAGNITUDES = st.sampled_from([1.0, 10.0, 1e3, 1e6, 1e12, 2.0**49])
+_SPECIAL_POINTS = [0.0, -0.0, 1.0, -1.0, 5e-324, 1e-300, math.pi / 2, math.pi, -math.pi / 2,
+                   3 * math.pi / 2, 1e6 * math.pi]
 
 
 @st.composite
 def _x_and_point(draw, nonnegative=False):
-    """An interval x (bounded, half-line or entire) and a finite float p in it."""
-    scale = draw(_MAGNITUDES)
+    """An interval x (bounded, a point, a half-line or entire) and a finite float p in it."""
+    scale = draw(st.sampled_from([1.0, 10.0, 1e3, 1e6, 1e12, 2.0**49]))
     lower = 0.0 if nonnegative else -scale
-    p = draw(st.floats(lower, scale) | st.sampled_from(
-        [0.0, math.pi / 2, math.pi, -math.pi / 2, 1.0, -1.0]).filter(lambda t: lower <= t))
+    specials = [t for t in _SPECIAL_POINTS if lower <= t]
+    p = draw(st.floats(lower, scale) | st.sampled_from(specials))
     width = draw(st.sampled_from([0.0, 1e-12, 1e-3, 1.0, 10.0, 1e4, 1e8]))
     lo = p - width * draw(st.floats(0, 1))
     hi = p + width * draw(st.floats(0, 1))
@@ -494,58 +535,38 @@ def _x_and_point(draw, nonnegative=False):
         lo = -INF
     if draw(st.integers(0, 9)) == 0:
         hi = INF
-    if nonnegative:
-        lo = max(lo, 0.0) if draw(st.booleans()) else lo
+    if nonnegative and draw(st.booleans()):
+        lo = max(lo, 0.0)
     return (min(lo, p), max(hi, p)), p
-
-
-def _prec(*xs) -> int:
-    """Enough bits that f(p) is resolved: the argument reduction of sin(2**49) and
-    cos(1e-300) = 1 - 5e-601 both need more than 53 + |exponent of p| bits."""
-    return 300 + 2 * max(abs(math.frexp(float(t))[1]) for t in xs)
-
-
-def _unary_oracle(name):
-    f = {"sqr": lambda t: t * t, "abs": abs, "sin": mpmath.sin, "cos": mpmath.cos,
-         "tan": mpmath.tan, "atan": mpmath.atan, "sqrt": mpmath.sqrt, "exp": mpmath.exp,
-         "log": mpmath.log}[name]
-
-    def oracle(p):
-        with mpmath.workprec(_prec(p)):
-            return f(mpf(p))
-    return oracle
-
-
-UNARY_REV = {"sqr": rev.sqr_rev, "abs": rev.abs_rev, "sin": rev.sin_rev, "cos": rev.cos_rev,
-             "tan": rev.tan_rev, "atan": rev.atan_rev, "sqrt": rev.sqrt_rev,
-             "exp": rev.exp_rev, "log": rev.log_rev}
-
-
-@st.composite
-def _unary_case(draw, name):
-    nonneg = name in ("sqrt", "log")
-    x, p = draw(_x_and_point(nonnegative=nonneg))
-    if name == "log" and p == 0:
-        p = 1.0
-        x = (min(x[0], 1.0), max(x[1], 1.0))
-    if name == "exp" and abs(p) > 700:
-        p = math.copysign(700.0, p)
-        x = (min(x[0], p), max(x[1], p))
-    return x, p, draw(_c_around(_unary_oracle(name)(p)))
 
 
 def _check_points(result: iv.IntervalArray, xs, ps, cs):
     lo, hi = result.lo, result.hi
     for i, (x, p, c) in enumerate(zip(xs, ps, cs)):
         assert lo[i] <= p <= hi[i], f"x={x} c={c}: p={p!r} not in [{lo[i]!r}, {hi[i]!r}]"
-        assert x[0] <= lo[i] and hi[i] <= x[1], f"x={x} c={c}: result [{lo[i]}, {hi[i]}] not in x"
+        assert x[0] <= lo[i] and hi[i] <= x[1], f"x={x} c={c}: [{lo[i]}, {hi[i]}] not in x"
 
 
-def _arr(pairs) -> iv.IntervalArray:
-    return iv.IntervalArray([q[0] for q in pairs], [q[1] for q in pairs])
-
-
+UNARY_REV = {  # name: (reverse, exact f, domain p >= 0)
+    "sqr": (rev.sqr_rev, lambda t: t * t, False), "abs": (rev.abs_rev, abs, False),
+    "sin": (rev.sin_rev, mpmath.sin, False), "cos": (rev.cos_rev, mpmath.cos, False),
+    "tan": (rev.tan_rev, mpmath.tan, False), "atan": (rev.atan_rev, mpmath.atan, False),
+    "exp": (rev.exp_rev, mpmath.exp, False), "sqrt": (rev.sqrt_rev, mpmath.sqrt, True),
+    "log": (rev.log_rev, mpmath.log, True),
+}
 PROPERTY = settings(max_examples=25, deadline=None)
+
+
+@st.composite
+def _unary_case(draw, name):
+    _, f, nonnegative = UNARY_REV[name]
+    x, p = draw(_x_and_point(nonnegative=nonnegative))
+    if (name == "log" and p == 0) or (name == "exp" and abs(p) > 700):
+        p = 1.0
+        x = (min(x[0], p), max(x[1], p))
+    with mpmath.workprec(_prec(p)):
+        v = f(mpf(p))
+    return x, p, draw(_c_around(v))
 
 
 @pytest.mark.parametrize("name", sorted(UNARY_REV))
@@ -554,56 +575,50 @@ PROPERTY = settings(max_examples=25, deadline=None)
 def test_point_in_preimage_is_kept(name, data):
     cases = data.draw(st.lists(_unary_case(name), min_size=1, max_size=40))
     xs, ps, cs = zip(*cases)
-    _check_points(UNARY_REV[name](_arr(cs), _arr(xs)), xs, ps, cs)
+    _check_points(UNARY_REV[name][0](_arr(cs), _arr(xs)), xs, ps, cs)
 
 
-@pytest.mark.parametrize("n", [-7, -4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 8, 13])
+@st.composite
+def _pown_case(draw, n):
+    x, p = draw(_x_and_point())
+    if n < 0 and p == 0:
+        p = 1.0
+        x = (min(x[0], p), max(x[1], p))
+    with mpmath.workprec(80 * abs(n) + 200):
+        v = mpf(p) ** n
+    return x, p, draw(_c_around(v))
+
+
+@pytest.mark.parametrize("n", [-7, -4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 8, 13, 401])
 @PROPERTY
 @given(data=st.data())
 def test_pown_rev_keeps_points(n, data):
-    def case(draw):
-        x, p = draw(_x_and_point())
-        if n < 0 and p == 0:
-            p = 1.0
-            x = (min(x[0], 1.0), max(x[1], 1.0))
-        with mpmath.workprec(80 * abs(n) + 200):
-            v = mpf(p) ** n
-        return x, p, draw(_c_around(v))
-    cases = data.draw(st.lists(st.composite(case)(), min_size=1, max_size=40))
+    cases = data.draw(st.lists(_pown_case(n), min_size=1, max_size=40))
     xs, ps, cs = zip(*cases)
     _check_points(rev.pown_rev(_arr(cs), _arr(xs), n), xs, ps, cs)
 
 
 @st.composite
-def _root_case(draw):
-    """Points near exact roots and near overflow/underflow, for the exact root search."""
-    n = draw(st.sampled_from([3, 5, 7, -3, -5, 4, -6]))
+def _extreme_root_case(draw):
+    """Roots of tiny and huge values (the scaled root search, 1/y past overflow)."""
+    n = draw(st.sampled_from([3, 5, 7, -1, -3, -5, 2, 4, -6]))
     p = draw(st.floats(1e-100, 1e100) | st.sampled_from([2.0, 3.0, 1.5, 0.5, 10.0])
-             | st.floats(1e-300, 1e-200) | st.floats(1e40, 1e43))
-    p = p if draw(st.booleans()) or n % 2 == 0 else -p
-    with mpmath.workprec(2000):
+             | st.floats(1e-300, 1e-200) | st.floats(1e40, 1e43) | st.floats(1e300, MAX)
+             | st.floats(5e-324, 1e-307))
+    p = p if n % 2 == 0 or draw(st.booleans()) else -p
+    with mpmath.workprec(4000):
         v = mpf(p) ** n
     return n, p, draw(_c_around(v))
 
 
 @PROPERTY
-@given(st.lists(_root_case(), min_size=1, max_size=40))
-def test_pown_rev_roots(cases):
+@given(st.lists(_extreme_root_case(), min_size=1, max_size=40))
+def test_pown_rev_extreme_roots(cases):
     for n in {c[0] for c in cases}:
         sel = [c for c in cases if c[0] == n]
-        ps = [c[1] for c in sel]
-        cs = [c[2] for c in sel]
         xs = [(-INF, INF)] * len(sel)
-        _check_points(rev.pown_rev(_arr(cs), _arr(xs), n), xs, ps, cs)
-
-
-def test_pown_rev_exact_roots_are_points():
-    c = iv.IntervalArray([8.0, 2.0**-1074, 1.0, 3.375, 2.0**-30], [8.0, 2.0**-1074, 1.0, 3.375, 2.0**-30])
-    y = rev.pown_rev(c, iv.interval(0, INF), 3)
-    assert np.array_equal(y.lo[[0, 2, 3, 4]], [2.0, 1.0, 1.5, 2.0**-10])
-    assert np.array_equal(y.hi[[0, 2, 3, 4]], [2.0, 1.0, 1.5, 2.0**-10])
-    y = rev.pown_rev(iv.interval(0.125, 0.125), iv.interval(0, INF), -3)
-    assert _same(y, 2.0, 2.0)
+        _check_points(rev.pown_rev(_arr([c[2] for c in sel]), _arr(xs), n), xs,
+                      [c[1] for c in sel], [c[2] for c in sel])
 
 
 @st.composite
@@ -631,9 +646,9 @@ def _pow_case(draw):
     y_range, y = draw(_x_and_point())
     y = max(min(y, 50.0), -50.0)
     y_range = (min(y_range[0], y), max(y_range[1], y))
-    if p == 0 and y <= 0:
+    if p == 0 and y <= 0:                      # 0**y is defined for y > 0 only
         p = 1.0
-        x = (min(x[0], 1.0), max(x[1], 1.0))
+        x = (min(x[0], p), max(x[1], p))
     with mpmath.workprec(_prec(p, y) + 100):
         v = mpf(p) ** mpf(y) if p > 0 else mpf(0)
     return x, p, y_range, y, draw(_c_around(v))

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import rounding as rnd
 from .array import IntervalArray
-from .kernel import apply
+from .kernel import accelerated, apply
 
 INF = rnd.INF
 
@@ -105,12 +105,12 @@ def _zero_divisor_pieces(al, ah, bl, bh):
 
 def add(a: Any, b: Any) -> IntervalArray:
     """[a] + [b] = [a_lo + b_lo rounded down, a_hi + b_hi rounded up]."""
-    return apply(_add_kernel, a, b)
+    return apply(_add_kernel, a, b, accel=accelerated("add"))
 
 
 def sub(a: Any, b: Any) -> IntervalArray:
     """[a] - [b] = [a_lo - b_hi, a_hi - b_lo], rounded outward."""
-    return apply(_sub_kernel, a, b)
+    return apply(_sub_kernel, a, b, accel=accelerated("sub"))
 
 
 def neg(a: Any) -> IntervalArray:
@@ -119,7 +119,7 @@ def neg(a: Any) -> IntervalArray:
 
 def mul(a: Any, b: Any) -> IntervalArray:
     """[a] * [b]: min and max of the four bound products, rounded outward (0 * inf = 0)."""
-    return apply(_mul_kernel, a, b)
+    return apply(_mul_kernel, a, b, accel=accelerated("mul"))
 
 
 def div(a: Any, b: Any) -> IntervalArray:
@@ -127,7 +127,7 @@ def div(a: Any, b: Any) -> IntervalArray:
 
     [1, 2] / [-1, 1] is entire, [1, 2] / [0, 1] is [1, inf], x / [0, 0] is empty.
     """
-    return apply(_div_kernel, a, b, creates_empty=True)
+    return apply(_div_kernel, a, b, creates_empty=True, accel=accelerated("div"))
 
 
 def div_extended(a: Any, b: Any) -> tuple[IntervalArray, IntervalArray]:
@@ -135,7 +135,7 @@ def div_extended(a: Any, b: Any) -> tuple[IntervalArray, IntervalArray]:
 
     Where b contains 0 in its interior and a excludes 0, the set has two unbounded
     pieces, e.g. [1, 2] / [-1, 1] = [-inf, -1] and [1, inf]; elsewhere the first piece is
-    ``div(a, b)`` and the second is empty.
+    ``div(a, b)`` and the second is empty (a single piece always comes first).
     """
     return (apply(_div_piece_kernel(0), a, b, creates_empty=True),
             apply(_div_piece_kernel(1), a, b, creates_empty=True))
@@ -144,7 +144,10 @@ def div_extended(a: Any, b: Any) -> tuple[IntervalArray, IntervalArray]:
 def _div_piece_kernel(piece: int):
     def kernel(al, ah, bl, bh):
         b_has0 = (bl <= 0) & (bh >= 0)
-        pieces = _zero_divisor_pieces(al, ah, bl, bh)
+        (lo1, hi1), (lo2, hi2) = _zero_divisor_pieces(al, ah, bl, bh)
+        only_second = lo1 > hi1                  # a single piece always comes first
+        pieces = ((np.where(only_second, lo2, lo1), np.where(only_second, hi2, hi1)),
+                  (np.where(only_second, INF, lo2), np.where(only_second, -INF, hi2)))
         if piece == 0:
             lo, hi = _div_kernel(al, ah, bl, bh)[:2]
         else:

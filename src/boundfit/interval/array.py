@@ -30,7 +30,12 @@ def _as_float_bounds(value: Any, name: str, direction: int) -> np.ndarray:
         return np.array(items, dtype=np.float64).reshape(arr.shape)
     kind = arr.dtype.kind
     if kind == "f":
-        return arr.astype(np.float64, copy=False)
+        out = arr.astype(np.float64, copy=False)
+        if arr.dtype.itemsize > 8:  # long double: round outward, not to nearest
+            with np.errstate(all="ignore"):
+                off = (out > arr) if direction < 0 else (out < arr)
+                out = np.where(off, np.nextafter(out, direction * INF), out)
+        return out
     if kind in "iu":
         out = arr.astype(np.float64)
         big = np.abs(out) >= 2.0**53
@@ -200,17 +205,18 @@ class IntervalArray:
     @property
     def wid(self) -> np.ndarray:
         """Width hi - lo rounded up; NaN if empty."""
+        lo, hi = np.atleast_1d(self._lo, self._hi)
         with np.errstate(all="ignore"):
-            w = rnd.sub_up(self._hi, self._lo)
-        return np.where(self.is_empty, np.nan, w)
+            w = rnd.sub_up(hi, lo)
+        return np.where(self.is_empty, np.nan, w.reshape(self.shape))
 
     @property
     def rad(self) -> np.ndarray:
         """Radius: the least r with [mid - r, mid + r] containing the interval; NaN if empty."""
-        m = self.mid
+        m, lo, hi = np.atleast_1d(self.mid, self._lo, self._hi)
         with np.errstate(all="ignore"):
-            r = np.maximum(rnd.sub_up(m, self._lo), rnd.sub_up(self._hi, m))
-        return np.where(self.is_empty, np.nan, r)
+            r = np.maximum(rnd.sub_up(m, lo), rnd.sub_up(hi, m))
+        return np.where(self.is_empty, np.nan, r.reshape(self.shape))
 
     @property
     def mag(self) -> np.ndarray:

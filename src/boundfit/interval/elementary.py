@@ -16,7 +16,7 @@ import numpy as np
 
 from . import rounding as rnd
 from .array import IntervalArray, as_interval
-from .kernel import apply
+from .kernel import accelerated, apply
 
 INF = rnd.INF
 
@@ -106,12 +106,12 @@ def abs(x: Any) -> IntervalArray:  # noqa: A001  (the interval counterpart of ab
 
 def sqr(x: Any) -> IntervalArray:
     """X**2 as one occurrence of X: sqr([-1, 1]) = [0, 1] (while [-1,1]*[-1,1] = [-1, 1])."""
-    return apply(_sqr_kernel, x)
+    return apply(_sqr_kernel, x, accel=accelerated("sqr"))
 
 
 def sqrt(x: Any) -> IntervalArray:
     """sqrt of X intersected with [0, inf]; sqrt([-1, 4]) = [0, 2], sqrt([-2, -1]) is empty."""
-    return apply(_sqrt_kernel, x, creates_empty=True)
+    return apply(_sqrt_kernel, x, creates_empty=True, accel=accelerated("sqrt"))
 
 
 def exp(x: Any) -> IntervalArray:

@@ -8,6 +8,7 @@ empty set (+inf, -inf) wherever an operand was empty.
 
 from __future__ import annotations
 
+import os
 from typing import Any, Callable
 
 import numpy as np
@@ -16,6 +17,19 @@ from . import rounding as rnd
 from .array import IntervalArray, as_interval
 
 INF = rnd.INF
+
+try:  # one-pass C kernels, built at install where a compiler exists (see _accel.c)
+    from . import _accel
+except ImportError:  # pragma: no cover - depends on the build
+    _accel = None
+
+#: Use the C kernels where available; BOUNDFIT_PURE_NUMPY=1 forces the numpy kernels.
+USE_ACCEL = _accel is not None and os.environ.get("BOUNDFIT_PURE_NUMPY", "0") in ("", "0")
+
+
+def accelerated(name: str) -> Callable[..., None] | None:
+    """The C kernel of an operation, or None where the extension is not built."""
+    return getattr(_accel, name, None)
 
 
 def finish(lo: np.ndarray, hi: np.ndarray, empty: np.ndarray | None,
@@ -32,11 +46,14 @@ BLOCK = 1 << 13   # elements per chunk: temporaries (64 KiB) stay in cache and b
                   # the allocator's mmap threshold (128 KiB), which costs page faults
 
 
-def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = False) -> IntervalArray:
+def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = False,
+          accel: Callable[..., None] | None = None) -> IntervalArray:
     """Run ``kernel(lo1, hi1, lo2, hi2, ...)`` elementwise over broadcast operands.
 
     The kernel sees 1-d chunks of at most BLOCK elements (size-1 operands stay size 1 and
     broadcast) and returns (lo, hi), or (lo, hi, empty_mask) when ``creates_empty``.
+    ``accel(*bounds, lo, hi)``, the same operation in C, runs instead where it is built;
+    it writes empty results as (+inf, -inf).
     """
     rnd.check_rounding_mode()
     items = [as_interval(x) for x in operands]
@@ -54,6 +71,14 @@ def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = Fa
     lo = np.empty(size)
     hi = np.empty(size)
     empty = np.zeros(size, dtype=bool) if (creates_empty or may_be_empty) else None
+    if accel is not None and USE_ACCEL:
+        accel(*[np.ascontiguousarray(b) for b in bounds], lo, hi)
+        if creates_empty:
+            empty |= lo > hi
+        if may_be_empty:
+            for k in range(0, len(bounds), 2):
+                empty |= bounds[k] > bounds[k + 1]
+        return finish(lo, hi, empty, shape)
     with np.errstate(all="ignore"):
         for start in range(0, size, BLOCK):
             part = slice(start, start + BLOCK)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from .array import IntervalArray, as_interval
 
 
@@ -22,10 +24,11 @@ def matmul(a: Any, b: Any) -> IntervalArray:
     n = a2.shape[-1]
     if b2.shape[-2] != n:
         raise ValueError(f"matmul: inner dimensions differ ({a.shape} @ {b.shape})")
-    total = None
+    shape = np.broadcast_shapes(a2.shape[:-2], b2.shape[:-2]) + (a2.shape[-2], b2.shape[-1])
+    total = IntervalArray(np.zeros(shape))     # an empty sum (n = 0) is 0
     for k in range(n):
         term = a2[..., :, k:k + 1] * b2[..., k:k + 1, :]
-        total = term if total is None else total + term
+        total = term if k == 0 else total + term
     if a.ndim == 1:
         total = total[..., 0, :]
     if b.ndim == 1:

@@ -4,56 +4,70 @@
 ``f`` maps into ``c`` (``x`` defaults to the entire line). It always contains that set
 (rigour) and is usually the tightest binary64 interval, or a few ulps wider
 (see "Tightness" below). Every function is vectorized: operands broadcast like numpy
-arrays and run through :func:`kernel.apply` in chunks, with no Python loop per element.
-Empty operands give empty results.
+arrays and run through :func:`kernel.apply` in chunks (or are compositions of vectorized
+operations), with no Python loop per element. Empty operands give empty results.
 
-=====================  ==============================================================
-``sqr_rev(c, x)``      ``x`` with ``x**2 in c``: ``x`` meets ``+-sqrt(c)``
-``abs_rev(c, x)``      ``|x| in c``
-``pown_rev(c, x, n)``  ``x**n in c`` for an integer ``n`` (IEEE ``pownRev``)
-``sqrt_rev(c, x)``     ``sqrt(x) in c``: ``x`` meets ``sqr(c & [0, inf])``
-``exp_rev(c, x)``      ``x`` meets ``log(c)``
-``log_rev(c, x)``      ``x`` meets ``exp(c)``
-``sin_rev(c, x)``      ``sin x in c``, ``x`` of any width (the hull inside ``x``)
-``cos_rev(c, x)``      ``cos x in c``
-``tan_rev(c, x)``      ``tan x in c``
-``atan_rev(c, x)``     ``atan x in c``
-``mul_rev(b, c, x)``   ``x`` with ``x*b' in c`` for some ``b'`` in ``b``
-``mul_rev_to_pair``    ``(b, c)``: the same set as two intervals (lower piece first)
-=====================  ==============================================================
+======================  ===========================================================
+``sqr_rev(c, x)``       ``x**2 in c``: ``x`` meets ``+-sqrt(c)``
+``abs_rev(c, x)``       ``|x| in c``
+``pown_rev(c, x, n)``   ``x**n in c`` for an integer ``n`` (IEEE ``pownRev``)
+``sqrt_rev(c, x)``      ``sqrt(x) in c``: ``x`` meets ``sqr(c & [0, inf])``
+``exp_rev(c, x)``       ``x`` meets ``log(c)``
+``log_rev(c, x)``       ``x`` meets ``exp(c)``
+``sin_rev(c, x)``       ``sin x in c``, ``x`` of any width (the hull inside ``x``)
+``cos_rev(c, x)``       ``cos x in c``
+``tan_rev(c, x)``       ``tan x in c``
+``atan_rev(c, x)``      ``atan x in c``
+``mul_rev(b, c, x)``    ``x*b' in c`` for some ``b'`` in ``b``
+``mul_rev_to_pair``     ``(b, c)``: that set as two intervals (IEEE ``mulRevToPair``)
+``pow_rev1(b, c, x)``   ``x**y in c`` for some ``y`` in ``b`` (IEEE ``powRev1``)
+``pow_rev2(a, c, x)``   ``a'**x in c`` for some ``a'`` in ``a`` (IEEE ``powRev2``)
+======================  ===========================================================
 
 ``add`` and ``sub`` need no function of their own: the reverse of ``z = x + y`` for ``x`` is
-``intersect(x, sub(z, y))``, of ``z = x - y`` it is ``intersect(x, add(z, y))``.
+``intersect(x, sub(z, y))``, of ``z = x - y`` it is ``intersect(x, add(z, y))``. There is
+no ``cosh_rev`` (boundfit has no cosh).
 
 How the results are made rigorous
 ---------------------------------
-* Two-piece preimages (sqr, abs, even powers, mul) are intersected with ``x`` piece by
-  piece before the hull is taken, so ``sqr_rev([1, 4], [0, 5]) = [1, 2]``, not ``[-2, 2]``.
-* Roots in ``pown_rev`` are exact decisions, not libm: a candidate root ``r`` (from
-  ``numpy.power`` after an exact scaling by a power of two) is accepted as a lower bound
-  only when ``r**n <= c`` is *proved*, by binary powering in double-double arithmetic
-  (relative error below ``2**-98``, decided against a margin of ``2**-90``) or by
-  ``elementary.power_up`` (which decides exact powers such as ``2**3 = 8``). The result is
-  the tightest float enclosure of the root unless no candidate could be proved, where an
-  ``exp(log(c) / n)`` enclosure (libm with ``LIBM_ULPS`` margins) is used instead.
+* Two-piece preimages (sqr, abs, even powers, mul, pow) are intersected with ``x`` piece
+  by piece before the hull is taken: ``sqr_rev([1, 4], [0, 5]) = [1, 2]``, not ``[-2, 2]``.
+  A piece that meets ``x`` only in a limit point of the closed hull, proved not to be in
+  the set, is dropped: ``mul_rev([-inf, -0.1], [-2.1, -0.4], [-1, 0])`` is empty
+  (``x = c'/b'`` tends to 0 as ``b' -> -inf`` but never reaches it).
+* Roots (``pown_rev``, ``sqr_rev``) are exact decisions, not libm: a candidate root ``r``
+  (``numpy.power`` after an exact scaling by a power of two, one Newton step) is accepted
+  as a lower bound only when ``r**n <= c`` is *proved*, by binary powering in
+  double-double arithmetic (relative error below ``14 n 2**-106``, decided against a
+  margin of ``n 2**-96``) or, in the near-exact cases, by ``elementary.power_up`` (which
+  decides exact powers such as ``2**3 = 8``). For ``|n| > 400`` (or if no candidate is proved) an
+  ``exp(log(c) / n)`` enclosure with libm margins is used instead.
 * sin, cos, tan: the preimage of ``c`` is a union of branches ``[N pi/2 + T, N' pi/2 + T']``
   repeating with the period, where ``T`` is an asin, acos or atan value of magnitude at most
-  ``pi/4`` (asin(v) = pi/2 - acos(v) for v > 1/sqrt 2, and so on), from libm widened by
-  ``LIBM_ULPS`` ulps (asin/acos/atan are checked against mpmath in tests/test_reverse.py).
-  ``N pi/2`` is enclosed from a three-part pi/2 (``fl(pi/2)`` plus a bracketed remainder:
-  ``N fl(pi/2)`` is exact via TwoProduct), added to ``T`` with one final outward rounding.
-  For each end of ``x`` the branches of the period holding it and of its neighbours are
-  enclosed; the lower bound is the start of the first branch that can reach ``x.lo`` (the
-  upper bound mirrors). An interval ``x`` spanning many periods costs the same.
+  ``pi/4`` (asin(v) = pi/2 - acos(v) for v > 1/sqrt 2, atan(v) = pi/2 - atan(1/v) for v > 1,
+  and so on), from numpy widened by ``LIBM_ULPS`` ulps (arcsin/arccos are measured against
+  mpmath in tests/test_reverse.py, arctan in the libm accuracy tests). ``N pi/2`` is
+  enclosed from a three-part pi/2 (``fl(pi/2)`` plus a bracketed remainder; ``N fl(pi/2)``
+  is exact via TwoProduct) and added to ``T`` with one final outward rounding. For each end
+  of ``x`` the branches of the period holding it and of its neighbours are considered: the
+  lower bound is the start of the first branch that can reach ``x.lo`` (the upper bound
+  mirrors), so an ``x`` spanning any number of periods costs the same.
 * An end of ``x`` that is infinite or of magnitude ``>= 2**50`` (where the period index is
   not proved, as in trig.py) is kept as it is; the result is then emptied only when the
   forward image ``f(x)`` misses ``c``.
+* exp_rev, log_rev, sqrt_rev, pow_rev1 and pow_rev2 are compositions of the rigorous
+  forward operations (``pow_rev1``: ``exp(mul_rev(b, log c))``; ``pow_rev2``:
+  ``mul_rev(log a, log c)``), plus the points 0 and 1 of pow's domain handled exactly.
 
-Tightness (binary64, measured on the ITF1788 reverse vectors, tests/test_reverse.py):
-sqr, abs, pown, sqrt, mul give the tightest result (up to one ulp where the error-free
-transformations of :mod:`rounding` do not apply: values below ``2**-960`` or above
-``2**995``); sin, cos, tan and atan are up to ``LIBM_ULPS + 1`` ulps wider, exp and log
-inherit the widening of the forward functions.
+Tightness (binary64; measured by tests/test_reverse.py, reported in
+build/reverse_report.txt): sqr, abs, pown (``|n| <= 400``), mul and mulRevToPair give the
+tightest result (mul inherits div_extended: one ulp beyond the error-free range,
+``2**-960`` to ``2**995``); sin, cos, tan are at most ``LIBM_ULPS + 1`` ulps wider (the libm
+margin on ``T``, and only where the bound is not an end of ``x``); atan, exp and log
+inherit the ``LIBM_ULPS`` widening of tan, log and exp; pow_rev2 is a few ulps wider
+(log, log, division), pow_rev1 more where ``|log c|`` is large, since exp turns the
+absolute error of ``log(c) / y`` into a relative one (median 9, max 69 ulps for
+``|log c| <= 10``; about ``|log c|`` times a few ulps in general).
 """
 
 from __future__ import annotations
@@ -295,11 +309,16 @@ def _tan_rev_kernel(cl, ch, xl, xh):
 
 # --- roots for pown_rev -------------------------------------------------------------------
 
-_DD_TOL = 2.0**-90          # decision margin of the double-double powers (error < 2**-98)
+# Each double-double product below has a relative error under 7 * 2**-106 (Joldes, Muller,
+# Popescu 2017, DWTimesDW1); in r**m an error in a partial power is raised to at most the
+# m-th power, so r**m is within about 14 m 2**-106 relative. Decisions need a margin of
+# m * 2**-96, 64 times that.
+_DD_TOL_PER_N = 2.0**-96
 _DD_MAX_N = 400             # scaled powers stay within [2**-800, 2**800]
 
 
 def _dd_mul(ah, al, bh, bl):
+    """(ah + al)(bh + bl) in double-double (DWTimesDW1, al*bl dropped)."""
     p, e = rnd.two_prod(ah, bh)
     e = e + (ah * bl + al * bh)
     h = p + e
@@ -326,15 +345,25 @@ def _root(y, m: int, inverse: bool, up: bool):
     special = np.where(zero, INF if inverse else 0.0, np.where(inf, 0.0 if inverse else INF, 0.0))
     is_special = zero | inf
     safe = np.where(is_special, 1.0, y)
-    if m == 1:
-        if not inverse:
-            value = safe
-        else:
+    if m == 1 and not inverse:
+        value = safe
+    elif m <= 2 and (m == 1) == inverse:
+        # 1/y and sqrt(y) are tightest where the error-free transformations apply; the
+        # rest (|y| beyond 2**+-900) goes through the scaled search
+        if inverse:
             value = rnd.div_up(1.0, safe) if up else rnd.div_down(1.0, safe)
-    elif m == 2 and not inverse:
-        value = rnd.sqrt_up(safe) if up else rnd.sqrt_down(safe)
+        else:
+            value = rnd.sqrt_up(safe) if up else rnd.sqrt_down(safe)
+        extreme = (safe < 2.0**-900) | (safe > 2.0**900)
+        if extreme.any():
+            value = value.copy()
+            found = _root_search(safe[extreme], m, inverse, up)
+            value[extreme] = np.where(np.isnan(found), value[extreme], found)
     else:
-        value = _root_search(safe, m, inverse, up) if m <= _DD_MAX_N else np.full(safe.shape, np.nan)
+        if m <= _DD_MAX_N:
+            value = _root_search(safe, m, inverse, up)
+        else:
+            value = np.full(safe.shape, np.nan)
         failed = np.isnan(value)
         if failed.any():
             value = np.where(failed, _root_via_log(safe, m, inverse, up), value)
@@ -345,12 +374,13 @@ def _root_search(y, m: int, inverse: bool, up: bool):
     """The tightest float bound of the root among candidates, each proved; NaN if none.
 
     y = M 2**E (M in [0.5, 1)); with E = m s + t (direct) or -E = m s + t (inverse),
-    0 <= t < m, the root is 2**s times the root of the scaled y' = M 2**t (M 2**-t), which
-    lies in (0.5, 4): its m-th power stays in a moderate range where the double-double
-    product is accurate. G(r) = r**m A - B with (A, B) = (1, y') or (y', 1) is increasing
-    in r, zero at the root. The numpy.power guess gets one Newton step (from the
-    double-double residual) and the four floats around it are tried: a candidate is a lower
-    bound when G(r) <= 0 is proved (an upper bound when G(r) >= 0 is).
+    0 <= t < m, the root is 2**s times the root of the scaled y' = M 2**t (M 2**-t); that
+    root lies in (0.5, 4), so its m-th power stays in a moderate range where the
+    double-double products are accurate (see _DD_TOL_PER_N). G(r) = r**m A - B with
+    (A, B) = (1, y') or (y', 1) is increasing in r, zero at the root. The numpy.power
+    guess gets one Newton step (from the double-double residual) and the four floats
+    around it are tried: a candidate is a lower bound when G(r) <= 0 is proved (an upper
+    bound when G(r) >= 0 is).
     """
     mant, expo = np.frexp(y)
     expo = expo.astype(np.float64)
@@ -368,12 +398,13 @@ def _root_search(y, m: int, inverse: bool, up: bool):
     guess = np.power(scaled, (-1.0 if inverse else 1.0) / m)
     d, h = residual(guess)
     guess = guess - d * guess / (m * h)             # Newton: G'(r) = m r**(m-1) A ~ m h / r
+    tol = m * _DD_TOL_PER_N
     result = np.full(y.shape, np.nan)
     for k in ((2, 1, 0, -1) if up else (-2, -1, 0, 1)):
         r = rnd.succ_n(guess, k) if k > 0 else rnd.pred_n(guess, -k)
         d, h = residual(r)
-        proved = (d > _DD_TOL * h) if up else (d < -_DD_TOL * h)
-        unsure = ~proved & (np.abs(d) <= _DD_TOL * h)
+        proved = (d > tol * h) if up else (d < -tol * h)
+        unsure = ~proved & (np.abs(d) <= tol * h)
         if unsure.any():                            # exact powers: r**m A == B
             ru, yu = r[unsure], scaled[unsure]
             if up:
@@ -383,7 +414,14 @@ def _root_search(y, m: int, inverse: bool, up: bool):
                 p = power_up(ru, m)
                 proved[unsure] = (rnd.mul_up(p, yu) <= 1.0) if inverse else (p <= yu)
         result = np.where(proved, r, result)
-    return np.ldexp(result, s.astype(np.int64))
+    # 2**s r is exact unless it overflows or is subnormal (only 1/y gets there); then the
+    # exact scaling back says on which side of 2**s r the rounded value fell
+    s = s.astype(np.int64)
+    out = np.ldexp(result, s)
+    back = np.ldexp(out, -s)
+    if up:
+        return np.where(back < result, rnd.succ(out), out)
+    return np.where(back > result, np.maximum(rnd.pred(out), 0.0), out)
 
 
 def _root_via_log(y, m: int, inverse: bool, up: bool):
@@ -400,6 +438,15 @@ def _root_via_log(y, m: int, inverse: bool, up: bool):
     return _exact_at(q, np.maximum(rnd.libm_down(np.exp(q)), 0.0), 0.0, 1.0)
 
 
+def _odd_root(v, m: int, up: bool):
+    """A bound of the real m-th root of v for odd m: -root(-v) for v < 0."""
+    out = np.empty(v.shape)
+    neg = v < 0
+    out[~neg] = _root(v[~neg], m, False, up)
+    out[neg] = -_root(-v[neg], m, False, not up)
+    return out
+
+
 def _pown_rev_kernel(n: int):
     m = abs(n)
 
@@ -409,11 +456,8 @@ def _pown_rev_kernel(n: int):
             miss = (cl > 1.0) | (ch < 1.0)
             return xl, xh, miss
         if n > 0 and n % 2 == 1:                    # odd: increasing bijection
-            lo = np.where(cl >= 0, _root(np.abs(cl), m, False, False),
-                          -_root(np.abs(cl), m, False, True))
-            hi = np.where(ch >= 0, _root(np.abs(ch), m, False, True),
-                          -_root(np.abs(ch), m, False, False))
-            lo, hi = np.maximum(lo, xl), np.minimum(hi, xh)
+            lo = np.maximum(_odd_root(cl, m, up=False), xl)
+            hi = np.minimum(_odd_root(ch, m, up=True), xh)
             return lo, hi, lo > hi
         if n > 0:                                   # even: |x| in root(c & [0, inf])
             c0 = np.maximum(cl, 0.0)
@@ -427,12 +471,15 @@ def _pown_rev_kernel(n: int):
         r_lo = np.where(pos, _root(np.maximum(ch, 0.0), m, True, False), INF)
         r_hi = np.where(pos, _root(np.maximum(cl, 0.0), m, True, True), -INF)
         if m % 2 == 0:
-            return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
-        # odd m: negative values y in [c.lo, min(c.hi, 0)] come from x = -(-y)**(-1/m)
-        neg = cl < 0
-        n_lo = np.where(neg, -_root(-np.minimum(ch, 0.0), m, True, True), INF)
-        n_hi = np.where(neg, -_root(np.where(neg, -cl, 0.0), m, True, False), -INF)
-        return _hull_of_pieces(xl, xh, [(n_lo, n_hi), (r_lo, r_hi)])
+            pieces = [(-r_hi, -r_lo), (r_lo, r_hi)]
+        else:   # odd m: negative values y in [c.lo, min(c.hi, 0)] from x = -(-y)**(-1/m)
+            neg = cl < 0
+            n_lo = np.where(neg, -_root(-np.minimum(ch, 0.0), m, True, True), INF)
+            n_hi = np.where(neg, -_root(np.where(neg, -cl, 0.0), m, True, False), -INF)
+            pieces = [(n_lo, n_hi), (r_lo, r_hi)]
+        lo, hi, empty = _hull_of_pieces(xl, xh, pieces)
+        # x = 0 is outside the domain; [0, 0] can only be the limit of the closed hull
+        return lo, hi, empty | ((lo == 0) & (hi == 0))
 
     return kernel
 
@@ -440,8 +487,8 @@ def _pown_rev_kernel(n: int):
 # --- simple kernels ---------------------------------------------------------------------
 
 def _sqr_rev_kernel(cl, ch, xl, xh):
-    r_lo = rnd.sqrt_down(np.maximum(cl, 0.0))
-    r_hi = rnd.sqrt_up(np.maximum(ch, 0.0))
+    r_lo = _root(np.maximum(cl, 0.0), 2, False, False)
+    r_hi = _root(np.maximum(ch, 0.0), 2, False, True)
     r_lo = np.where(ch < 0, INF, r_lo)
     return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
 
@@ -508,8 +555,10 @@ def exp_rev(c: Any, x: Any = None) -> IntervalArray:
 
 
 def log_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : log(x') in c} = x intersected with exp(c)."""
-    return intersect(_entire_default(x), exp(c))
+    """Hull of {x' in x : log(x') in c} = x intersected with exp(c) (empty where that is
+    [0, 0]: x' = 0 is outside log's domain, only the limit of exp(-inf))."""
+    r = intersect(_entire_default(x), exp(c))
+    return _masked(r, (r.lo == 0) & (r.hi == 0))
 
 
 def atan_rev(c: Any, x: Any = None) -> IntervalArray:

@@ -65,6 +65,9 @@ def _sincos_kernel(which: str):
         full |= ~np.isfinite(lo) | ~np.isfinite(hi)
         high = np.where(full | _boundaries_between(n_lo, n_hi, top), 1.0, high)
         low = np.where(full | _boundaries_between(n_lo, n_hi, bottom), -1.0, low)
+        if which == "sin":  # sin >= 0 on [0, pi], <= 0 on [-pi, 0]: exact and monotone at 0
+            low = np.where((lo >= 0) & (n_hi <= 1) & ~full, np.maximum(low, 0.0), low)
+            high = np.where((hi <= 0) & (n_lo >= -2) & ~full, np.minimum(high, 0.0), high)
         return _clamp_unit(low, high)
 
     return kernel

@@ -1,0 +1,95 @@
+"""Tightness on point intervals: results are as narrow as the rounding model promises.
+
++, -, *, /, sqr, sqrt: the tightest enclosure, [round_down(exact), round_up(exact)] (at
+most one ulp wide). Documented exception (docs/rounding.md): where Dekker's product is not
+valid, i.e. a nonzero operand, product, quotient or square root below 2**-960 or above 2**995
+in magnitude, each bound may be one ulp further out.
+
+exp, log, sin, cos, tan, atan: libm widened by LIBM_ULPS on each side, so at most
+2*LIBM_ULPS + 1 ulps wide. Overflow and underflow need no exception: ulps are counted as
+steps between neighbouring floats, with +inf the step after MAX and 0 the step after the
+smallest negative subnormal. Documented exception: trig arguments |x| >= REDUCTION_LIMIT
+(2**20) get an extra absolute margin REDUCTION_ERROR (2**-100; tan: times 1 + tan**2) for
+libm's argument reduction.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+from mpmath import mpf
+
+from boundfit import interval as iv
+from boundfit.interval import trig
+from boundfit.interval.rounding import LIBM_ULPS
+from strategies import (BINARY, INF, MAX, ORACLE, UNARY, batch, examples, finite_floats,
+                        round_down, round_up, ulps)
+
+SETTINGS = examples(100)
+EDGE_LOW, EDGE_HIGH = 2.0**-960, 2.0**995
+REDUCTION_LIMIT = getattr(trig, "REDUCTION_LIMIT", INF)
+REDUCTION_ERROR = getattr(trig, "REDUCTION_ERROR", 0.0)
+
+
+def edge(*values) -> bool:
+    return any(v != 0 and not EDGE_LOW <= abs(v) <= EDGE_HIGH for v in values)
+
+
+def assert_tightest(lo, hi, exact, slack: int, what: str):
+    want_lo, want_hi = round_down(exact), round_up(exact)
+    assert 0 <= ulps(lo, want_lo) <= slack and 0 <= ulps(want_hi, hi) <= slack, (
+        f"{what} = [{lo!r}, {hi!r}], tightest [{want_lo!r}, {want_hi!r}]")
+
+
+TIGHT_UNARY = ["neg", "abs", "sqr", "sqrt", "recip"]
+TIGHT_BINARY = ["add", "sub", "mul", "div", "minimum", "maximum"]
+
+
+@pytest.mark.parametrize("name", TIGHT_UNARY)
+@SETTINGS
+@given(xs=batch(finite_floats))
+def test_tight_unary(name, xs):
+    result = UNARY[name](iv.IntervalArray(xs))
+    for x, lo, hi in zip(xs, result.lo, result.hi):
+        exact = ORACLE[name](x)
+        if exact is None:
+            continue
+        slack = 1 if name in ("sqr", "sqrt", "recip") and edge(x, exact) else 0
+        assert_tightest(lo, hi, exact, slack, f"{name}({x!r})")
+
+
+@pytest.mark.parametrize("name", TIGHT_BINARY)
+@SETTINGS
+@given(pairs=batch(st.tuples(finite_floats, finite_floats)))
+def test_tight_binary(name, pairs):
+    xs, ys = [x for x, _ in pairs], [y for _, y in pairs]
+    result = BINARY[name](iv.IntervalArray(xs), iv.IntervalArray(ys))
+    for x, y, lo, hi in zip(xs, ys, result.lo, result.hi):
+        exact = ORACLE[name](x, y)
+        if exact is None:
+            continue
+        slack = 1 if name in ("mul", "div") and edge(x, y, exact) else 0
+        assert_tightest(lo, hi, exact, slack, f"{name}({x!r}, {y!r})")
+
+
+LIBM = ["exp", "log", "sin", "cos", "tan", "atan"]
+
+
+@pytest.mark.parametrize("name", LIBM)
+@SETTINGS
+@given(xs=batch(finite_floats))
+def test_libm_width(name, xs):
+    result = UNARY[name](iv.IntervalArray(xs))
+    for x, lo, hi in zip(xs, result.lo, result.hi):
+        if name == "log" and x <= 0:
+            continue
+        width = ulps(lo, hi)
+        if name in ("sin", "cos", "tan") and abs(x) >= REDUCTION_LIMIT:
+            t = ORACLE[name](x)
+            slope = 1 + t * t if name == "tan" else 1
+            spacing = mpf(math.ulp(min(float(abs(t)), MAX)))
+            allowed = 2 * REDUCTION_ERROR * slope + (2 * LIBM_ULPS + 3) * spacing
+            assert mpf(float(hi)) - mpf(float(lo)) <= allowed, f"{name}({x!r}) = [{lo!r}, {hi!r}]"
+        else:
+            assert 0 <= width <= 2 * LIBM_ULPS + 1, f"{name}({x!r}) = [{lo!r}, {hi!r}]: {width} ulps"
