@@ -87,7 +87,6 @@ finite_floats = st.one_of(
     _magnitude(0.0, MIN_NORMAL),            # subnormal
     _near_half_pi_multiple(),
 )
-bounds = finite_floats | st.sampled_from([-INF, INF])
 
 
 def _ordered(pair):

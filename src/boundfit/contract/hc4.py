@@ -1,0 +1,159 @@
+"""Forward-backward contraction (HC4-revise) of boxes against f(t_k, p) in [y_k].
+
+For every box and every measurement at once (arrays of shape (B, N)):
+
+1. forward: evaluate every node of the model's graph in interval arithmetic;
+2. intersect each output node with its target interval [y_k];
+3. backward: from the outputs to the leaves, narrow each node's arguments with the reverse
+   rule of its operation (z = x + y gives x in z - y, z = x * y gives x in mul_rev(y, z, x),
+   z = sqrt(x) gives x in sqrt_rev(z, x), ...), intersecting with what they were.
+
+Every rule keeps every point of the constraint's solution set (the reverse operations are
+rigorous), so a contraction never removes a feasible point. The N per-measurement results
+for a parameter are then intersected (or q-relaxed intersected, to tolerate outliers) into
+the box's new bounds; iterating to a fixpoint narrows further.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from .. import interval as iv
+from ..expr.evaluate import evaluate
+from ..expr.graph import Graph
+from ..expr.model import Model, as_boxes
+
+
+def _backward(op: str, attr: Any, z, x, y):
+    """Narrowed (x, y) for z = op(x[, y]); y is None for unary operations."""
+    if op == "add":
+        return iv.intersect(x, z - y), iv.intersect(y, z - x)
+    if op == "sub":
+        return iv.intersect(x, z + y), iv.intersect(y, x - z)
+    if op == "mul":
+        x = iv.mul_rev(y, z, x)
+        return x, iv.mul_rev(x, z, y)
+    if op == "div":
+        x = iv.intersect(x, z * y)
+        return x, iv.mul_rev(z, x, y)
+    if op == "pow":
+        x = iv.pow_rev1(y, z, x)
+        return x, iv.pow_rev2(x, z, y)
+    if op == "neg":
+        return iv.intersect(x, -z), None
+    if op == "pown":
+        return iv.pown_rev(z, x, attr), None
+    unary = {"sqr": iv.sqr_rev, "sqrt": iv.sqrt_rev, "exp": iv.exp_rev, "log": iv.log_rev,
+             "sin": iv.sin_rev, "cos": iv.cos_rev, "tan": iv.tan_rev, "atan": iv.atan_rev,
+             "abs": iv.abs_rev}
+    return unary[op](z, x), None
+
+
+def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any]) -> tuple[dict, np.ndarray]:
+    """One forward-backward sweep.
+
+    ``leaves``: name -> value (IntervalArray or floats), broadcasting together (e.g. params
+    (B, 1), inputs (1, N)); ``targets``: one interval (array) per output. Returns the
+    narrowed interval leaves (broadcast to the full (B, N) shape) and the mask of
+    (box, measurement) pairs proved infeasible.
+    """
+    values = evaluate(graph, leaves, interval=True)
+    shape = np.broadcast_shapes(*(np.shape(v.lo) if isinstance(v, iv.IntervalArray) else np.shape(v)
+                                  for v in values), *(iv.as_interval(t).shape for t in targets))
+    infeasible = np.zeros(shape, dtype=bool)
+    for out, target in zip(graph.outputs, targets):
+        values[out] = iv.intersect(values[out], target)
+        infeasible |= values[out].is_empty
+    for i in range(len(graph.nodes) - 1, -1, -1):
+        node = graph.nodes[i]
+        if not node.args:
+            continue
+        x = values[node.args[0]]
+        y = values[node.args[1]] if len(node.args) > 1 else None
+        new_x, new_y = _backward(node.op, node.attr, values[i], x, y)
+        values[node.args[0]] = new_x
+        infeasible |= new_x.is_empty
+        if new_y is not None:
+            values[node.args[1]] = new_y
+            infeasible |= new_y.is_empty
+    narrowed = {}
+    for k, node in enumerate(graph.nodes):
+        if node.op in ("input", "param") and isinstance(leaves[node.attr], iv.IntervalArray):
+            v = iv.as_interval(values[k])
+            lo = np.where(infeasible, np.inf, np.broadcast_to(v.lo, shape))
+            hi = np.where(infeasible, -np.inf, np.broadcast_to(v.hi, shape))
+            narrowed[node.attr] = iv.IntervalArray._make(lo, hi)
+    return narrowed, infeasible
+
+
+def intersect_over(x: iv.IntervalArray, axis: int = -1) -> iv.IntervalArray:
+    """The intersection of the intervals along an axis (empty if any is empty)."""
+    lo, hi = x.lo.max(axis=axis), x.hi.min(axis=axis)
+    empty = (lo > hi) | x.is_empty.any(axis=axis)
+    return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
+
+
+@dataclass
+class Contraction:
+    """Result of :func:`contract`: narrowed boxes, and narrowed interval inputs."""
+
+    boxes: iv.IntervalArray          # (B, n); empty rows are proved infeasible
+    inputs: dict                     # name -> (B, N) narrowed interval inputs
+    iterations: int
+
+    @property
+    def infeasible(self) -> np.ndarray:
+        return self.boxes.is_empty.any(axis=1)
+
+
+def contract(model: Model, boxes: Any, inputs: dict[str, Any], y_lo: Any, y_hi: Any,
+             max_iter: int = 10, ratio: float = 0.01) -> Contraction:
+    """Contract B boxes against all N measurements y_k in [y_lo_k, y_hi_k] (one output).
+
+    Repeats HC4 sweeps (each using the boxes of the previous one) until no parameter width
+    shrinks by more than ``ratio`` (relative) or ``max_iter`` sweeps.
+    For vector models pass y_lo/y_hi as sequences, one (N,) array per output.
+    """
+    box = as_boxes(boxes, len(model.params))
+    targets = _targets(model, y_lo, y_hi)
+    leaves = model.box_leaves(box, inputs)
+    narrowed_inputs: dict = {}
+    iterations = 0
+    for iterations in range(1, max_iter + 1):
+        narrowed, infeasible = hc4_revise(model.graph, leaves, targets)
+        cols = [intersect_over(narrowed[p], axis=1) if p in narrowed else box[:, j]
+                for j, p in enumerate(model.params)]
+        new_box = iv.stack(cols, axis=1)
+        dead = infeasible.all(axis=1) | new_box.is_empty.any(axis=1)
+        new_box = iv.IntervalArray._make(np.where(dead[:, None], np.inf, new_box.lo),
+                                         np.where(dead[:, None], -np.inf, new_box.hi))
+        narrowed_inputs = {n: narrowed[n] for n in model.inputs if n in narrowed}
+        shrink = _relative_shrink(box, new_box)
+        box = new_box
+        leaves = dict(leaves, **narrowed_inputs,
+                      **{p: box[:, j:j + 1] for j, p in enumerate(model.params)})
+        if shrink < ratio:
+            break
+    return Contraction(box, narrowed_inputs, iterations)
+
+
+def _targets(model: Model, y_lo, y_hi) -> list:
+    if model.is_vector:
+        return [iv.IntervalArray(np.asarray(lo, float).reshape(1, -1),
+                                 np.asarray(hi, float).reshape(1, -1))
+                for lo, hi in zip(y_lo, y_hi)]
+    return [iv.IntervalArray(np.asarray(y_lo, float).reshape(1, -1),
+                             np.asarray(y_hi, float).reshape(1, -1))]
+
+
+def _relative_shrink(old: iv.IntervalArray, new: iv.IntervalArray) -> float:
+    """The largest relative width reduction over all live boxes and parameters."""
+    with np.errstate(all="ignore"):
+        w_old, w_new = old.hi - old.lo, new.hi - new.lo
+        live = ~new.is_empty & (w_old > 0) & np.isfinite(w_old)
+        if not live.any():
+            return 0.0
+        return float(np.max(np.where(live, 1 - w_new / w_old, 0.0)))

@@ -1,0 +1,205 @@
+"""Evaluating a graph: point values, natural interval inclusion, derivatives, centred form.
+
+One walk over the nodes in topological order serves every mode; what changes is the value
+type (float arrays or IntervalArrays) and, for derivatives, a tuple of partial derivatives
+carried along (forward-mode automatic differentiation). All of it broadcasts like numpy,
+so parameters of shape (B, 1) against inputs of shape (N,) evaluate B boxes x N measurements
+in one pass, with no Python loop over either.
+
+Forms of an interval enclosure of f over a box [p] (for fixed inputs):
+
+* natural: every operation in interval arithmetic (width shrinks linearly with the box);
+* centred (mean value): f(c) + sum_j J_j([p]) ([p_j] - c_j) with c the midpoint and J the
+  interval Jacobian: shrinks quadratically, but pessimistic on wide boxes;
+* combined: their intersection, never worse than either.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from .. import interval as iv
+from . import functions as fn
+from .graph import Graph
+
+_POINT = {
+    "add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.true_divide,
+    "pow": np.power, "neg": np.negative, "sqr": np.square, "sqrt": np.sqrt, "exp": np.exp,
+    "log": np.log, "sin": np.sin, "cos": np.cos, "tan": np.tan, "atan": np.arctan,
+    "abs": np.abs,
+}
+
+_INTERVAL = {
+    "add": iv.add, "sub": iv.sub, "mul": iv.mul, "div": iv.div, "pow": iv.pow, "neg": iv.neg,
+    "sqr": iv.sqr, "sqrt": iv.sqrt, "exp": iv.exp, "log": iv.log, "sin": iv.sin,
+    "cos": iv.cos, "tan": iv.tan, "atan": iv.atan, "abs": iv.abs,
+}
+
+
+def interval_op(op: str, values: Sequence[Any], attr: Any = None) -> iv.IntervalArray:
+    """One primitive in interval arithmetic."""
+    if op == "pown":
+        return iv.pown(values[0], attr)
+    return _INTERVAL[op](*values)
+
+
+def point_op(op: str, values: Sequence[Any], attr: Any = None) -> np.ndarray:
+    """One primitive in floating point (not rigorous: the plain numpy value)."""
+    if op == "pown":
+        return np.power(values[0], float(attr))
+    return _POINT[op](*values)
+
+
+def _is_interval(values: dict) -> bool:
+    return any(isinstance(v, iv.IntervalArray) for v in values.values())
+
+
+def _constant(node, interval: bool):
+    c = node.attr
+    if interval:
+        return c
+    return float(c.lo) if c.lo == c.hi else float(c.mid)
+
+
+def evaluate(graph: Graph, leaves: dict[str, Any], interval: bool | None = None) -> list:
+    """Values of every node, given the values of the leaves by name.
+
+    Interval mode (IntervalArrays, rigorous) when any leaf is an IntervalArray or
+    ``interval`` is true; point mode (numpy floats) otherwise.
+    """
+    if interval is None:
+        interval = _is_interval(leaves)
+    op_of = interval_op if interval else point_op
+    values: list = []
+    with np.errstate(all="ignore"):
+        for node in graph.nodes:
+            if node.op in ("input", "param"):
+                values.append(leaves[node.attr])
+            elif node.op == "const":
+                values.append(_constant(node, interval))
+            else:
+                values.append(op_of(node.op, [values[a] for a in node.args], node.attr))
+    return values
+
+
+# --- forward-mode automatic differentiation --------------------------------------------
+
+def _scale(d, factor):
+    return None if d is None else d * factor
+
+
+def _plus(a, b):
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return a + b
+
+
+def _minus(a, b):
+    if b is None:
+        return a
+    return -b if a is None else a - b
+
+
+def _combine(da, db, fa, fb):
+    """da * fa + db * fb over the tuple of partials (None is a zero partial)."""
+    return tuple(_plus(_scale(x, fa), _scale(y, fb)) for x, y in zip(da, db))
+
+
+def _sign(x):
+    if isinstance(x, iv.IntervalArray):
+        return iv.IntervalArray(np.where(x.lo > 0, 1.0, np.where(x.lo == 0, 0.0, -1.0)),
+                                np.where(x.hi < 0, -1.0, np.where(x.hi == 0, 0.0, 1.0)))
+    return np.sign(x)
+
+
+def _derivative(op, attr, a, b, v, da, db):
+    """Partials of node value v = op(a[, b]) from those of its arguments."""
+    if op == "add":
+        return tuple(_plus(x, y) for x, y in zip(da, db))
+    if op == "sub":
+        return tuple(_minus(x, y) for x, y in zip(da, db))
+    if op == "neg":
+        return tuple(None if x is None else -x for x in da)
+    if op == "mul":
+        return _combine(da, db, b, a)
+    if op == "div":                       # (da - v db) / b
+        return tuple(None if (x is None and y is None) else _minus(x, _scale(y, v)) / b
+                     for x, y in zip(da, db))
+    if op == "pow":                       # b a**(b-1) da + log(a) v db
+        return _combine(da, db, b * a ** (b - 1), fn.log(a) * v)
+    factor = {
+        "sqr": lambda: 2 * a,
+        "sqrt": lambda: 1 / (2 * v),
+        "exp": lambda: v,
+        "log": lambda: 1 / a,
+        "sin": lambda: fn.cos(a),
+        "cos": lambda: -fn.sin(a),
+        "tan": lambda: 1 + fn.sqr(v),
+        "atan": lambda: 1 / (1 + fn.sqr(a)),
+        "abs": lambda: _sign(a),
+        "pown": lambda: attr * fn.pown(a, attr - 1),
+    }[op]()
+    return tuple(_scale(x, factor) for x in da)
+
+
+def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
+             interval: bool | None = None) -> tuple[list, list]:
+    """Output values and their partial derivatives with respect to the leaves ``wrt``.
+
+    Returns (values, partials): for each output, its value and a tuple of len(wrt) partial
+    derivatives (None where identically zero), in point or interval arithmetic.
+    """
+    if interval is None:
+        interval = _is_interval(leaves)
+    values = evaluate(graph, leaves, interval)
+    zero = (None,) * len(wrt)
+    partials: list = []
+    with np.errstate(all="ignore"):
+        for i, node in enumerate(graph.nodes):
+            if node.op in ("input", "param"):
+                partials.append(tuple(1.0 if node.attr == w else None for w in wrt))
+            elif node.op == "const":
+                partials.append(zero)
+            else:
+                a = values[node.args[0]]
+                b = values[node.args[1]] if len(node.args) > 1 else None
+                da = partials[node.args[0]]
+                db = partials[node.args[1]] if len(node.args) > 1 else zero
+                partials.append(_derivative(node.op, node.attr, a, b, values[i], da, db))
+    return ([values[k] for k in graph.outputs], [partials[k] for k in graph.outputs])
+
+
+def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]) -> list:
+    """Mean-value form of each output over the interval leaves ``wrt`` (others fixed).
+
+    f(c) + sum_j J_j([p]) ([p_j] - c_j), with c the midpoints (f(c) evaluated rigorously
+    with point intervals) and J the interval Jacobian over the box.
+    """
+    boxes = {w: iv.as_interval(leaves[w]) for w in wrt}
+    mids = {w: np.where(np.isfinite(b.mid), b.mid, 0.0) for w, b in boxes.items()}
+    at_centre = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mids.items()})
+    f_c = [evaluate(graph, at_centre, interval=True)[k] for k in graph.outputs]
+    _, jac = gradient(graph, dict(leaves, **boxes), wrt, interval=True)
+    out = []
+    for value, partials in zip(f_c, jac):
+        total = value
+        for w, d in zip(wrt, partials):
+            if d is not None:
+                total = total + d * (boxes[w] - mids[w])
+        out.append(total)
+    return out
+
+
+def natural(graph: Graph, leaves: dict[str, Any]) -> list:
+    """The natural inclusion of each output."""
+    values = evaluate(graph, leaves, interval=True)
+    return [values[k] for k in graph.outputs]
+
+
+def combined(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]) -> list:
+    """Natural and centred forms intersected."""
+    return [iv.intersect(a, b) for a, b in zip(natural(graph, leaves), centred(graph, leaves, wrt))]

@@ -1,0 +1,249 @@
+"""Expression graphs: a model traced once into a DAG of primitive operations.
+
+Tracing calls the user's function with :class:`Symbol` arguments. Every operation on a
+symbol appends a node to the function's :class:`Graph` instead of computing, so the function
+runs once and its arithmetic is recorded. Nodes are hash-consed: the same operation on the
+same arguments is one node (common sub-expressions are shared), and a few rewrites that
+provably reduce pessimism are applied as nodes are made:
+
+* ``x * x`` and ``x ** 2`` become ``sqr(x)`` (one occurrence of x: sqr([-1, 1]) = [0, 1]
+  where [-1, 1] * [-1, 1] = [-1, 1]);
+* ``x + 0``, ``x - 0``, ``x * 1``, ``x / 1``, ``x ** 1`` become x (``x - x`` is left alone:
+  it is 0 only where x is defined, and a box where it is not must stay infeasible);
+* operations on constants are folded, rigorously: constants are intervals (0.1 stays the
+  double 0.1, but 0.1 * 3 becomes the interval enclosing the real product).
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import interval as iv
+
+
+class TracingError(TypeError):
+    """The model function used something that an expression graph cannot hold."""
+
+
+#: arity of every primitive ("pown" carries its integer exponent as ``attr``)
+PRIMITIVES = {
+    "add": 2, "sub": 2, "mul": 2, "div": 2, "pow": 2,
+    "neg": 1, "sqr": 1, "sqrt": 1, "exp": 1, "log": 1, "sin": 1, "cos": 1, "tan": 1,
+    "atan": 1, "abs": 1, "pown": 1,
+}
+
+
+@dataclass(frozen=True)
+class Node:
+    """One vertex of the graph: an operation on earlier vertices (by index)."""
+
+    op: str                      # "input", "param", "const" or a primitive
+    args: tuple[int, ...] = ()
+    attr: Any = None             # leaf name, pown exponent or constant (0-d IntervalArray)
+
+    def key(self):
+        if self.op == "const":
+            return ("const", float(self.attr.lo), float(self.attr.hi))
+        return (self.op, self.args, self.attr)
+
+
+@dataclass
+class Graph:
+    """Nodes in topological order, with the indices of the leaves and outputs."""
+
+    nodes: list[Node] = field(default_factory=list)
+    index: dict = field(default_factory=dict)
+    outputs: list[int] = field(default_factory=list)
+
+    def add(self, node: Node) -> int:
+        k = node.key()
+        found = self.index.get(k)
+        if found is not None:
+            return found
+        self.nodes.append(node)
+        self.index[k] = len(self.nodes) - 1
+        return len(self.nodes) - 1
+
+    def leaf(self, kind: str, name: str) -> int:
+        return self.add(Node(kind, (), name))
+
+    def constant(self, value: Any) -> int:
+        return self.add(Node("const", (), _as_constant(value)))
+
+    def uses(self) -> list[int]:
+        """How many times each node is an argument (the occurrences of sub-expressions)."""
+        count = [0] * len(self.nodes)
+        for node in self.nodes:
+            for a in node.args:
+                count[a] += 1
+        return count
+
+    def text(self, i: int | None = None) -> str:
+        """The expression of node i (default: the outputs) as readable text."""
+        if i is None:
+            return ", ".join(self.text(k) for k in self.outputs)
+        node = self.nodes[i]
+        if node.op in ("input", "param"):
+            return node.attr
+        if node.op == "const":
+            from ..interval.printing import format_bound
+            c = node.attr
+            return format_bound(c.lo) if c.lo == c.hi else repr(c)
+        args = [self.text(a) for a in node.args]
+        infix = {"add": "+", "sub": "-", "mul": "*", "div": "/", "pow": "**"}
+        if node.op in infix:
+            return f"({args[0]} {infix[node.op]} {args[1]})"
+        if node.op == "neg":
+            return f"(-{args[0]})"
+        if node.op == "pown":
+            return f"{args[0]}**{node.attr}"
+        return f"{node.op}({args[0]})"
+
+
+def _as_constant(value: Any) -> iv.IntervalArray:
+    if isinstance(value, iv.IntervalArray):
+        if value.ndim:
+            raise TracingError("array-valued constants in a model are not supported; "
+                               "pass arrays as inputs")
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TracingError(f"a model can combine symbols only with real numbers, "
+                           f"not {type(value).__name__}")
+    if not np.isfinite(value):
+        raise TracingError(f"a model constant must be finite, got {value!r}")
+    return iv.interval(value)
+
+
+class Symbol:
+    """A traced value: a node of a graph, with the arithmetic of the model language."""
+
+    __slots__ = ("graph", "id")
+    __array_priority__ = 200
+
+    def __init__(self, graph: Graph, node_id: int):
+        self.graph = graph
+        self.id = node_id
+
+    @property
+    def node(self) -> Node:
+        return self.graph.nodes[self.id]
+
+    # arithmetic
+    def __add__(self, o): return apply("add", self, o)
+    def __radd__(self, o): return apply("add", o, self)
+    def __sub__(self, o): return apply("sub", self, o)
+    def __rsub__(self, o): return apply("sub", o, self)
+    def __mul__(self, o): return apply("mul", self, o)
+    def __rmul__(self, o): return apply("mul", o, self)
+    def __truediv__(self, o): return apply("div", self, o)
+    def __rtruediv__(self, o): return apply("div", o, self)
+    def __neg__(self): return apply("neg", self)
+    def __pos__(self): return self
+    def __abs__(self): return apply("abs", self)
+
+    def __pow__(self, exponent):
+        if _integral(exponent):
+            return apply("pown", self, attr=int(exponent))
+        return apply("pow", self, exponent)
+
+    def __rpow__(self, base):
+        return apply("pow", base, self)
+
+    # what a graph cannot hold
+    def __bool__(self):
+        raise TracingError("a model cannot branch on a symbol (Python `if`, `and`, `or`, "
+                           "comparisons or min/max of symbols): the expression must be the "
+                           "same for every parameter value")
+
+    def _compare(self, other):
+        raise TracingError("comparisons of symbols (<, <=, >, >=) cannot be traced; a model "
+                           "is one expression, without branches")
+
+    __lt__ = __le__ = __gt__ = __ge__ = _compare
+
+    def __float__(self):
+        raise TracingError("a symbol has no float value while tracing: use boundfit's "
+                           "functions (boundfit.sin, ...) or numpy's (np.sin), not the math "
+                           "module's (math.sin)")
+
+    __int__ = __index__ = __complex__ = __float__
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        name = _UFUNCS.get(ufunc)
+        if name is None or method != "__call__" or kwargs:
+            raise TracingError(f"numpy.{ufunc.__name__} is not supported in a model; supported: "
+                               + ", ".join(sorted(f"np.{u.__name__}" for u in _UFUNCS)))
+        if name == "power":
+            return inputs[0] ** inputs[1]
+        return apply(name, *inputs)
+
+    def __array_function__(self, func, types, args, kwargs):
+        raise TracingError(f"numpy.{func.__name__} is not supported in a model")
+
+    def __repr__(self):
+        return f"Symbol({self.graph.text(self.id)})"
+
+
+def _integral(x: Any) -> bool:
+    if isinstance(x, (bool, np.bool_)):
+        return False
+    if isinstance(x, numbers.Integral):
+        return True
+    return isinstance(x, (float, np.floating)) and float(x).is_integer() and abs(x) < 2**31
+
+
+_UFUNCS = {
+    np.add: "add", np.subtract: "sub", np.multiply: "mul", np.true_divide: "div",
+    np.negative: "neg", np.square: "sqr", np.sqrt: "sqrt", np.exp: "exp", np.log: "log",
+    np.sin: "sin", np.cos: "cos", np.tan: "tan", np.arctan: "atan", np.absolute: "abs",
+    np.power: "power",
+}
+
+
+def apply(op: str, *operands: Any, attr: Any = None) -> Symbol:
+    """Record ``op(*operands)`` in the graph of the symbol operands, with the rewrites."""
+    graph = next(o.graph for o in operands if isinstance(o, Symbol))
+    ids = []
+    for o in operands:
+        if isinstance(o, Symbol):
+            if o.graph is not graph:
+                raise TracingError("symbols of two different models cannot be combined")
+            ids.append(o.id)
+        else:
+            ids.append(graph.constant(o))
+    return Symbol(graph, _simplified(graph, op, tuple(ids), attr))
+
+
+def _is_const(graph: Graph, i: int, value: float | None = None) -> bool:
+    node = graph.nodes[i]
+    if node.op != "const":
+        return False
+    return value is None or (node.attr.lo == value and node.attr.hi == value)
+
+
+def _simplified(graph: Graph, op: str, args: tuple[int, ...], attr: Any) -> int:
+    if all(_is_const(graph, a) for a in args):
+        from .evaluate import interval_op
+        values = [graph.nodes[a].attr for a in args]
+        folded = interval_op(op, values, attr)
+        if not folded.is_empty and np.isfinite(folded.lo) and np.isfinite(folded.hi):
+            return graph.constant(folded)
+    if op == "mul" and args[0] == args[1]:
+        return graph.add(Node("sqr", (args[0],)))
+    if op == "pown" and attr == 2:
+        return graph.add(Node("sqr", args))
+    if op == "pown" and attr == 1:
+        return args[0]
+    if op in ("add", "sub") and _is_const(graph, args[1], 0.0):
+        return args[0]
+    if op == "add" and _is_const(graph, args[0], 0.0):
+        return args[1]
+    if op in ("mul", "div") and _is_const(graph, args[1], 1.0):
+        return args[0]
+    if op == "mul" and _is_const(graph, args[0], 1.0):
+        return args[1]
+    return graph.add(Node(op, args, attr))
