@@ -191,18 +191,15 @@ def test_repr():
     assert repr(iv.entire()) == "[-inf, inf]"
 
 
-def _with_empty(name):
-    unary = {**UNARY, "sqr": iv.sqr, "pown3": lambda x: iv.pown(x, 3),
-             "pown-2": lambda x: x ** -2, "pow0.5": lambda x: x ** 0.5}
-    return unary[name]
+UNARY_AND_POWERS = {**UNARY, "pown3": lambda x: iv.pown(x, 3), "pown-2": lambda x: x ** -2,
+                    "pow0.5": lambda x: x ** 0.5, "2**x": lambda x: 2.0 ** x}
 
 
-@pytest.mark.parametrize("name", list(UNARY) + ["pown3", "pown-2", "pow0.5"])
+@pytest.mark.parametrize("name", UNARY_AND_POWERS)
 def test_empty_propagates_through_unary(name):
-    X = iv.stack([iv.empty(), I(1, 2), iv.empty()])
-    r = _with_empty(name)(X)
-    assert r.is_empty.tolist() == [True, False, True]
-    assert is_empty(_with_empty(name)(iv.empty()))
+    f = UNARY_AND_POWERS[name]
+    assert f(iv.stack([iv.empty(), I(1, 2), iv.empty()])).is_empty.tolist() == [True, False, True]
+    assert is_empty(f(iv.empty()))
 
 
 @pytest.mark.parametrize("name", list(BINARY) + ["intersect"])

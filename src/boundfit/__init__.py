@@ -6,5 +6,8 @@ from . import interval  # noqa: E402,F401
 from .expr import (Model, TracingError, atan, cos, exp, log, model, pown, sin, sqr,  # noqa: E402
                    sqrt, tan)
 
-__all__ = ["interval", "model", "Model", "TracingError", "sqrt", "exp", "log", "sin", "cos",
+from .estimate import Data, feasible_set  # noqa: E402
+from .paving import FeasibleSet  # noqa: E402
+
+__all__ = ["interval", "Data", "feasible_set", "FeasibleSet", "model", "Model", "TracingError", "sqrt", "exp", "log", "sin", "cos",
            "tan", "atan", "sqr", "pown"]

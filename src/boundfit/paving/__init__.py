@@ -1,0 +1,6 @@
+"""Pavings: SIVIA with contractors, and FeasibleSet results (inner/boundary/outer boxes)."""
+
+from .result import FeasibleSet
+from .sivia import PavingRun, relaxed_hull, sivia
+
+__all__ = ["FeasibleSet", "PavingRun", "sivia", "relaxed_hull"]

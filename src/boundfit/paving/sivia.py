@@ -1,0 +1,189 @@
+"""Batched SIVIA with contractors: inner and outer approximations of a feasible set.
+
+S = {p in P0 : f(t_k, p) in [y_k] for all k} (or for all but q of them, with outliers).
+A frontier of boxes is processed breadth-first, a chunk of boxes at a time, every step
+vectorized over boxes x measurements:
+
+1. contract each box with HC4 sweeps (what is cut away is proved outside S);
+2. evaluate f on the contracted box (natural form intersected with the centred form) and
+   count, per box, the measurements proved satisfied (f(box) inside [y_k]) and proved
+   violated (f(box) disjoint from [y_k]);
+3. more than q violated: outside; at least N - q satisfied: inner; otherwise a box no
+   wider than eps is boundary, and any other is bisected along its widest dimension
+   (relative to the initial box) and its halves go to the back of the frontier.
+
+With q > 0 the N per-measurement contractions are combined by the q-relaxed intersection
+(a point must lie in at least N - q of them), as in GOMNE, instead of the intersection.
+inner is inside S, inner plus boundary covers S: both are guaranteed.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from .. import interval as iv
+from ..contract.hc4 import hc4_revise, intersect_over
+from ..expr.model import Model
+
+
+@dataclass
+class PavingRun:
+    """Raw output of :func:`sivia`: boxes as (M, n, 2) float arrays and counters."""
+
+    inner: np.ndarray
+    boundary: np.ndarray
+    status: str
+    steps: int
+    boxes_processed: int
+    seconds: float
+
+
+def relaxed_hull(x: iv.IntervalArray, q: int, axis: int = 1) -> iv.IntervalArray:
+    """Hull of the points lying in at least n - q of the n intervals along ``axis``.
+
+    A point in n - q of them is above n - q lower bounds, so above the (n - q)-th
+    smallest, and below the (n - q)-th largest upper bound. q = 0 is the intersection.
+    """
+    if q == 0:
+        return intersect_over(x, axis)
+    n = x.shape[axis]
+    if q >= n:
+        raise ValueError(f"outliers={q} must be less than the number of measurements ({n})")
+    lo = np.partition(x.lo, n - q - 1, axis=axis).take(n - q - 1, axis=axis)
+    hi = -np.partition(-x.hi, n - q - 1, axis=axis).take(n - q - 1, axis=axis)
+    empty = lo > hi
+    return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
+
+
+def _contract(model: Model, lo, hi, inputs, targets, q: int, sweeps: int, ratio: float):
+    """HC4 sweeps on a chunk of boxes; returns narrowed (lo, hi), rows of +inf where empty."""
+    for _ in range(sweeps):
+        box = iv.IntervalArray._make(lo, hi)
+        leaves = model.box_leaves(box, inputs)
+        narrowed, _ = hc4_revise(model.graph, leaves, targets)
+        cols = [relaxed_hull(narrowed[p], q) if p in narrowed else box[:, j]
+                for j, p in enumerate(model.params)]
+        new_lo = np.stack([c.lo for c in cols], axis=1)
+        new_hi = np.stack([c.hi for c in cols], axis=1)
+        dead = (new_lo > new_hi).any(axis=1)
+        new_lo[dead] = np.inf
+        new_hi[dead] = -np.inf
+        with np.errstate(all="ignore"):
+            old_w = hi - lo
+            shrink = np.where(~dead[:, None] & (old_w > 0), 1 - (new_hi - new_lo) / old_w, 0.0)
+        lo, hi = new_lo, new_hi
+        if dead.all() or np.nanmax(shrink, initial=0.0) < ratio:
+            break
+    return lo, hi
+
+
+def _classify(model: Model, lo, hi, inputs, targets, q: int):
+    """Per box: proved inner, proved outside (from the enclosure of f on the box)."""
+    box = iv.IntervalArray._make(lo, hi)
+    outputs = model._enclose(model.box_leaves(box, inputs), "combined")
+    satisfied = np.zeros(lo.shape[0], dtype=np.int64)
+    violated = np.zeros(lo.shape[0], dtype=np.int64)
+    for f, target in zip(outputs, targets):
+        satisfied += iv.subset(f, target).sum(axis=1)
+        violated += iv.disjoint(f, target).sum(axis=1)
+    n = targets[0].shape[-1] * len(targets)
+    return satisfied >= n - q, violated > q
+
+
+def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray, eps: float,
+          outliers: int = 0, max_boxes: int = 10**6, sweeps: int = 4, ratio: float = 0.05,
+          callback: Callable[[dict], None] | None = None) -> PavingRun:
+    """Pave ``box0`` ((n, 2) floats) into inner and boundary boxes of the feasible set.
+
+    ``targets``: one (1, N) IntervalArray per model output; ``max_boxes`` bounds the
+    number of boxes kept (inner + boundary + frontier): when exceeded, the frontier becomes
+    boundary and the status is "budget_exhausted" (the outer approximation stays valid).
+    ``callback(info)`` is called after every chunk with counters (progress reporting).
+    """
+    start = time.perf_counter()
+    n_meas = targets[0].shape[-1]
+    chunk = int(max(16, min(4096, (1 << 19) // max(n_meas, 1))))
+    scale = np.where(box0[:, 1] > box0[:, 0], box0[:, 1] - box0[:, 0], 1.0)
+    frontier = [(box0[None, :, 0].copy(), box0[None, :, 1].copy())]
+    pending = 1
+    inner, boundary = [], []
+    n_inner = n_boundary = processed = steps = 0
+    status = "complete"
+    while pending:
+        lo, hi = _take(frontier, chunk)
+        pending -= lo.shape[0]
+        processed += lo.shape[0]
+        steps += 1
+        lo, hi = _contract(model, lo, hi, inputs, targets, outliers, sweeps, ratio)
+        alive = ~(lo > hi).any(axis=1)
+        lo, hi = lo[alive], hi[alive]
+        if lo.shape[0]:
+            is_inner, is_outside = _classify(model, lo, hi, inputs, targets, outliers)
+            undecided = ~is_inner & ~is_outside
+            small = (hi - lo).max(axis=1) <= eps
+            inner.append(_boxes(lo[is_inner], hi[is_inner]))
+            boundary.append(_boxes(lo[undecided & small], hi[undecided & small]))
+            n_inner += int(is_inner.sum())
+            n_boundary += int((undecided & small).sum())
+            split = undecided & ~small
+            if split.any():
+                halves = _bisect(lo[split], hi[split], scale, eps)
+                frontier.append(halves)
+                pending += halves[0].shape[0]
+        if callback is not None:
+            callback({"step": steps, "inner": n_inner, "boundary": n_boundary,
+                      "frontier": pending, "processed": processed,
+                      "seconds": time.perf_counter() - start})
+        if n_inner + n_boundary + pending > max_boxes and pending:
+            rest_lo, rest_hi = _take(frontier, pending)
+            boundary.append(_boxes(rest_lo, rest_hi))
+            pending = 0
+            status = "budget_exhausted"
+    n = box0.shape[0]
+    return PavingRun(_cat(inner, n), _cat(boundary, n), status, steps, processed,
+                     time.perf_counter() - start)
+
+
+def _take(frontier: list, k: int):
+    """The first k boxes of the frontier (a FIFO of (lo, hi) batches)."""
+    los, his, got = [], [], 0
+    while frontier and got < k:
+        lo, hi = frontier[0]
+        need = k - got
+        if lo.shape[0] <= need:
+            frontier.pop(0)
+        else:
+            frontier[0] = (lo[need:], hi[need:])
+            lo, hi = lo[:need], hi[:need]
+        los.append(lo)
+        his.append(hi)
+        got += lo.shape[0]
+    return np.concatenate(los), np.concatenate(his)
+
+
+def _bisect(lo, hi, scale, eps):
+    """Halve each box across its widest dimension relative to the initial box (among the
+    dimensions still wider than eps)."""
+    width = hi - lo
+    score = np.where(width > eps, width / scale, -1.0)
+    axis = np.argmax(score, axis=1)
+    rows = np.arange(lo.shape[0])
+    mid = 0.5 * lo[rows, axis] + 0.5 * hi[rows, axis]
+    left_hi = hi.copy()
+    left_hi[rows, axis] = mid
+    right_lo = lo.copy()
+    right_lo[rows, axis] = mid
+    return np.concatenate([lo, right_lo]), np.concatenate([left_hi, hi])
+
+
+def _boxes(lo, hi):
+    return np.stack([lo, hi], axis=-1)
+
+
+def _cat(parts: list, n: int) -> np.ndarray:
+    parts = [p for p in parts if p.shape[0]]
+    return np.concatenate(parts) if parts else np.zeros((0, n, 2))
