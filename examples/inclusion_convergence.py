@@ -209,7 +209,7 @@ def plot(rows: list[dict], path: Path) -> None:
 def example_3_1() -> dict:
     """The enclosures over the whole of [0, 1] (m = 1) in the three forms."""
     X = iv.interval(0, 1)
-    return {"call": f(X), **{form: f.enclose(X, form=form) for form in FORMS}}
+    return {"f(X)": f(X), **{form: f.enclose(X, form=form) for form in FORMS}}
 
 
 def main(argv=None) -> None:

@@ -22,7 +22,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import interval as iv
-from ..expr.evaluate import evaluate
+from ..expr.evaluate import evaluate, varying
 from ..expr.graph import Graph
 from ..expr.model import Model, as_boxes
 
@@ -52,15 +52,19 @@ def _backward(op: str, attr: Any, z, x, y):
     return unary[op](z, x), None
 
 
-def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any]) -> tuple[dict, np.ndarray]:
+def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],
+               known: dict[int, Any] | None = None) -> tuple[dict, np.ndarray]:
     """One forward-backward sweep.
 
     ``leaves``: name -> value (IntervalArray or floats), broadcasting together (e.g. params
-    (B, 1), inputs (1, N)); ``targets``: one interval (array) per output. Returns the
+    (B, 1), inputs (1, N)); ``targets``: one interval (array) per output; ``known``: the
+    precomputed values of box-independent nodes (:func:`static_values`). Returns the
     narrowed interval leaves (broadcast to the full (B, N) shape) and the mask of
-    (box, measurement) pairs proved infeasible.
+    (box, measurement) pairs proved infeasible. Nodes that depend on no interval leaf are
+    not narrowed (nothing of theirs could be contracted).
     """
-    values = evaluate(graph, leaves, interval=True)
+    values = evaluate(graph, leaves, interval=True, known=known)
+    live = varying(graph, leaves)
     shape = np.broadcast_shapes(*(np.shape(v.lo) if isinstance(v, iv.IntervalArray) else np.shape(v)
                                   for v in values), *(iv.as_interval(t).shape for t in targets))
     infeasible = np.zeros(shape, dtype=bool)
@@ -69,14 +73,15 @@ def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any]) -> 
         infeasible |= values[out].is_empty
     for i in range(len(graph.nodes) - 1, -1, -1):
         node = graph.nodes[i]
-        if not node.args:
+        if not node.args or not live[i]:
             continue
         x = values[node.args[0]]
         y = values[node.args[1]] if len(node.args) > 1 else None
         new_x, new_y = _backward(node.op, node.attr, values[i], x, y)
-        values[node.args[0]] = new_x
-        infeasible |= new_x.is_empty
-        if new_y is not None:
+        if live[node.args[0]]:
+            values[node.args[0]] = new_x
+            infeasible |= new_x.is_empty
+        if new_y is not None and live[node.args[1]]:
             values[node.args[1]] = new_y
             infeasible |= new_y.is_empty
     narrowed = {}

@@ -63,25 +63,51 @@ def _constant(node, interval: bool):
     return float(c.lo) if c.lo == c.hi else float(c.mid)
 
 
-def evaluate(graph: Graph, leaves: dict[str, Any], interval: bool | None = None) -> list:
+def evaluate(graph: Graph, leaves: dict[str, Any], interval: bool | None = None,
+             known: dict[int, Any] | None = None) -> list:
     """Values of every node, given the values of the leaves by name.
 
     Interval mode (IntervalArrays, rigorous) when any leaf is an IntervalArray or
-    ``interval`` is true; point mode (numpy floats) otherwise.
+    ``interval`` is true; point mode (numpy floats) otherwise. ``known``: node index ->
+    value already computed (see :func:`static_values`), reused instead of recomputed.
     """
     if interval is None:
         interval = _is_interval(leaves)
     op_of = interval_op if interval else point_op
+    known = known or {}
     values: list = []
     with np.errstate(all="ignore"):
-        for node in graph.nodes:
-            if node.op in ("input", "param"):
+        for i, node in enumerate(graph.nodes):
+            if i in known:
+                values.append(known[i])
+            elif node.op in ("input", "param"):
                 values.append(leaves[node.attr])
             elif node.op == "const":
                 values.append(_constant(node, interval))
             else:
                 values.append(op_of(node.op, [values[a] for a in node.args], node.attr))
     return values
+
+
+def varying(graph: Graph, leaves: dict[str, Any]) -> list[bool]:
+    """Per node: does its value depend on an interval leaf (a parameter box, an uncertain
+    input)? Nodes that do not are the same for every box."""
+    flags: list[bool] = []
+    for node in graph.nodes:
+        if node.op in ("input", "param"):
+            flags.append(isinstance(leaves[node.attr], iv.IntervalArray))
+        else:
+            flags.append(any(flags[a] for a in node.args))
+    return flags
+
+
+def static_values(graph: Graph, leaves: dict[str, Any]) -> dict[int, Any]:
+    """Interval values of the nodes that depend on no interval leaf (e.g. sin(theta) of
+    exact inputs): computed once, reused for every box by ``evaluate(known=...)``."""
+    flags = varying(graph, leaves)
+    values = evaluate(graph, leaves, interval=True)
+    return {i: v for i, (v, f) in enumerate(zip(values, flags))
+            if not f and graph.nodes[i].op not in ("param", "const")}
 
 
 # --- forward-mode automatic differentiation --------------------------------------------

@@ -160,10 +160,11 @@ class Symbol:
                            "same for every parameter value")
 
     def _compare(self, other):
-        raise TracingError("comparisons of symbols (<, <=, >, >=) cannot be traced; a model "
+        raise TracingError("comparisons of symbols (<, <=, >, >=, ==, !=) cannot be traced; a model "
                            "is one expression, without branches")
 
-    __lt__ = __le__ = __gt__ = __ge__ = _compare
+    __lt__ = __le__ = __gt__ = __ge__ = __eq__ = __ne__ = _compare
+    __hash__ = object.__hash__
 
     def __float__(self):
         raise TracingError("a symbol has no float value while tracing: use boundfit's "

@@ -77,7 +77,7 @@ from typing import Any
 import numpy as np
 
 from . import rounding as rnd
-from .arithmetic import div_extended
+from .arithmetic import div, div_extended
 from .array import IntervalArray, as_interval, entire
 from .elementary import exp, log, power_down, power_up
 from .kernel import apply
@@ -487,8 +487,8 @@ def _pown_rev_kernel(n: int):
 # --- simple kernels ---------------------------------------------------------------------
 
 def _sqr_rev_kernel(cl, ch, xl, xh):
-    r_lo = _root(np.maximum(cl, 0.0), 2, False, False)
-    r_hi = _root(np.maximum(ch, 0.0), 2, False, True)
+    r_lo = rnd.sqrt_down(np.maximum(cl, 0.0))      # directed, correctly rounded roots
+    r_hi = rnd.sqrt_up(np.maximum(ch, 0.0))
     r_lo = np.where(ch < 0, INF, r_lo)
     return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
 
@@ -633,8 +633,29 @@ def mul_rev(b: Any, c: Any, x: Any = None) -> IntervalArray:
     mul_rev([-2, 1.1], [-2.1, -0.4], [-1, 0.1]) = [-1, -0.4/1.1] (not [-1, 0.1]).
     """
     b, c = as_interval(b), as_interval(c)
-    p1, p2 = mul_rev_to_pair(b, c)
     xs = _entire_default(x)
+    # b bounded and away from 0: the quotient set c / b is closed, and one division is
+    # its hull; elsewhere (b meets 0 or is unbounded) the two-piece path, on those only
+    regular = ((b.lo > 0) | (b.hi < 0)) & (b.lo > -INF) & (b.hi < INF)
+    if np.all(regular):
+        return intersect(xs, div(c, b))
+    if not np.any(regular):
+        return _mul_rev_pieces(b, c, xs)
+    fast = intersect(xs, div(c, b))
+    shape = fast.shape
+    where = np.flatnonzero(np.broadcast_to(~regular, shape))
+
+    def part(a):
+        return IntervalArray._make(np.broadcast_to(a.lo, shape).ravel()[where],
+                                   np.broadcast_to(a.hi, shape).ravel()[where], True)
+    general = _mul_rev_pieces(part(b), part(c), part(xs))
+    lo, hi = fast.lo.ravel().copy(), fast.hi.ravel().copy()
+    lo[where], hi[where] = general.lo, general.hi
+    return IntervalArray._make(lo.reshape(shape), hi.reshape(shape), True)
+
+
+def _mul_rev_pieces(b: IntervalArray, c: IntervalArray, xs: IntervalArray) -> IntervalArray:
+    p1, p2 = mul_rev_to_pair(b, c)
     zero_in = (c.lo <= 0) & (c.hi >= 0)             # x' = 0 qualifies iff 0 is in c
     return hull(_drop_lone_point(intersect(xs, p1), 0.0, zero_in),
                 _drop_lone_point(intersect(xs, p2), 0.0, zero_in))

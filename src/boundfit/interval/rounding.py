@@ -195,10 +195,19 @@ def div_down(a, b):
 
 
 def sqrt_remainder(a):
-    """s = fl(sqrt(a)) for a >= 0 and err with the sign of sqrt(a) - s (NaN if unsure)."""
-    s = np.sqrt(a)
+    """s = fl(sqrt(a)) for a >= 0 and err with the sign of sqrt(a) - s (NaN if unsure).
+
+    Arguments below TINY (above 2**1000) are scaled by 2**200 (2**-200) first, exactly,
+    and the root scaled back by 2**-100 (2**100), so the remainder is exact for subnormal
+    and huge arguments too.
+    """
+    tiny, huge = a < TINY, (a > 2.0**1000) & (a < INF)
+    scale = np.where(tiny, 2.0**200, np.where(huge, 2.0**-200, 1.0))   # exact scalings
+    scaled = a * scale
+    s = np.sqrt(scaled)
     p, e = two_prod(s, s)
-    r = (a - p) - e
+    r = (scaled - p) - e
+    s = s * np.where(tiny, 2.0**-100, np.where(huge, 2.0**100, 1.0))
     return s, np.where((a == 0) | (a == INF), 0.0, r)
 
 
