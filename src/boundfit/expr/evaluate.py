@@ -137,8 +137,10 @@ def _combine(da, db, fa, fb):
 
 def _sign(x):
     if isinstance(x, iv.IntervalArray):
-        return iv.IntervalArray(np.where(x.lo > 0, 1.0, np.where(x.lo == 0, 0.0, -1.0)),
-                                np.where(x.hi < 0, -1.0, np.where(x.hi == 0, 0.0, 1.0)))
+        empty = x.is_empty
+        lo = np.where(x.lo > 0, 1.0, np.where(x.lo == 0, 0.0, -1.0))
+        hi = np.where(x.hi < 0, -1.0, np.where(x.hi == 0, 0.0, 1.0))
+        return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
     return np.sign(x)
 
 
@@ -155,6 +157,8 @@ def _derivative(op, attr, a, b, v, da, db):
     if op == "div":                       # (da - v db) / b
         return tuple(None if (x is None and y is None) else _minus(x, _scale(y, v)) / b
                      for x, y in zip(da, db))
+    if op == "pown" and attr == 0:        # x**0 = 1
+        return tuple(None for _ in da)
     if op == "pow":                       # b a**(b-1) da + log(a) v db
         return _combine(da, db, b * a ** (b - 1), fn.log(a) * v)
     factor = {
@@ -199,24 +203,66 @@ def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     return ([values[k] for k in graph.outputs], [partials[k] for k in graph.outputs])
 
 
-def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]) -> list:
+def _inside_domain(op: str, attr: Any, args: list) -> Any:
+    """Where the operation is defined and differentiable on all of its argument intervals
+    (the mean value theorem then applies through it); True where nothing is excluded."""
+    args = [iv.as_interval(a) for a in args]
+    x = args[0]
+    if op == "sqrt":
+        return x.lo > 0
+    if op in ("log", "pow"):
+        return x.lo > 0
+    if op == "div":
+        return (args[1].lo > 0) | (args[1].hi < 0)
+    if op == "pown" and attr < 0:
+        return (x.lo > 0) | (x.hi < 0)
+    if op == "abs":
+        return (x.lo > 0) | (x.hi < 0)
+    if op == "tan":
+        t = iv.tan(x)
+        return np.isfinite(t.lo) & np.isfinite(t.hi)
+    return True
+
+
+def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
+            box_values: list | None = None) -> list:
     """Mean-value form of each output over the interval leaves ``wrt`` (others fixed).
 
     f(c) + sum_j J_j([p]) ([p_j] - c_j), with c the midpoints (f(c) evaluated rigorously
-    with point intervals) and J the interval Jacobian over the box.
+    with point intervals) and J the interval Jacobian over the box. The mean value theorem
+    needs f defined and differentiable on the whole box: where some operation meets the
+    edge of its domain (sqrt or log of an interval reaching 0 or below, a divisor containing
+    0, abs at 0, a pole of tan) the form is entire there (no information, never wrong).
+    ``box_values``: the natural values of all nodes over the box, if already computed.
     """
     boxes = {w: iv.as_interval(leaves[w]) for w in wrt}
+    over_box = dict(leaves, **boxes)
+    if box_values is None:
+        box_values = evaluate(graph, over_box, interval=True)
+    valid: Any = True
+    for node, value in zip(graph.nodes, box_values):
+        if node.args:
+            valid = valid & _inside_domain(node.op, node.attr, [box_values[a] for a in node.args])
+        if isinstance(value, iv.IntervalArray):
+            valid = valid & ~value.is_empty
     mids = {w: np.where(np.isfinite(b.mid), b.mid, 0.0) for w, b in boxes.items()}
     at_centre = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mids.items()})
     f_c = [evaluate(graph, at_centre, interval=True)[k] for k in graph.outputs]
-    _, jac = gradient(graph, dict(leaves, **boxes), wrt, interval=True)
+    _, jac = gradient(graph, over_box, wrt, interval=True)
     out = []
-    for value, partials in zip(f_c, jac):
+    for k, value, partials in zip(graph.outputs, f_c, jac):
         total = value
         for w, d in zip(wrt, partials):
             if d is not None:
                 total = total + d * (boxes[w] - mids[w])
-        out.append(total)
+        undefined = iv.as_interval(box_values[k]).is_empty     # f is nowhere defined
+        shape = np.broadcast_shapes(total.shape, np.shape(valid), undefined.shape)
+        ok = np.broadcast_to(valid, shape) & np.broadcast_to(~total.is_empty, shape)
+        lo = np.where(ok, np.broadcast_to(total.lo, shape), -np.inf)
+        hi = np.where(ok, np.broadcast_to(total.hi, shape), np.inf)
+        undefined = np.broadcast_to(undefined, shape)
+        out.append(iv.IntervalArray._make(np.where(undefined, np.inf, lo),
+                                          np.where(undefined, -np.inf, hi)))
     return out
 
 
@@ -228,4 +274,7 @@ def natural(graph: Graph, leaves: dict[str, Any]) -> list:
 
 def combined(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]) -> list:
     """Natural and centred forms intersected."""
-    return [iv.intersect(a, b) for a, b in zip(natural(graph, leaves), centred(graph, leaves, wrt))]
+    over_box = dict(leaves, **{w: iv.as_interval(leaves[w]) for w in wrt})
+    values = evaluate(graph, over_box, interval=True)
+    return [iv.intersect(values[k], c)
+            for k, c in zip(graph.outputs, centred(graph, leaves, wrt, values))]

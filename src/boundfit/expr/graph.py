@@ -10,8 +10,11 @@ provably reduce pessimism are applied as nodes are made:
   where [-1, 1] * [-1, 1] = [-1, 1]);
 * ``x + 0``, ``x - 0``, ``x * 1``, ``x / 1``, ``x ** 1`` become x (``x - x`` is left alone:
   it is 0 only where x is defined, and a box where it is not must stay infeasible);
-* operations on constants are folded, rigorously: constants are intervals (0.1 stays the
-  double 0.1, but 0.1 * 3 becomes the interval enclosing the real product).
+* operations on constant nodes are folded rigorously: constants are intervals, and a
+  folded result is the interval enclosing the real result. (A Python expression of plain
+  numbers such as ``0.1 * 3`` inside the model function is computed by Python before the
+  tracer sees it: the model receives the double 0.30000000000000004. Write exact values,
+  or pass them in as IntervalArrays.)
 """
 
 from __future__ import annotations

@@ -109,7 +109,11 @@ class Model:
         (B, N) IntervalArrays (a tuple of them for vector models).
         """
         leaves = self.box_leaves(boxes, inputs)
-        return self._result(self._enclose(leaves, form))
+        n_meas = max((leaves[name].shape[-1] for name in self.inputs), default=1)
+        shape = (leaves[self.params[0]].shape[0], n_meas)
+        return self._result([iv.IntervalArray._make(np.broadcast_to(r.lo, shape).copy(),
+                                                    np.broadcast_to(r.hi, shape).copy())
+                             for r in self._enclose(leaves, form)])
 
     def box_leaves(self, boxes: Any, inputs: dict[str, Any]) -> dict[str, Any]:
         """Leaf values for :meth:`eval_boxes`: params (B, 1), inputs (1, N)."""
@@ -170,8 +174,9 @@ def _stack(value, partials):
                                                   for p in partials):
         shape = iv.as_interval(value).shape
         cols = [iv.as_interval(0.0 if p is None else p) for p in partials]
-        return iv.stack([iv.IntervalArray(np.broadcast_to(c.lo, shape), np.broadcast_to(c.hi, shape))
-                         for c in cols], axis=-1)
+        return iv.stack([iv.IntervalArray._make(np.broadcast_to(c.lo, shape),
+                                                np.broadcast_to(c.hi, shape)) for c in cols],
+                        axis=-1)
     shape = np.shape(value)
     return np.stack([np.broadcast_to(0.0 if p is None else p, shape) for p in partials], axis=-1)
 

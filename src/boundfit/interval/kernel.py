@@ -98,4 +98,6 @@ def _flat(a: np.ndarray, shape: tuple[int, ...], size: int) -> np.ndarray:
     """a broadcast to shape and flattened (a copy only where broadcasting needs one)."""
     if a.size == 1:
         return a.reshape(1)
+    if a.shape == shape:
+        return a.reshape(size)
     return np.broadcast_to(a, shape).reshape(size)

@@ -4,13 +4,14 @@ S = {p in P0 : f(t_k, p) in [y_k] for all k} (or for all but q of them, with out
 A frontier of boxes is processed breadth-first, a chunk of boxes at a time, every step
 vectorized over boxes x measurements:
 
-1. contract each box with HC4 sweeps (what is cut away is proved outside S);
-2. evaluate f on the contracted box (natural form intersected with the centred form) and
-   count, per box, the measurements proved satisfied (f(box) inside [y_k]) and proved
-   violated (f(box) disjoint from [y_k]);
-3. more than q violated: outside; at least N - q satisfied: inner; otherwise a box no
-   wider than eps is boundary, and any other is bisected along its widest dimension
-   (relative to the initial box) and its halves go to the back of the frontier.
+1. contract each box with HC4 sweeps against f(t_k, p) in [y_k]: what is cut away is
+   proved outside S;
+2. contract what is left against the complement (f_k <= y_lo_k or f_k >= y_hi_k for some
+   k): what is cut away now is proved inside S, and is kept as inner boxes (the two
+   contractions together form a separator, as in codac's SepInverse);
+3. what remains is boundary if no wider than eps, and is otherwise bisected along its
+   widest dimension (relative to the initial box), its halves going to the back of the
+   frontier.
 
 With q > 0 the N per-measurement contractions are combined by the q-relaxed intersection
 (a point must lie in at least N - q of them), as in GOMNE, instead of the intersection.
@@ -27,6 +28,7 @@ import numpy as np
 
 from .. import interval as iv
 from ..contract.hc4 import hc4_revise, intersect_over
+from ..expr.evaluate import static_values
 from ..expr.model import Model
 
 
@@ -59,39 +61,75 @@ def relaxed_hull(x: iv.IntervalArray, q: int, axis: int = 1) -> iv.IntervalArray
     return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
 
 
-def _contract(model: Model, lo, hi, inputs, targets, q: int, sweeps: int, ratio: float):
-    """HC4 sweeps on a chunk of boxes; returns narrowed (lo, hi), rows of +inf where empty."""
-    for _ in range(sweeps):
-        box = iv.IntervalArray._make(lo, hi)
-        leaves = model.box_leaves(box, inputs)
-        narrowed, _ = hc4_revise(model.graph, leaves, targets)
-        cols = [relaxed_hull(narrowed[p], q) if p in narrowed else box[:, j]
-                for j, p in enumerate(model.params)]
-        new_lo = np.stack([c.lo for c in cols], axis=1)
-        new_hi = np.stack([c.hi for c in cols], axis=1)
-        dead = (new_lo > new_hi).any(axis=1)
-        new_lo[dead] = np.inf
-        new_hi[dead] = -np.inf
-        with np.errstate(all="ignore"):
-            old_w = hi - lo
-            shrink = np.where(~dead[:, None] & (old_w > 0), 1 - (new_hi - new_lo) / old_w, 0.0)
-        lo, hi = new_lo, new_hi
-        if dead.all() or np.nanmax(shrink, initial=0.0) < ratio:
-            break
-    return lo, hi
+@dataclass
+class _Constraints:
+    """The model with one set of targets: f(t_k, p) in target_k for at least n - q of k."""
+
+    model: Model
+    inputs: dict
+    targets: list
+    q: int
+    known: dict
+
+    @classmethod
+    def make(cls, model: Model, inputs: dict, targets: list, q: int) -> "_Constraints":
+        n = len(model.params)
+        leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, n))), inputs)
+        return cls(model, inputs, targets, q, static_values(model.graph, leaves))
+
+    def complement(self) -> "_Constraints":
+        """Points violating more than q constraints: f_k <= y_lo_k or f_k >= y_hi_k for at
+        least q + 1 of the k (each measurement twice, once per side)."""
+        doubled = {name: _concat(v, v) for name, v in self.inputs.items()}
+        sides = [iv.IntervalArray(np.concatenate([np.full(t.size, -np.inf), t.hi.ravel()])[None],
+                                  np.concatenate([t.lo.ravel(), np.full(t.size, np.inf)])[None])
+                 for t in self.targets]
+        return _Constraints.make(self.model, doubled, sides, 2 * self.targets[0].size - self.q - 1)
+
+    def contract(self, lo, hi, sweeps: int, ratio: float):
+        """HC4 sweeps on a chunk of boxes: narrowed (lo, hi), +inf rows where empty."""
+        for _ in range(sweeps):
+            box = iv.IntervalArray._make(lo, hi)
+            leaves = self.model.box_leaves(box, self.inputs)
+            narrowed, _ = hc4_revise(self.model.graph, leaves, self.targets, self.known)
+            cols = [relaxed_hull(narrowed[p], self.q) if p in narrowed else box[:, j]
+                    for j, p in enumerate(self.model.params)]
+            new_lo = np.stack([c.lo for c in cols], axis=1)
+            new_hi = np.stack([c.hi for c in cols], axis=1)
+            dead = (new_lo > new_hi).any(axis=1)
+            new_lo[dead] = np.inf
+            new_hi[dead] = -np.inf
+            with np.errstate(all="ignore"):
+                old_w = hi - lo
+                shrink = np.where(~dead[:, None] & (old_w > 0), 1 - (new_hi - new_lo) / old_w, 0.0)
+            lo, hi = new_lo, new_hi
+            if dead.all() or np.nanmax(shrink, initial=0.0) < ratio:
+                break
+        return lo, hi
 
 
-def _classify(model: Model, lo, hi, inputs, targets, q: int):
-    """Per box: proved inner, proved outside (from the enclosure of f on the box)."""
-    box = iv.IntervalArray._make(lo, hi)
-    outputs = model._enclose(model.box_leaves(box, inputs), "combined")
-    satisfied = np.zeros(lo.shape[0], dtype=np.int64)
-    violated = np.zeros(lo.shape[0], dtype=np.int64)
-    for f, target in zip(outputs, targets):
-        satisfied += iv.subset(f, target).sum(axis=1)
-        violated += iv.disjoint(f, target).sum(axis=1)
-    n = targets[0].shape[-1] * len(targets)
-    return satisfied >= n - q, violated > q
+def _concat(a, b):
+    if isinstance(a, iv.IntervalArray):
+        return iv.concatenate([a, b])
+    return np.concatenate([np.asarray(a), np.asarray(b)])
+
+
+def _difference(out_lo, out_hi, in_lo, in_hi):
+    """The boxes of out minus in (in inside out, both (B, n)), as up to 2n slabs per box;
+    where in is empty (+inf rows), the whole of out."""
+    empty = (in_lo > in_hi).any(axis=1)
+    pieces_lo, pieces_hi = [out_lo[empty]], [out_hi[empty]]
+    out_lo, out_hi, in_lo, in_hi = out_lo[~empty], out_hi[~empty], in_lo[~empty], in_hi[~empty]
+    cur_lo, cur_hi = out_lo.copy(), out_hi.copy()
+    for j in range(out_lo.shape[1]):
+        for side in (in_lo[:, j] > cur_lo[:, j], in_hi[:, j] < cur_hi[:, j]):
+            pieces_lo.append(cur_lo[side].copy())
+            pieces_hi.append(cur_hi[side].copy())
+        below, above = in_lo[:, j] > cur_lo[:, j], in_hi[:, j] < cur_hi[:, j]
+        pieces_hi[-2][:, j] = in_lo[below, j]
+        pieces_lo[-1][:, j] = in_hi[above, j]
+        cur_lo[:, j], cur_hi[:, j] = in_lo[:, j], in_hi[:, j]
+    return np.concatenate(pieces_lo), np.concatenate(pieces_hi)
 
 
 def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray, eps: float,
@@ -109,6 +147,8 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     chunk = int(max(16, min(4096, (1 << 19) // max(n_meas, 1))))
     scale = np.where(box0[:, 1] > box0[:, 0], box0[:, 1] - box0[:, 0], 1.0)
     frontier = [(box0[None, :, 0].copy(), box0[None, :, 1].copy())]
+    feasible = _Constraints.make(model, inputs, targets, outliers)
+    infeasible = feasible.complement()
     pending = 1
     inner, boundary = [], []
     n_inner = n_boundary = processed = steps = 0
@@ -118,20 +158,21 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
         pending -= lo.shape[0]
         processed += lo.shape[0]
         steps += 1
-        lo, hi = _contract(model, lo, hi, inputs, targets, outliers, sweeps, ratio)
+        lo, hi = feasible.contract(lo, hi, sweeps, ratio)          # what is cut is outside
         alive = ~(lo > hi).any(axis=1)
         lo, hi = lo[alive], hi[alive]
         if lo.shape[0]:
-            is_inner, is_outside = _classify(model, lo, hi, inputs, targets, outliers)
-            undecided = ~is_inner & ~is_outside
+            in_lo, in_hi = infeasible.contract(lo, hi, sweeps, ratio)  # what is cut is inside
+            piece_lo, piece_hi = _difference(lo, hi, in_lo, in_hi)
+            inner.append(_boxes(piece_lo, piece_hi))
+            n_inner += piece_lo.shape[0]
+            left = ~(in_lo > in_hi).any(axis=1)
+            lo, hi = in_lo[left], in_hi[left]
             small = (hi - lo).max(axis=1) <= eps
-            inner.append(_boxes(lo[is_inner], hi[is_inner]))
-            boundary.append(_boxes(lo[undecided & small], hi[undecided & small]))
-            n_inner += int(is_inner.sum())
-            n_boundary += int((undecided & small).sum())
-            split = undecided & ~small
-            if split.any():
-                halves = _bisect(lo[split], hi[split], scale, eps)
+            boundary.append(_boxes(lo[small], hi[small]))
+            n_boundary += int(small.sum())
+            if (~small).any():
+                halves = _bisect(lo[~small], hi[~small], scale, eps)
                 frontier.append(halves)
                 pending += halves[0].shape[0]
         if callback is not None:
