@@ -22,7 +22,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import interval as iv
-from ..expr.evaluate import evaluate, varying
+from ..expr.evaluate import evaluate, mean_value, varying
 from ..expr.graph import Graph
 from ..expr.model import Model, as_boxes
 
@@ -92,6 +92,40 @@ def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],
             hi = np.where(infeasible, -np.inf, np.broadcast_to(v.hi, shape))
             narrowed[node.attr] = iv.IntervalArray._make(lo, hi)
     return narrowed, infeasible
+
+
+def mean_value_revise(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
+                      targets: Sequence[Any], known: dict[int, Any] | None = None) -> dict:
+    """Contraction with the mean value form (a centred-form contractor).
+
+    With f(p) in f(c) + sum_i J_i (p_i - c_i) and f(p) in [y]:
+    J_j (p_j - c_j) in [y] - f(c) - sum_{i != j} J_i (p_i - c_i), so p_j - c_j lies in the
+    reverse product (mul_rev) of that by J_j. Narrows where the mean value theorem applies
+    (else leaves the box as it is). Returns the narrowed ``wrt`` leaves, (B, N) each.
+    """
+    boxes = {w: iv.as_interval(leaves[w]) for w in wrt}
+    values = evaluate(graph, dict(leaves, **boxes), interval=True, known=known)
+    mv = mean_value(graph, leaves, wrt, values)
+    narrowed = dict(boxes)
+    for value, partials, target in zip(mv.f_c, mv.jac, targets):
+        offsets = {w: boxes[w] - mv.mids[w] for w in wrt}
+        terms = {w: d * offsets[w] for w, d in zip(wrt, partials) if d is not None}
+        for w, d in zip(wrt, partials):
+            if d is None:
+                continue
+            rest = value
+            for other, term in terms.items():
+                if other != w:
+                    rest = rest + term
+            step = iv.mul_rev(d, iv.as_interval(target) - rest, offsets[w])
+            new = iv.intersect(narrowed[w], step + mv.mids[w])
+            shape = np.broadcast_shapes(new.shape, np.shape(mv.valid), narrowed[w].shape)
+            keep = np.broadcast_to(mv.valid, shape)
+            old = narrowed[w]
+            narrowed[w] = iv.IntervalArray._make(
+                np.where(keep, np.broadcast_to(new.lo, shape), np.broadcast_to(old.lo, shape)),
+                np.where(keep, np.broadcast_to(new.hi, shape), np.broadcast_to(old.hi, shape)))
+    return narrowed
 
 
 def intersect_over(x: iv.IntervalArray, axis: int = -1) -> iv.IntervalArray:

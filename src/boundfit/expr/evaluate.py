@@ -16,6 +16,7 @@ Forms of an interval enclosure of f over a box [p] (for fixed inputs):
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -177,15 +178,17 @@ def _derivative(op, attr, a, b, v, da, db):
 
 
 def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
-             interval: bool | None = None) -> tuple[list, list]:
+             interval: bool | None = None, values: list | None = None) -> tuple[list, list]:
     """Output values and their partial derivatives with respect to the leaves ``wrt``.
 
     Returns (values, partials): for each output, its value and a tuple of len(wrt) partial
     derivatives (None where identically zero), in point or interval arithmetic.
+    ``values``: the node values for these leaves, if already computed.
     """
     if interval is None:
         interval = _is_interval(leaves)
-    values = evaluate(graph, leaves, interval)
+    if values is None:
+        values = evaluate(graph, leaves, interval)
     zero = (None,) * len(wrt)
     partials: list = []
     with np.errstate(all="ignore"):
@@ -224,15 +227,26 @@ def _inside_domain(op: str, attr: Any, args: list) -> Any:
     return True
 
 
-def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
-            box_values: list | None = None) -> list:
-    """Mean-value form of each output over the interval leaves ``wrt`` (others fixed).
+@dataclass
+class MeanValue:
+    """The pieces of the mean value form over a box: f(c), the interval Jacobian J over
+    the box, the midpoints c, the boxes, and where the theorem applies (``valid``)."""
 
-    f(c) + sum_j J_j([p]) ([p_j] - c_j), with c the midpoints (f(c) evaluated rigorously
-    with point intervals) and J the interval Jacobian over the box. The mean value theorem
-    needs f defined and differentiable on the whole box: where some operation meets the
-    edge of its domain (sqrt or log of an interval reaching 0 or below, a divisor containing
-    0, abs at 0, a pole of tan) the form is entire there (no information, never wrong).
+    boxes: dict
+    mids: dict
+    f_c: list
+    jac: list
+    valid: Any
+    box_values: list
+
+
+def mean_value(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
+               box_values: list | None = None) -> MeanValue:
+    """f(c) and J([p]) for the mean value form f(p) in f(c) + J([p]) (p - c).
+
+    The mean value theorem needs f defined and differentiable on the whole box: ``valid``
+    is false where some operation meets the edge of its domain (sqrt or log of an interval
+    reaching 0 or below, a divisor containing 0, abs at 0, a pole of tan) or is empty.
     ``box_values``: the natural values of all nodes over the box, if already computed.
     """
     boxes = {w: iv.as_interval(leaves[w]) for w in wrt}
@@ -248,16 +262,29 @@ def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     mids = {w: np.where(np.isfinite(b.mid), b.mid, 0.0) for w, b in boxes.items()}
     at_centre = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mids.items()})
     f_c = [evaluate(graph, at_centre, interval=True)[k] for k in graph.outputs]
-    _, jac = gradient(graph, over_box, wrt, interval=True)
+    _, jac = gradient(graph, over_box, wrt, interval=True, values=box_values)
+    return MeanValue(boxes, mids, f_c, jac, valid, box_values)
+
+
+def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
+            box_values: list | None = None) -> list:
+    """Mean-value form of each output over the interval leaves ``wrt`` (others fixed).
+
+    f(c) + sum_j J_j([p]) ([p_j] - c_j), with c the midpoints (f(c) evaluated rigorously
+    with point intervals) and J the interval Jacobian over the box; entire where the mean
+    value theorem does not apply (no information, never wrong), empty where f is defined
+    nowhere on the box.
+    """
+    mv = mean_value(graph, leaves, wrt, box_values)
     out = []
-    for k, value, partials in zip(graph.outputs, f_c, jac):
+    for k, value, partials in zip(graph.outputs, mv.f_c, mv.jac):
         total = value
         for w, d in zip(wrt, partials):
             if d is not None:
-                total = total + d * (boxes[w] - mids[w])
-        undefined = iv.as_interval(box_values[k]).is_empty     # f is nowhere defined
-        shape = np.broadcast_shapes(total.shape, np.shape(valid), undefined.shape)
-        ok = np.broadcast_to(valid, shape) & np.broadcast_to(~total.is_empty, shape)
+                total = total + d * (mv.boxes[w] - mv.mids[w])
+        undefined = iv.as_interval(mv.box_values[k]).is_empty     # f is nowhere defined
+        shape = np.broadcast_shapes(total.shape, np.shape(mv.valid), undefined.shape)
+        ok = np.broadcast_to(mv.valid, shape) & np.broadcast_to(~total.is_empty, shape)
         lo = np.where(ok, np.broadcast_to(total.lo, shape), -np.inf)
         hi = np.where(ok, np.broadcast_to(total.hi, shape), np.inf)
         undefined = np.broadcast_to(undefined, shape)

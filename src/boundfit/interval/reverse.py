@@ -79,7 +79,7 @@ import numpy as np
 from . import rounding as rnd
 from .arithmetic import div, div_extended
 from .array import IntervalArray, as_interval, entire
-from .elementary import exp, log, power_down, power_up
+from .elementary import exp, log, power_down, power_up, sqrt
 from .kernel import apply
 from .setops import hull, intersect
 from .trig import cos, sin, tan
@@ -486,13 +486,6 @@ def _pown_rev_kernel(n: int):
 
 # --- simple kernels ---------------------------------------------------------------------
 
-def _sqr_rev_kernel(cl, ch, xl, xh):
-    r_lo = rnd.sqrt_down(np.maximum(cl, 0.0))      # directed, correctly rounded roots
-    r_hi = rnd.sqrt_up(np.maximum(ch, 0.0))
-    r_lo = np.where(ch < 0, INF, r_lo)
-    return _hull_of_pieces(xl, xh, [(-r_hi, -r_lo), (r_lo, r_hi)])
-
-
 def _abs_rev_kernel(cl, ch, xl, xh):
     c_lo = np.where(ch < 0, INF, np.maximum(cl, 0.0))
     return _hull_of_pieces(xl, xh, [(-ch, -c_lo), (c_lo, ch)])
@@ -522,8 +515,11 @@ def sqr_rev(c: Any, x: Any = None) -> IntervalArray:
     """Hull of {x' in x : x'**2 in c}: x meets [-sqrt c.hi, -sqrt c.lo] or [sqrt c.lo, sqrt c.hi].
 
     sqr_rev([0, 4]) = [-2, 2]; sqr_rev([1, 4], [0, 5]) = [1, 2]; sqr_rev([-2, -1]) is empty.
+    The roots are sqrt's directed, correctly rounded bounds.
     """
-    return apply(_sqr_rev_kernel, c, _entire_default(x), creates_empty=True)
+    root = sqrt(c)
+    xs = _entire_default(x)
+    return hull(intersect(xs, -root), intersect(xs, root))
 
 
 def abs_rev(c: Any, x: Any = None) -> IntervalArray:
@@ -635,15 +631,27 @@ def mul_rev(b: Any, c: Any, x: Any = None) -> IntervalArray:
     b, c = as_interval(b), as_interval(c)
     xs = _entire_default(x)
     # b bounded and away from 0: the quotient set c / b is closed, and one division is
-    # its hull; elsewhere (b meets 0 or is unbounded) the two-piece path, on those only
+    # its hull; b = [0, 0]: all or nothing; elsewhere (b meets 0 or is unbounded) the
+    # two-piece path, on those elements only
     regular = ((b.lo > 0) | (b.hi < 0)) & (b.lo > -INF) & (b.hi < INF)
     if np.all(regular):
         return intersect(xs, div(c, b))
-    if not np.any(regular):
+    zero = (b.lo == 0) & (b.hi == 0)        # x * 0 = 0: every x if 0 is in c, else none
+    easy = regular | zero
+    if not np.any(easy):
         return _mul_rev_pieces(b, c, xs)
-    fast = intersect(xs, div(c, b))
+    fast = intersect(xs, div(c, IntervalArray._make(np.where(zero, 1.0, b.lo),
+                                                    np.where(zero, 1.0, b.hi))))
     shape = fast.shape
-    where = np.flatnonzero(np.broadcast_to(~regular, shape))
+    if np.any(zero):
+        z = np.broadcast_to(zero, shape)
+        keep = np.broadcast_to((c.lo <= 0) & (c.hi >= 0), shape)
+        x_lo, x_hi = np.broadcast_to(xs.lo, shape), np.broadcast_to(xs.hi, shape)
+        fast = IntervalArray._make(np.where(z, np.where(keep, x_lo, INF), fast.lo),
+                                   np.where(z, np.where(keep, x_hi, -INF), fast.hi), True)
+    if np.all(easy):
+        return fast
+    where = np.flatnonzero(np.broadcast_to(~easy, shape))
 
     def part(a):
         return IntervalArray._make(np.broadcast_to(a.lo, shape).ravel()[where],

@@ -27,7 +27,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import interval as iv
-from ..contract.hc4 import hc4_revise, intersect_over
+from ..contract.hc4 import hc4_revise, intersect_over, mean_value_revise
 from ..expr.evaluate import static_values
 from ..expr.model import Model
 
@@ -70,12 +70,14 @@ class _Constraints:
     targets: list
     q: int
     known: dict
+    mv_width: np.ndarray    # boxes no wider than this (per parameter) get the MV contractor
 
     @classmethod
-    def make(cls, model: Model, inputs: dict, targets: list, q: int) -> "_Constraints":
+    def make(cls, model: Model, inputs: dict, targets: list, q: int,
+             mv_width: np.ndarray) -> "_Constraints":
         n = len(model.params)
         leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, n))), inputs)
-        return cls(model, inputs, targets, q, static_values(model.graph, leaves))
+        return cls(model, inputs, targets, q, static_values(model.graph, leaves), mv_width)
 
     def complement(self) -> "_Constraints":
         """Points violating more than q constraints: f_k <= y_lo_k or f_k >= y_hi_k for at
@@ -84,7 +86,8 @@ class _Constraints:
         sides = [iv.IntervalArray(np.concatenate([np.full(t.size, -np.inf), t.hi.ravel()])[None],
                                   np.concatenate([t.lo.ravel(), np.full(t.size, np.inf)])[None])
                  for t in self.targets]
-        return _Constraints.make(self.model, doubled, sides, 2 * self.targets[0].size - self.q - 1)
+        return _Constraints.make(self.model, doubled, sides, 2 * self.targets[0].size - self.q - 1,
+                                 self.mv_width)
 
     def contract(self, lo, hi, sweeps: int, ratio: float):
         """HC4 sweeps on a chunk of boxes: narrowed (lo, hi), +inf rows where empty."""
@@ -92,10 +95,16 @@ class _Constraints:
             box = iv.IntervalArray._make(lo, hi)
             leaves = self.model.box_leaves(box, self.inputs)
             narrowed, _ = hc4_revise(self.model.graph, leaves, self.targets, self.known)
-            cols = [relaxed_hull(narrowed[p], self.q) if p in narrowed else box[:, j]
-                    for j, p in enumerate(self.model.params)]
-            new_lo = np.stack([c.lo for c in cols], axis=1)
-            new_hi = np.stack([c.hi for c in cols], axis=1)
+            new_lo, new_hi = self._reduce(box, narrowed)
+            # the mean value contractor pays on small boxes (its pessimism shrinks
+            # quadratically with the width): use it there only
+            rows = ~(new_lo > new_hi).any(axis=1) & ((new_hi - new_lo) <= self.mv_width).all(axis=1)
+            if rows.any():
+                box2 = iv.IntervalArray._make(new_lo[rows], new_hi[rows])
+                narrowed = mean_value_revise(self.model.graph,
+                                             self.model.box_leaves(box2, self.inputs),
+                                             self.model.params, self.targets, self.known)
+                new_lo[rows], new_hi[rows] = self._reduce(box2, narrowed)
             dead = (new_lo > new_hi).any(axis=1)
             new_lo[dead] = np.inf
             new_hi[dead] = -np.inf
@@ -106,6 +115,13 @@ class _Constraints:
             if dead.all() or np.nanmax(shrink, initial=0.0) < ratio:
                 break
         return lo, hi
+
+
+    def _reduce(self, box, narrowed):
+        """Per box: the (relaxed) intersection over the measurements of each parameter."""
+        cols = [relaxed_hull(narrowed[p], self.q) if p in narrowed else box[:, j]
+                for j, p in enumerate(self.model.params)]
+        return np.stack([c.lo for c in cols], axis=1), np.stack([c.hi for c in cols], axis=1)
 
 
 def _concat(a, b):
@@ -133,21 +149,24 @@ def _difference(out_lo, out_hi, in_lo, in_hi):
 
 
 def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray, eps: float,
-          outliers: int = 0, max_boxes: int = 10**6, sweeps: int = 4, ratio: float = 0.05,
-          callback: Callable[[dict], None] | None = None) -> PavingRun:
+          outliers: int = 0, max_boxes: int = 10**6, sweeps: int = 3, ratio: float = 0.1,
+          mv_fraction: float = 0.01, callback: Callable[[dict], None] | None = None) -> PavingRun:
     """Pave ``box0`` ((n, 2) floats) into inner and boundary boxes of the feasible set.
 
     ``targets``: one (1, N) IntervalArray per model output; ``max_boxes`` bounds the
     number of boxes kept (inner + boundary + frontier): when exceeded, the frontier becomes
     boundary and the status is "budget_exhausted" (the outer approximation stays valid).
     ``callback(info)`` is called after every chunk with counters (progress reporting).
+    ``sweeps``/``ratio``: HC4 sweeps per step, stopping when no width shrinks by ``ratio``;
+    boxes narrower than ``mv_fraction`` of the initial box also get the mean value
+    contractor.
     """
     start = time.perf_counter()
     n_meas = targets[0].shape[-1]
     chunk = int(max(16, min(4096, (1 << 19) // max(n_meas, 1))))
     scale = np.where(box0[:, 1] > box0[:, 0], box0[:, 1] - box0[:, 0], 1.0)
     frontier = [(box0[None, :, 0].copy(), box0[None, :, 1].copy())]
-    feasible = _Constraints.make(model, inputs, targets, outliers)
+    feasible = _Constraints.make(model, inputs, targets, outliers, mv_fraction * scale)
     infeasible = feasible.complement()
     pending = 1
     inner, boundary = [], []
