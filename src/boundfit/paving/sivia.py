@@ -9,9 +9,10 @@ vectorized over boxes x measurements:
 2. contract what is left against the complement (f_k <= y_lo_k or f_k >= y_hi_k for some
    k): what is cut away now is proved inside S, and is kept as inner boxes (the two
    contractions together form a separator, as in codac's SepInverse);
-3. what remains is boundary if no wider than eps, and is otherwise bisected along its
-   widest dimension (relative to the initial box), its halves going to the back of the
-   frontier.
+3. what remains is bisected along its widest dimension (relative to the initial box), its
+   halves going to the back of the frontier, until it is no wider than eps; then it is
+   halved once more and both halves are contracted to a fixpoint, and what is left of them
+   is boundary.
 
 With q > 0 the N per-measurement contractions are combined by the q-relaxed intersection
 (a point must lie in at least N - q of them), as in GOMNE, instead of the intersection.
@@ -148,6 +149,18 @@ def _difference(out_lo, out_hi, in_lo, in_hi):
     return np.concatenate(pieces_lo), np.concatenate(pieces_hi)
 
 
+def _separate(feasible: _Constraints, infeasible: _Constraints, lo, hi, sweeps: int,
+              ratio: float):
+    """Contract boxes from both sides: ((inner pieces), (undecided boxes)), dropping what
+    is proved outside."""
+    lo, hi = feasible.contract(lo, hi, sweeps, ratio)            # what is cut is outside
+    alive = ~(lo > hi).any(axis=1)
+    lo, hi = lo[alive], hi[alive]
+    in_lo, in_hi = infeasible.contract(lo, hi, sweeps, ratio)    # what is cut is inside
+    left = ~(in_lo > in_hi).any(axis=1)
+    return _difference(lo, hi, in_lo, in_hi), (in_lo[left], in_hi[left])
+
+
 def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray, eps: float,
           outliers: int = 0, max_boxes: int = 10**6, sweeps: int = 3, ratio: float = 0.1,
           mv_fraction: float = 0.01, callback: Callable[[dict], None] | None = None) -> PavingRun:
@@ -177,23 +190,25 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
         pending -= lo.shape[0]
         processed += lo.shape[0]
         steps += 1
-        lo, hi = feasible.contract(lo, hi, sweeps, ratio)          # what is cut is outside
-        alive = ~(lo > hi).any(axis=1)
-        lo, hi = lo[alive], hi[alive]
-        if lo.shape[0]:
-            in_lo, in_hi = infeasible.contract(lo, hi, sweeps, ratio)  # what is cut is inside
-            piece_lo, piece_hi = _difference(lo, hi, in_lo, in_hi)
+        (piece_lo, piece_hi), (lo, hi) = _separate(feasible, infeasible, lo, hi, sweeps, ratio)
+        inner.append(_boxes(piece_lo, piece_hi))
+        n_inner += piece_lo.shape[0]
+        small = (hi - lo).max(axis=1) <= eps
+        if small.any():      # last chance to shrink: halve once more, contract to a fixpoint
+            s_lo, s_hi = lo[small], hi[small]
+            wide = (s_hi - s_lo).max(axis=1) > eps / 2
+            h_lo, h_hi = _bisect(s_lo[wide], s_hi[wide], scale, 0.0)
+            (piece_lo, piece_hi), (b_lo, b_hi) = _separate(
+                feasible, infeasible, np.concatenate([s_lo[~wide], h_lo]),
+                np.concatenate([s_hi[~wide], h_hi]), 4 * sweeps, ratio / 10)
             inner.append(_boxes(piece_lo, piece_hi))
+            boundary.append(_boxes(b_lo, b_hi))
             n_inner += piece_lo.shape[0]
-            left = ~(in_lo > in_hi).any(axis=1)
-            lo, hi = in_lo[left], in_hi[left]
-            small = (hi - lo).max(axis=1) <= eps
-            boundary.append(_boxes(lo[small], hi[small]))
-            n_boundary += int(small.sum())
-            if (~small).any():
-                halves = _bisect(lo[~small], hi[~small], scale, eps)
-                frontier.append(halves)
-                pending += halves[0].shape[0]
+            n_boundary += b_lo.shape[0]
+        if (~small).any():
+            halves = _bisect(lo[~small], hi[~small], scale, eps)
+            frontier.append(halves)
+            pending += halves[0].shape[0]
         if callback is not None:
             callback({"step": steps, "inner": n_inner, "boundary": n_boundary,
                       "frontier": pending, "processed": processed,
