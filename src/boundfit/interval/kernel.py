@@ -8,6 +8,7 @@ empty set (+inf, -inf) wherever an operand was empty.
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any, Callable
 
@@ -57,12 +58,16 @@ def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = Fa
     """
     rnd.check_rounding_mode()
     items = [as_interval(x) for x in operands]
-    try:
-        shape = np.broadcast_shapes(*(x.shape for x in items))
-    except ValueError:
-        raise ValueError("operand shapes " + " and ".join(str(x.shape) for x in items)
-                         + " do not broadcast together") from None
-    size = int(np.prod(shape))
+    shapes = [x.shape for x in items]
+    if all(sh == shapes[0] for sh in shapes):
+        shape = shapes[0]
+    else:
+        try:
+            shape = np.broadcast_shapes(*shapes)
+        except ValueError:
+            raise ValueError("operand shapes " + " and ".join(map(str, shapes))
+                             + " do not broadcast together") from None
+    size = math.prod(shape)
     bounds = []
     for x in items:
         bounds.append(_flat(x.lo, shape, size))
