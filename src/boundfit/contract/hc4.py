@@ -125,7 +125,11 @@ def mean_value_revise(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
             narrowed[w] = iv.IntervalArray._make(
                 np.where(keep, np.broadcast_to(new.lo, shape), np.broadcast_to(old.lo, shape)),
                 np.where(keep, np.broadcast_to(new.hi, shape), np.broadcast_to(old.hi, shape)))
-    return narrowed
+    full = np.broadcast_shapes(*(iv.as_interval(v).shape for v in mv.f_c),
+                               *(iv.as_interval(t).shape for t in targets),
+                               *(n.shape for n in narrowed.values()))
+    return {w: iv.IntervalArray._make(np.broadcast_to(n.lo, full), np.broadcast_to(n.hi, full))
+            for w, n in narrowed.items()}
 
 
 def intersect_over(x: iv.IntervalArray, axis: int = -1) -> iv.IntervalArray:

@@ -51,7 +51,7 @@ class Data:
             bad = np.flatnonzero(self.y_lo > self.y_hi)
             if bad.size:
                 raise ValueError(f"y_lo > y_hi at measurement {int(bad[0])} "
-                                 f"({self.y_lo[bad[0]]!r} > {self.y_hi[bad[0]]!r})")
+                                 f"({float(self.y_lo[bad[0]])!r} > {float(self.y_hi[bad[0]])!r})")
             self.y = None
             self.error = None
         if self.y_lo.size == 0:
@@ -88,7 +88,7 @@ def _finite_1d(name: str, value: Any) -> np.ndarray:
         raise ValueError(f"{name} must be 1-d (one value per measurement), got shape {arr.shape}")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
-        raise ValueError(f"{name} has a non-finite value ({arr[bad[0]]!r}) at measurement "
+        raise ValueError(f"{name} has a non-finite value ({float(arr[bad[0]])!r}) at measurement "
                          f"{int(bad[0])}")
     return arr
 
@@ -116,7 +116,7 @@ def _error_pair(error: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
     e = np.broadcast_to(_finite("error", error), (n,))
     bad = np.flatnonzero(e < 0)
     if bad.size:
-        raise ValueError(f"error bounds must be >= 0, got {e[bad[0]]!r} at measurement "
+        raise ValueError(f"error bounds must be >= 0, got {float(e[bad[0]])!r} at measurement "
                          f"{int(bad[0])}")
     return -e, e
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -109,15 +110,24 @@ class FeasibleSet:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "FeasibleSet":
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            if meta.get("format_version") != FORMAT_VERSION:
-                raise ValueError(f"{path}: not a boundfit feasible-set file of format "
-                                 f"{FORMAT_VERSION}")
-            keep = {k: v for k, v in meta.items()
-                    if k not in ("params", "status", "eps", "time", "format_version")}
-            return cls(meta["params"], data["inner"], data["boundary"], meta["status"],
-                       data["box"], meta["eps"], meta["time"], keep)
+        """Read a file written by :meth:`save`; ValueError if it is not one."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                meta = json.loads(str(data["meta"]))
+                arrays = {k: data[k] for k in ("inner", "boundary", "box")}
+        except FileNotFoundError:
+            raise
+        except (ValueError, KeyError, TypeError, OSError, zipfile.BadZipFile,
+                json.JSONDecodeError) as exc:
+            raise ValueError(f"{path}: not a boundfit feasible-set file "
+                             f"({type(exc).__name__}: {exc})") from None
+        if not isinstance(meta, dict) or meta.get("format_version") != FORMAT_VERSION:
+            raise ValueError(f"{path}: not a boundfit feasible-set file of format "
+                             f"{FORMAT_VERSION}")
+        keep = {k: v for k, v in meta.items()
+                if k not in ("params", "status", "eps", "time", "format_version")}
+        return cls(meta["params"], arrays["inner"], arrays["boundary"], meta["status"],
+                   arrays["box"], meta["eps"], meta["time"], keep)
 
     # --- display -----------------------------------------------------------------------
     def plot(self, ax: Any = None, dims: Sequence[str] | None = None):

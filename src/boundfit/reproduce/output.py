@@ -1,0 +1,175 @@
+"""Writing the results: atomic files (temp file, then rename), CSV and Markdown tables,
+PNG figures, and progress on stderr."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Iterable, Sequence, TextIO
+
+import numpy as np
+
+
+def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename,
+    so that a reader never sees a half-written file."""
+    path = Path(path)
+    payload = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
+        return "" if math.isnan(v) else repr(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+def write_csv(path, rows: Sequence[dict], columns: Sequence[str] | None = None) -> Path:
+    """Rows (dicts) as CSV; floats with full precision (repr), booleans as true/false."""
+    columns = list(columns or (rows[0].keys() if rows else []))
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([_cell(r.get(c, "")) for c in columns])
+    return atomic_write(path, buf.getvalue())
+
+
+def read_csv(path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def fmt(v: Any, digits: int = 4) -> str:
+    """A table cell: floats to ``digits`` decimals, booleans as yes/no."""
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "**no**"
+    if isinstance(v, (float, np.floating)):
+        if math.isnan(v):
+            return "-"
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def md_table(rows: Sequence[dict], columns: Sequence[tuple[str, str]], digits: int = 4) -> str:
+    """A Markdown table; ``columns`` are (key, header) pairs; a key may map to a callable
+    cell formatter through ``(key, header, func)``."""
+    heads = [c[1] for c in columns]
+    lines = ["| " + " | ".join(heads) + " |", "|" + "|".join("---" for _ in heads) + "|"]
+    for r in rows:
+        cells = []
+        for c in columns:
+            v = r.get(c[0])
+            cells.append(c[2](v) if len(c) > 2 else fmt(v, digits))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def save_figure(fig, path, dpi: int = 120) -> Path:
+    """Save a matplotlib figure as PNG, atomically, and close it."""
+    import matplotlib.pyplot as plt
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    return atomic_write(path, buf.getvalue())
+
+
+def write_json(path, obj: Any) -> Path:
+    return atomic_write(path, json.dumps(_jsonable(obj), indent=2, sort_keys=False) + "\n")
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+class Progress:
+    """Progress lines on stderr: one per step, and counters within long steps."""
+
+    def __init__(self, total_steps: int, stream: TextIO | None = None, enabled: bool = True):
+        self.total = total_steps
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = enabled
+        self.step_no = 0
+        self.t0 = time.perf_counter()
+        self.timings: dict[str, float] = {}
+        self._name = None
+        self._start = None
+
+    def _say(self, text: str) -> None:
+        if self.enabled:
+            self.stream.write(f"[boundfit reproduce {time.perf_counter() - self.t0:6.1f} s] "
+                              f"{text}\n")
+            self.stream.flush()
+
+    def step(self, name: str) -> "Progress":
+        self.step_no += 1
+        self._name = name
+        self._say(f"({self.step_no}/{self.total}) {name} ...")
+        self._start = time.perf_counter()
+        return self
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *_):
+        dt = time.perf_counter() - self._start
+        self.timings[self._name] = dt
+        if exc_type is None:
+            self._say(f"({self.step_no}/{self.total}) {self._name}: done in {dt:.1f} s")
+        return False
+
+    def counter(self, done: int, total: int, what: str) -> None:
+        """Report ``done`` of ``total`` (at about every 10 %)."""
+        if total <= 0:
+            return
+        tick = max(1, total // 10)
+        if done == total or done % tick == 0:
+            self._say(f"    {what}: {done}/{total}")
+
+    def note(self, text: str) -> None:
+        self._say("    " + text)
+
+    @property
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+
+def relpaths(paths: Iterable[Path], root: Path) -> list[str]:
+    return sorted(str(Path(p).relative_to(root)) for p in paths)
