@@ -52,7 +52,8 @@ def _both(monkeypatch, op, *args):
 
 needs_accel = pytest.mark.skipif(kernel._accel is None, reason="C kernels not built")
 
-BINARY = {"add": iv.add, "sub": iv.sub, "mul": iv.mul, "div": iv.div}
+BINARY = {"add": iv.add, "sub": iv.sub, "mul": iv.mul, "div": iv.div,
+          "intersect": iv.intersect}
 UNARY = {"sqr": iv.sqr, "sqrt": iv.sqrt}
 
 

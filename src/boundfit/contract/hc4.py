@@ -133,8 +133,10 @@ def mean_value_revise(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
 
 
 def intersect_over(x: iv.IntervalArray, axis: int = -1) -> iv.IntervalArray:
-    """The intersection of the intervals along an axis (empty if any is empty)."""
-    lo, hi = x.lo.max(axis=axis), x.hi.min(axis=axis)
+    """The intersection of the intervals along an axis (empty if any is empty; entire
+    along an axis of length 0: no constraint)."""
+    lo = x.lo.max(axis=axis, initial=-np.inf)
+    hi = x.hi.min(axis=axis, initial=np.inf)
     empty = (lo > hi) | x.is_empty.any(axis=axis)
     return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
 

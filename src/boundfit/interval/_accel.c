@@ -1,4 +1,4 @@
-/* One-pass kernels for the interval operations +, -, *, /, sqr, sqrt.
+/* One-pass kernels for the interval operations +, -, *, /, sqr, sqrt and intersection.
  *
  * The same algorithms as the numpy kernels (arithmetic.py, elementary.py, rounding.py),
  * element by element: error-free transformations in round-to-nearest (the FPU mode is
@@ -181,6 +181,14 @@ static inline void k_div(double al, double ah, double bl, double bh, double *lo,
     }
 }
 
+static inline void k_intersect(double al, double ah, double bl, double bh, double *lo,
+                               double *hi)
+{
+    double l = max2(al, bl), h = min2(ah, bh);
+    *lo = pick(l > h, INFINITY, l);
+    *hi = pick(l > h, -INFINITY, h);
+}
+
 static inline void k_sqr(double l, double h, double *lo, double *hi)
 {
     double mig = pick(l <= 0 && h >= 0, 0.0, min2(fabs(l), fabs(h)));
@@ -270,6 +278,7 @@ static PyObject *release(int n_in, Py_buffer *in, Py_buffer *out)
 LOOP4(add)
 LOOP4(sub)
 LOOP4(mul)
+LOOP4(intersect)
 VECTOR_CLONES static void loop4_div(Py_ssize_t n, const double *restrict a,
                                     const double *restrict b, const double *restrict c,
                                     const double *restrict d, double *restrict lo,
@@ -327,6 +336,7 @@ BINARY(add)
 BINARY(sub)
 BINARY(mul)
 BINARY(div)
+BINARY(intersect)
 UNARY(sqr)
 UNARY(sqrt)
 
@@ -335,6 +345,7 @@ static PyMethodDef methods[] = {
     {"sub", py_sub, METH_VARARGS, "sub(al, ah, bl, bh, lo, hi): interval difference"},
     {"mul", py_mul, METH_VARARGS, "mul(al, ah, bl, bh, lo, hi): interval product"},
     {"div", py_div, METH_VARARGS, "div(al, ah, bl, bh, lo, hi): hull of the quotient set"},
+    {"intersect", py_intersect, METH_VARARGS, "intersect(al, ah, bl, bh, lo, hi): A and B"},
     {"sqr", py_sqr, METH_VARARGS, "sqr(xl, xh, lo, hi): interval square"},
     {"sqrt", py_sqrt, METH_VARARGS, "sqrt(xl, xh, lo, hi): interval square root"},
     {NULL, NULL, 0, NULL},

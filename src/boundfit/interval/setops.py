@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from .array import IntervalArray, as_interval
-from .kernel import apply
+from .kernel import accelerated, apply
 
 
 def hull(a: Any, b: Any) -> IntervalArray:
@@ -24,7 +24,7 @@ def intersect(a: Any, b: Any) -> IntervalArray:
     def kernel(al, ah, bl, bh):
         lo, hi = np.maximum(al, bl), np.minimum(ah, bh)
         return lo, hi, lo > hi
-    return apply(kernel, a, b, creates_empty=True)
+    return apply(kernel, a, b, creates_empty=True, accel=accelerated("intersect"))
 
 
 def minimum(a: Any, b: Any) -> IntervalArray:

@@ -1,0 +1,460 @@
+"""The figures (matplotlib, Agg backend): each function returns a Figure."""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+from ..models.slider_crank import positions, rod_centre, slider_position  # noqa: E402
+from .studies import (CLASS_LABELS, CLASSES, ESTIMATOR_SHORT, ESTIMATORS,  # noqa: E402
+                      PARAMS)
+
+INNER, BOUNDARY = "#2ca02c", "#f2c200"
+COLORS = {"ols": "#1f77b4", "ilsq": "#d62728", "sm": "#2ca02c"}
+plt.rcParams.update({"font.size": 9, "axes.titlesize": 10, "axes.grid": True,
+                     "grid.alpha": 0.3, "legend.fontsize": 8, "figure.dpi": 100})
+
+
+def _deg(theta):
+    return np.degrees(theta)
+
+
+# --- Fig. 3 -------------------------------------------------------------------------------
+def fig3a(mech, angles_deg=(30, 110, 200, 300)):
+    fig, ax = plt.subplots(figsize=(8.0, 3.9))
+    th = np.linspace(0, 2 * np.pi, 361)
+    path = positions(th, mech.L1, mech.L2)
+    ax.plot(*path["B"].T, ":", color="0.5", lw=1, label="path of B (crank pin)")
+    ax.plot(*path["C2"].T, "--", color="#9467bd", lw=1.2, label="path of C2 (rod centre)")
+    ax.axhline(0, color="0.3", lw=0.8)
+    colors = plt.cm.viridis(np.linspace(0, 0.85, len(angles_deg)))
+    for a, c in zip(angles_deg, colors):
+        p = positions(np.radians(a), mech.L1, mech.L2)
+        A, B, C, C2 = (p[k] for k in ("A", "B", "C", "C2"))
+        ax.plot([A[0], B[0]], [A[1], B[1]], "-", color=c, lw=3, solid_capstyle="round")
+        ax.plot([B[0], C[0]], [B[1], C[1]], "-", color=c, lw=2, solid_capstyle="round")
+        ax.add_patch(Rectangle((C[0] - 9, -5), 18, 10, facecolor=c, alpha=0.35, edgecolor=c))
+        ax.plot(*B, "o", color=c, ms=5)
+        ax.plot(*C2, "s", color=c, ms=5)
+        ax.annotate(f"θ = {a}°", B, textcoords="offset points", xytext=(4, 6 if B[1] >= 0
+                                                                          else -12),
+                    color=c, fontsize=8)
+    ax.plot(0, 0, "ko", ms=7)
+    ax.annotate("A", (0, 0), textcoords="offset points", xytext=(-12, -10))
+    ax.add_patch(Rectangle((mech.L2 - mech.L1 - 12, -8.5), 2 * mech.L1 + 24, 3.5,
+                           facecolor="0.85", edgecolor="0.5", hatch="///", zorder=0))
+    handles = [Line2D([], [], color="k", lw=3, label=f"crank AB, L1 = {mech.L1:g} mm"),
+               Line2D([], [], color="k", lw=2, label=f"rod BC, L2 = {mech.L2:g} mm"),
+               Line2D([], [], marker="s", ls="", color="k", label="C2 = (B + C)/2"),
+               Patch(facecolor="0.6", alpha=0.5, label="slider C on the x axis")]
+    ax.legend(handles=ax.get_legend_handles_labels()[0][:0] + handles +
+              ax.get_legend_handles_labels()[0], loc="upper right", ncol=2, fontsize=7.5)
+    ax.set_aspect("equal")
+    ax.set_xlim(-mech.L1 - 15, mech.L1 + mech.L2 + 25)
+    ax.set_ylim(-mech.L1 - 12, mech.L1 + 38)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title("Fig. 3a  The slider-crank at a few crank angles θ")
+    return fig
+
+
+def fig3b(mech):
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    th = np.linspace(0, 2 * np.pi, 721)
+    x, y = rod_centre(th, mech.L1, mech.L2)
+    pts = np.stack([x, y], -1)
+    segs = np.stack([pts[:-1], pts[1:]], 1)
+    lc = LineCollection(segs, cmap="twilight", array=_deg(th[:-1]), lw=2.5)
+    ax.add_collection(lc)
+    cb = fig.colorbar(lc, ax=ax, pad=0.02)
+    cb.set_label("crank angle θ (°)")
+    for a in (0, 90, 180, 270):
+        xa, ya = rod_centre(np.radians(a), mech.L1, mech.L2)
+        ax.plot(xa, ya, "ko", ms=4)
+        ax.annotate(f"{a}°", (xa, ya), textcoords="offset points",
+                    xytext=(6, -10 if a == 270 else 4))
+    i = 40
+    ax.annotate("", pts[i + 6], pts[i], arrowprops=dict(arrowstyle="->", color="k"))
+    ax.set_aspect("equal")
+    ax.set_xlim(x.min() - 8, x.max() + 8)
+    ax.set_ylim(y.min() - 6, y.max() + 6)
+    ax.set_xlabel("x_C2 (mm)")
+    ax.set_ylabel("y_C2 (mm)")
+    ax.set_title("Fig. 3b  Closed path of the rod centre C2 over one revolution")
+    return fig
+
+
+def fig3c(mech):
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    th = np.linspace(0, 2 * np.pi, 721)
+    ax.plot(_deg(th), slider_position(th, mech.L1, mech.L2), color="#1f77b4", lw=2,
+            label="X_C(θ) = L1 cos θ + √(L2² − (L1 sin θ)²)")
+    ax.axhline(mech.L1 + mech.L2, color="0.4", ls=":", lw=1)
+    ax.axhline(mech.L2 - mech.L1, color="0.4", ls=":", lw=1)
+    ax.annotate(f"top dead centre L2 + L1 = {mech.L1 + mech.L2:g} mm", (185, mech.L1 + mech.L2),
+                textcoords="offset points", xytext=(0, -12), fontsize=8)
+    ax.annotate(f"bottom dead centre L2 − L1 = {mech.L2 - mech.L1:g} mm", (5, mech.L2 - mech.L1),
+                textcoords="offset points", xytext=(0, 4), fontsize=8)
+    ax.set_xlim(0, 360)
+    ax.set_xticks(range(0, 361, 45))
+    ax.set_xlabel("crank angle θ (°)")
+    ax.set_ylabel("slider position X_C (mm)")
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 0.12))
+    ax.set_title(f"Fig. 3c  Slider position over one revolution (stroke {mech.stroke:g} mm)")
+    return fig
+
+
+# --- Fig. 4 -------------------------------------------------------------------------------
+def fig4(band: dict, mech, noise):
+    fig = plt.figure(figsize=(11, 7.6))
+    gs = fig.add_gridspec(2, 2, height_ratios=[1.25, 1])
+    ax = fig.add_subplot(gs[0, :])
+    bx, by = band["box_x"], band["box_y"]
+    rects = [Rectangle((a, c), b - a, d - c) for a, b, c, d in zip(bx.lo, bx.hi, by.lo, by.hi)]
+    sx, sy = band["samples"]
+    nx, ny = band["nominal"]
+    tag = "guaranteed" if band["guaranteed"] else f"±{noise.k:g}σ, probabilistic"
+
+    def draw(a, lw=0.6):
+        a.add_collection(PatchCollection(rects, facecolor="#aec7e8", edgecolor="#1f77b4",
+                                         lw=0.3, alpha=0.6))
+        for i in range(sx.shape[0]):
+            a.plot(sx[i], sy[i], "-", color="#d62728", lw=lw, alpha=0.6)
+        a.plot(nx, ny, "k-", lw=0.8)
+
+    draw(ax)
+    ax.set_aspect("equal")
+    ax.set_xlim(bx.lo.min() - 5, bx.hi.max() + 5)
+    ax.set_ylim(by.lo.min() - 4, by.hi.max() + 4)
+    ax.set_xlabel("x_C2 (mm)")
+    ax.set_ylabel("y_C2 (mm)")
+    ax.set_title(f"Fig. 4a  C2 paths under tolerance ±{mech.dL:g} mm and noise {noise.short}: "
+                 f"interval enclosure ({len(rects)} θ-boxes, {tag}) and "
+                 f"{sx.shape[0]} sample mechanisms")
+    # zoom on the top of the path (theta near 90 degrees)
+    k = np.argmin(np.abs(band["theta"] - np.pi / 2))
+    cx, cy = nx[k], ny[k]
+    ins = ax.inset_axes([0.36, 0.22, 0.28, 0.56])
+    draw(ins, lw=0.8)
+    half_w = 4.0
+    ins.set_xlim(cx - half_w, cx + half_w)
+    ins.set_ylim(cy - 1.5, cy + 1.0)
+    ins.set_title("zoom near θ = 90°", fontsize=8)
+    ins.tick_params(labelsize=7)
+    ax.indicate_inset_zoom(ins, edgecolor="0.3")
+    handles = [Patch(facecolor="#aec7e8", edgecolor="#1f77b4",
+                     label="interval boxes [x_C2] × [y_C2] over θ-intervals"),
+               Line2D([], [], color="#d62728", lw=1, label="sample paths (lengths in tolerance "
+                                                          "+ noise)"),
+               Line2D([], [], color="k", lw=1, label="nominal path")]
+    ax.legend(handles=handles, loc="lower left", fontsize=7.5)
+
+    th = _deg(band["theta"])
+    px, py = band["point_x"], band["point_y"]
+    for j, (lo, hi, nom, s, lab) in enumerate(((px.lo, px.hi, nx, sx, "x_C2"),
+                                               (py.lo, py.hi, ny, sy, "y_C2"))):
+        a = fig.add_subplot(gs[1, j])
+        a.fill_between(th, lo - nom, hi - nom, color="#aec7e8", alpha=0.8,
+                       label=f"enclosure [{lab}] − nominal (natural interval evaluation)")
+        for i in range(s.shape[0]):
+            a.plot(th, s[i] - nom, "-", color="#d62728", lw=0.5, alpha=0.5,
+                   label="sample mechanisms" if i == 0 else None)
+        a.axhline(0, color="k", lw=0.8)
+        a.set_xlim(0, 360)
+        a.set_xticks(range(0, 361, 90))
+        a.set_xlabel("crank angle θ (°)")
+        a.set_ylabel(f"{lab} − nominal (mm)")
+        a.set_title(f"Fig. 4{'bc'[j]}  deviation of {lab} from the nominal path")
+        a.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+# --- Table 1 and the feasible sets --------------------------------------------------------
+def _paving(ax, fs, dims=(0, 1), scale=(1.0, 1.0)):
+    for boxes, color in ((fs.boundary, BOUNDARY), (fs.inner, INNER)):
+        if boxes.shape[0] == 0:
+            continue
+        a, b = dims
+        rects = [Rectangle((x[a, 0] * scale[0], x[b, 0] * scale[1]),
+                           (x[a, 1] - x[a, 0]) * scale[0], (x[b, 1] - x[b, 0]) * scale[1])
+                 for x in boxes]
+        ax.add_collection(PatchCollection(rects, facecolor=color, edgecolor="none"))
+
+
+def _rect(ax, lo, hi, **kw):
+    ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, **kw))
+
+
+def fig_table1(t1: dict, point: dict, mech, truth, noise):
+    fig, axes = plt.subplots(1, 2, figsize=(11.5, 5.0))
+    ax = axes[0]
+    fs = t1["feasible"]
+    _paving(ax, fs)
+    tb = mech.tolerance_box()
+    _rect(ax, (tb["L1"][0], tb["L2"][0]), (tb["L1"][1], tb["L2"][1]), ec="k", ls="--", lw=1.2)
+    styles = {"lm": dict(ec="#d62728", lw=2.0), "trf": dict(ec="#1f77b4", lw=1.2, ls=":")}
+    for m, f in t1["fits"].items():
+        _rect(ax, f.lo, f.hi, **styles[m])
+    ax.plot(mech.L1, mech.L2, "k+", ms=12, mew=2)
+    h = fs.hull()
+    if h["L1"] is not None:
+        (a0, a1), (b0, b1) = h["L1"], h["L2"]
+        ax.set_xlim(a0 - 0.15 * (a1 - a0), a1 + 0.15 * (a1 - a0))
+        ax.set_ylim(b0 - 0.15 * (b1 - b0), b1 + 0.35 * (b1 - b0))
+    handles = [Patch(color=INNER, label="feasible set: inner (proved)"),
+               Patch(color=BOUNDARY, label="feasible set: boundary (undecided)"),
+               Line2D([], [], color="k", ls="--", label=f"tolerance box L ± {mech.dL:g} mm"),
+               Line2D([], [], color="#d62728", lw=2, label="[L̂1] × [L̂2], LSQ method lm"),
+               Line2D([], [], color="#1f77b4", ls=":", label="[L̂1] × [L̂2], LSQ method trf"),
+               Line2D([], [], marker="+", color="k", ls="", ms=10, label="nominal lengths")]
+    ax.legend(handles=handles, loc="upper left", fontsize=7.5, ncol=2)
+    ax.set_xlabel("L1, crank (mm)")
+    ax.set_ylabel("L2, rod (mm)")
+    ax.set_title("(a) the paper's interval data [X_C] + r: every length in tolerance is feasible")
+
+    ax = axes[1]
+    fs = point["feasible"]
+    _paving(ax, fs)
+    il, ci, ols = point["ilsq"], point["ci"], point["ols"]
+    _rect(ax, il.lo, il.hi, ec="#d62728", lw=2)
+    _rect(ax, ci[0], ci[1], ec="#1f77b4", lw=1.2, ls="--")
+    ax.plot(*ols.x, "o", color="#1f77b4", ms=5)
+    ax.plot(*il.mid, "s", color="#d62728", ms=5, mfc="none")
+    ax.plot(*truth, "k*", ms=12)
+    pts = np.array([truth, ols.x, il.lo, il.hi, ci[0], ci[1]])
+    hl = fs.hull()
+    if hl["L1"] is not None:
+        pts = np.vstack([pts, [hl["L1"][0], hl["L2"][0]], [hl["L1"][1], hl["L2"][1]]])
+    lo, hi = pts.min(0), pts.max(0)
+    pad = 0.12 * (hi - lo) + 1e-3
+    ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    ax.set_ylim(lo[1] - pad[1], hi[1] + 2.5 * pad[1])
+    handles = [Patch(color=INNER, label="feasible set (inner)"),
+               Patch(color=BOUNDARY, label="feasible set (boundary)"),
+               Line2D([], [], marker="*", color="k", ls="", ms=10, label="true lengths L*"),
+               Line2D([], [], marker="o", color="#1f77b4", ls="", label="OLS estimate"),
+               Line2D([], [], color="#1f77b4", ls="--", label="OLS 95% confidence box"),
+               Line2D([], [], color="#d62728", lw=2, label="interval LSQ [L̂1] × [L̂2]")]
+    ax.legend(handles=handles, loc="upper left", fontsize=7.5, ncol=2)
+    ax.set_xlabel("L1, crank (mm)")
+    ax.set_ylabel("L2, rod (mm)")
+    ax.set_title(f"(b) one mechanism measured with {noise.short}: point data y = X_C(L*) + e")
+    fig.suptitle("Table 1 beside the guaranteed feasible sets (set inversion with boundfit)",
+                 fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def fig_sensitivity(rows: list[dict], mech):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    variants = list(dict.fromkeys(r["noise"] for r in rows))
+    for ax, p in zip(axes, PARAMS):
+        for v, style in zip(variants, ("-", "--")):
+            sel = [r for r in rows if r["parameter"] == p and r["noise"] == v]
+            dL = np.array([r["dL"] for r in sel])
+            lo = np.array([r["estimate_lo"] - r["nominal"] for r in sel])
+            hi = np.array([r["estimate_hi"] - r["nominal"] for r in sel])
+            ax.fill_between(dL, lo, hi, alpha=0.25 if style == "-" else 0.12,
+                            color="#d62728" if style == "-" else "#9467bd",
+                            label=f"[L̂{p[1]}] − nominal, noise {v}")
+            ax.plot(dL, lo, style, color="#d62728" if style == "-" else "#9467bd", lw=1)
+            ax.plot(dL, hi, style, color="#d62728" if style == "-" else "#9467bd", lw=1)
+        dL = np.array(sorted({r["dL"] for r in rows}))
+        ax.plot(dL, dL, "k:", lw=1, label="± ΔL (the tolerance; width 2ΔL)")
+        ax.plot(dL, -dL, "k:", lw=1)
+        ax.axhline(0, color="k", lw=1, label="nominal value")
+        ax.axvline(mech.dL, color="0.5", lw=0.8, ls="-.", label=f"default ΔL = {mech.dL:g} mm")
+        ax.set_xscale("log")
+        ax.set_xlabel("tolerance ΔL (mm)")
+        ax.set_ylabel(f"estimate − nominal {p} (mm)")
+        ax.set_title(f"{p}: the LSQ interval against the nominal value and ± ΔL")
+        ax.legend(fontsize=7, loc="upper left")
+    fig.suptitle("Table 1's claims across tolerances (LM): nominal ∈ [L̂]?  width < 2ΔL?",
+                 fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+# --- the MSE study ------------------------------------------------------------------------
+def fig_mse(mse: dict, noises: dict, n: int):
+    fig, axes = plt.subplots(2, 3, figsize=(12.5, 7.2),
+                             gridspec_kw={"width_ratios": [1, 1, 1.15]})
+    truth = mse["truth"]
+    for i, (name, noise) in enumerate(noises.items()):
+        runs = mse["runs"]
+        for j, p in enumerate(PARAMS):
+            ax = axes[i, j]
+            data, labels = [], []
+            for est in ESTIMATORS:
+                x = np.array([r[name][est][0][j] for r in runs]) - truth[:, j]
+                data.append(x[np.isfinite(x)])
+                row = next(r for r in mse["rows"] if r["noise"] == name and r["estimator"] == est
+                           and r["parameter"] == p)
+                labels.append(f"{ESTIMATOR_SHORT[est]}\nRMSE {row['rmse']:.3g}")
+            bp = ax.boxplot(data, tick_labels=labels, patch_artist=True, widths=0.55,
+                            showfliers=True, flierprops=dict(ms=2))
+            for patch, est in zip(bp["boxes"], ESTIMATORS):
+                patch.set_facecolor(COLORS[est])
+                patch.set_alpha(0.45)
+            ax.axhline(0, color="k", lw=0.8)
+            ax.set_ylabel(f"estimate − true {p} (mm)")
+            ax.set_title(f"{p}, noise {noise.short}")
+            ax.tick_params(axis="x", labelsize=7.5)
+        ax = axes[i, 2]
+        xs = np.arange(len(ESTIMATORS))
+        for j, (p, off) in enumerate(zip(PARAMS, (-0.2, 0.2))):
+            cov = [next(r for r in mse["rows"] if r["noise"] == name and r["estimator"] == e
+                        and r["parameter"] == p)["coverage"] for e in ESTIMATORS]
+            wid = [next(r for r in mse["rows"] if r["noise"] == name and r["estimator"] == e
+                        and r["parameter"] == p)["mean_width"] for e in ESTIMATORS]
+            bars = ax.bar(xs + off, np.array(cov) * 100, width=0.38,
+                          color=[COLORS[e] for e in ESTIMATORS], alpha=0.45 if j else 0.85,
+                          edgecolor="k", hatch="" if j == 0 else "//", label=p)
+            for b, w in zip(bars, wid):
+                ax.annotate(f"w {w:.2g}", (b.get_x() + b.get_width() / 2, b.get_height()),
+                            textcoords="offset points", xytext=(0, 2), ha="center", fontsize=6.5)
+        ax.axhline(95, color="0.4", ls=":", lw=1)
+        ax.set_xticks(xs)
+        ax.set_xticklabels([ESTIMATOR_SHORT[e] for e in ESTIMATORS], fontsize=7.5)
+        ax.set_ylim(0, 115)
+        ax.set_ylabel("coverage of the true value (%)")
+        ax.set_title("interval coverage (solid L1, hatched L2; w = mean width, mm)", fontsize=8.5)
+        ax.legend(handles=[Patch(facecolor="0.5", edgecolor="k", label="L1"),
+                           Patch(facecolor="0.8", edgecolor="k", hatch="//", label="L2")],
+                  loc="upper right", fontsize=7)
+    fig.suptitle(f"Monte Carlo study: {len(mse['runs'])} runs per noise, N = {n} angles, true "
+                 f"lengths drawn in the tolerance box (errors = estimate − truth)", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+# --- the initial-guess study --------------------------------------------------------------
+CLASS_COLORS = {"global": "#2ca02c", "mirror": "#17becf", "other": "#ff7f0e",
+                "no_start": "#7f7f7f", "failed": "#d62728"}
+
+
+def _class_map(ax, cls, xs, ys):
+    codes = np.vectorize(CLASSES.index)(cls).astype(float)
+    cmap = ListedColormap([CLASS_COLORS[c] for c in CLASSES])
+    dx = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
+    dy = (ys[1] - ys[0]) / 2 if len(ys) > 1 else 0.5
+    ax.imshow(codes, origin="lower", cmap=cmap, vmin=-0.5, vmax=len(CLASSES) - 0.5,
+              extent=(xs[0] - dx, xs[-1] + dx, ys[0] - dy, ys[-1] + dy), aspect="auto",
+              interpolation="nearest")
+
+
+def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
+    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.6))
+    ax = axes[0]
+    _class_map(ax, ig["cls2"], ig["g1"], ig["g2"])
+    ax.plot([0, mech.search_box()["L1"][1]], [0, mech.search_box()["L1"][1]], "w--", lw=1)
+    ax.annotate("L2 = L1: below, the rod\ncannot reach the slider at θ = 90°", (60, 30),
+                color="w", fontsize=7.5)
+    ax.plot(*truth, "k*", ms=11)
+    ax.set_xlabel("initial L1 (mm)")
+    ax.set_ylabel("initial L2 (mm)")
+    ax.set_title(f"(a) LM from a {len(ig['g1'])}×{len(ig['g2'])} grid of guesses, 2 parameters")
+    used = set(ig["cls2"].ravel()) | set(ig["cls4"].ravel())
+    ax.legend(handles=[Patch(color=CLASS_COLORS[c], label=CLASS_LABELS[c]) for c in CLASSES
+                       if c in used] +
+              [Line2D([], [], marker="*", color="k", ls="", label="true lengths")],
+              loc="upper center", bbox_to_anchor=(1.7, -0.13), ncol=3, fontsize=7.5)
+
+    ax = axes[1]
+    fs = point["feasible"]
+    box = mech.search_box()
+    ax.add_patch(Rectangle((box["L1"][0], box["L2"][0]), box["L1"][1] - box["L1"][0],
+                           box["L2"][1] - box["L2"][0], fill=False, ec="k", lw=1.5))
+    h = fs.hull()
+    if h["L1"] is not None:
+        ax.plot(np.mean(h["L1"]), np.mean(h["L2"]), "s", color=INNER, ms=6, mec="k")
+        ins = ax.inset_axes([0.5, 0.08, 0.46, 0.46])
+        _paving(ins, fs)
+        ins.plot(*truth, "k*", ms=9)
+        (a0, a1), (b0, b1) = h["L1"], h["L2"]
+        ins.set_xlim(a0 - 0.2 * (a1 - a0), a1 + 0.2 * (a1 - a0))
+        ins.set_ylim(b0 - 0.2 * (b1 - b0), b1 + 0.2 * (b1 - b0))
+        ins.tick_params(labelsize=6)
+        ins.set_title(f"zoom: the feasible set ({fs.n_boxes} boxes)", fontsize=7)
+        ax.indicate_inset_zoom(ins, edgecolor="0.3")
+    ax.set_xlim(box["L1"][0] - 5, box["L1"][1] + 5)
+    ax.set_ylim(box["L2"][0] - 10, box["L2"][1] + 10)
+    ax.set_xlabel("L1 (mm)")
+    ax.set_ylabel("L2 (mm)")
+    ax.set_title(f"(b) set membership on the whole box: no guess ({fs.time:.2f} s)")
+
+    ax = axes[2]
+    _class_map(ax, ig["cls4"], ig["gL"], ig["gT"])
+    ax.plot(truth[0], math.degrees(calib["truth"][3]), "k*", ms=11)
+    ax.set_xlabel("initial L1 (mm)")
+    ax.set_ylabel("initial θ0 (°)")
+    ax.set_title(f"(c) LM, calibration model (L2, e start at {mech.L2:g}, 0)")
+    fig.tight_layout()
+    return fig
+
+
+# --- the calibration study ----------------------------------------------------------------
+def fig_calibration(cal: dict, theta, noise):
+    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.3))
+    ax = axes[0]
+    e_lo, e_hi = noise.bounds
+    r = -cal["resid2"]
+    ax.plot(np.degrees(theta), r, "o-", ms=3, lw=0.8, color="#1f77b4",
+            label="y − X_C(θ; L̂1, L̂2), 2-parameter OLS")
+    ax.axhspan(e_lo, e_hi, color="#2ca02c", alpha=0.12)
+    ax.axhline(e_lo, color="#2ca02c", ls="--", lw=1, label=f"error bounds [{e_lo:g}, {e_hi:g}] mm")
+    ax.axhline(e_hi, color="#2ca02c", ls="--", lw=1)
+    ax.set_xlim(0, 360)
+    ax.set_xticks(range(0, 361, 90))
+    ax.set_xlabel("crank angle θ (°)")
+    ax.set_ylabel("residual (mm)")
+    verdict = "proved empty" if cal["feasible2"].is_empty else "not empty"
+    ax.set_title(f"(a) 2-parameter model: feasible set {verdict}", fontsize=9.5)
+    ax.legend(fontsize=7, loc="lower right")
+    fs = cal["feasible4"]
+    t = cal["truth"]
+    o = cal["ols4"].x
+    il = cal["ilsq4"]
+    for ax, dims, scale, lab in ((axes[1], (0, 1), (1, 1), ("L1 (mm)", "L2 (mm)")),
+                                 (axes[2], (2, 3), (1, 180 / math.pi), ("e (mm)", "θ0 (°)"))):
+        _paving(ax, fs, dims, scale)
+        a, b = dims
+        ax.plot(t[a] * scale[0], t[b] * scale[1], "k*", ms=12, label="truth")
+        ax.plot(o[a] * scale[0], o[b] * scale[1], "o", color="#1f77b4", label="OLS (4 parameters)")
+        _rect(ax, (il.lo[a] * scale[0], il.lo[b] * scale[1]),
+              (il.hi[a] * scale[0], il.hi[b] * scale[1]), ec="#d62728", lw=1.5)
+        h = fs.hull()
+        names = fs.params
+        if h[names[a]] is not None:
+            pts = np.array([[h[names[a]][0] * scale[0], h[names[b]][0] * scale[1]],
+                            [h[names[a]][1] * scale[0], h[names[b]][1] * scale[1]],
+                            [o[a] * scale[0], o[b] * scale[1]],
+                            [il.lo[a] * scale[0], il.lo[b] * scale[1]],
+                            [il.hi[a] * scale[0], il.hi[b] * scale[1]]])
+            lo, hi = pts.min(0), pts.max(0)
+            pad = 0.1 * (hi - lo) + 1e-6
+            ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+            ax.set_ylim(lo[1] - pad[1], hi[1] + 3 * pad[1])
+        ax.set_xlabel(lab[0])
+        ax.set_ylabel(lab[1])
+        ax.legend(handles=[Patch(color=INNER, label="feasible set, inner"),
+                           Patch(color=BOUNDARY, label="feasible set, boundary"),
+                           Line2D([], [], color="#d62728", lw=1.5, label="interval LSQ box"),
+                           Line2D([], [], marker="o", color="#1f77b4", ls="", label="OLS"),
+                           Line2D([], [], marker="*", color="k", ls="", label="truth")],
+                  fontsize=7, loc="upper left", ncol=3)
+    axes[1].set_title("(b) 4-parameter feasible set, projected on (L1, L2)", fontsize=9.5)
+    axes[2].set_title("(c) ... and on (e, θ0)", fontsize=9.5)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,246 @@
+"""report.md: every figure and table with two lines of interpretation, the command and seed."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .output import atomic_write
+
+
+def _row(rows, **match):
+    return next(r for r in rows if all(r.get(k) == v for k, v in match.items()))
+
+
+def _read(out: Path, name: str) -> str:
+    return (out / name).read_text()
+
+
+def _iv(a, b, d=4):
+    return f"[{a:.{d}f}, {b:.{d}f}]"
+
+
+def claims_verdict(summary: dict) -> list[str]:
+    """Sentences on the paper's two claims, from Table 1's rows."""
+    lines = []
+    dL = summary["config"]["dL"]
+    for r in summary["table1"]:
+        if r["method"] != "lm":
+            continue
+        p = r["parameter"]
+        inside = ("holds" if r["nominal_inside"] else
+                  f"**fails**: the nominal {r['nominal']:g} mm lies {-r['nominal_margin']:.4f} mm "
+                  "outside")
+        width = ("holds" if r["width_below_2dL"] else
+                 f"**fails**: the width is {r['width']:.4f} mm = {r['width_over_2dL']:.2f} × 2ΔL, "
+                 f"{r['width_excess']:.4f} mm over")
+        lines.append(f"- {p}: [L̂{p[1]}] = {_iv(r['estimate_lo'], r['estimate_hi'])} mm. "
+                     f"Claim 1 (nominal ∈ [L̂{p[1]}]) {inside}; claim 2 (width < 2ΔL = "
+                     f"{2 * dL:g} mm) {width}.")
+    same = all(_row(summary["table1"], method="trf", parameter=r["parameter"])["nominal_inside"]
+               == r["nominal_inside"] and
+               abs(_row(summary["table1"], method="trf", parameter=r["parameter"])["width"] -
+                   r["width"]) < 1e-6 for r in summary["table1"] if r["method"] == "lm")
+    lines.append("- trf gives " + ("the same intervals to 1e-6 mm (both converge to the same "
+                                   "least-squares minima)." if same else
+                                   "different intervals from lm: see the table."))
+    return lines
+
+
+def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
+    s = summary
+    c = s["config"]
+    mech_L1, mech_L2, dL = c["L1"], c["L2"], c["dL"]
+    truth = s["truth"]
+    f4 = s["fig4"]
+    fi, fp = s["feasible_interval_data"], s["feasible_point_data"]
+    cal = s["calibration"]
+    e_lo, e_hi = c["noise_bounds"]
+    uniform = c["noise"] == "uniform"
+    noise_txt = ("e = 0.5·rand, uniform on [0, 0.5] mm, exactly as in the paper "
+                 "(bounds [0, 0.5] mm, guaranteed)" if uniform else
+                 f"Gaussian (bounds ±{e_hi:.3g} mm = ±{cfg.gaussian_k:g}σ given to the "
+                 "set-membership method; they hold only with high probability)")
+    L = []
+    w = L.append
+    w("# Reproduction: *Parameter Estimation of Planar Robot Manipulator Using Interval "
+      "Arithmetic Approach*\n")
+    w("Everything in this folder was produced by one command:\n")
+    w(f"```\n{s['command']}\n```\n")
+    w(f"seed **{s['seed']}**, boundfit {s['boundfit_version']}, Python {s['python']}, numpy "
+      f"{s['numpy']}; {s['seconds']:.1f} s in all"
+      f"{' (the --quick preset: fewer angles, runs and guesses, coarser pavings)' if c['quick'] else ''}."
+      " Rerunning the command gives the same numbers (every random draw comes from the seed).\n")
+    w("## The simulated experiment\n")
+    w("| quantity | value |\n|---|---|")
+    w(f"| crank AB, nominal L1 | {mech_L1:g} mm |")
+    w(f"| rod BC, nominal L2 | {mech_L2:g} mm (λ = L1/L2 = {mech_L1 / mech_L2:.3g}, stroke "
+      f"{2 * mech_L1:g} mm) |")
+    w(f"| tolerance ΔL (both links) | ±{dL:g} mm, so 2ΔL = {2 * dL:g} mm |")
+    w(f"| angles | N = {c['n']}, θ_k = 2πk/N over one revolution |")
+    w(f"| measurement error | {noise_txt} |")
+    w(f"| true lengths of the simulated part | L1* = {truth['L1']:.4f} mm, L2* = "
+      f"{truth['L2']:.4f} mm (drawn uniformly in the tolerance box) |")
+    w(f"| a-priori box for set membership | L1 ∈ [0, {2 * mech_L1:g}], L2 ∈ [0, {2 * mech_L2:g}] "
+      "mm (no initial guess) |\n")
+    w("The paper's own values were lost in its text; this mechanism and its units (mm) are "
+      "chosen as explained in docs/reproduce.md: a 50/150 mm slider-crank with a ±0.5 mm "
+      "general tolerance, measured by a sensor with a 0.5 mm one-sided error.\n")
+
+    w("## Fig. 3: the mechanism and its kinematics\n")
+    w("![Fig. 3a](fig3a_mechanism.png)\n")
+    w("Fig. 3a draws the crank AB, the rod BC and the slider C at four crank angles, with the "
+      "paths of the crank pin B and of the rod centre C2.")
+    w("The rod is three times the crank, so it always reaches the slider's axis: the "
+      "assembly condition L2 ≥ |L1 sin θ| holds with a 100 mm margin.\n")
+    w("![Fig. 3b](fig3b_c2_path.png)\n")
+    w(f"Fig. 3b: C2 = (B + C)/2 runs a closed, egg-shaped loop, {mech_L1:g} mm high "
+      f"(y_C2 = L1 sin θ / 2) and about {2 * mech_L1:g} mm long.")
+    w("It is traversed once per revolution, counter-clockwise like the crank.\n")
+    w("![Fig. 3c](fig3c_slider_position.png)\n")
+    w(f"Fig. 3c: X_C(θ) (eq. 4.5) swings between {mech_L2 - mech_L1:g} mm (θ = 180°) and "
+      f"{mech_L2 + mech_L1:g} mm (θ = 0°).")
+    w("It is not a pure cosine: the finite rod adds a second harmonic (of relative size "
+      "about λ/4), which is what separates L1 from L2 in the fits.\n")
+
+    w("## Fig. 4: the band of C2 paths and its guaranteed enclosure\n")
+    w("![Fig. 4](fig4_c2_band.png)\n")
+    inside_txt = (f"{100 * f4['inside_boxes']:.1f} % of the sample points lie in their box"
+                  + (" (100 % is guaranteed: the boxes are rigorous interval evaluations over "
+                     "θ-intervals with the lengths as intervals [L − ΔL, L + ΔL] and the noise "
+                     "as [0, 0.5]/2)" if f4["guaranteed"] else
+                     " (the ±kσ noise bound makes the enclosure probabilistic)"))
+    w(f"Fig. 4a: boxes [x_C2] × [y_C2] from interval evaluation over {cfg.band_pieces} "
+      f"θ-intervals enclose every C2 path of a mechanism in tolerance, with noise; "
+      f"{inside_txt}.")
+    w(f"Figs. 4b-c: at a given θ the natural interval evaluation of x_C2 is "
+      f"{f4['width_x_natural']:.3f} mm wide on average against {f4['width_x_sampled']:.3f} mm for "
+      f"the exact band of the tolerance box (the dependency effect; the centred form gives "
+      f"{f4['width_x_combined']:.3f} mm).\n")
+
+    w("## Table 1: the paper's interval least squares\n")
+    w("As in the paper, the interval evaluation [X_C](θ_k) with the lengths [L ± ΔL] (eq. 4.6) "
+      "plus one noise draw r_k per angle gives interval data S_k = [X_C]_k + r_k. Point least "
+      "squares (`scipy.optimize.least_squares`, the two lsqcurvefit algorithms: lm = "
+      "Levenberg-Marquardt, trf = trust region) is fitted separately to the lower bounds and to "
+      "the upper bounds, starting from the nominal lengths; the two estimates form [L̂1], [L̂2]. "
+      "The last rows are the hull of the guaranteed feasible set of the same data.\n")
+    w(_read(out, "table1.md"))
+    w("**The paper's two claims** (nominal ∈ [L̂], width < 2ΔL), checked:\n")
+    L.extend(claims_verdict(s))
+    w("")
+    w("Why: the lower data are the lower bounds of the interval evaluation, which lie about "
+      "ΔL(1 + |cos θ| + λ sin²θ) below the nominal curve, not ΔL; fitting them moves L2 by "
+      "≈ 1.8 ΔL, so [L̂2] is ≈ 3.6 ΔL wide, while L1 (which multiplies cos θ, orthogonal to "
+      "the offset) barely moves and [L̂1] is far narrower than the tolerance. The mean 0.25 mm "
+      "of 0.5·rand shifts both fits up; for small ΔL it pushes the nominal L2 out of [L̂2] "
+      "(table below).\n" if uniform else
+      "Why: the lower data are the lower bounds of the interval evaluation, about "
+      "ΔL(1 + |cos θ| + λ sin²θ) below the nominal curve; fitting them moves L2 by ≈ 1.8 ΔL.\n")
+    sm = {r["parameter"]: r for r in s["table1"] if r["method"] == "feasible_set"} or None
+    hull = fi["hull"]
+    if hull["L1"] is not None:
+        w(f"The guaranteed feasible set of the same data has the hull L1 ∈ "
+          f"{_iv(*hull['L1'])}, L2 ∈ {_iv(*hull['L2'])} mm ({fi['boxes']} boxes, {fi['status']}, "
+          f"{fi['seconds']:.2f} s). "
+          + ("It contains the whole tolerance box, as it must: every mechanism in tolerance "
+             "explains these data, so an interval narrower than 2ΔL (claim 2) cannot contain all "
+             "of them. " if fi["tolerance_box_inside"] else
+             "It does not contain the whole tolerance box (the noise bounds were exceeded). "))
+    else:
+        w("The feasible set of the same data is empty (the noise left its bounds).")
+    del sm
+    w("")
+    w("![Table 1 beside the feasible sets](fig_table1_feasible.png)\n")
+    w("Left: the feasible set of the paper's interval data (green: proved feasible, yellow: "
+      "undecided boundary) covers the tolerance box (dashed); the least-squares box [L̂1] × [L̂2] "
+      "is a thin vertical strip inside it, too narrow in L1 and too long in L2.")
+    hp = fp["hull"]
+    if hp["L1"] is not None:
+        w(f"Right: for point data of one manufactured mechanism the feasible set is tiny "
+          f"(L1 ∈ {_iv(*hp['L1'])}, L2 ∈ {_iv(*hp['L2'])} mm) and "
+          f"{'contains' if fp['truth_inside'] else 'does **not** contain'} the true lengths; "
+          "OLS is biased by the noise's mean and its 95 % box misses them.\n")
+    else:
+        w("Right: for point data of one mechanism the feasible set is empty.\n")
+    w(_read(out, "point_estimates.md"))
+    w("### The claims across tolerances\n")
+    w("![sensitivity](fig_table1_sensitivity.png)\n")
+    sens = s["sensitivity"]
+    fails_in = sorted({r["dL"] for r in sens if r["parameter"] == "L2" and not r["nominal_inside"]
+                       and "zero" not in r["noise"]})
+    w("Claim 1 fails for L2 at the smaller tolerances "
+      f"(ΔL ∈ {{{', '.join(f'{d:g}' for d in fails_in)}}} mm here) because 0.5·rand has mean 0.25 "
+      "mm; with the same draws shifted to zero mean it holds for every ΔL." if fails_in and
+      uniform else "Claim 1 holds for every tolerance of the sweep.")
+    w("Claim 2 fails for L2 at every ΔL (width ≈ 3.6 ΔL) and holds for L1 trivially, because "
+      "[L̂1] hardly depends on ΔL at all: the LSQ interval is not an uncertainty interval.\n")
+    w(_read(out, "table1_sensitivity.md"))
+
+    w("## Calibration: slider offset e and encoder zero offset θ0\n")
+    w("![calibration](fig_calibration.png)\n")
+    rows = {r["parameter"]: r for r in cal["rows"]}
+    w(f"The data come from the same lengths with a slider offset e = {rows['e']['truth']:g} mm "
+      f"and an encoder zero θ0 = {math.degrees(rows['theta0']['truth']):g}°. The 2-parameter model "
+      + ("is **proved inconsistent** with them (empty feasible set), while its least-squares "
+         f"fit returns lengths without complaint (RMS residual {cal['two_param_ols_rms']:.3f} mm)."
+         if cal["two_param_empty"] else
+         "is not proved inconsistent at this N (its feasible set is not empty)."))
+    w(f"The 4-parameter feasible set ({cal['four_param_boxes']} boxes, "
+      f"{cal['four_param_seconds']:.1f} s, a-priori θ0 ∈ [−180°, 180°]) "
+      f"{'contains' if cal['truth_inside'] else 'does **not** contain'} the truth.\n")
+    w(_read(out, "calibration.md"))
+
+    w("## The initial-guess study\n")
+    w("![initial guess](fig_initial_guess.png)\n")
+    ig2, ig4 = s["initial_guess"]
+    w(f"(a) LM reaches the least-squares minimum from {100 * ig2['global_share']:.0f} % of the "
+      f"{ig2['guesses']} guesses; it cannot even start from the {ig2['no_start']} guesses with "
+      "L2 < L1 (the mechanism does not assemble, the residual is undefined) and stalls on the "
+      f"singular edge L2 = L1 from {ig2['other']}.")
+    w(f"(c) With the calibration model, {ig4['mirror']} of {ig4['guesses']} guesses end at the "
+      f"mirror solution (−L1, θ0 + π): the same motion with a negative crank, a wrong answer; "
+      f"{ig4['other']} elsewhere. (b) Set membership needs only the box and returns the set "
+      "containing the truth.\n")
+    w(_read(out, "initial_guess.md"))
+
+    w("## The MSE study\n")
+    w("![MSE](fig_mse.png)\n")
+    mse = s["mse"]
+
+    def m(noise, est, p, key):
+        return _row(mse, noise=noise, estimator=est, parameter=p)[key]
+    w(f"{cfg.runs} runs per noise; each run draws true lengths in the tolerance box, N = {c['n']} "
+      "measurements and fits every estimator (LM from the nominal lengths; set membership from "
+      "the a-priori box). Under the paper's noise 0.5·rand, OLS is biased by the noise's mean "
+      f"(L2 bias {m('uniform', 'ols', 'L2', 'bias'):+.3f} mm) and its 95 % interval covers L2 in "
+      f"{100 * m('uniform', 'ols', 'L2', 'coverage'):.0f} % of runs; the set-membership midpoint "
+      f"has RMSE {m('uniform', 'sm', 'L1', 'rmse'):.4f} / {m('uniform', 'sm', 'L2', 'rmse'):.4f} mm "
+      f"(L1 / L2) against {m('uniform', 'ilsq', 'L1', 'rmse'):.4f} / "
+      f"{m('uniform', 'ilsq', 'L2', 'rmse'):.4f} for the interval-LSQ midpoint, with 100 % "
+      "coverage (guaranteed).")
+    empties = m("gaussian", "sm", "L1", "empty_sets")
+    within = m("gaussian", "sm", "L1", "runs_within_bounds")
+    w(f"Under Gaussian noise (σ = {cfg.gaussian_sigma:.3g} mm, bounds ±{cfg.gaussian_k:g}σ) OLS is "
+      f"the efficient estimator (RMSE {m('gaussian', 'ols', 'L2', 'rmse'):.4f} mm for L2 against "
+      f"{m('gaussian', 'sm', 'L2', 'rmse'):.4f} for the hull midpoint); the set-membership "
+      f"coverage is only probabilistic: in {cfg.runs - within} of {cfg.runs} runs some error "
+      f"left ±{cfg.gaussian_k:g}σ, {empties} sets were empty, coverage "
+      f"{100 * m('gaussian', 'sm', 'L1', 'coverage'):.0f} % / "
+      f"{100 * m('gaussian', 'sm', 'L2', 'coverage'):.0f} %. The paper's interval LSQ covers L2 "
+      f"often but L1 rarely ({100 * m('gaussian', 'ilsq', 'L1', 'coverage'):.0f} %), as in "
+      "Table 1.\n")
+    w(_read(out, "mse.md"))
+
+    w("## Files\n")
+    w("| file | content |\n|---|---|")
+    for name in sorted(files):
+        w(f"| [{name}]({name}) | {files[name]} |")
+    w("| report.md | this report |")
+    w("| summary.json | the key numbers, machine-readable |\n")
+    w("## Timings\n")
+    w("| step | seconds |\n|---|---|")
+    for k, v in s["timings"].items():
+        w(f"| {k} | {v:.1f} |")
+    w(f"| **total** | {s['seconds']:.1f} |\n")
+    return atomic_write(Path(out) / "report.md", "\n".join(L) + "\n")

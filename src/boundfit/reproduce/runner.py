@@ -1,0 +1,307 @@
+"""``boundfit reproduce``: run every study, write every figure, table and the report."""
+
+from __future__ import annotations
+
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import TextIO
+
+import numpy as np
+
+from .. import __version__
+from . import figures as F
+from . import studies as S
+from .config import Config
+from .output import Progress, md_table, save_figure, write_csv, write_json
+from .report import write_report
+
+TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper_data",
+                  "estimate_lo", "estimate_hi", "midpoint", "width", "two_dL", "width_over_2dL",
+                  "nominal_inside", "nominal_margin", "width_below_2dL", "width_excess"]
+MSE_COLUMNS = ["noise", "estimator", "parameter", "runs", "valid", "bias", "mse", "rmse", "std",
+               "coverage", "mean_width", "empty_sets", "runs_within_bounds", "label"]
+STEPS = 7
+
+
+def prepare_out(out) -> Path:
+    """The output folder, created if missing (a clear error if it is a file)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"--out {out} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True) -> dict:
+    """Run the whole reproduction into the folder ``out``; returns the summary (also
+    written as summary.json)."""
+    out = prepare_out(out)
+    P = Progress(STEPS, stream if stream is not None else sys.stderr, enabled=progress)
+    start = time.perf_counter()
+    files: dict[str, str] = {}
+
+    def save(fig, name, what):
+        save_figure(fig, out / name)
+        files[name] = what
+
+    def paving_progress(what):
+        last = [0.0]
+
+        def cb(info):
+            now = info["seconds"]
+            if now - last[0] >= 2.0:
+                last[0] = now
+                P.note(f"{what}: {info['processed']} boxes processed, {info['inner']} inner, "
+                       f"{info['boundary']} boundary, {info['frontier']} pending")
+        return cb
+
+    sc = S.scenario(cfg)
+    mech = sc.mechanism
+
+    with P.step("Fig. 3: the mechanism, the path of C2, X_C(θ)"):
+        save(F.fig3a(mech), "fig3a_mechanism.png", "Fig. 3a: the mechanism at a few crank angles")
+        save(F.fig3b(mech), "fig3b_c2_path.png", "Fig. 3b: closed path of the rod centre C2")
+        save(F.fig3c(mech), "fig3c_slider_position.png", "Fig. 3c: slider position X_C(θ)")
+
+    with P.step("Fig. 4: band of C2 paths and its interval enclosure"):
+        band = S.c2_band(cfg, sc)
+        save(F.fig4(band, mech, sc.noise), "fig4_c2_band.png",
+             "Fig. 4: C2 paths under tolerance and noise, interval enclosure, sample paths")
+        bx, by = band["box_x"], band["box_y"]
+        write_csv(out / "fig4_enclosure.csv",
+                  [{"theta_lo": a, "theta_hi": b, "x_lo": c, "x_hi": d, "y_lo": e, "y_hi": f}
+                   for a, b, c, d, e, f in zip(band["edges"][:-1], band["edges"][1:], bx.lo,
+                                               bx.hi, by.lo, by.hi)])
+        files["fig4_enclosure.csv"] = "the boxes of Fig. 4 (θ-interval, x, y), in rad and mm"
+
+    with P.step("Table 1: interval least squares (lm, trf) and the feasible set"):
+        t1 = S.table1(cfg, sc, callback=paving_progress("paving"))
+        sens = S.sensitivity(cfg, sc)
+        point = S.point_estimation(cfg, sc, callback=paving_progress("paving"))
+        write_csv(out / "table1.csv", t1["rows"] + t1["sm_rows"], TABLE1_COLUMNS +
+                  ["tolerance_inside"])
+        files["table1.csv"] = "Table 1 (full precision) and the feasible set's hull"
+        write_csv(out / "table1_sensitivity.csv", sens, ["dL", "noise"] + TABLE1_COLUMNS)
+        files["table1_sensitivity.csv"] = "Table 1's claims across tolerances ΔL"
+        write_csv(out / "point_estimates.csv", point["rows"])
+        files["point_estimates.csv"] = "estimates from the point data of one mechanism"
+        d, pd = t1["data"], point["data"]
+        write_csv(out / "data.csv", [
+            {"k": k, "theta": sc.theta[k], "xc_lo": d["x_lo"][k], "xc_hi": d["x_hi"][k],
+             "r": d["r"][k], "lower_data": d["lo"][k], "upper_data": d["hi"][k],
+             "y_point": pd["y"][k], "e_point": pd["e"][k]} for k in range(sc.n)])
+        files["data.csv"] = "the simulated data (Table 1's lower/upper data, the point data)"
+        t1["feasible"].save(out / "feasible_interval_data.npz")
+        point["feasible"].save(out / "feasible_point_data.npz")
+        files["feasible_interval_data.npz"] = "paving of the interval data (FeasibleSet.load)"
+        files["feasible_point_data.npz"] = "paving of the point data (FeasibleSet.load)"
+        save(F.fig_table1(t1, point, mech, sc.truth, sc.noise), "fig_table1_feasible.png",
+             "the feasible sets with the least-squares intervals overlaid")
+        save(F.fig_sensitivity(sens, mech), "fig_table1_sensitivity.png",
+             "Table 1's claims across tolerances")
+
+    with P.step("calibration: slider offset e and encoder zero θ0 (4 parameters)"):
+        cal = S.calibration(cfg, sc, callback=paving_progress("4-d paving"))
+        write_csv(out / "calibration.csv", cal["rows"])
+        files["calibration.csv"] = "the 4-parameter calibration"
+        save(F.fig_calibration(cal, sc.theta, sc.noise), "fig_calibration.png",
+             "calibration: 2-parameter misfit, 4-parameter feasible set")
+
+    with P.step("initial-guess study (Levenberg-Marquardt from a grid of guesses)"):
+        ig = S.initial_guess(cfg, sc, point, cal,
+                             progress=lambda k, n: P.counter(k, n, "LM runs"))
+        write_csv(out / "initial_guess.csv", ig["rows"])
+        write_csv(out / "initial_guess_summary.csv", ig["summary"])
+        files["initial_guess.csv"] = "every LM run of the initial-guess study"
+        files["initial_guess_summary.csv"] = "where LM converges, counted"
+        save(F.fig_initial_guess(ig, point, cal, mech, sc.truth), "fig_initial_guess.png",
+             "map of LM convergence against the initial guess, and the set-membership result")
+
+    with P.step(f"MSE study ({cfg.runs} Monte Carlo runs x 2 noises)"):
+        mse = S.mse_study(cfg, progress=lambda k, n: P.counter(k, n, "runs"))
+        P.note(f"{mse['jobs']} worker process(es)")
+        write_csv(out / "mse.csv", mse["rows"], MSE_COLUMNS)
+        write_csv(out / "mse_runs.csv", mse["raw"])
+        files["mse.csv"] = "the MSE table (bias, MSE, coverage, mean width)"
+        files["mse_runs.csv"] = "every Monte Carlo run"
+        save(F.fig_mse(mse, mse["noises"], cfg.n), "fig_mse.png", "the MSE study")
+
+    with P.step("tables in Markdown, summary.json, report.md"):
+        summary = build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files)
+        write_markdown_tables(out, t1, sens, point, cal, ig, mse, files)
+        summary["seconds"] = time.perf_counter() - start
+        summary["timings"] = dict(P.timings)
+        write_report(out, cfg, summary, files)
+        files["report.md"] = "this report"
+        files["summary.json"] = "the key numbers, machine-readable"
+        summary["files"] = dict(files)
+        write_json(out / "summary.json", summary)
+    summary["seconds"] = time.perf_counter() - start
+    P.note(f"wrote {len(files)} files to {out} in {summary['seconds']:.1f} s")
+    return summary
+
+
+def _f(x):
+    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+
+
+def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -> dict:
+    mech = sc.mechanism
+    claims = []
+    for r in t1["rows"]:
+        claims.append({"method": r["method"], "parameter": r["parameter"],
+                       "nominal_inside": r["nominal_inside"], "nominal_margin": r["nominal_margin"],
+                       "width_below_2dL": r["width_below_2dL"], "width": r["width"],
+                       "width_excess": r["width_excess"]})
+    fsi, fsp = t1["feasible"], point["feasible"]
+    return {
+        "command": cfg.command(str(out)),
+        "seed": cfg.seed,
+        "boundfit_version": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "config": {"n": cfg.n, "runs": cfg.runs, "quick": cfg.quick_preset,
+                   "L1": mech.L1, "L2": mech.L2, "dL": mech.dL, "noise": sc.noise.kind,
+                   "noise_bounds": list(sc.noise.bounds), "eps_table": cfg.eps_table,
+                   "eps_point": cfg.eps_point, "eps_mse": cfg.eps_mse,
+                   "eps_calibration": cfg.eps_calibration, "grid2": cfg.grid2,
+                   "grid4": cfg.grid4, "jobs": mse["jobs"]},
+        "truth": {"L1": float(sc.truth[0]), "L2": float(sc.truth[1])},
+        "fig4": {k: band[k] for k in ("inside_boxes", "inside_point", "guaranteed",
+                                       "width_x_natural", "width_x_combined", "width_x_sampled",
+                                       "box_width_x", "box_width_y")},
+        "table1": t1["rows"],
+        "table1_claims": claims,
+        "claims_hold": {"nominal_inside": all(c["nominal_inside"] for c in claims),
+                        "width_below_2dL": all(c["width_below_2dL"] for c in claims)},
+        "feasible_interval_data": {"hull": fsi.hull(), "status": fsi.status,
+                                   "boxes": fsi.n_boxes, "seconds": fsi.time,
+                                   "tolerance_box_inside": t1["corners_inside"],
+                                   "nominal_inside": t1["nominal_in_set"]},
+        "feasible_point_data": {"hull": fsp.hull(), "status": fsp.status, "boxes": fsp.n_boxes,
+                                "seconds": fsp.time, "truth_inside": point["truth_in_set"]},
+        "point_estimates": point["rows"],
+        "sensitivity": sens,
+        "calibration": {"rows": cal["rows"], "two_param_empty": cal["feasible2"].is_empty,
+                        "four_param_status": cal["feasible4"].status,
+                        "four_param_boxes": cal["feasible4"].n_boxes,
+                        "four_param_seconds": cal["feasible4"].time,
+                        "truth_inside": cal["truth_in_set"],
+                        "two_param_ols_rms": float(np.sqrt(np.mean(cal["resid2"] ** 2)))},
+        "initial_guess": ig["summary"],
+        "mse": mse["rows"],
+    }
+
+
+def _claim(ok, text_bad):
+    return "yes" if ok else f"**no** ({text_bad})"
+
+
+def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
+    from .output import atomic_write, fmt
+    lines = [table1_markdown(t1)]
+    atomic_write(out / "table1.md", "\n".join(lines))
+    files["table1.md"] = "Table 1 in Markdown"
+    atomic_write(out / "table1_sensitivity.md", sensitivity_markdown(sens))
+    files["table1_sensitivity.md"] = "Table 1's claims across tolerances, Markdown"
+    atomic_write(out / "point_estimates.md", point_markdown(point))
+    files["point_estimates.md"] = "estimates from one mechanism's point data, Markdown"
+    atomic_write(out / "calibration.md", calibration_markdown(cal))
+    files["calibration.md"] = "the 4-parameter calibration, Markdown"
+    atomic_write(out / "initial_guess.md", initial_guess_markdown(ig))
+    files["initial_guess.md"] = "the initial-guess study, Markdown"
+    atomic_write(out / "mse.md", mse_markdown(mse))
+    files["mse.md"] = "the MSE table, Markdown"
+    del fmt
+
+
+def table1_markdown(t1) -> str:
+    def inside(r):
+        m = r["nominal_margin"]
+        return "yes" if r["nominal_inside"] else f"**no**, outside by {-m:.4f}"
+
+    def narrow(r):
+        return ("yes" if r["width_below_2dL"] else
+                f"**no**, {r['width_over_2dL']:.2f} × 2ΔL (+{r['width_excess']:.4f})")
+
+    rows = []
+    for r in t1["rows"] + t1["sm_rows"]:
+        rows.append(dict(r, est=f"[{r['estimate_lo']:.4f}, {r['estimate_hi']:.4f}]",
+                         inside=inside(r), narrow=narrow(r),
+                         method_label={"lm": "LSQ, lm", "trf": "LSQ, trf",
+                                       "feasible_set": "feasible set (guaranteed)"}[r["method"]]))
+    cols = [("method_label", "method"), ("parameter", "parameter"), ("nominal", "nominal (mm)"),
+            ("fit_lower_data", "fit to lower data"), ("fit_upper_data", "fit to upper data"),
+            ("est", "estimate [L̂] (mm)", str), ("width", "width (mm)"), ("two_dL", "2ΔL (mm)"),
+            ("inside", "nominal ∈ [L̂]?", str), ("narrow", "width < 2ΔL?", str)]
+    return md_table(rows, cols)
+
+
+def sensitivity_markdown(rows) -> str:
+    out = []
+    for r in rows:
+        out.append(dict(r, est=f"[{r['estimate_lo']:.3f}, {r['estimate_hi']:.3f}]",
+                        inside=("yes" if r["nominal_inside"] else
+                                f"**no** ({-r['nominal_margin']:.3f} outside)"),
+                        ratio=f"{r['width_over_2dL']:.2f}"))
+    cols = [("dL", "ΔL (mm)"), ("noise", "noise", str), ("parameter", "parameter", str),
+            ("est", "[L̂] (mm)", str), ("width", "width (mm)"), ("inside", "nominal inside?", str),
+            ("ratio", "width / 2ΔL", str)]
+    return md_table(out, cols, digits=3)
+
+
+def point_markdown(point) -> str:
+    rows = [dict(r, interval=f"[{r['lo']:.4f}, {r['hi']:.4f}]") for r in point["rows"]]
+    cols = [("parameter", "parameter", str), ("estimator", "estimator", str),
+            ("truth", "true (mm)"), ("estimate", "estimate (mm)"), ("error", "error (mm)"),
+            ("interval", "interval (mm)", str), ("width", "width (mm)"),
+            ("truth_inside", "truth inside?")]
+    return md_table(rows, cols)
+
+
+def calibration_markdown(cal) -> str:
+    rows = []
+    for r in cal["rows"]:
+        scale = 180 / math.pi if r["parameter"] == "theta0" else 1.0
+        rows.append({"parameter": "θ0 (°)" if r["parameter"] == "theta0" else f"{r['parameter']} (mm)",
+                     "truth": r["truth"] * scale, "ols2": r["ols_2param"] * scale,
+                     "ols4": r["ols_4param"] * scale,
+                     "ilsq": f"[{r['ilsq_lo'] * scale:.4f}, {r['ilsq_hi'] * scale:.4f}]",
+                     "ilsq_in": r["ilsq_truth_inside"],
+                     "sm": (f"[{r['sm_lo'] * scale:.4f}, {r['sm_hi'] * scale:.4f}]"
+                            if not math.isnan(r["sm_lo"]) else "empty"),
+                     "sm_in": r["sm_truth_inside"]})
+    cols = [("parameter", "parameter", str), ("truth", "truth"), ("ols2", "OLS, 2-param model"),
+            ("ols4", "OLS, 4-param model"), ("ilsq", "interval LSQ (4-param)", str),
+            ("ilsq_in", "truth inside?"), ("sm", "feasible-set hull (4-param)", str),
+            ("sm_in", "truth inside?")]
+    return md_table(rows, cols)
+
+
+def initial_guess_markdown(ig) -> str:
+    rows = []
+    for r in ig["summary"]:
+        rows.append(dict(r, share=f"{100 * r['global_share']:.1f} %",
+                         share_started=f"{100 * r['global_share_of_started']:.1f} %"))
+    cols = [("problem", "problem", str), ("guesses", "guesses", str),
+            ("global", "to the LSQ minimum", str), ("mirror", "mirror (-L1, θ0+π)", str),
+            ("other", "elsewhere", str), ("no_start", "cannot start", str),
+            ("failed", "failed", str), ("share", "share to minimum", str),
+            ("share_started", "... of those that start", str)]
+    return md_table(rows, cols)
+
+
+def mse_markdown(mse) -> str:
+    rows = []
+    for r in mse["rows"]:
+        rows.append(dict(r, est=S.ESTIMATOR_LABELS[r["estimator"]],
+                         cov=f"{100 * r['coverage']:.0f} %",
+                         noise_l={"uniform": "0.5 rand", "gaussian": "Gaussian"}[r["noise"]]))
+    cols = [("noise_l", "noise", str), ("est", "estimator", str), ("parameter", "parameter", str),
+            ("bias", "bias (mm)"), ("mse", "MSE (mm²)", lambda v: f"{v:.3g}"),
+            ("rmse", "RMSE (mm)"), ("cov", "coverage", str), ("mean_width", "mean width (mm)"),
+            ("valid", "estimates", str)]
+    return md_table(rows, cols)

@@ -1,0 +1,428 @@
+"""The computations behind every figure and table (no plotting, no files)."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import replace
+
+import numpy as np
+
+from .. import interval as iv
+from ..models.slider_crank import (Mechanism, rod_centre, slider_position,
+                                   slider_position_offset)
+from .config import Config
+from .methods import (METHODS, confidence_interval, contains, fit, hull_arrays, interval_fit,
+                      measurement_bounds, set_membership)
+from .scenario import STREAMS, Noise, Scenario
+
+PARAMS = ("L1", "L2")
+PARAMS4 = ("L1", "L2", "e", "theta0")
+
+
+def scenario(cfg: Config) -> Scenario:
+    return Scenario(mechanism=cfg.mechanism, n=cfg.n, noise=cfg.noise, seed=cfg.seed)
+
+
+def nominal(mech: Mechanism) -> np.ndarray:
+    return np.array([mech.L1, mech.L2], dtype=float)
+
+
+# --- Table 1: the paper's interval least squares, and the feasible set of the same data ----
+def claim_row(method: str, param: str, nom: float, a: float, b: float, dL: float) -> dict:
+    """One line of Table 1 with the paper's two claims checked."""
+    lo, hi = min(a, b), max(a, b)
+    width = hi - lo
+    margin = min(nom - lo, hi - nom)
+    return {"method": method, "parameter": param, "nominal": nom, "fit_lower_data": a,
+            "fit_upper_data": b, "estimate_lo": lo, "estimate_hi": hi,
+            "midpoint": 0.5 * (lo + hi), "width": width, "two_dL": 2 * dL,
+            "width_over_2dL": width / (2 * dL) if dL > 0 else math.inf,
+            "nominal_inside": bool(lo <= nom <= hi), "nominal_margin": margin,
+            "width_below_2dL": bool(width < 2 * dL), "width_excess": width - 2 * dL}
+
+
+def table1(cfg: Config, sc: Scenario, callback=None) -> dict:
+    mech = sc.mechanism
+    nom = nominal(mech)
+    data = sc.interval_data()
+    fits = {m: interval_fit(slider_position, sc.theta, data["lo"], data["hi"], nom, m)
+            for m in METHODS}
+    rows = []
+    for m, f in fits.items():
+        for j, p in enumerate(PARAMS):
+            rows.append(claim_row(m, p, nom[j], f.lower.x[j], f.upper.x[j], mech.dL))
+    e_lo, e_hi = sc.noise.bounds
+    t_lo, t_hi = measurement_bounds(data["lo"], e_lo, e_hi, y_hi=data["hi"])
+    fs = set_membership(slider_position, sc.theta, t_lo, t_hi, mech.search_box(), cfg.eps_table,
+                        callback=callback)
+    hlo, hhi, _ = hull_arrays(fs, 2)
+    sm_rows = []
+    for j, p in enumerate(PARAMS):
+        lo, hi = float(hlo[j]), float(hhi[j])
+        tol = mech.tolerance_box()[p]
+        sm_rows.append({"method": "feasible_set", "parameter": p, "nominal": nom[j],
+                        "estimate_lo": lo, "estimate_hi": hi, "midpoint": 0.5 * (lo + hi),
+                        "width": hi - lo, "two_dL": 2 * mech.dL,
+                        "width_over_2dL": (hi - lo) / (2 * mech.dL),
+                        "nominal_inside": bool(lo <= nom[j] <= hi),
+                        "nominal_margin": min(nom[j] - lo, hi - nom[j]),
+                        "width_below_2dL": bool(hi - lo < 2 * mech.dL),
+                        "width_excess": hi - lo - 2 * mech.dL,
+                        "tolerance_inside": bool(lo <= tol[0] and tol[1] <= hi)})
+    tb = mech.tolerance_box()
+    corners = [(a, b) for a in tb["L1"] for b in tb["L2"]]
+    return {"data": data, "fits": fits, "rows": rows, "sm_rows": sm_rows, "feasible": fs,
+            "targets": (t_lo, t_hi),
+            "corners_inside": all(contains(fs, c) for c in corners) and fs.status == "complete",
+            "nominal_in_set": contains(fs, nom)}
+
+
+def sensitivity(cfg: Config, sc: Scenario) -> list[dict]:
+    """Table 1's claims for a range of tolerances, with the paper's noise and with the same
+    draws shifted to zero mean (the part of the failures due to 0.5 rand's mean 0.25)."""
+    r = sc.noise.sample(sc.rng("table1"), sc.n)          # the draws of Table 1
+    variants = [(sc.noise.short, r)]
+    if sc.noise.mean != 0:
+        variants.append((f"{sc.noise.short} - {sc.noise.mean:g} (zero mean)", r - sc.noise.mean))
+    rows = []
+    for dL in cfg.dL_sweep:
+        try:
+            mech = replace(sc.mechanism, dL=float(dL))
+        except ValueError:
+            continue
+        nom = nominal(mech)
+        L1, L2 = mech.intervals(sc.theta.shape)
+        X = slider_position(sc.theta, L1, L2)
+        for label, rr in variants:
+            S = X + rr
+            f = interval_fit(slider_position, sc.theta, S.lo, S.hi, nom, "lm")
+            for j, p in enumerate(PARAMS):
+                row = claim_row("lm", p, nom[j], f.lower.x[j], f.upper.x[j], mech.dL)
+                rows.append({"dL": float(dL), "noise": label, **row})
+    return rows
+
+
+# --- the point data of one manufactured mechanism -----------------------------------------
+def point_estimation(cfg: Config, sc: Scenario, callback=None) -> dict:
+    mech = sc.mechanism
+    nom = nominal(mech)
+    d = sc.point_data()
+    e_lo, e_hi = sc.noise.bounds
+    t_lo, t_hi = measurement_bounds(d["y"], e_lo, e_hi)
+    fs = set_membership(slider_position, sc.theta, t_lo, t_hi, mech.search_box(), cfg.eps_point,
+                        callback=callback)
+    ols = fit(slider_position, sc.theta, d["y"], nom, "lm")
+    ci = confidence_interval(slider_position, sc.theta, d["y"], ols)
+    il = interval_fit(slider_position, sc.theta, d["y"] - e_hi, d["y"] - e_lo, nom, "lm")
+    hlo, hhi, hmid = hull_arrays(fs, 2)
+    rows = []
+    for j, p in enumerate(PARAMS):
+        truth = float(sc.truth[j])
+        for name, est, lo, hi in (("OLS (LM), 95% CI", ols.x[j], ci[0][j], ci[1][j]),
+                                  ("interval LSQ (paper), midpoint", il.mid[j], il.lo[j],
+                                   il.hi[j]),
+                                  ("set membership, hull midpoint", hmid[j], hlo[j], hhi[j])):
+            rows.append({"parameter": p, "estimator": name, "truth": truth, "estimate": est,
+                         "error": est - truth, "lo": lo, "hi": hi, "width": hi - lo,
+                         "truth_inside": bool(lo <= truth <= hi)})
+    return {"data": d, "targets": (t_lo, t_hi), "feasible": fs, "ols": ols, "ci": ci,
+            "ilsq": il, "rows": rows, "truth_in_set": contains(fs, sc.truth)}
+
+
+# --- Fig. 4: the band of C2 paths and its guaranteed enclosure -----------------------------
+def c2_band(cfg: Config, sc: Scenario, dense: int = 720) -> dict:
+    mech = sc.mechanism
+    M = int(cfg.band_pieces)
+    edges = 2.0 * np.pi * np.arange(M + 1) / M
+    T = iv.IntervalArray(edges[:-1], edges[1:])
+    L1, L2 = mech.intervals((M,))
+    bx, by = rod_centre(T, L1, L2)
+    e_lo, e_hi = sc.noise.bounds
+    half = iv.interval(e_lo, e_hi) / 2            # C2 = (B + C)/2 with C measured: e / 2
+    bx = bx + half
+    theta = 2.0 * np.pi * np.arange(dense) / dense
+    L1d, L2d = mech.intervals((dense,))
+    px, py = rod_centre(theta, L1d, L2d)
+    px = px + half
+    cx, cy = rod_centre.enclose(theta, L1d, L2d, form="combined")
+    nx, ny = rod_centre(theta, mech.L1, mech.L2)
+    rng = sc.rng("fig4")
+    tb = mech.tolerance_box()
+    corners = [(a, b) for a in tb["L1"] for b in tb["L2"]]
+    k_rand = max(int(cfg.band_samples) - len(corners), 0)
+    lengths = np.array(corners + [tuple(v) for v in mech.sample(rng, k_rand)]) \
+        if k_rand else np.array(corners[:cfg.band_samples])
+    noise = sc.noise.sample(rng, (lengths.shape[0], dense))
+    sx = np.empty((lengths.shape[0], dense))
+    sy = np.empty_like(sx)
+    for i, (l1, l2) in enumerate(lengths):
+        x, y = rod_centre(theta, l1, l2)
+        sx[i], sy[i] = x + noise[i] / 2, y
+    piece = np.clip(np.searchsorted(edges, theta, side="right") - 1, 0, M - 1)
+    in_box = ((bx.lo[piece] <= sx) & (sx <= bx.hi[piece]) & (by.lo[piece] <= sy)
+              & (sy <= by.hi[piece]))
+    in_point = (px.lo <= sx) & (sx <= px.hi) & (py.lo <= sy) & (sy <= py.hi)
+    # the exact band (no noise) at each angle, from a grid of lengths incl. the corners
+    g1 = np.linspace(*tb["L1"], 11)
+    g2 = np.linspace(*tb["L2"], 11)
+    G1, G2 = np.meshgrid(g1, g2)
+    gx = rod_centre(theta[:, None], G1.ravel()[None, :], G2.ravel()[None, :])[0]
+    true_w = gx.max(axis=1) - gx.min(axis=1)
+    nat_w = (px.hi - px.lo) - (e_hi - e_lo) / 2
+    comb_w = cx.hi - cx.lo
+    return {"edges": edges, "box_x": bx, "box_y": by, "theta": theta, "point_x": px,
+            "point_y": py, "nominal": (nx, ny), "lengths": lengths, "samples": (sx, sy),
+            "inside_boxes": float(in_box.mean()), "inside_point": float(in_point.mean()),
+            "guaranteed": sc.noise.guaranteed,
+            "width_x_natural": float(nat_w.mean()), "width_x_combined": float(comb_w.mean()),
+            "width_x_sampled": float(true_w.mean()),
+            "box_width_x": float(np.mean(bx.hi - bx.lo)),
+            "box_width_y": float(np.mean(by.hi - by.lo))}
+
+
+# --- the Monte Carlo MSE study ----------------------------------------------------------
+ESTIMATORS = ("ols", "ilsq", "sm")
+ESTIMATOR_LABELS = {"ols": "OLS (LM); interval: 95% Wald CI",
+                    "ilsq": "interval LSQ (paper); point: midpoint",
+                    "sm": "set membership; point: hull midpoint"}
+ESTIMATOR_SHORT = {"ols": "OLS", "ilsq": "interval LSQ", "sm": "set membership"}
+
+
+def mse_noises(cfg: Config) -> dict[str, Noise]:
+    return {"uniform": Noise("uniform", 0.5),
+            "gaussian": Noise("gaussian", sigma=cfg.gaussian_sigma, k=cfg.gaussian_k)}
+
+
+def _mse_run(args) -> dict:
+    """One Monte Carlo run (both noises, paired: the same true lengths)."""
+    seed, i, mech, n, noises, eps = args
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed),
+                                                       spawn_key=(STREAMS.index("mse"), i)))
+    theta = 2.0 * np.pi * np.arange(n) / n
+    truth = mech.sample(rng)
+    nom = nominal(mech)
+    f = slider_position(theta, *truth)
+    out = {"truth": truth}
+    for name, noise in noises.items():
+        e = noise.sample(rng, n)
+        y = f + e
+        e_lo, e_hi = noise.bounds
+        ols = fit(slider_position, theta, y, nom, "lm")
+        ci = confidence_interval(slider_position, theta, y, ols)
+        il = interval_fit(slider_position, theta, y - e_hi, y - e_lo, nom, "lm")
+        t_lo, t_hi = measurement_bounds(y, e_lo, e_hi)
+        t0 = time.perf_counter()
+        fs = set_membership(slider_position, theta, t_lo, t_hi, mech.search_box(), eps,
+                            max_boxes=50_000)
+        dt = time.perf_counter() - t0
+        hlo, hhi, hmid = hull_arrays(fs, 2)
+        out[name] = {"ols": (ols.x, ci[0], ci[1]), "ilsq": (il.mid, il.lo, il.hi),
+                     "sm": (hmid, hlo, hhi), "empty": fs.is_empty, "sm_seconds": dt,
+                     "truth_in_set": contains(fs, truth),
+                     "within_bounds": bool(np.all((e >= e_lo) & (e <= e_hi)))}
+    return out
+
+
+def n_jobs(cfg: Config) -> int:
+    if cfg.jobs:
+        return cfg.jobs
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, 8))
+
+
+def mse_study(cfg: Config, progress=None) -> dict:
+    noises = mse_noises(cfg)
+    args = [(cfg.seed, i, cfg.mechanism, cfg.n, noises, cfg.eps_mse) for i in range(cfg.runs)]
+    runs: list = [None] * cfg.runs
+    jobs = min(n_jobs(cfg), cfg.runs)
+    done = 0
+    if jobs > 1:
+        import multiprocessing as mp
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            futures = {pool.submit(_mse_run, a): a[1] for a in args}
+            for fut in as_completed(futures):
+                runs[futures[fut]] = fut.result()
+                done += 1
+                if progress:
+                    progress(done, cfg.runs)
+    else:
+        for a in args:
+            runs[a[1]] = _mse_run(a)
+            done += 1
+            if progress:
+                progress(done, cfg.runs)
+    return summarize_mse(runs, noises) | {"runs": runs, "jobs": jobs, "noises": noises}
+
+
+def summarize_mse(runs: list, noises: dict) -> dict:
+    truth = np.array([r["truth"] for r in runs])
+    rows, raw = [], []
+    for name, noise in noises.items():
+        empty = np.array([r[name]["empty"] for r in runs])
+        within = np.array([r[name]["within_bounds"] for r in runs])
+        for est in ESTIMATORS:
+            x = np.array([r[name][est][0] for r in runs])
+            lo = np.array([r[name][est][1] for r in runs])
+            hi = np.array([r[name][est][2] for r in runs])
+            err = x - truth
+            for j, p in enumerate(PARAMS):
+                ok = np.isfinite(err[:, j])
+                cov = (lo[:, j] <= truth[:, j]) & (truth[:, j] <= hi[:, j])   # NaN -> False
+                rows.append({
+                    "noise": name, "estimator": est, "label": ESTIMATOR_LABELS[est],
+                    "parameter": p, "runs": len(runs), "valid": int(ok.sum()),
+                    "bias": float(err[ok, j].mean()) if ok.any() else math.nan,
+                    "mse": float((err[ok, j] ** 2).mean()) if ok.any() else math.nan,
+                    "rmse": float(np.sqrt((err[ok, j] ** 2).mean())) if ok.any() else math.nan,
+                    "std": float(err[ok, j].std(ddof=1)) if ok.sum() > 1 else math.nan,
+                    "coverage": float(cov.mean()),
+                    "mean_width": float(np.nanmean(hi[:, j] - lo[:, j])) if ok.any() else
+                    math.nan,
+                    "empty_sets": int(empty.sum()) if est == "sm" else 0,
+                    "runs_within_bounds": int(within.sum())})
+        for i, r in enumerate(runs):
+            row = {"run": i, "noise": name, "L1_true": truth[i, 0], "L2_true": truth[i, 1],
+                   "errors_within_bounds": r[name]["within_bounds"],
+                   "set_empty": r[name]["empty"], "truth_in_set": r[name]["truth_in_set"],
+                   "sm_seconds": r[name]["sm_seconds"]}
+            for est in ESTIMATORS:
+                for j, p in enumerate(PARAMS):
+                    row[f"{est}_{p}"] = r[name][est][0][j]
+                    row[f"{est}_{p}_lo"] = r[name][est][1][j]
+                    row[f"{est}_{p}_hi"] = r[name][est][2][j]
+            raw.append(row)
+    return {"rows": rows, "raw": raw, "truth": truth}
+
+
+# --- the 4-parameter calibration: offset slider and encoder zero ---------------------------
+def calibration(cfg: Config, sc: Scenario, callback=None) -> dict:
+    mech = sc.mechanism
+    nom = nominal(mech)
+    truth4 = np.array([sc.truth[0], sc.truth[1], cfg.calibration_e,
+                       math.radians(cfg.calibration_theta0_deg)])
+    rng = sc.rng("calibration")
+    f = slider_position_offset(sc.theta, *truth4)
+    e = sc.noise.sample(rng, sc.n)
+    y = f + e
+    e_lo, e_hi = sc.noise.bounds
+    t_lo, t_hi = measurement_bounds(y, e_lo, e_hi)
+    fs2 = set_membership(slider_position, sc.theta, t_lo, t_hi, mech.search_box(), cfg.eps_point)
+    ols2 = fit(slider_position, sc.theta, y, nom, "lm")
+    resid2 = slider_position(sc.theta, *ols2.x) - y
+    box4 = dict(mech.search_box(), e=(-10.0, 10.0), theta0=(-math.pi, math.pi))
+    fs4 = set_membership(slider_position_offset, sc.theta, t_lo, t_hi, box4, cfg.eps_calibration,
+                         max_boxes=100_000, callback=callback)
+    p0 = np.array([mech.L1, mech.L2, 0.0, 0.0])
+    ols4 = fit(slider_position_offset, sc.theta, y, p0, "lm")
+    il4 = interval_fit(slider_position_offset, sc.theta, y - e_hi, y - e_lo, p0, "lm")
+    hlo, hhi, hmid = hull_arrays(fs4, 4)
+    rows = []
+    for j, p in enumerate(PARAMS4):
+        rows.append({"parameter": p, "truth": truth4[j],
+                     "ols_2param": ols2.x[j] if j < 2 else math.nan,
+                     "ols_4param": ols4.x[j], "ilsq_lo": il4.lo[j], "ilsq_hi": il4.hi[j],
+                     "ilsq_truth_inside": bool(il4.lo[j] <= truth4[j] <= il4.hi[j]),
+                     "sm_lo": hlo[j], "sm_hi": hhi[j],
+                     "sm_truth_inside": bool(hlo[j] <= truth4[j] <= hhi[j])})
+    return {"truth": truth4, "y": y, "targets": (t_lo, t_hi), "feasible2": fs2, "ols2": ols2,
+            "resid2": resid2, "feasible4": fs4, "ols4": ols4, "ilsq4": il4, "rows": rows,
+            "box4": box4, "truth_in_set": contains(fs4, truth4)}
+
+
+# --- the initial-guess study ------------------------------------------------------------
+CLASSES = ("global", "mirror", "other", "no_start", "failed")
+CLASS_LABELS = {"global": "converged to the least-squares minimum",
+                "mirror": "mirror solution (-L1, theta0 + pi): same motion, negative crank",
+                "other": "stopped elsewhere (singular L2 = L1 |sin| edge or local minimum)",
+                "no_start": "cannot start: the mechanism does not assemble at the guess",
+                "failed": "failed (non-finite result)"}
+
+
+def _wrap(a):
+    """An angle in [-pi, pi)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def _close(x: np.ndarray, ref: np.ndarray, scale: np.ndarray) -> bool:
+    d = np.abs(x - ref)
+    if x.size == 4:                      # theta0 is an angle: compare modulo 2 pi
+        d[3] = abs(_wrap(x[3] - ref[3]))
+    return bool(np.all(d <= scale))
+
+
+def _classify(f, ref: np.ndarray, scale: np.ndarray) -> str:
+    if not f.started:
+        return "no_start"
+    if not f.finite:
+        return "failed"
+    if _close(f.x, ref, scale):
+        return "global"
+    if ref.size == 4:
+        mirror = ref.copy()
+        mirror[0], mirror[3] = -ref[0], ref[3] + math.pi
+        if _close(f.x, mirror, scale):
+            return "mirror"
+    return "other"
+
+
+def initial_guess(cfg: Config, sc: Scenario, point: dict, calib: dict, progress=None) -> dict:
+    mech = sc.mechanism
+    box = mech.search_box()
+    y = point["data"]["y"]
+    ref = point["ols"].x
+    g1 = np.linspace(*box["L1"], cfg.grid2)
+    g2 = np.linspace(*box["L2"], cfg.grid2)
+    cls2 = np.empty((cfg.grid2, cfg.grid2), dtype=object)
+    rows = []
+    tol2 = np.array([1e-3, 1e-3])
+    total = cfg.grid2 ** 2 + cfg.grid4 ** 2
+    done = 0
+    for i, b in enumerate(g2):
+        for j, a in enumerate(g1):
+            f = fit(slider_position, sc.theta, y, [a, b], "lm")
+            c = _classify(f, ref, tol2)
+            cls2[i, j] = c
+            rows.append({"problem": "2 parameters", "L1_0": a, "L2_0": b, "e_0": 0.0,
+                         "theta0_0": 0.0, "class": c, "L1": f.x[0], "L2": f.x[1],
+                         "e": math.nan, "theta0": math.nan, "cost": f.cost, "nfev": f.nfev})
+            done += 1
+        if progress:
+            progress(done, total)
+    y4 = calib["y"]
+    ref4 = calib["ols4"].x
+    gL = np.linspace(*box["L1"], cfg.grid4)
+    gT = np.linspace(-180.0, 180.0, cfg.grid4)
+    cls4 = np.empty((cfg.grid4, cfg.grid4), dtype=object)
+    tol4 = np.array([1e-3, 1e-3, 1e-3, 1e-5])
+    for i, t in enumerate(gT):
+        for j, a in enumerate(gL):
+            p0 = [a, mech.L2, 0.0, math.radians(t)]
+            f = fit(slider_position_offset, sc.theta, y4, p0, "lm")
+            c = _classify(f, ref4, tol4)
+            cls4[i, j] = c
+            rows.append({"problem": "4 parameters", "L1_0": a, "L2_0": mech.L2, "e_0": 0.0,
+                         "theta0_0": math.radians(t), "class": c, "L1": f.x[0], "L2": f.x[1],
+                         "e": f.x[2], "theta0": f.x[3], "cost": f.cost, "nfev": f.nfev})
+            done += 1
+        if progress:
+            progress(done, total)
+    summary = []
+    for name, cls in (("2 parameters (L1, L2)", cls2), ("4 parameters (L1, L2, e, theta0)", cls4)):
+        flat = list(cls.ravel())
+        started = [c for c in flat if c != "no_start"]
+        row = {"problem": name, "guesses": len(flat)}
+        for c in CLASSES:
+            row[c] = flat.count(c)
+        row["global_share"] = flat.count("global") / len(flat)
+        row["global_share_of_started"] = (started.count("global") / len(started)
+                                          if started else math.nan)
+        summary.append(row)
+    return {"g1": g1, "g2": g2, "cls2": cls2, "gL": gL, "gT": gT, "cls4": cls4, "rows": rows,
+            "summary": summary, "ref2": ref, "ref4": ref4}
