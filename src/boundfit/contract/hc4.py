@@ -168,11 +168,12 @@ def contract(model: Model, boxes: Any, inputs: dict[str, Any], y_lo: Any, y_hi: 
     narrowed_inputs: dict = {}
     iterations = 0
     for iterations in range(1, max_iter + 1):
-        narrowed, infeasible = hc4_revise(model.graph, leaves, targets)
-        cols = [intersect_over(narrowed[p], axis=1) if p in narrowed else box[:, j]
+        narrowed, _ = hc4_revise(model.graph, leaves, targets)
+        cols = [iv.intersect(box[:, j], intersect_over(narrowed[p], axis=1)) if p in narrowed
+                else box[:, j]
                 for j, p in enumerate(model.params)]
         new_box = iv.stack(cols, axis=1)
-        dead = infeasible.all(axis=1) | new_box.is_empty.any(axis=1)
+        dead = new_box.is_empty.any(axis=1)
         new_box = iv.IntervalArray._make(np.where(dead[:, None], np.inf, new_box.lo),
                                          np.where(dead[:, None], -np.inf, new_box.hi))
         narrowed_inputs = {n: narrowed[n] for n in model.inputs if n in narrowed}

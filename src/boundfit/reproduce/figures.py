@@ -31,7 +31,7 @@ def _deg(theta):
 
 # --- Fig. 3 -------------------------------------------------------------------------------
 def fig3a(mech, angles_deg=(30, 110, 200, 300)):
-    fig, ax = plt.subplots(figsize=(8.0, 3.9))
+    fig, ax = plt.subplots(figsize=(8.0, 3.9), layout="constrained")
     th = np.linspace(0, 2 * np.pi, 361)
     path = positions(th, mech.L1, mech.L2)
     ax.plot(*path["B"].T, ":", color="0.5", lw=1, label="path of B (crank pin)")
@@ -69,7 +69,7 @@ def fig3a(mech, angles_deg=(30, 110, 200, 300)):
 
 
 def fig3b(mech):
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    fig, ax = plt.subplots(figsize=(6.4, 3.6), layout="constrained")
     th = np.linspace(0, 2 * np.pi, 721)
     x, y = rod_centre(th, mech.L1, mech.L2)
     pts = np.stack([x, y], -1)
@@ -95,7 +95,7 @@ def fig3b(mech):
 
 
 def fig3c(mech):
-    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    fig, ax = plt.subplots(figsize=(6.4, 3.4), layout="constrained")
     th = np.linspace(0, 2 * np.pi, 721)
     ax.plot(_deg(th), slider_position(th, mech.L1, mech.L2), color="#1f77b4", lw=2,
             label="X_C(θ) = L1 cos θ + √(L2² − (L1 sin θ)²)")
@@ -116,67 +116,70 @@ def fig3c(mech):
 
 # --- Fig. 4 -------------------------------------------------------------------------------
 def fig4(band: dict, mech, noise):
-    fig = plt.figure(figsize=(11, 7.6))
-    gs = fig.add_gridspec(2, 2, height_ratios=[1.25, 1])
-    ax = fig.add_subplot(gs[0, :])
+    fig = plt.figure(figsize=(11.5, 8.2), layout="constrained")
+    gs = fig.add_gridspec(2, 2, height_ratios=[1.15, 1], width_ratios=[1.55, 1])
+    ax = fig.add_subplot(gs[0, 0])
     bx, by = band["box_x"], band["box_y"]
     rects = [Rectangle((a, c), b - a, d - c) for a, b, c, d in zip(bx.lo, bx.hi, by.lo, by.hi)]
     sx, sy = band["samples"]
     nx, ny = band["nominal"]
-    tag = "guaranteed" if band["guaranteed"] else f"±{noise.k:g}σ, probabilistic"
+    tag = "guaranteed" if band["guaranteed"] else f"noise bound ±{noise.k:g}σ: probabilistic"
 
     def draw(a, lw=0.6):
         a.add_collection(PatchCollection(rects, facecolor="#aec7e8", edgecolor="#1f77b4",
-                                         lw=0.3, alpha=0.6))
+                                         lw=0.3, alpha=0.55))
         for i in range(sx.shape[0]):
             a.plot(sx[i], sy[i], "-", color="#d62728", lw=lw, alpha=0.6)
-        a.plot(nx, ny, "k-", lw=0.8)
+        a.plot(nx, ny, "k-", lw=0.9)
 
     draw(ax)
     ax.set_aspect("equal")
-    ax.set_xlim(bx.lo.min() - 5, bx.hi.max() + 5)
+    ax.set_xlim(bx.lo.min() - 4, bx.hi.max() + 4)
     ax.set_ylim(by.lo.min() - 4, by.hi.max() + 4)
     ax.set_xlabel("x_C2 (mm)")
     ax.set_ylabel("y_C2 (mm)")
-    ax.set_title(f"Fig. 4a  C2 paths under tolerance ±{mech.dL:g} mm and noise {noise.short}: "
-                 f"interval enclosure ({len(rects)} θ-boxes, {tag}) and "
+    ax.set_title(f"Fig. 4a  C2 paths, lengths L ± {mech.dL:g} mm and noise {noise.short}:\n"
+                 f"interval boxes over {len(rects)} θ-intervals ({tag}), "
                  f"{sx.shape[0]} sample mechanisms")
+    handles = [Patch(facecolor="#aec7e8", edgecolor="#1f77b4",
+                     label="interval boxes [x_C2] × [y_C2]"),
+               Line2D([], [], color="#d62728", lw=1, label="sample paths (lengths in "
+                                                          "tolerance, noise)"),
+               Line2D([], [], color="k", lw=1, label="nominal path")]
+    ax.legend(handles=handles, loc="center", fontsize=7.5)
     # zoom on the top of the path (theta near 90 degrees)
     k = np.argmin(np.abs(band["theta"] - np.pi / 2))
     cx, cy = nx[k], ny[k]
-    ins = ax.inset_axes([0.36, 0.22, 0.28, 0.56])
-    draw(ins, lw=0.8)
-    half_w = 4.0
-    ins.set_xlim(cx - half_w, cx + half_w)
-    ins.set_ylim(cy - 1.5, cy + 1.0)
-    ins.set_title("zoom near θ = 90°", fontsize=8)
-    ins.tick_params(labelsize=7)
-    ax.indicate_inset_zoom(ins, edgecolor="0.3")
-    handles = [Patch(facecolor="#aec7e8", edgecolor="#1f77b4",
-                     label="interval boxes [x_C2] × [y_C2] over θ-intervals"),
-               Line2D([], [], color="#d62728", lw=1, label="sample paths (lengths in tolerance "
-                                                          "+ noise)"),
-               Line2D([], [], color="k", lw=1, label="nominal path")]
-    ax.legend(handles=handles, loc="lower left", fontsize=7.5)
+    zx, zy = 3.0, 0.9
+    ax.add_patch(Rectangle((cx - zx, cy - zy), 2 * zx, 2 * zy, fill=False, ec="k", lw=1))
+    ax.annotate("zoom →", (cx + zx, cy + zy), textcoords="offset points", xytext=(4, 2),
+                fontsize=7.5)
+    ins = fig.add_subplot(gs[0, 1])
+    draw(ins, lw=0.9)
+    ins.set_xlim(cx - zx, cx + zx)
+    ins.set_ylim(cy - zy, cy + zy)
+    ins.set_xlabel("x_C2 (mm)")
+    ins.set_ylabel("y_C2 (mm)")
+    ins.set_title("zoom near θ = 90° (top of the path);\none box per θ-interval", fontsize=9)
 
     th = _deg(band["theta"])
     px, py = band["point_x"], band["point_y"]
-    for j, (lo, hi, nom, s, lab) in enumerate(((px.lo, px.hi, nx, sx, "x_C2"),
-                                               (py.lo, py.hi, ny, sy, "y_C2"))):
+    for j, (lo, hi, nom, smp, lab) in enumerate(((px.lo, px.hi, nx, sx, "x_C2"),
+                                                 (py.lo, py.hi, ny, sy, "y_C2"))):
         a = fig.add_subplot(gs[1, j])
         a.fill_between(th, lo - nom, hi - nom, color="#aec7e8", alpha=0.8,
-                       label=f"enclosure [{lab}] − nominal (natural interval evaluation)")
-        for i in range(s.shape[0]):
-            a.plot(th, s[i] - nom, "-", color="#d62728", lw=0.5, alpha=0.5,
+                       label=f"enclosure [{lab}] − nominal at each θ")
+        for i in range(smp.shape[0]):
+            a.plot(th, smp[i] - nom, "-", color="#d62728", lw=0.5, alpha=0.5,
                    label="sample mechanisms" if i == 0 else None)
         a.axhline(0, color="k", lw=0.8)
         a.set_xlim(0, 360)
         a.set_xticks(range(0, 361, 90))
         a.set_xlabel("crank angle θ (°)")
         a.set_ylabel(f"{lab} − nominal (mm)")
-        a.set_title(f"Fig. 4{'bc'[j]}  deviation of {lab} from the nominal path")
+        a.set_title(f"Fig. 4{'bc'[j]}  deviation of {lab} from the nominal path"
+                    + (" (noise adds e/2)" if j == 0 else " (no noise in y)"))
         a.legend(loc="upper right", fontsize=7)
-    fig.tight_layout()
     return fig
 
 
@@ -197,7 +200,7 @@ def _rect(ax, lo, hi, **kw):
 
 
 def fig_table1(t1: dict, point: dict, mech, truth, noise):
-    fig, axes = plt.subplots(1, 2, figsize=(11.5, 5.0))
+    fig, axes = plt.subplots(1, 2, figsize=(11.5, 5.0), layout="constrained")
     ax = axes[0]
     fs = t1["feasible"]
     _paving(ax, fs)
@@ -252,12 +255,11 @@ def fig_table1(t1: dict, point: dict, mech, truth, noise):
     ax.set_title(f"(b) one mechanism measured with {noise.short}: point data y = X_C(L*) + e")
     fig.suptitle("Table 1 beside the guaranteed feasible sets (set inversion with boundfit)",
                  fontsize=11)
-    fig.tight_layout()
     return fig
 
 
 def fig_sensitivity(rows: list[dict], mech):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
     variants = list(dict.fromkeys(r["noise"] for r in rows))
     for ax, p in zip(axes, PARAMS):
         for v, style in zip(variants, ("-", "--")):
@@ -282,13 +284,12 @@ def fig_sensitivity(rows: list[dict], mech):
         ax.legend(fontsize=7, loc="upper left")
     fig.suptitle("Table 1's claims across tolerances (LM): nominal ∈ [L̂]?  width < 2ΔL?",
                  fontsize=11)
-    fig.tight_layout()
     return fig
 
 
 # --- the MSE study ------------------------------------------------------------------------
 def fig_mse(mse: dict, noises: dict, n: int):
-    fig, axes = plt.subplots(2, 3, figsize=(12.5, 7.2),
+    fig, axes = plt.subplots(2, 3, figsize=(12.5, 7.2), layout="constrained",
                              gridspec_kw={"width_ratios": [1, 1, 1.15]})
     truth = mse["truth"]
     for i, (name, noise) in enumerate(noises.items()):
@@ -335,7 +336,6 @@ def fig_mse(mse: dict, noises: dict, n: int):
                   loc="upper right", fontsize=7)
     fig.suptitle(f"Monte Carlo study: {len(mse['runs'])} runs per noise, N = {n} angles, true "
                  f"lengths drawn in the tolerance box (errors = estimate − truth)", fontsize=11)
-    fig.tight_layout()
     return fig
 
 
@@ -355,21 +355,18 @@ def _class_map(ax, cls, xs, ys):
 
 
 def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.6))
+    fig, axes = plt.subplots(1, 3, figsize=(13.5, 5.4), layout="constrained")
     ax = axes[0]
     _class_map(ax, ig["cls2"], ig["g1"], ig["g2"])
-    ax.plot([0, mech.search_box()["L1"][1]], [0, mech.search_box()["L1"][1]], "w--", lw=1)
-    ax.annotate("L2 = L1: below, the rod\ncannot reach the slider at θ = 90°", (60, 30),
+    top = mech.search_box()["L1"][1]
+    ax.plot([0, top], [0, top], "w--", lw=1)
+    ax.annotate("L2 = L1: below it the rod\ncannot reach the slider", (0.55 * top, 0.2 * top),
                 color="w", fontsize=7.5)
     ax.plot(*truth, "k*", ms=11)
     ax.set_xlabel("initial L1 (mm)")
     ax.set_ylabel("initial L2 (mm)")
-    ax.set_title(f"(a) LM from a {len(ig['g1'])}×{len(ig['g2'])} grid of guesses, 2 parameters")
-    used = set(ig["cls2"].ravel()) | set(ig["cls4"].ravel())
-    ax.legend(handles=[Patch(color=CLASS_COLORS[c], label=CLASS_LABELS[c]) for c in CLASSES
-                       if c in used] +
-              [Line2D([], [], marker="*", color="k", ls="", label="true lengths")],
-              loc="upper center", bbox_to_anchor=(1.7, -0.13), ncol=3, fontsize=7.5)
+    ax.set_title(f"(a) LM from a {len(ig['g1'])}×{len(ig['g2'])} grid of guesses,\n"
+                 "model X_C(θ; L1, L2)")
 
     ax = axes[1]
     fs = point["feasible"]
@@ -378,43 +375,53 @@ def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
                            box["L2"][1] - box["L2"][0], fill=False, ec="k", lw=1.5))
     h = fs.hull()
     if h["L1"] is not None:
-        ax.plot(np.mean(h["L1"]), np.mean(h["L2"]), "s", color=INNER, ms=6, mec="k")
-        ins = ax.inset_axes([0.5, 0.08, 0.46, 0.46])
+        (a0, a1), (b0, b1) = h["L1"], h["L2"]
+        ax.add_patch(Rectangle((a0, b0), a1 - a0, b1 - b0, color=INNER))
+        ins = ax.inset_axes([0.12, 0.58, 0.5, 0.36])
         _paving(ins, fs)
         ins.plot(*truth, "k*", ms=9)
-        (a0, a1), (b0, b1) = h["L1"], h["L2"]
         ins.set_xlim(a0 - 0.2 * (a1 - a0), a1 + 0.2 * (a1 - a0))
         ins.set_ylim(b0 - 0.2 * (b1 - b0), b1 + 0.2 * (b1 - b0))
         ins.tick_params(labelsize=6)
-        ins.set_title(f"zoom: the feasible set ({fs.n_boxes} boxes)", fontsize=7)
+        ins.set_title(f"zoom: the feasible set, {fs.n_boxes} boxes", fontsize=7)
         ax.indicate_inset_zoom(ins, edgecolor="0.3")
     ax.set_xlim(box["L1"][0] - 5, box["L1"][1] + 5)
     ax.set_ylim(box["L2"][0] - 10, box["L2"][1] + 10)
     ax.set_xlabel("L1 (mm)")
     ax.set_ylabel("L2 (mm)")
-    ax.set_title(f"(b) set membership on the whole box: no guess ({fs.time:.2f} s)")
+    ax.set_title(f"(b) set membership on the same box: no guess,\n"
+                 f"{fs.time:.2f} s, the set contains the truth" if point["truth_in_set"] else
+                 "(b) set membership on the same box: no guess")
 
     ax = axes[2]
     _class_map(ax, ig["cls4"], ig["gL"], ig["gT"])
     ax.plot(truth[0], math.degrees(calib["truth"][3]), "k*", ms=11)
     ax.set_xlabel("initial L1 (mm)")
     ax.set_ylabel("initial θ0 (°)")
-    ax.set_title(f"(c) LM, calibration model (L2, e start at {mech.L2:g}, 0)")
-    fig.tight_layout()
+    ax.set_title(f"(c) LM, calibration model X_C(θ; L1, L2, e, θ0)\n"
+                 f"from L2 = {mech.L2:g} mm, e = 0 and a grid of (L1, θ0)")
+    used = set(ig["cls2"].ravel()) | set(ig["cls4"].ravel())
+    fig.legend(handles=[Patch(color=CLASS_COLORS[c], label=CLASS_LABELS[c]) for c in CLASSES
+                        if c in used] +
+               [Line2D([], [], marker="*", color="k", ls="", label="true values")],
+               loc="outside lower center", ncol=3, fontsize=7.5)
     return fig
 
 
 # --- the calibration study ----------------------------------------------------------------
 def fig_calibration(cal: dict, theta, noise):
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.3))
+    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.5), layout="constrained")
     ax = axes[0]
     e_lo, e_hi = noise.bounds
     r = -cal["resid2"]
     ax.plot(np.degrees(theta), r, "o-", ms=3, lw=0.8, color="#1f77b4",
             label="y − X_C(θ; L̂1, L̂2), 2-parameter OLS")
-    ax.axhspan(e_lo, e_hi, color="#2ca02c", alpha=0.12)
-    ax.axhline(e_lo, color="#2ca02c", ls="--", lw=1, label=f"error bounds [{e_lo:g}, {e_hi:g}] mm")
-    ax.axhline(e_hi, color="#2ca02c", ls="--", lw=1)
+    mid = 0.5 * (r.max() + r.min())
+    half = 0.5 * (e_hi - e_lo)
+    ax.axhspan(mid - half, mid + half, color="#2ca02c", alpha=0.15,
+               label=f"a band as wide as the error bounds ({e_hi - e_lo:.3g} mm)")
+    ax.annotate(f"residual spread {r.max() - r.min():.3f} mm", (5, r.max()),
+                textcoords="offset points", xytext=(0, 4), fontsize=7.5)
     ax.set_xlim(0, 360)
     ax.set_xticks(range(0, 361, 90))
     ax.set_xlabel("crank angle θ (°)")
@@ -456,5 +463,4 @@ def fig_calibration(cal: dict, theta, noise):
                   fontsize=7, loc="upper left", ncol=3)
     axes[1].set_title("(b) 4-parameter feasible set, projected on (L1, L2)", fontsize=9.5)
     axes[2].set_title("(c) ... and on (e, θ0)", fontsize=9.5)
-    fig.tight_layout()
     return fig

@@ -93,7 +93,7 @@ def save_figure(fig, path, dpi: int = 120) -> Path:
     """Save a matplotlib figure as PNG, atomically, and close it."""
     import matplotlib.pyplot as plt
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=dpi)
     plt.close(fig)
     return atomic_write(path, buf.getvalue())
 
