@@ -53,10 +53,13 @@ static inline double round_down(double v, double e) { return pick(e >= 0, v, pre
 static inline double floor_max(double r) { return pick(r < -MAXF, -MAXF, r); }
 static inline double ceil_max(double r) { return pick(r > MAXF, MAXF, r); }
 
+/* s = fl(a + b), e = a + b - s exactly; near overflow an intermediate can overflow while
+ * s does not: then the halved operands (exact, they are huge) give e/2 */
 static inline double two_sum(double a, double b, double *e)
 {
-    double s = a + b, bb = s - a;
-    *e = (a - (s - bb)) + (b - bb);
+    double s = a + b, bb = s - a, ha = a * 0.5, hb = b * 0.5, hs = ha + hb, hbb = hs - ha;
+    double full = (a - (s - bb)) + (b - bb), half = ((ha - (hs - hbb)) + (hb - hbb)) * 2.0;
+    *e = pick(full != full && fabs(s) <= MAXF, half, full);
     return s;
 }
 

@@ -102,10 +102,20 @@ def round_down(value: np.ndarray, err: np.ndarray) -> np.ndarray:
 # --- error-free transformations -------------------------------------------------------
 
 def two_sum(a, b):
-    """s = fl(a + b) and e with a + b = s + e exactly (e is NaN when s overflows)."""
+    """s = fl(a + b) and e with a + b = s + e exactly (e is NaN when s overflows).
+
+    Near the overflow threshold an intermediate of Knuth's algorithm can overflow although
+    s does not; there the operands are halved (exact, they are huge) and e doubled.
+    """
     s = a + b
     bb = s - a
     e = (a - (s - bb)) + (b - bb)
+    lost = np.isnan(e) & np.isfinite(s)
+    if lost.any():
+        ha, hb = a * 0.5, b * 0.5
+        hs = ha + hb
+        hbb = hs - ha
+        e = np.where(lost, ((ha - (hs - hbb)) + (hb - hbb)) * 2.0, e)
     return s, e
 
 

@@ -30,12 +30,12 @@ class Config:
     gaussian_k: float = 3.0                             # ... and its +-k sigma bound
     eps_table: float = 0.02          # paving of the paper's interval data (mm)
     eps_point: float = 0.002         # paving of the point data of one mechanism (mm)
-    eps_mse: float = 0.02            # pavings of the Monte Carlo runs (only the hull is used)
+    eps_mse: float = 0.03            # pavings of the Monte Carlo runs (only the hull is used)
     eps_calibration: float = 0.15    # the 4-parameter paving
     band_pieces: int = 360           # theta sub-intervals of the Fig. 4 enclosure
     band_samples: int = 12           # sample mechanisms drawn in Fig. 4
-    grid2: int = 41                  # initial guesses per axis, 2-parameter map
-    grid4: int = 25                  # initial guesses per axis, 4-parameter map
+    grid2: int = 31                  # initial guesses per axis, 2-parameter map
+    grid4: int = 21                  # initial guesses per axis, 4-parameter map
     dL_sweep: tuple = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0, 2.0)
     calibration_e: float = 1.5       # slider offset of the calibration mechanism (mm)
     calibration_theta0_deg: float = 0.5  # its encoder zero offset (degrees)
@@ -49,8 +49,8 @@ class Config:
     @classmethod
     def quick(cls) -> "Config":
         """A few seconds: fewer angles, runs and guesses, coarser pavings."""
-        return cls(n=24, runs=8, eps_table=0.1, eps_point=0.01, eps_mse=0.05,
-                   eps_calibration=0.6, band_pieces=90, band_samples=6, grid2=9, grid4=7,
+        return cls(n=24, runs=6, eps_table=0.1, eps_point=0.01, eps_mse=0.05,
+                   eps_calibration=1.0, band_pieces=90, band_samples=6, grid2=9, grid4=7,
                    dL_sweep=(0.1, 0.5, 1.0), quick_preset=True)
 
     def with_options(self, seed=None, n=None, runs=None, noise=None, jobs=None) -> "Config":

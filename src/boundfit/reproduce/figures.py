@@ -150,7 +150,7 @@ def fig4(band: dict, mech, noise):
     # zoom on the top of the path (theta near 90 degrees)
     k = np.argmin(np.abs(band["theta"] - np.pi / 2))
     cx, cy = nx[k], ny[k]
-    zx, zy = 3.0, 0.9
+    zx, zy = 3.0, 0.6
     ax.add_patch(Rectangle((cx - zx, cy - zy), 2 * zx, 2 * zy, fill=False, ec="k", lw=1))
     ax.annotate("zoom →", (cx + zx, cy + zy), textcoords="offset points", xytext=(4, 2),
                 fontsize=7.5)
@@ -177,8 +177,8 @@ def fig4(band: dict, mech, noise):
         a.set_xticks(range(0, 361, 90))
         a.set_xlabel("crank angle θ (°)")
         a.set_ylabel(f"{lab} − nominal (mm)")
-        a.set_title(f"Fig. 4{'bc'[j]}  deviation of {lab} from the nominal path"
-                    + (" (noise adds e/2)" if j == 0 else " (no noise in y)"))
+        a.set_title(f"Fig. 4{'bc'[j]}  {lab} − nominal path"
+                    + (" (the noise adds e/2)" if j == 0 else " (no noise in y)"))
         a.legend(loc="upper right", fontsize=7)
     return fig
 
@@ -377,13 +377,18 @@ def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
     if h["L1"] is not None:
         (a0, a1), (b0, b1) = h["L1"], h["L2"]
         ax.add_patch(Rectangle((a0, b0), a1 - a0, b1 - b0, color=INNER))
-        ins = ax.inset_axes([0.12, 0.58, 0.5, 0.36])
+        ax.plot(0.5 * (a0 + a1), 0.5 * (b0 + b1), "o", ms=9, mfc="none", mec="#d62728", mew=1.5)
+        ax.annotate("the feasible set\n(too small to see here)", (0.5 * (a0 + a1), 0.5 * (b0 + b1)),
+                    textcoords="offset points", xytext=(12, -40), fontsize=7.5,
+                    arrowprops=dict(arrowstyle="->", color="#d62728"))
+        ins = ax.inset_axes([0.14, 0.56, 0.52, 0.34])
         _paving(ins, fs)
         ins.plot(*truth, "k*", ms=9)
         ins.set_xlim(a0 - 0.2 * (a1 - a0), a1 + 0.2 * (a1 - a0))
         ins.set_ylim(b0 - 0.2 * (b1 - b0), b1 + 0.2 * (b1 - b0))
         ins.tick_params(labelsize=6)
-        ins.set_title(f"zoom: the feasible set, {fs.n_boxes} boxes", fontsize=7)
+        ins.text(0.02, 0.97, f"zoom: the feasible set ({fs.n_boxes} boxes)", fontsize=7,
+                 transform=ins.transAxes, va="top")
         ax.indicate_inset_zoom(ins, edgecolor="0.3")
     ax.set_xlim(box["L1"][0] - 5, box["L1"][1] + 5)
     ax.set_ylim(box["L2"][0] - 10, box["L2"][1] + 10)
@@ -420,15 +425,17 @@ def fig_calibration(cal: dict, theta, noise):
     half = 0.5 * (e_hi - e_lo)
     ax.axhspan(mid - half, mid + half, color="#2ca02c", alpha=0.15,
                label=f"a band as wide as the error bounds ({e_hi - e_lo:.3g} mm)")
-    ax.annotate(f"residual spread {r.max() - r.min():.3f} mm", (5, r.max()),
+    ax.annotate(f"residual spread {r.max() - r.min():.3f} mm > {e_hi - e_lo:.3g} mm", (5, r.max()),
                 textcoords="offset points", xytext=(0, 4), fontsize=7.5)
+    span = r.max() - r.min()
+    ax.set_ylim(r.min() - 0.08 * span, r.max() + 0.6 * span)
     ax.set_xlim(0, 360)
     ax.set_xticks(range(0, 361, 90))
     ax.set_xlabel("crank angle θ (°)")
     ax.set_ylabel("residual (mm)")
     verdict = "proved empty" if cal["feasible2"].is_empty else "not empty"
     ax.set_title(f"(a) 2-parameter model: feasible set {verdict}", fontsize=9.5)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="upper right")
     fs = cal["feasible4"]
     t = cal["truth"]
     o = cal["ols4"].x

@@ -21,8 +21,8 @@ from .report import write_report
 TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper_data",
                   "estimate_lo", "estimate_hi", "midpoint", "width", "two_dL", "width_over_2dL",
                   "nominal_inside", "nominal_margin", "width_below_2dL", "width_excess"]
-MSE_COLUMNS = ["noise", "estimator", "parameter", "runs", "valid", "bias", "mse", "rmse", "std",
-               "coverage", "mean_width", "empty_sets", "runs_within_bounds", "label"]
+MSE_COLUMNS = ["noise", "estimator", "parameter", "runs", "valid", "bias", "mse", "mse_se", "rmse",
+               "std", "coverage", "coverage_se", "mean_width", "empty_sets", "runs_within_bounds", "label"]
 STEPS = 7
 
 
@@ -180,6 +180,7 @@ def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -
         "feasible_interval_data": {"hull": fsi.hull(), "status": fsi.status,
                                    "boxes": fsi.n_boxes, "seconds": fsi.time,
                                    "tolerance_box_inside": t1["corners_inside"],
+                                   "fit_points_feasible": t1["fit_points_feasible"],
                                    "nominal_inside": t1["nominal_in_set"]},
         "feasible_point_data": {"hull": fsp.hull(), "status": fsp.status, "boxes": fsp.n_boxes,
                                 "seconds": fsp.time, "truth_inside": point["truth_in_set"]},
@@ -298,10 +299,11 @@ def mse_markdown(mse) -> str:
     rows = []
     for r in mse["rows"]:
         rows.append(dict(r, est=S.ESTIMATOR_LABELS[r["estimator"]],
-                         cov=f"{100 * r['coverage']:.0f} %",
+                         cov=f"{100 * r['coverage']:.0f} ± {100 * r['coverage_se']:.0f} %",
+                         mse_pm=f"{r['mse']:.3g} ± {r['mse_se']:.2g}",
                          noise_l={"uniform": "0.5 rand", "gaussian": "Gaussian"}[r["noise"]]))
     cols = [("noise_l", "noise", str), ("est", "estimator", str), ("parameter", "parameter", str),
-            ("bias", "bias (mm)"), ("mse", "MSE (mm²)", lambda v: f"{v:.3g}"),
-            ("rmse", "RMSE (mm)"), ("cov", "coverage", str), ("mean_width", "mean width (mm)"),
+            ("bias", "bias (mm)"), ("mse_pm", "MSE (mm²) ± s.e.", str),
+            ("rmse", "RMSE (mm)"), ("cov", "coverage ± s.e.", str), ("mean_width", "mean width (mm)"),
             ("valid", "estimates", str)]
     return md_table(rows, cols)

@@ -74,7 +74,10 @@ def table1(cfg: Config, sc: Scenario, callback=None) -> dict:
                         "tolerance_inside": bool(lo <= tol[0] and tol[1] <= hi)})
     tb = mech.tolerance_box()
     corners = [(a, b) for a in tb["L1"] for b in tb["L2"]]
+    fit_points = {m: {"lower": contains(fs, f.lower.x), "upper": contains(fs, f.upper.x)}
+                  for m, f in fits.items()}
     return {"data": data, "fits": fits, "rows": rows, "sm_rows": sm_rows, "feasible": fs,
+            "fit_points_feasible": fit_points,
             "targets": (t_lo, t_hi),
             "corners_inside": all(contains(fs, c) for c in corners) and fs.status == "complete",
             "nominal_in_set": contains(fs, nom)}
@@ -282,7 +285,10 @@ def summarize_mse(runs: list, noises: dict) -> dict:
                     "mse": float((err[ok, j] ** 2).mean()) if ok.any() else math.nan,
                     "rmse": float(np.sqrt((err[ok, j] ** 2).mean())) if ok.any() else math.nan,
                     "std": float(err[ok, j].std(ddof=1)) if ok.sum() > 1 else math.nan,
+                    "mse_se": (float((err[ok, j] ** 2).std(ddof=1) / math.sqrt(ok.sum()))
+                               if ok.sum() > 1 else math.nan),
                     "coverage": float(cov.mean()),
+                    "coverage_se": float(math.sqrt(cov.mean() * (1 - cov.mean()) / len(runs))),
                     "mean_width": float(np.nanmean(hi[:, j] - lo[:, j])) if ok.any() else
                     math.nan,
                     "empty_sets": int(empty.sum()) if est == "sm" else 0,
