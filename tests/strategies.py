@@ -210,12 +210,26 @@ def pown_oracle(x, n: int):
         return mpf(x) ** n
 
 
+def _beyond_the_doubles(t: float):
+    """exp(t) where |t| > 1000, as a stand-in that compares with every double and +-inf as
+    exp(t) does (far above MAX or far below the least subnormal), without computing a
+    number with a 10**300-digit exponent."""
+    return mpf(2) ** (2000 if t > 0 else -2000)
+
+
+def _exp(x):
+    return _beyond_the_doubles(x) if abs(x) > 1000 else _transcendental(mpmath.exp)(x)
+
+
 def pow_oracle(x, y):
     """x**y on the IEEE 1788 domain x >= 0 (0**y only for y > 0)."""
     if x < 0 or (x == 0 and y <= 0):
         return None
     if x == 0:
         return mpf(0)
+    t = float(y) * math.log(x)
+    if abs(t) > 1000:
+        return _beyond_the_doubles(t)
     with mpmath.workprec(_trig_prec(y) + 20):
         return mpmath.power(mpf(x), mpf(y))
 
@@ -226,7 +240,7 @@ ORACLE = {
     "abs": _exact(abs),
     "sqr": _exact(lambda x: x * x),
     "sqrt": _sqrt,
-    "exp": _transcendental(mpmath.exp),
+    "exp": _exp,
     "log": _log,
     "sin": _transcendental(mpmath.sin),
     "cos": _transcendental(mpmath.cos),

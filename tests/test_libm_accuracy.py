@@ -68,36 +68,40 @@ def libm_values(f, x):
     return [f(x), f(interleaved[::2]), singles]
 
 
-def errors(name):
-    """(x, exact, libm value, error in ulps of the exact value) for the worst of each sample."""
+def measure(name):
+    """Per sample: (x, exact value, worst libm error (absolute), that error in ulps)."""
     x = SAMPLES[name]
     runs = libm_values(getattr(np, name), x)
-    out = []
+    rows = []
     for i, xi in enumerate(x):
         with mpmath.workprec(200 + max(0, math.frexp(xi)[1])):
             exact = ORACLES[name](mpf(float(xi)))
         ulp = mpf(2) ** (max(mpmath.frexp(exact)[1], -1021) - 53) if exact else mpf(2) ** -1074
-        worst = max((abs(mpf(float(run[i])) - exact) for run in runs), key=float)
-        out.append((float(xi), exact, worst, worst / ulp, ulp))
-    return out
+        error = max(abs(mpf(float(run[i])) - exact) for run in runs)
+        rows.append((float(xi), exact, error, error / ulp))
+    return rows
 
 
 @pytest.mark.parametrize("name", list(SAMPLES))
 def test_libm_error_below_the_widening(name):
-    rows = errors(name)
-    near = [r for r in rows if not (name in ("sin", "cos", "tan") and abs(r[0]) >= REDUCTION_LIMIT)]
-    far = [r for r in rows if r not in near]
-    worst_near = max(near, key=lambda r: r[3])
-    print(f"\nlibm {name}: max error {float(worst_near[3]):.3f} ulps over {len(near)} samples "
-          f"(at x = {worst_near[0]!r})", end="")
-    assert worst_near[3] < LIBM_ULPS, f"{name}({worst_near[0]!r}) is {float(worst_near[3]):.2f} ulps off"
+    rows = measure(name)
+    far_reaching = name in ("sin", "cos", "tan")
+    near = [r for r in rows if not (far_reaching and abs(r[0]) >= REDUCTION_LIMIT)]
+    far = [r for r in rows if far_reaching and abs(r[0]) >= REDUCTION_LIMIT]
+    x, _, _, worst = max(near, key=lambda r: r[3])
+    print(f"\nlibm {name}: max error {float(worst):.3f} ulps over {len(near)} samples "
+          f"(at x = {x!r})", end="")
+    assert worst < LIBM_ULPS, f"{name}({x!r}) is {float(worst):.2f} ulps off"
     if far:
-        # the part of the error the absolute margin does not cover, in ulps
-        def uncovered(r):
-            slope = 1 + r[1] ** 2 if name == "tan" else 1
-            return max(mpf(0), r[2] - REDUCTION_ERROR * slope) / r[4]
-        worst_far = max(far, key=lambda r: r[3])
-        print(f"; |x| >= {REDUCTION_LIMIT:g}: max {float(worst_far[3]):.3f} ulps "
-              f"(at x = {worst_far[0]!r}), {float(max(map(uncovered, far))):.3f} ulps beyond "
-              f"the {REDUCTION_ERROR:g} margin, over {len(far)} samples", end="")
-        assert max(map(uncovered, far)) < LIBM_ULPS
+        x, _, _, worst = max(far, key=lambda r: r[3])
+
+        def uncovered(row):
+            """The error left after the absolute margin, in ulps of the exact value."""
+            _, exact, error, in_ulps = row
+            margin = REDUCTION_ERROR * (1 + exact**2 if name == "tan" else 1)
+            return max(mpf(0), error - margin) * in_ulps / error if error else 0
+        rest = max(map(uncovered, far))
+        print(f"; |x| >= 2**{math.log2(REDUCTION_LIMIT):g}: max {float(worst):.3f} ulps "
+              f"(at x = {x!r}), {float(rest):.3f} ulps beyond the absolute margin, "
+              f"over {len(far)} samples", end="")
+        assert rest < LIBM_ULPS

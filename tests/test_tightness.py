@@ -15,9 +15,8 @@ libm's argument reduction.
 
 import math
 
-import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import example, given, strategies as st
 from mpmath import mpf
 
 from boundfit import interval as iv
@@ -39,7 +38,7 @@ def edge(*values) -> bool:
 def assert_tightest(lo, hi, exact, slack: int, what: str):
     want_lo, want_hi = round_down(exact), round_up(exact)
     assert 0 <= ulps(lo, want_lo) <= slack and 0 <= ulps(want_hi, hi) <= slack, (
-        f"{what} = [{lo!r}, {hi!r}], tightest [{want_lo!r}, {want_hi!r}]")
+        f"{what} = [{float(lo)!r}, {float(hi)!r}], tightest [{want_lo!r}, {want_hi!r}]")
 
 
 TIGHT_UNARY = ["neg", "abs", "sqr", "sqrt", "recip"]
@@ -61,6 +60,7 @@ def test_tight_unary(name, xs):
 
 @pytest.mark.parametrize("name", TIGHT_BINARY)
 @SETTINGS
+@example(pairs=[(8.21077926717467e307, -MAX), (6.534669051247788e307, MAX), (MAX, MAX)])
 @given(pairs=batch(st.tuples(finite_floats, finite_floats)))
 def test_tight_binary(name, pairs):
     xs, ys = [x for x, _ in pairs], [y for _, y in pairs]
@@ -84,12 +84,13 @@ def test_libm_width(name, xs):
     for x, lo, hi in zip(xs, result.lo, result.hi):
         if name == "log" and x <= 0:
             continue
-        width = ulps(lo, hi)
+        shown = f"{name}({x!r}) = [{float(lo)!r}, {float(hi)!r}]"
         if name in ("sin", "cos", "tan") and abs(x) >= REDUCTION_LIMIT:
             t = ORACLE[name](x)
-            slope = 1 + t * t if name == "tan" else 1
+            margin = REDUCTION_ERROR * (1 + t * t if name == "tan" else 1)
+            # the libm widening, one ulp each side for adding the margin, one for a binade
             spacing = mpf(math.ulp(min(float(abs(t)), MAX)))
-            allowed = 2 * REDUCTION_ERROR * slope + (2 * LIBM_ULPS + 3) * spacing
-            assert mpf(float(hi)) - mpf(float(lo)) <= allowed, f"{name}({x!r}) = [{lo!r}, {hi!r}]"
+            allowed = 2 * margin + (2 * LIBM_ULPS + 3) * spacing
+            assert mpf(float(hi)) - mpf(float(lo)) <= allowed, shown
         else:
-            assert 0 <= width <= 2 * LIBM_ULPS + 1, f"{name}({x!r}) = [{lo!r}, {hi!r}]: {width} ulps"
+            assert 0 <= ulps(lo, hi) <= 2 * LIBM_ULPS + 1, f"{shown}: {ulps(lo, hi)} ulps"
