@@ -17,10 +17,10 @@ times, in total milliseconds and in nanoseconds per (box, measurement) pair (bes
   shape (B, 1) (box midpoints) and theta of shape (N,), and the same expression written
   directly in numpy.
 
-The same table is repeated for a smaller --B-small (default 10**3) to show how fixed
-per-call overhead weighs when the arrays are smaller. --profile runs cProfile on one
-natural evaluation and one HC4 sweep and prints the top functions by cumulative and by
-internal time.
+The same timings are repeated for smaller box counts --B-small (default 10**3 and 10**2)
+to show how fixed per-call overhead and cache effects weigh as the arrays shrink.
+--profile runs cProfile on one natural evaluation and one HC4 sweep and prints the top 8
+functions by cumulative and by internal time.
 
 Boxes: centres L1 = 2 + U(-0.05, 0.05), L2 = 6 + U(-0.05, 0.05), widths log-uniform in
 [1e-3, 1e-1] per parameter; a fraction --wide (default 5 %) of the boxes are wide instead
@@ -233,8 +233,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--B", type=int, default=10**4, help="boxes (default 10^4)")
     ap.add_argument("--N", type=int, default=100, help="measurements (default 100)")
-    ap.add_argument("--B-small", type=int, default=10**3,
-                    help="boxes for the small-size columns (default 10^3; 0 skips them)")
+    ap.add_argument("--B-small", type=int, nargs="*", default=[10**3, 10**2],
+                    help="box counts for the smaller-size columns (default 1000 100; "
+                         "none given skips them)")
     ap.add_argument("--repeat", type=int, default=5, help="timed repeats, best taken (default 5)")
     ap.add_argument("--wide", type=float, default=0.05,
                     help="fraction of wide boxes (widths 0.5..2; default 0.05)")
@@ -244,7 +245,7 @@ def main(argv=None):
                     help="cProfile one natural evaluation and one HC4 sweep (top 8 functions)")
     args = ap.parse_args(argv)
 
-    sizes = [args.B] + ([args.B_small] if args.B_small else [])
+    sizes = [args.B] + [b for b in args.B_small if b > 0 and b != args.B]
     results = {b: run_size(b, args.N, args) for b in sizes}
 
     prefix = "    " if args.markdown else ""
