@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from boundfit import interval as iv
-from boundfit.interval import kernel
+from boundfit.interval import rounding
 
 SPECIAL = [0.0, -0.0, 5e-324, 1e-310, 2.0**-1022, 2.0**-961, 2.0**-959, 1e-200, 0.1, 1.0,
            3.0, 1e200, 2.0**995, 2.0**996, 2.0**1020, 2.0**1021, 1.7976931348623157e308,
@@ -44,17 +44,18 @@ def _random(n=20000, seed=3):
 
 def _both(monkeypatch, op, *args):
     with_c = op(*args)
-    monkeypatch.setattr(kernel, "USE_ACCEL", False)
+    monkeypatch.setattr(rounding, "USE_ACCEL", False)
     numpy = op(*args)
-    monkeypatch.setattr(kernel, "USE_ACCEL", True)
+    monkeypatch.setattr(rounding, "USE_ACCEL", True)
     return with_c, numpy
 
 
-needs_accel = pytest.mark.skipif(kernel._accel is None, reason="C kernels not built")
+needs_accel = pytest.mark.skipif(rounding._accel is None, reason="C kernels not built")
 
 BINARY = {"add": iv.add, "sub": iv.sub, "mul": iv.mul, "div": iv.div,
           "intersect": iv.intersect}
-UNARY = {"sqr": iv.sqr, "sqrt": iv.sqrt}
+UNARY = {"sqr": iv.sqr, "sqrt": iv.sqrt, "exp": iv.exp, "log": iv.log, "sin": iv.sin,
+         "atan": iv.atan}
 
 
 @needs_accel
@@ -87,9 +88,20 @@ def test_broadcasting_and_strided_operands_agree(monkeypatch):
         assert iv.equal(c_result, np_result).all()
 
 
+@needs_accel
+@pytest.mark.parametrize("n", [0, 1, 2, 5])
+def test_neighbours_agree_with_nextafter(n):
+    x = np.array(sorted(set(SPECIAL) | {-v for v in SPECIAL}) + [np.nextafter(0.0, 1.0)])
+    up, down = x.copy(), x.copy()
+    for _ in range(n):
+        up, down = np.nextafter(up, np.inf), np.nextafter(down, -np.inf)
+    assert np.array_equal(rounding.succ_n(x, n), up)
+    assert np.array_equal(rounding.pred_n(x, n), down)
+
+
 def test_c_kernels_are_built_where_a_compiler_exists():
     """The extension is optional at install; on a machine with a C compiler (CI's) it must
     have been built, or the suite would silently test only the numpy path."""
     if shutil.which("cc") is None and shutil.which("gcc") is None:
         pytest.skip("no C compiler here")
-    assert kernel._accel is not None
+    assert rounding._accel is not None

@@ -343,7 +343,56 @@ BINARY(intersect)
 UNARY(sqr)
 UNARY(sqrt)
 
+/* succ_n(x, n, out) / pred_n(x, n, out): the n-th neighbouring float, one pass */
+VECTOR_CLONES static void loop_succ_n(Py_ssize_t m, const double *restrict x, int n,
+                                      double *restrict out)
+{
+    Py_ssize_t i;
+    int k;
+    for (i = 0; i < m; i++) {
+        double v = x[i];
+        for (k = 0; k < n; k++) v = succ(v);
+        out[i] = v;
+    }
+}
+
+static PyObject *neighbour(PyObject *args, int up)
+{
+    Py_buffer in, out;
+    int n;
+    Py_ssize_t m, i;
+    if (!PyArg_ParseTuple(args, "y*iw*", &in, &n, &out)) return NULL;
+    m = out.len / (Py_ssize_t)sizeof(double);
+    if (in.len != out.len || n < 0) {
+        PyBuffer_Release(&in);
+        PyBuffer_Release(&out);
+        PyErr_SetString(PyExc_ValueError, "succ_n/pred_n: lengths differ or n < 0");
+        return NULL;
+    }
+    {
+        const double *x = in.buf;
+        double *o = out.buf;
+        Py_BEGIN_ALLOW_THREADS
+        if (up) {
+            loop_succ_n(m, x, n, o);
+        } else {            /* pred(x) = -succ(-x) */
+            for (i = 0; i < m; i++) o[i] = -x[i];
+            loop_succ_n(m, o, n, o);
+            for (i = 0; i < m; i++) o[i] = -o[i];
+        }
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&in);
+    PyBuffer_Release(&out);
+    Py_RETURN_NONE;
+}
+
+static PyObject *py_succ_n(PyObject *self, PyObject *args) { (void)self; return neighbour(args, 1); }
+static PyObject *py_pred_n(PyObject *self, PyObject *args) { (void)self; return neighbour(args, 0); }
+
 static PyMethodDef methods[] = {
+    {"succ_n", py_succ_n, METH_VARARGS, "succ_n(x, n, out): the n-th float above x"},
+    {"pred_n", py_pred_n, METH_VARARGS, "pred_n(x, n, out): the n-th float below x"},
     {"add", py_add, METH_VARARGS, "add(al, ah, bl, bh, lo, hi): interval sum"},
     {"sub", py_sub, METH_VARARGS, "sub(al, ah, bl, bh, lo, hi): interval difference"},
     {"mul", py_mul, METH_VARARGS, "mul(al, ah, bl, bh, lo, hi): interval product"},

@@ -9,7 +9,6 @@ empty set (+inf, -inf) wherever an operand was empty.
 from __future__ import annotations
 
 import math
-import os
 from typing import Any, Callable
 
 import numpy as np
@@ -19,18 +18,7 @@ from .array import IntervalArray, as_interval
 
 INF = rnd.INF
 
-try:  # one-pass C kernels, built at install where a compiler exists (see _accel.c)
-    from . import _accel
-except ImportError:  # pragma: no cover - depends on the build
-    _accel = None
-
-#: Use the C kernels where available; BOUNDFIT_PURE_NUMPY=1 forces the numpy kernels.
-USE_ACCEL = _accel is not None and os.environ.get("BOUNDFIT_PURE_NUMPY", "0") in ("", "0")
-
-
-def accelerated(name: str) -> Callable[..., None] | None:
-    """The C kernel of an operation, or None where the extension is not built."""
-    return getattr(_accel, name, None)
+accelerated = rnd.accelerated
 
 
 def finish(lo: np.ndarray, hi: np.ndarray, empty: np.ndarray | None,
@@ -76,7 +64,7 @@ def apply(kernel: Callable[..., tuple], *operands: Any, creates_empty: bool = Fa
     lo = np.empty(size)
     hi = np.empty(size)
     empty = np.zeros(size, dtype=bool) if (creates_empty or may_be_empty) else None
-    if accel is not None and USE_ACCEL:
+    if accel is not None and rnd.USE_ACCEL:
         accel(*[np.ascontiguousarray(b) for b in bounds], lo, hi)
         if creates_empty:
             empty |= lo > hi

@@ -26,7 +26,24 @@ round-to-nearest.
 
 from __future__ import annotations
 
+import os
+from typing import Callable
+
 import numpy as np
+
+try:  # one-pass C kernels, built at install where a compiler exists (see _accel.c)
+    from . import _accel
+except ImportError:  # pragma: no cover - depends on the build
+    _accel = None
+
+#: Use the C kernels where available; BOUNDFIT_PURE_NUMPY=1 forces the numpy kernels.
+USE_ACCEL = _accel is not None and os.environ.get("BOUNDFIT_PURE_NUMPY", "0") in ("", "0")
+
+
+def accelerated(name: str) -> Callable[..., None] | None:
+    """The C kernel of an operation, or None where the extension is not built."""
+    return getattr(_accel, name, None)
+
 
 MAX = float(np.finfo(np.float64).max)
 INF = float("inf")
@@ -78,12 +95,22 @@ def pred(x: np.ndarray) -> np.ndarray:
 
 
 def succ_n(x: np.ndarray, n: int) -> np.ndarray:
+    """The n-th float above each element (one C pass where built)."""
+    if USE_ACCEL and _accel is not None:
+        out = np.empty(np.shape(x))
+        _accel.succ_n(np.ascontiguousarray(x, dtype=np.float64), n, out)
+        return out
     for _ in range(n):
         x = succ(x)
     return x
 
 
 def pred_n(x: np.ndarray, n: int) -> np.ndarray:
+    """The n-th float below each element (one C pass where built)."""
+    if USE_ACCEL and _accel is not None:
+        out = np.empty(np.shape(x))
+        _accel.pred_n(np.ascontiguousarray(x, dtype=np.float64), n, out)
+        return out
     for _ in range(n):
         x = pred(x)
     return x

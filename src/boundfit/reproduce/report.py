@@ -91,8 +91,9 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
     w("![Fig. 3a](fig3a_mechanism.png)\n")
     w("Fig. 3a draws the crank AB, the rod BC and the slider C at four crank angles, with the "
       "paths of the crank pin B and of the rod centre C2.")
-    w("The rod is three times the crank, so it always reaches the slider's axis: the "
-      "assembly condition L2 ≥ |L1 sin θ| holds with a 100 mm margin.\n")
+    w(f"The rod is {mech_L2 / mech_L1:.3g} times the crank, so it always reaches the slider's "
+      f"axis: the assembly condition L2 ≥ |L1 sin θ| holds with a {mech_L2 - mech_L1:g} mm "
+      "margin.\n")
     w("![Fig. 3b](fig3b_c2_path.png)\n")
     w(f"Fig. 3b: C2 = (B + C)/2 runs a closed, egg-shaped loop, {mech_L1:g} mm high "
       f"(y_C2 = L1 sin θ / 2) and about {2 * mech_L1:g} mm long.")
@@ -129,40 +130,64 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
     w("**The paper's two claims** (nominal ∈ [L̂], width < 2ΔL), checked:\n")
     L.extend(claims_verdict(s))
     w("")
-    w("Why: the lower data are the lower bounds of the interval evaluation, which lie about "
-      "ΔL(1 + |cos θ| + λ sin²θ) below the nominal curve, not ΔL; fitting them moves L2 by "
-      "≈ 1.8 ΔL, so [L̂2] is ≈ 3.6 ΔL wide, while L1 (which multiplies cos θ, orthogonal to "
-      "the offset) barely moves and [L̂1] is far narrower than the tolerance. The mean 0.25 mm "
-      "of 0.5·rand shifts both fits up; for small ΔL it pushes the nominal L2 out of [L̂2] "
-      "(table below).\n" if uniform else
-      "Why: the lower data are the lower bounds of the interval evaluation, about "
-      "ΔL(1 + |cos θ| + λ sin²θ) below the nominal curve; fitting them moves L2 by ≈ 1.8 ΔL.\n")
+    l1 = _row(s["table1"], method="lm", parameter="L1")
+    l2 = _row(s["table1"], method="lm", parameter="L2")
+    w(f"Why: the lower data are the lower bounds of the interval evaluation, which lie about "
+      f"ΔL(1 + |cos θ| + λ sin²θ) below the nominal curve, not ΔL: fitting them and the upper "
+      f"data moves L2 by about ±{l2['width_over_2dL']:.2f} ΔL, so [L̂2] is "
+      f"{2 * l2['width_over_2dL']:.1f} ΔL wide. L1 multiplies cos θ, which is orthogonal to that "
+      f"offset over a revolution: it barely moves, and [L̂1] is {l1['width_over_2dL']:.3f} × 2ΔL "
+      "wide, far narrower than the tolerance it is meant to reflect."
+      + (" The mean 0.25 mm of 0.5·rand shifts both fits up; at small ΔL it pushes the nominal "
+         "L2 out of [L̂2] (table below).\n" if uniform else "\n"))
+    fpf = fi.get("fit_points_feasible", {}).get("lm")
+    if fpf is not None and not (fpf["lower"] and fpf["upper"]):
+        bad = [k for k in ("lower", "upper") if not fpf[k]]
+        w(f"Worse, the least-squares fit{'s' if len(bad) > 1 else ''} to the "
+          f"{' and '.join(bad)} data {'are' if len(bad) > 1 else 'is'} **not consistent with "
+          "the data at all**: the point lies outside the guaranteed feasible set (no length pair "
+          "there explains every measurement within the error bounds).\n")
     sm = {r["parameter"]: r for r in s["table1"] if r["method"] == "feasible_set"} or None
     hull = fi["hull"]
     if hull["L1"] is not None:
         w(f"The guaranteed feasible set of the same data has the hull L1 ∈ "
           f"{_iv(*hull['L1'])}, L2 ∈ {_iv(*hull['L2'])} mm ({fi['boxes']} boxes, {fi['status']}, "
           f"{fi['seconds']:.2f} s). "
-          + ("It contains the whole tolerance box, as it must: every mechanism in tolerance "
-             "explains these data, so an interval narrower than 2ΔL (claim 2) cannot contain all "
-             "of them. " if fi["tolerance_box_inside"] else
+          + ("It contains the whole tolerance box, as it must" +
+             ("" if uniform else " whenever the noise stays within its ±kσ bounds") +
+             ": every mechanism in tolerance explains these data, so an interval narrower than "
+             "2ΔL (claim 2) cannot contain all of them. " if fi["tolerance_box_inside"] else
              "It does not contain the whole tolerance box (the noise bounds were exceeded). "))
     else:
         w("The feasible set of the same data is empty (the noise left its bounds).")
     del sm
     w("")
     w("![Table 1 beside the feasible sets](fig_table1_feasible.png)\n")
+    leaves = fpf is not None and not (fpf["lower"] and fpf["upper"])
     w("Left: the feasible set of the paper's interval data (green: proved feasible, yellow: "
-      "undecided boundary) covers the tolerance box (dashed); the least-squares box [L̂1] × [L̂2] "
-      "is a thin vertical strip inside it, too narrow in L1 and too long in L2.")
+      "undecided boundary) " + ("covers" if fi["tolerance_box_inside"] else "does not cover") +
+      " the tolerance box (dashed); the least-squares box [L̂1] × [L̂2] is a thin vertical "
+      "strip, too narrow in L1 and too long in L2" +
+      (", reaching outside the feasible set." if leaves else "."))
     hp = fp["hull"]
+    pe = s["point_estimates"]
+    ols_in = [r["parameter"] for r in pe if r["estimator"].startswith("OLS") and r["truth_inside"]]
+    ols_out = [r["parameter"] for r in pe if r["estimator"].startswith("OLS")
+               and not r["truth_inside"]]
+    sm_err = max(abs(r["error"]) for r in pe if r["estimator"].startswith("set"))
+    ols_err = max(abs(r["error"]) for r in pe if r["estimator"].startswith("OLS"))
     if hp["L1"] is not None:
-        w(f"Right: for point data of one manufactured mechanism the feasible set is tiny "
-          f"(L1 ∈ {_iv(*hp['L1'])}, L2 ∈ {_iv(*hp['L2'])} mm) and "
-          f"{'contains' if fp['truth_inside'] else 'does **not** contain'} the true lengths; "
-          "OLS is biased by the noise's mean and its 95 % box misses them.\n")
+        w(f"Right: for point data of one manufactured mechanism (y = X_C(L*) + e) the feasible "
+          f"set is small (L1 ∈ {_iv(*hp['L1'])}, L2 ∈ {_iv(*hp['L2'])} mm, {fp['boxes']} boxes, "
+          f"{fp['seconds']:.2f} s) and {'contains' if fp['truth_inside'] else 'does **not** contain'}"
+          f" the true lengths; its midpoint is within {sm_err:.4f} mm of them, OLS within "
+          f"{ols_err:.4f} mm"
+          + (f", and the OLS 95 % interval misses the true {' and '.join(ols_out)}"
+             f"{' (the noise has a non-zero mean)' if uniform else ''}." if ols_out else
+             ", and the OLS 95 % intervals contain them.") + "\n")
     else:
         w("Right: for point data of one mechanism the feasible set is empty.\n")
+    del ols_in
     w(_read(out, "point_estimates.md"))
     w("### The claims across tolerances\n")
     w("![sensitivity](fig_table1_sensitivity.png)\n")
@@ -173,8 +198,15 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
       f"(ΔL ∈ {{{', '.join(f'{d:g}' for d in fails_in)}}} mm here) because 0.5·rand has mean 0.25 "
       "mm; with the same draws shifted to zero mean it holds for every ΔL." if fails_in and
       uniform else "Claim 1 holds for every tolerance of the sweep.")
-    w("Claim 2 fails for L2 at every ΔL (width ≈ 3.6 ΔL) and holds for L1 trivially, because "
-      "[L̂1] hardly depends on ΔL at all: the LSQ interval is not an uncertainty interval.\n")
+    main = [r for r in sens if "zero" not in r["noise"]]
+    r2 = [r["width_over_2dL"] for r in main if r["parameter"] == "L2"]
+    r1 = [r["width_over_2dL"] for r in main if r["parameter"] == "L1"]
+    fail2 = sum(not r["width_below_2dL"] for r in main if r["parameter"] == "L2")
+    fail1 = sum(not r["width_below_2dL"] for r in main if r["parameter"] == "L1")
+    w(f"Claim 2 fails for L2 at {fail2} of {len(r2)} tolerances (width {min(r2):.2f}-"
+      f"{max(r2):.2f} × 2ΔL) and for L1 at {fail1} of {len(r1)} (width {min(r1):.3f}-"
+      f"{max(r1):.3f} × 2ΔL): [L̂1] scales with ΔL but stays a small fraction of it, so the LSQ "
+      "interval is not an uncertainty interval for either length.\n")
     w(_read(out, "table1_sensitivity.md"))
 
     w("## Calibration: slider offset e and encoder zero offset θ0\n")
@@ -188,20 +220,26 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
          "is not proved inconsistent at this N (its feasible set is not empty)."))
     w(f"The 4-parameter feasible set ({cal['four_param_boxes']} boxes, "
       f"{cal['four_param_seconds']:.1f} s, a-priori θ0 ∈ [−180°, 180°]) "
-      f"{'contains' if cal['truth_inside'] else 'does **not** contain'} the truth.\n")
+      f"{'contains' if cal['truth_inside'] else 'does **not** contain'} the truth. It is a thin "
+      "diagonal sliver in (e, θ0): both add a sin θ term to X_C (e L1/L2 and −L1 θ0), so only "
+      "their combination is well determined: the set shows it, the interval-LSQ box (width "
+      f"{(rows['e']['ilsq_hi'] - rows['e']['ilsq_lo']):.4f} mm in e) hides it"
+      + (" and misses the true e." if not rows["e"]["ilsq_truth_inside"] else ".") + "\n")
     w(_read(out, "calibration.md"))
 
     w("## The initial-guess study\n")
     w("![initial guess](fig_initial_guess.png)\n")
     ig2, ig4 = s["initial_guess"]
     w(f"(a) LM reaches the least-squares minimum from {100 * ig2['global_share']:.0f} % of the "
-      f"{ig2['guesses']} guesses; it cannot even start from the {ig2['no_start']} guesses with "
-      "L2 < L1 (the mechanism does not assemble, the residual is undefined) and stalls on the "
-      f"singular edge L2 = L1 from {ig2['other']}.")
+      f"{ig2['guesses']} guesses ({100 * ig2['global_share_of_started']:.1f} % of those where it "
+      f"can start); it cannot start from the {ig2['no_start']} guesses with L2 < L1 (the "
+      "mechanism does not assemble, the residual is undefined) and stops elsewhere, on the "
+      f"singular edge L2 = L1 where ∂X_C/∂L2 is infinite, from {ig2['other']}.")
     w(f"(c) With the calibration model, {ig4['mirror']} of {ig4['guesses']} guesses end at the "
       f"mirror solution (−L1, θ0 + π): the same motion with a negative crank, a wrong answer; "
-      f"{ig4['other']} elsewhere. (b) Set membership needs only the box and returns the set "
-      "containing the truth.\n")
+      f"{ig4['other']} elsewhere. (b) Set membership needs only the box and returns a set that "
+      + ("contains the truth" if fp["truth_inside"] else "does **not** contain the truth") +
+      f" ({fp['seconds']:.2f} s).\n")
     w(_read(out, "initial_guess.md"))
 
     w("## The MSE study\n")
@@ -210,26 +248,35 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
 
     def m(noise, est, p, key):
         return _row(mse, noise=noise, estimator=est, parameter=p)[key]
+    def best(noise, p):
+        return min(("ols", "ilsq", "sm"), key=lambda e: m(noise, e, p, "mse"))
+    names = {"ols": "OLS", "ilsq": "the interval-LSQ midpoint", "sm": "the set-membership midpoint"}
     w(f"{cfg.runs} runs per noise; each run draws true lengths in the tolerance box, N = {c['n']} "
-      "measurements and fits every estimator (LM from the nominal lengths; set membership from "
+      "measurements, and fits every estimator (LM from the nominal lengths; set membership from "
       "the a-priori box). Under the paper's noise 0.5·rand, OLS is biased by the noise's mean "
       f"(L2 bias {m('uniform', 'ols', 'L2', 'bias'):+.3f} mm) and its 95 % interval covers L2 in "
-      f"{100 * m('uniform', 'ols', 'L2', 'coverage'):.0f} % of runs; the set-membership midpoint "
-      f"has RMSE {m('uniform', 'sm', 'L1', 'rmse'):.4f} / {m('uniform', 'sm', 'L2', 'rmse'):.4f} mm "
-      f"(L1 / L2) against {m('uniform', 'ilsq', 'L1', 'rmse'):.4f} / "
-      f"{m('uniform', 'ilsq', 'L2', 'rmse'):.4f} for the interval-LSQ midpoint, with 100 % "
-      "coverage (guaranteed).")
+      f"{100 * m('uniform', 'ols', 'L2', 'coverage'):.0f} % of the runs; the set-membership "
+      f"midpoint has RMSE {m('uniform', 'sm', 'L1', 'rmse'):.4f} / "
+      f"{m('uniform', 'sm', 'L2', 'rmse'):.4f} mm (L1 / L2) against "
+      f"{m('uniform', 'ilsq', 'L1', 'rmse'):.4f} / {m('uniform', 'ilsq', 'L2', 'rmse'):.4f} for "
+      f"the interval-LSQ midpoint, with {100 * m('uniform', 'sm', 'L1', 'coverage'):.0f} % / "
+      f"{100 * m('uniform', 'sm', 'L2', 'coverage'):.0f} % coverage (guaranteed: the bounds "
+      f"hold). Lowest MSE: {names[best('uniform', 'L1')]} (L1), {names[best('uniform', 'L2')]} "
+      "(L2). Bounded noise that reaches its bounds pins the set down faster than averaging.")
     empties = m("gaussian", "sm", "L1", "empty_sets")
     within = m("gaussian", "sm", "L1", "runs_within_bounds")
-    w(f"Under Gaussian noise (σ = {cfg.gaussian_sigma:.3g} mm, bounds ±{cfg.gaussian_k:g}σ) OLS is "
-      f"the efficient estimator (RMSE {m('gaussian', 'ols', 'L2', 'rmse'):.4f} mm for L2 against "
-      f"{m('gaussian', 'sm', 'L2', 'rmse'):.4f} for the hull midpoint); the set-membership "
-      f"coverage is only probabilistic: in {cfg.runs - within} of {cfg.runs} runs some error "
-      f"left ±{cfg.gaussian_k:g}σ, {empties} sets were empty, coverage "
-      f"{100 * m('gaussian', 'sm', 'L1', 'coverage'):.0f} % / "
-      f"{100 * m('gaussian', 'sm', 'L2', 'coverage'):.0f} %. The paper's interval LSQ covers L2 "
-      f"often but L1 rarely ({100 * m('gaussian', 'ilsq', 'L1', 'coverage'):.0f} %), as in "
-      "Table 1.\n")
+    w(f"Under Gaussian noise (σ = {cfg.gaussian_sigma:.3g} mm, bounds ±{cfg.gaussian_k:g}σ) the "
+      f"lowest MSE is {names[best('gaussian', 'L1')]} (L1) and {names[best('gaussian', 'L2')]} "
+      f"(L2): OLS RMSE {m('gaussian', 'ols', 'L1', 'rmse'):.4f} / "
+      f"{m('gaussian', 'ols', 'L2', 'rmse'):.4f} mm against "
+      f"{m('gaussian', 'sm', 'L1', 'rmse'):.4f} / {m('gaussian', 'sm', 'L2', 'rmse'):.4f} for the "
+      f"hull midpoint. The set-membership coverage is only probabilistic there: in "
+      f"{cfg.runs - within} of {cfg.runs} runs some error left ±{cfg.gaussian_k:g}σ, {empties} "
+      f"sets were empty, coverage {100 * m('gaussian', 'sm', 'L1', 'coverage'):.0f} % / "
+      f"{100 * m('gaussian', 'sm', 'L2', 'coverage'):.0f} %. The paper's interval LSQ covers L1 in "
+      f"{100 * m('uniform', 'ilsq', 'L1', 'coverage'):.0f} % (bounded) and "
+      f"{100 * m('gaussian', 'ilsq', 'L1', 'coverage'):.0f} % (Gaussian) of the runs: its interval "
+      "is not an uncertainty interval. (± values: Monte Carlo standard errors.)\n")
     w(_read(out, "mse.md"))
 
     w("## Files\n")
