@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/boundfit demo
+	$(VENV)/bin/boundfit reproduce --out results
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -63,9 +63,9 @@ def _int(name: str, lo: int, hi: int):
         try:
             v = int(text, 10)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
         if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"{name} must be between {lo} and {hi}, got {v}")
+            raise argparse.ArgumentTypeError(f"must be between {lo} and {hi}, got {v}")
         return v
     return parse
 

@@ -18,6 +18,12 @@ from ..interval.printing import format_bound
 FORMAT_VERSION = 1
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 class FeasibleSet:
     """Guaranteed inner and outer approximations of a feasible parameter set.
 
@@ -102,6 +108,7 @@ class FeasibleSet:
             with os.fdopen(fd, "wb") as f:
                 np.savez_compressed(f, inner=self.inner, boundary=self.boundary, box=self.box,
                                     meta=np.array(json.dumps(meta)))
+            os.chmod(tmp, 0o666 & ~_umask())          # mkstemp makes it 0600
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):

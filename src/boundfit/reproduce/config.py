@@ -37,6 +37,7 @@ class Config:
     grid2: int = 31                  # initial guesses per axis, 2-parameter map
     grid4: int = 21                  # initial guesses per axis, 4-parameter map
     dL_sweep: tuple = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0, 2.0)
+    claim_seeds: int = 50            # Table 1's claims rechecked for this many seeds
     calibration_e: float = 1.5       # slider offset of the calibration mechanism (mm)
     calibration_theta0_deg: float = 0.5  # its encoder zero offset (degrees)
     jobs: int = 0                    # worker processes for the Monte Carlo study (0: auto)
@@ -51,7 +52,7 @@ class Config:
         """A few seconds: fewer angles, runs and guesses, coarser pavings."""
         return cls(n=24, runs=6, eps_table=0.1, eps_point=0.01, eps_mse=0.05,
                    eps_calibration=1.0, band_pieces=90, band_samples=6, grid2=9, grid4=7,
-                   dL_sweep=(0.1, 0.5, 1.0), quick_preset=True)
+                   dL_sweep=(0.1, 0.5, 1.0), claim_seeds=10, quick_preset=True)
 
     def with_options(self, seed=None, n=None, runs=None, noise=None, jobs=None) -> "Config":
         """A copy with command-line overrides (None: keep), validated."""

@@ -259,31 +259,32 @@ def fig_table1(t1: dict, point: dict, mech, truth, noise):
 
 
 def fig_sensitivity(rows: list[dict], mech):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    """[L_hat] relative to the nominal value in units of dL: claim 1 holds where the band
+    covers 0, claim 2 where it is narrower than the +-1 lines are apart."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3), layout="constrained")
     variants = list(dict.fromkeys(r["noise"] for r in rows))
     for ax, p in zip(axes, PARAMS):
-        for v, style in zip(variants, ("-", "--")):
+        for v, style, color in zip(variants, ("-", "--"), ("#d62728", "#9467bd")):
             sel = [r for r in rows if r["parameter"] == p and r["noise"] == v]
             dL = np.array([r["dL"] for r in sel])
-            lo = np.array([r["estimate_lo"] - r["nominal"] for r in sel])
-            hi = np.array([r["estimate_hi"] - r["nominal"] for r in sel])
-            ax.fill_between(dL, lo, hi, alpha=0.25 if style == "-" else 0.12,
-                            color="#d62728" if style == "-" else "#9467bd",
-                            label=f"[L̂{p[1]}] − nominal, noise {v}")
-            ax.plot(dL, lo, style, color="#d62728" if style == "-" else "#9467bd", lw=1)
-            ax.plot(dL, hi, style, color="#d62728" if style == "-" else "#9467bd", lw=1)
-        dL = np.array(sorted({r["dL"] for r in rows}))
-        ax.plot(dL, dL, "k:", lw=1, label="± ΔL (the tolerance; width 2ΔL)")
-        ax.plot(dL, -dL, "k:", lw=1)
+            lo = np.array([(r["estimate_lo"] - r["nominal"]) / r["dL"] for r in sel])
+            hi = np.array([(r["estimate_hi"] - r["nominal"]) / r["dL"] for r in sel])
+            ax.fill_between(dL, lo, hi, alpha=0.25 if style == "-" else 0.12, color=color,
+                            label=f"[L̂{p[1]}], noise {v}")
+            ax.plot(dL, lo, style, color=color, lw=1, marker="o", ms=3)
+            ax.plot(dL, hi, style, color=color, lw=1, marker="o", ms=3)
+        ax.axhspan(-1, 1, color="0.5", alpha=0.08)
+        ax.axhline(1, color="k", ls=":", lw=1, label="± ΔL: the tolerance (width 2ΔL)")
+        ax.axhline(-1, color="k", ls=":", lw=1)
         ax.axhline(0, color="k", lw=1, label="nominal value")
         ax.axvline(mech.dL, color="0.5", lw=0.8, ls="-.", label=f"default ΔL = {mech.dL:g} mm")
         ax.set_xscale("log")
         ax.set_xlabel("tolerance ΔL (mm)")
-        ax.set_ylabel(f"estimate − nominal {p} (mm)")
-        ax.set_title(f"{p}: the LSQ interval against the nominal value and ± ΔL")
-        ax.legend(fontsize=7, loc="upper left")
-    fig.suptitle("Table 1's claims across tolerances (LM): nominal ∈ [L̂]?  width < 2ΔL?",
-                 fontsize=11)
+        ax.set_ylabel(f"(estimate − nominal {p}) / ΔL")
+        ax.set_title(f"{p}: claim 1 holds where the band covers 0,\n"
+                     "claim 2 where it is narrower than the dotted lines are apart")
+        ax.legend(fontsize=7, loc="best")
+    fig.suptitle("Table 1's claims across tolerances (LM), in units of ΔL", fontsize=11)
     return fig
 
 
@@ -333,7 +334,7 @@ def fig_mse(mse: dict, noises: dict, n: int):
         ax.set_title("interval coverage (solid L1, hatched L2; w = mean width, mm)", fontsize=8.5)
         ax.legend(handles=[Patch(facecolor="0.5", edgecolor="k", label="L1"),
                            Patch(facecolor="0.8", edgecolor="k", hatch="//", label="L2")],
-                  loc="upper right", fontsize=7)
+                  loc="center right", fontsize=7)
     fig.suptitle(f"Monte Carlo study: {len(mse['runs'])} runs per noise, N = {n} angles, true "
                  f"lengths drawn in the tolerance box (errors = estimate − truth)", fontsize=11)
     return fig
@@ -387,6 +388,7 @@ def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
         ins.set_xlim(a0 - 0.2 * (a1 - a0), a1 + 0.2 * (a1 - a0))
         ins.set_ylim(b0 - 0.2 * (b1 - b0), b1 + 0.2 * (b1 - b0))
         ins.tick_params(labelsize=6)
+        ins.ticklabel_format(useOffset=False)
         ins.text(0.02, 0.97, f"zoom: the feasible set ({fs.n_boxes} boxes)", fontsize=7,
                  transform=ins.transAxes, va="top")
         ax.indicate_inset_zoom(ins, edgecolor="0.3")

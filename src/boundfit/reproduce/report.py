@@ -147,7 +147,6 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
           f"{' and '.join(bad)} data {'are' if len(bad) > 1 else 'is'} **not consistent with "
           "the data at all**: the point lies outside the guaranteed feasible set (no length pair "
           "there explains every measurement within the error bounds).\n")
-    sm = {r["parameter"]: r for r in s["table1"] if r["method"] == "feasible_set"} or None
     hull = fi["hull"]
     if hull["L1"] is not None:
         w(f"The guaranteed feasible set of the same data has the hull L1 ∈ "
@@ -160,8 +159,16 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
              "It does not contain the whole tolerance box (the noise bounds were exceeded). "))
     else:
         w("The feasible set of the same data is empty (the noise left its bounds).")
-    del sm
     w("")
+    w(f"**The claims over {cfg.claim_seeds} seeds** (the same settings, the data redrawn): a "
+      "verdict from one seed could be luck.\n")
+    w(_read(out, "table1_seeds.md"))
+    sl = {(r["method"], r["parameter"]): r for r in s["table1_seeds"]}
+    w(f"Claim 1 holds in {100 * sl[('lm', 'L1')]['nominal_inside_share']:.0f} % of the seeds for "
+      f"L1 and {100 * sl[('lm', 'L2')]['nominal_inside_share']:.0f} % for L2; claim 2 in "
+      f"{100 * sl[('lm', 'L1')]['width_below_2dL_share']:.0f} % for L1 and "
+      f"{100 * sl[('lm', 'L2')]['width_below_2dL_share']:.0f} % for L2 (the widths hardly depend "
+      "on the draws).\n")
     w("![Table 1 beside the feasible sets](fig_table1_feasible.png)\n")
     leaves = fpf is not None and not (fpf["lower"] and fpf["upper"])
     w("Left: the feasible set of the paper's interval data (green: proved feasible, yellow: "
@@ -171,7 +178,6 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
       (", reaching outside the feasible set." if leaves else "."))
     hp = fp["hull"]
     pe = s["point_estimates"]
-    ols_in = [r["parameter"] for r in pe if r["estimator"].startswith("OLS") and r["truth_inside"]]
     ols_out = [r["parameter"] for r in pe if r["estimator"].startswith("OLS")
                and not r["truth_inside"]]
     sm_err = max(abs(r["error"]) for r in pe if r["estimator"].startswith("set"))
@@ -187,25 +193,39 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
              ", and the OLS 95 % intervals contain them.") + "\n")
     else:
         w("Right: for point data of one mechanism the feasible set is empty.\n")
-    del ols_in
     w(_read(out, "point_estimates.md"))
     w("### The claims across tolerances\n")
     w("![sensitivity](fig_table1_sensitivity.png)\n")
     sens = s["sensitivity"]
-    fails_in = sorted({r["dL"] for r in sens if r["parameter"] == "L2" and not r["nominal_inside"]
-                       and "zero" not in r["noise"]})
-    w("Claim 1 fails for L2 at the smaller tolerances "
-      f"(ΔL ∈ {{{', '.join(f'{d:g}' for d in fails_in)}}} mm here) because 0.5·rand has mean 0.25 "
-      "mm; with the same draws shifted to zero mean it holds for every ΔL." if fails_in and
-      uniform else "Claim 1 holds for every tolerance of the sweep.")
+    def failing(param, zero):
+        return sorted({r["dL"] for r in sens if r["parameter"] == param
+                       and not r["nominal_inside"] and ("zero" in r["noise"]) == zero})
+
+    def dls(v):
+        return "{" + ", ".join(f"{d:g}" for d in v) + "} mm" if v else "no ΔL"
+    parts = []
+    for p in ("L1", "L2"):
+        f, z = failing(p, False), failing(p, True)
+        txt = f"for {p} at {dls(f)}"
+        if uniform:
+            txt += f" (with the draws shifted to zero mean: at {dls(z)})"
+        parts.append(txt)
+    w(f"Claim 1 (nominal ∈ [L̂]) fails {parts[0]}, and {parts[1]} of the sweep "
+      f"{{{', '.join(f'{d:g}' for d in cfg.dL_sweep)}}} mm."
+      + (" For L2 the failures at small ΔL come from the mean 0.25 mm of 0.5·rand, which "
+         "shifts both fits up by more than the narrow interval's half-width; for L1 the interval "
+         "is so narrow (a few hundredths of ΔL) that the noise alone moves it off the nominal "
+         "value." if uniform else ""))
     main = [r for r in sens if "zero" not in r["noise"]]
     r2 = [r["width_over_2dL"] for r in main if r["parameter"] == "L2"]
     r1 = [r["width_over_2dL"] for r in main if r["parameter"] == "L1"]
     fail2 = sum(not r["width_below_2dL"] for r in main if r["parameter"] == "L2")
     fail1 = sum(not r["width_below_2dL"] for r in main if r["parameter"] == "L1")
-    w(f"Claim 2 fails for L2 at {fail2} of {len(r2)} tolerances (width {min(r2):.2f}-"
-      f"{max(r2):.2f} × 2ΔL) and for L1 at {fail1} of {len(r1)} (width {min(r1):.3f}-"
-      f"{max(r1):.3f} × 2ΔL): [L̂1] scales with ΔL but stays a small fraction of it, so the LSQ "
+    def span(v, d):
+        a, b = f"{min(v):.{d}f}", f"{max(v):.{d}f}"
+        return a if a == b else f"{a}-{b}"
+    w(f"Claim 2 fails for L2 at {fail2} of {len(r2)} tolerances (width {span(r2, 2)} × 2ΔL) "
+      f"and for L1 at {fail1} of {len(r1)} (width {span(r1, 3)} × 2ΔL): [L̂1] scales with ΔL but stays a small fraction of it, so the LSQ "
       "interval is not an uncertainty interval for either length.\n")
     w(_read(out, "table1_sensitivity.md"))
 
@@ -248,9 +268,14 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
 
     def m(noise, est, p, key):
         return _row(mse, noise=noise, estimator=est, parameter=p)[key]
-    def best(noise, p):
-        return min(("ols", "ilsq", "sm"), key=lambda e: m(noise, e, p, "mse"))
     names = {"ols": "OLS", "ilsq": "the interval-LSQ midpoint", "sm": "the set-membership midpoint"}
+
+    def best(noise, p):
+        """The estimator(s) of lowest MSE (those within 2 % of the lowest are tied)."""
+        mses = {e: m(noise, e, p, "mse") for e in ("ols", "ilsq", "sm")}
+        low = min(mses.values())
+        tied = [names[e] for e, v in mses.items() if v <= 1.02 * low]
+        return tied[0] + (f" (tied with {', '.join(tied[1:])})" if len(tied) > 1 else "")
     w(f"{cfg.runs} runs per noise; each run draws true lengths in the tolerance box, N = {c['n']} "
       "measurements, and fits every estimator (LM from the nominal lengths; set membership from "
       "the a-priori box). Under the paper's noise 0.5·rand, OLS is biased by the noise's mean "
@@ -261,16 +286,20 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
       f"{m('uniform', 'ilsq', 'L1', 'rmse'):.4f} / {m('uniform', 'ilsq', 'L2', 'rmse'):.4f} for "
       f"the interval-LSQ midpoint, with {100 * m('uniform', 'sm', 'L1', 'coverage'):.0f} % / "
       f"{100 * m('uniform', 'sm', 'L2', 'coverage'):.0f} % coverage (guaranteed: the bounds "
-      f"hold). Lowest MSE: {names[best('uniform', 'L1')]} (L1), {names[best('uniform', 'L2')]} "
-      "(L2). Bounded noise that reaches its bounds pins the set down faster than averaging.")
+      f"hold). Lowest MSE: {best('uniform', 'L1')} for L1, {best('uniform', 'L2')} for L2 "
+      "(bounded noise that reaches its bounds pins the set down faster than averaging does).")
     empties = m("gaussian", "sm", "L1", "empty_sets")
     within = m("gaussian", "sm", "L1", "runs_within_bounds")
     w(f"Under Gaussian noise (σ = {cfg.gaussian_sigma:.3g} mm, bounds ±{cfg.gaussian_k:g}σ) the "
-      f"lowest MSE is {names[best('gaussian', 'L1')]} (L1) and {names[best('gaussian', 'L2')]} "
-      f"(L2): OLS RMSE {m('gaussian', 'ols', 'L1', 'rmse'):.4f} / "
+      f"lowest MSE is {best('gaussian', 'L1')} for L1 and {best('gaussian', 'L2')} for L2: "
+      f"OLS RMSE {m('gaussian', 'ols', 'L1', 'rmse'):.4f} / "
       f"{m('gaussian', 'ols', 'L2', 'rmse'):.4f} mm against "
       f"{m('gaussian', 'sm', 'L1', 'rmse'):.4f} / {m('gaussian', 'sm', 'L2', 'rmse'):.4f} for the "
-      f"hull midpoint. The set-membership coverage is only probabilistic there: in "
+      f"hull midpoint; the OLS 95 % interval covers in "
+      f"{100 * m('gaussian', 'ols', 'L1', 'coverage'):.0f} % / "
+      f"{100 * m('gaussian', 'ols', 'L2', 'coverage'):.0f} % of the runs (Monte Carlo s.e. "
+      f"{100 * m('gaussian', 'ols', 'L2', 'coverage_se'):.0f} points). "
+      f"The set-membership coverage is only probabilistic there: in "
       f"{cfg.runs - within} of {cfg.runs} runs some error left ±{cfg.gaussian_k:g}σ, {empties} "
       f"sets were empty, coverage {100 * m('gaussian', 'sm', 'L1', 'coverage'):.0f} % / "
       f"{100 * m('gaussian', 'sm', 'L2', 'coverage'):.0f} %. The paper's interval LSQ covers L1 in "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import platform
 import sys
 import time
@@ -15,7 +16,7 @@ from .. import __version__
 from . import figures as F
 from . import studies as S
 from .config import Config
-from .output import Progress, md_table, save_figure, write_csv, write_json
+from .output import Progress, atomic_write, md_table, save_figure, write_csv, write_json
 from .report import write_report
 
 TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper_data",
@@ -32,6 +33,8 @@ def prepare_out(out) -> Path:
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out {out} exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise PermissionError(f"--out {out} is not writable")
     return out
 
 
@@ -80,12 +83,15 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True) -
     with P.step("Table 1: interval least squares (lm, trf) and the feasible set"):
         t1 = S.table1(cfg, sc, callback=paving_progress("paving"))
         sens = S.sensitivity(cfg, sc)
+        seeds = S.claims_over_seeds(cfg, list(range(cfg.seed, cfg.seed + cfg.claim_seeds)))
         point = S.point_estimation(cfg, sc, callback=paving_progress("paving"))
         write_csv(out / "table1.csv", t1["rows"] + t1["sm_rows"], TABLE1_COLUMNS +
                   ["tolerance_inside"])
         files["table1.csv"] = "Table 1 (full precision) and the feasible set's hull"
         write_csv(out / "table1_sensitivity.csv", sens, ["dL", "noise"] + TABLE1_COLUMNS)
         files["table1_sensitivity.csv"] = "Table 1's claims across tolerances ΔL"
+        write_csv(out / "table1_seeds.csv", seeds)
+        files["table1_seeds.csv"] = f"Table 1's claims over {cfg.claim_seeds} seeds"
         write_csv(out / "point_estimates.csv", point["rows"])
         files["point_estimates.csv"] = "estimates from the point data of one mechanism"
         d, pd = t1["data"], point["data"]
@@ -94,8 +100,9 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True) -
              "r": d["r"][k], "lower_data": d["lo"][k], "upper_data": d["hi"][k],
              "y_point": pd["y"][k], "e_point": pd["e"][k]} for k in range(sc.n)])
         files["data.csv"] = "the simulated data (Table 1's lower/upper data, the point data)"
-        t1["feasible"].save(out / "feasible_interval_data.npz")
-        point["feasible"].save(out / "feasible_point_data.npz")
+        for fs, name in ((t1["feasible"], "feasible_interval_data.npz"),
+                         (point["feasible"], "feasible_point_data.npz")):
+            fs.save(out / name)              # atomic
         files["feasible_interval_data.npz"] = "paving of the interval data (FeasibleSet.load)"
         files["feasible_point_data.npz"] = "paving of the point data (FeasibleSet.load)"
         save(F.fig_table1(t1, point, mech, sc.truth, sc.noise), "fig_table1_feasible.png",
@@ -131,7 +138,10 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True) -
 
     with P.step("tables in Markdown, summary.json, report.md"):
         summary = build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files)
+        summary["table1_seeds"] = seeds
         write_markdown_tables(out, t1, sens, point, cal, ig, mse, files)
+        atomic_write(out / "table1_seeds.md", seeds_markdown(seeds))
+        files["table1_seeds.md"] = f"Table 1's claims over {cfg.claim_seeds} seeds, Markdown"
         summary["seconds"] = time.perf_counter() - start
         summary["timings"] = dict(P.timings)
         write_report(out, cfg, summary, files)
@@ -202,9 +212,7 @@ def _claim(ok, text_bad):
 
 
 def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
-    from .output import atomic_write, fmt
-    lines = [table1_markdown(t1)]
-    atomic_write(out / "table1.md", "\n".join(lines))
+    atomic_write(out / "table1.md", table1_markdown(t1))
     files["table1.md"] = "Table 1 in Markdown"
     atomic_write(out / "table1_sensitivity.md", sensitivity_markdown(sens))
     files["table1_sensitivity.md"] = "Table 1's claims across tolerances, Markdown"
@@ -216,7 +224,6 @@ def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
     files["initial_guess.md"] = "the initial-guess study, Markdown"
     atomic_write(out / "mse.md", mse_markdown(mse))
     files["mse.md"] = "the MSE table, Markdown"
-    del fmt
 
 
 def table1_markdown(t1) -> str:
@@ -252,6 +259,18 @@ def sensitivity_markdown(rows) -> str:
             ("est", "[L̂] (mm)", str), ("width", "width (mm)"), ("inside", "nominal inside?", str),
             ("ratio", "width / 2ΔL", str)]
     return md_table(out, cols, digits=3)
+
+
+def seeds_markdown(rows) -> str:
+    out = [dict(r, inside=f"{100 * r['nominal_inside_share']:.0f} %",
+                narrow=f"{100 * r['width_below_2dL_share']:.0f} %",
+                ratio=f"{r['width_over_2dL_min']:.3f} - {r['width_over_2dL_max']:.3f}",
+                seeds_l=f"{r['seeds']} ({r['first_seed']}-{r['last_seed']})") for r in rows]
+    cols = [("method", "method", str), ("parameter", "parameter", str),
+            ("seeds_l", "seeds", str), ("inside", "claim 1 holds (nominal ∈ [L̂])", str),
+            ("worst_margin", "worst margin (mm; < 0: outside)"),
+            ("narrow", "claim 2 holds (width < 2ΔL)", str), ("ratio", "width / 2ΔL", str)]
+    return md_table(out, cols)
 
 
 def point_markdown(point) -> str:
@@ -299,7 +318,8 @@ def mse_markdown(mse) -> str:
     rows = []
     for r in mse["rows"]:
         rows.append(dict(r, est=S.ESTIMATOR_LABELS[r["estimator"]],
-                         cov=f"{100 * r['coverage']:.0f} ± {100 * r['coverage_se']:.0f} %",
+                         cov=(f"{100 * r['coverage']:.0f} ± {100 * r['coverage_se']:.0f} %"
+                              if 0 < r["coverage"] < 1 else f"{100 * r['coverage']:.0f} %"),
                          mse_pm=f"{r['mse']:.3g} ± {r['mse_se']:.2g}",
                          noise_l={"uniform": "0.5 rand", "gaussian": "Gaussian"}[r["noise"]]))
     cols = [("noise_l", "noise", str), ("est", "estimator", str), ("parameter", "parameter", str),

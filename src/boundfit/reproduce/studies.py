@@ -108,6 +108,33 @@ def sensitivity(cfg: Config, sc: Scenario) -> list[dict]:
     return rows
 
 
+def claims_over_seeds(cfg: Config, seeds) -> list[dict]:
+    """Table 1's claims for many seeds (the data redrawn, everything else fixed): how often
+    each holds, for each method and length."""
+    per = {}
+    for seed in seeds:
+        sc = Scenario(mechanism=cfg.mechanism, n=cfg.n, noise=cfg.noise, seed=int(seed))
+        data = sc.interval_data()
+        nom = nominal(sc.mechanism)
+        for m in METHODS:
+            f = interval_fit(slider_position, sc.theta, data["lo"], data["hi"], nom, m)
+            for j, p in enumerate(PARAMS):
+                per.setdefault((m, p), []).append(
+                    claim_row(m, p, nom[j], f.lower.x[j], f.upper.x[j], sc.mechanism.dL))
+    rows = []
+    for (m, p), rs in per.items():
+        margins = np.array([r["nominal_margin"] for r in rs])
+        ratios = np.array([r["width_over_2dL"] for r in rs])
+        rows.append({"method": m, "parameter": p, "seeds": len(rs),
+                     "first_seed": int(seeds[0]), "last_seed": int(seeds[-1]),
+                     "nominal_inside_share": float(np.mean([r["nominal_inside"] for r in rs])),
+                     "worst_margin": float(margins.min()),
+                     "width_below_2dL_share": float(np.mean([r["width_below_2dL"] for r in rs])),
+                     "width_over_2dL_min": float(ratios.min()),
+                     "width_over_2dL_max": float(ratios.max())})
+    return rows
+
+
 # --- the point data of one manufactured mechanism -----------------------------------------
 def point_estimation(cfg: Config, sc: Scenario, callback=None) -> dict:
     mech = sc.mechanism

@@ -1,0 +1,371 @@
+"""boundfit reproduce: the real command (--quick), and its numbers checked independently.
+
+* the command runs as a subprocess (python -m boundfit.cli), fast, with progress on stderr,
+  and writes every file atomically (no temporary files left);
+* Table 1 is recomputed from data.csv with scipy's least_squares and finite-difference
+  Jacobians (not boundfit's) and agrees with table1.csv; the data themselves are recomputed
+  from the seed; the claims columns follow from the numbers;
+* the feasible set of the paper's interval data contains the whole tolerance box, and the
+  true lengths lie in the feasible-set hull of point data for several seeds;
+* Fig. 4's boxes contain C2 paths simulated here with numpy;
+* the MSE table follows from the per-run CSV;
+* figures are real PNGs of sensible size, not blank; report.md shows every figure and
+  names the command and seed;
+* bad arguments give one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import least_squares
+
+from boundfit.cli import main
+from boundfit.models import x_c
+from boundfit.reproduce import Config, Noise, Scenario
+from boundfit.reproduce import methods as M
+from boundfit.reproduce import studies as S
+from boundfit.reproduce.output import read_csv
+
+SEED = 3
+FIGURES = ["fig3a_mechanism.png", "fig3b_c2_path.png", "fig3c_slider_position.png",
+           "fig4_c2_band.png", "fig_table1_feasible.png", "fig_table1_sensitivity.png",
+           "fig_calibration.png", "fig_initial_guess.png", "fig_mse.png"]
+TABLES = ["table1.csv", "table1.md", "table1_sensitivity.csv", "table1_sensitivity.md",
+          "point_estimates.csv", "point_estimates.md", "calibration.csv", "calibration.md",
+          "initial_guess.csv", "initial_guess.md", "initial_guess_summary.csv", "mse.csv",
+          "mse.md", "mse_runs.csv", "data.csv", "fig4_enclosure.csv", "table1_seeds.csv",
+          "table1_seeds.md"]
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("repro") / "nested" / "results"       # created by the command
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "boundfit.cli", "reproduce", "--out", str(out),
+                           "--quick", "--seed", str(SEED)], capture_output=True, text=True,
+                          timeout=300)
+    seconds = time.perf_counter() - t0
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return {"out": out, "proc": proc, "seconds": seconds,
+            "summary": json.loads((out / "summary.json").read_text())}
+
+
+def floats(rows, key):
+    return np.array([float(r[key]) for r in rows])
+
+
+# --- the command --------------------------------------------------------------------------
+def test_quick_command_runs_fast_with_progress(quick):
+    # a few seconds on an idle machine; generous here for loaded CI machines
+    assert quick["seconds"] < 90, quick["seconds"]
+    err = quick["proc"].stderr
+    assert "(1/7)" in err and "(7/7)" in err and "done in" in err
+    assert "Traceback" not in err and "Warning" not in err
+    assert "report.md" in quick["proc"].stdout
+
+
+def test_every_file_is_written_and_nothing_temporary_left(quick):
+    out = quick["out"]
+    names = {p.name for p in out.iterdir()}
+    for name in FIGURES + TABLES + ["report.md", "summary.json", "feasible_interval_data.npz",
+                                    "feasible_point_data.npz"]:
+        assert name in names, name
+        assert (out / name).stat().st_size > 0, name
+    assert not [n for n in names if n.endswith(".tmp") or n.startswith(".")]
+    assert set(quick["summary"]["files"]) <= names
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR"
+    return struct.unpack(">II", head[16:24])
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_figures_are_real_non_blank_pngs(quick, name):
+    path = quick["out"] / name
+    w, h = png_size(path)
+    assert 500 <= w <= 2500 and 300 <= h <= 1600, (w, h)
+    assert path.stat().st_size > 20_000
+    import matplotlib.image as mpimg
+    img = mpimg.imread(path)[..., :3]
+    assert img.std() > 0.05                          # not a blank canvas
+    assert (img.reshape(-1, 3).round(2) != 1.0).any(axis=1).mean() > 0.05   # ink
+
+
+def test_report_shows_every_figure_and_table_and_the_command(quick):
+    text = (quick["out"] / "report.md").read_text()
+    for name in FIGURES:
+        assert f"]({name})" in text, name
+    for name in TABLES:
+        assert name in text, name
+    cmd = quick["summary"]["command"]
+    assert cmd.startswith("boundfit reproduce --out ") and f"--seed {SEED}" in cmd
+    assert "--quick" in cmd and cmd in text and f"seed **{SEED}**" in text
+    assert "Claim 1" in text and "Claim 2" in text
+    # every figure and table comes with interpretation lines (no empty sections)
+    sections = text.split("\n## ")[1:]
+    assert all(len(s.strip().splitlines()) >= 4 for s in sections)
+
+
+# --- Table 1, recomputed independently --------------------------------------------------
+def test_data_recomputed_from_the_seed(quick):
+    rows = read_csv(quick["out"] / "data.csv")
+    sc = Scenario(n=24, seed=SEED)
+    d = sc.interval_data()
+    assert np.array_equal(floats(rows, "theta"), sc.theta)
+    assert np.array_equal(floats(rows, "lower_data"), d["lo"])
+    assert np.array_equal(floats(rows, "upper_data"), d["hi"])
+    r = floats(rows, "r")
+    assert np.all((r >= 0) & (r <= 0.5))
+    # the interval data bracket every mechanism in tolerance (plus its noise draw)
+    th = floats(rows, "theta")
+    for a in (49.5, 50.0, 50.5):
+        for b in (149.5, 150.0, 150.5):
+            f = a * np.cos(th) + np.sqrt(b**2 - (a * np.sin(th))**2) + r
+            assert np.all(floats(rows, "lower_data") <= f + 1e-9)
+            assert np.all(f <= floats(rows, "upper_data") + 1e-9)
+
+
+def test_table1_recomputed_independently(quick):
+    data = read_csv(quick["out"] / "data.csv")
+    th = floats(data, "theta")
+    table = read_csv(quick["out"] / "table1.csv")
+    nominal = {"L1": 50.0, "L2": 150.0}
+
+    def f(p, y):
+        return p[0] * np.cos(th) + np.sqrt(p[1]**2 - (p[0] * np.sin(th))**2) - y
+
+    for method in ("lm", "trf"):
+        lo_fit = least_squares(f, [50.0, 150.0], args=(floats(data, "lower_data"),),
+                               method=method, xtol=1e-12, ftol=1e-12, gtol=1e-12).x
+        hi_fit = least_squares(f, [50.0, 150.0], args=(floats(data, "upper_data"),),
+                               method=method, xtol=1e-12, ftol=1e-12, gtol=1e-12).x
+        for j, p in enumerate(("L1", "L2")):
+            row = next(r for r in table if r["method"] == method and r["parameter"] == p)
+            assert float(row["fit_lower_data"]) == pytest.approx(lo_fit[j], abs=1e-5)
+            assert float(row["fit_upper_data"]) == pytest.approx(hi_fit[j], abs=1e-5)
+            lo, hi = min(lo_fit[j], hi_fit[j]), max(lo_fit[j], hi_fit[j])
+            assert float(row["estimate_lo"]) == pytest.approx(lo, abs=1e-5)
+            assert float(row["estimate_hi"]) == pytest.approx(hi, abs=1e-5)
+            # the claims columns follow from the numbers
+            nom = nominal[p]
+            assert float(row["nominal"]) == nom and float(row["two_dL"]) == 1.0
+            assert row["nominal_inside"] == ("true" if lo <= nom <= hi else "false")
+            assert row["width_below_2dL"] == ("true" if hi - lo < 1.0 else "false")
+            assert float(row["width_excess"]) == pytest.approx(hi - lo - 1.0, abs=1e-5)
+            assert float(row["nominal_margin"]) == pytest.approx(min(nom - lo, hi - nom),
+                                                                 abs=1e-5)
+    # the paper's widths: [L2] is about 3.6 dL wide (the claim width < 2 dL fails for L2)
+    l2 = next(r for r in table if r["method"] == "lm" and r["parameter"] == "L2")
+    assert 1.5 < float(l2["width_over_2dL"]) < 2.1
+    summary = quick["summary"]
+    assert summary["claims_hold"]["width_below_2dL"] is False
+
+
+def test_claims_over_seeds_recomputed(quick):
+    rows = read_csv(quick["out"] / "table1_seeds.csv")
+    inside = {"L1": [], "L2": []}
+    for seed in range(SEED, SEED + 10):
+        d = Scenario(n=24, seed=seed).interval_data()
+        th = Scenario(n=24, seed=seed).theta
+        fits = [least_squares(lambda p, y=y: p[0] * np.cos(th) + np.sqrt(
+            p[1]**2 - (p[0] * np.sin(th))**2) - y, [50.0, 150.0], method="lm").x
+            for y in (d["lo"], d["hi"])]
+        for j, p in enumerate(("L1", "L2")):
+            lo, hi = sorted((fits[0][j], fits[1][j]))
+            inside[p].append(lo <= (50.0, 150.0)[j] <= hi)
+    for p in ("L1", "L2"):
+        row = next(r for r in rows if r["method"] == "lm" and r["parameter"] == p)
+        assert int(row["seeds"]) == 10 and int(row["first_seed"]) == SEED
+        assert float(row["nominal_inside_share"]) == pytest.approx(np.mean(inside[p]))
+
+
+def test_table1_in_process_is_identical_to_the_command(quick):
+    """Determinism: the same seed gives the same Table 1 to the last bit."""
+    cfg = Config.quick().with_options(seed=SEED)
+    t1 = S.table1(cfg, S.scenario(cfg))
+    table = read_csv(quick["out"] / "table1.csv")
+    for r in t1["rows"]:
+        row = next(x for x in table if x["method"] == r["method"]
+                   and x["parameter"] == r["parameter"])
+        assert float(row["estimate_lo"]) == r["estimate_lo"]
+        assert float(row["estimate_hi"]) == r["estimate_hi"]
+    other = S.scenario(cfg.with_options(seed=SEED + 1)).interval_data()
+    assert not np.array_equal(other["lo"], t1["data"]["lo"])
+
+
+def test_feasible_set_of_the_interval_data_contains_the_tolerance_box(quick):
+    table = read_csv(quick["out"] / "table1.csv")
+    fi = quick["summary"]["feasible_interval_data"]
+    assert fi["status"] == "complete" and fi["tolerance_box_inside"] and fi["nominal_inside"]
+    for p, (lo, hi) in (("L1", (49.5, 50.5)), ("L2", (149.5, 150.5))):
+        row = next(r for r in table if r["method"] == "feasible_set" and r["parameter"] == p)
+        assert float(row["estimate_lo"]) <= lo and hi <= float(row["estimate_hi"])
+        assert float(row["estimate_hi"]) - float(row["estimate_lo"]) < 4.0
+    from boundfit import FeasibleSet
+    fs = FeasibleSet.load(quick["out"] / "feasible_interval_data.npz")
+    assert fs.hull()["L1"][0] == pytest.approx(float(next(
+        r for r in table if r["method"] == "feasible_set" and r["parameter"] == "L1")
+        ["estimate_lo"]))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 5, 11])
+def test_true_lengths_inside_the_feasible_set_hull(seed):
+    sc = Scenario(n=24, seed=seed)
+    d = sc.point_data()
+    lo, hi = M.measurement_bounds(d["y"], *sc.noise.bounds)
+    fs = M.set_membership(x_c, sc.theta, lo, hi, sc.mechanism.search_box(), eps=0.02)
+    h = fs.hull()
+    assert fs.status == "complete"
+    for j, p in enumerate(("L1", "L2")):
+        assert h[p][0] <= sc.truth[j] <= h[p][1]
+        assert h[p][1] - h[p][0] < 0.5                  # and it is informative
+    assert M.contains(fs, sc.truth)
+    assert np.all(np.abs(sc.truth - [50, 150]) <= 0.5)   # truth drawn in tolerance
+
+
+def test_gaussian_noise_option():
+    sc = Scenario(n=24, seed=4, noise=Noise("gaussian"))
+    assert sc.noise.bounds == pytest.approx((-0.433, 0.433), abs=1e-3)
+    assert not sc.noise.guaranteed and sc.noise.mean == 0
+    e = sc.noise.sample(np.random.default_rng(0), 100_000)
+    assert abs(e.mean()) < 0.003 and e.std() == pytest.approx(0.5 / math.sqrt(12), rel=0.02)
+    u = Noise().sample(np.random.default_rng(0), 100_000)
+    assert u.min() >= 0 and u.max() <= 0.5 and u.mean() == pytest.approx(0.25, abs=0.003)
+    with pytest.raises(ValueError):
+        Noise("cauchy")
+
+
+# --- Fig. 4 ------------------------------------------------------------------------------
+def test_fig4_boxes_contain_independently_simulated_paths(quick):
+    rows = read_csv(quick["out"] / "fig4_enclosure.csv")
+    t_lo, t_hi = floats(rows, "theta_lo"), floats(rows, "theta_hi")
+    x_lo, x_hi, y_lo, y_hi = (floats(rows, k) for k in ("x_lo", "x_hi", "y_lo", "y_hi"))
+    assert t_lo[0] == 0.0 and t_hi[-1] == pytest.approx(2 * np.pi)
+    assert np.all(t_hi[:-1] == t_lo[1:])
+    rng = np.random.default_rng(99)
+    th = rng.uniform(0, 2 * np.pi, 4000)
+    k = np.clip(np.searchsorted(t_lo, th, side="right") - 1, 0, len(rows) - 1)
+    for _ in range(20):
+        l1, l2 = rng.uniform(49.5, 50.5), rng.uniform(149.5, 150.5)
+        e = rng.uniform(0, 0.5, th.size)
+        xb, yb = l1 * np.cos(th), l1 * np.sin(th)
+        xc = xb + np.sqrt(l2**2 - yb**2) + e
+        x2, y2 = (xb + xc) / 2, yb / 2
+        assert np.all((x_lo[k] <= x2) & (x2 <= x_hi[k]) & (y_lo[k] <= y2) & (y2 <= y_hi[k]))
+    assert quick["summary"]["fig4"]["inside_boxes"] == 1.0
+    # boxes are not absurdly large: a few mm at most at 90 pieces
+    assert np.max(x_hi - x_lo) < 6 and np.max(y_hi - y_lo) < 3
+
+
+# --- the MSE study ------------------------------------------------------------------------
+def test_mse_table_follows_from_the_runs(quick):
+    runs = read_csv(quick["out"] / "mse_runs.csv")
+    table = read_csv(quick["out"] / "mse.csv")
+    assert len(runs) == 2 * 6
+    for r in table:
+        sel = [x for x in runs if x["noise"] == r["noise"]]
+        est, p = r["estimator"], r["parameter"]
+        err = floats(sel, f"{est}_{p}") - floats(sel, f"{p}_true")
+        assert float(r["bias"]) == pytest.approx(err.mean(), abs=1e-12)
+        assert float(r["mse"]) == pytest.approx((err**2).mean(), rel=1e-9)
+        inside = ((floats(sel, f"{est}_{p}_lo") <= floats(sel, f"{p}_true"))
+                  & (floats(sel, f"{p}_true") <= floats(sel, f"{est}_{p}_hi")))
+        assert float(r["coverage"]) == pytest.approx(inside.mean())
+    sm_uniform = [r for r in table if r["noise"] == "uniform" and r["estimator"] == "sm"]
+    assert all(float(r["coverage"]) == 1.0 for r in sm_uniform)     # guaranteed
+    ols_l2 = next(r for r in table if r["noise"] == "uniform" and r["estimator"] == "ols"
+                  and r["parameter"] == "L2")
+    assert 0.15 < float(ols_l2["bias"]) < 0.35                     # the noise mean, 0.25
+
+
+def test_mse_study_is_independent_of_the_number_of_workers():
+    cfg = Config.quick().with_options(seed=5, runs=3)
+    a = S.mse_study(cfg.with_options(jobs=1))
+    b = S.mse_study(cfg.with_options(jobs=2))
+    for ra, rb in zip(a["rows"], b["rows"]):
+        assert ra["mse"] == rb["mse"] and ra["coverage"] == rb["coverage"]
+
+
+# --- the other studies --------------------------------------------------------------------
+def test_calibration_and_initial_guess_outputs(quick):
+    cal = read_csv(quick["out"] / "calibration.csv")
+    assert [r["parameter"] for r in cal] == ["L1", "L2", "e", "theta0"]
+    assert all(r["sm_truth_inside"] == "true" for r in cal)
+    assert quick["summary"]["calibration"]["truth_inside"]
+    summ = read_csv(quick["out"] / "initial_guess_summary.csv")
+    for r in summ:
+        counts = sum(int(r[c]) for c in S.CLASSES)
+        assert counts == int(r["guesses"])
+    two = summ[0]
+    assert int(two["no_start"]) > 0 and int(two["global"]) > 0
+    runs = read_csv(quick["out"] / "initial_guess.csv")
+    for r in runs:
+        if r["problem"] == "2 parameters" and r["class"] == "no_start":
+            assert float(r["L2_0"]) < float(r["L1_0"])       # cannot assemble at theta = 90
+
+
+# --- the command line ---------------------------------------------------------------------
+@pytest.mark.parametrize("argv", [
+    ["reproduce", "--out", "x", "--n", "2"],
+    ["reproduce", "--out", "x", "--n", "abc"],
+    ["reproduce", "--out", "x", "--runs", "0"],
+    ["reproduce", "--out", "x", "--seed", "-1"],
+    ["reproduce", "--out", "x", "--noise", "cauchy"],
+    ["reproduce", "--quick"],
+    ["reproduce", "--out", "x", "--bogus"],
+    ["nonsense"],
+])
+def test_bad_arguments_exit_2_with_one_line(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "error" in err, err
+    assert not (tmp_path / "x").exists()
+
+
+def test_out_that_is_a_file_is_refused(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert main(["reproduce", "--out", str(f), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "not a folder" in err
+
+
+def test_bad_argument_through_the_real_command():
+    proc = subprocess.run([sys.executable, "-m", "boundfit.cli", "reproduce", "--out", "x",
+                           "--n", "1"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.count("\n") == 1 and "argument --n: must be between 8 and" in proc.stderr
+
+
+def test_help_and_demo(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "examples:" in out and "--quick" in out and "--seed" in out and "--runs" in out
+    assert main(["demo"]) == 0
+    assert "Example 3.1" in capsys.readouterr().out
+
+
+def test_config_validation():
+    with pytest.raises(ValueError):
+        Config().with_options(n=3)
+    with pytest.raises(ValueError):
+        Config().with_options(runs=True)
+    cfg = Config.quick().with_options(seed=9, n=30)
+    assert cfg.command("out dir") == ("boundfit reproduce --out 'out dir' --quick --seed 9 "
+                                      "--n 30 --runs 6")
