@@ -29,6 +29,7 @@ import pytest
 from boundfit import interval as iv
 from boundfit.interval.rounding import LIBM_ULPS
 from boundfit.interval.trig import REDUCTION_ERROR, REDUCTION_LIMIT
+from itf_records import bound_arrays, bounds, intervals
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 APACHE_FILE = REPO_ROOT / "tests" / "data" / "itf1788_apache.json"
@@ -74,24 +75,6 @@ def _load() -> dict[str, dict[str, list]]:
 RECORDS = _load()
 
 
-def _bounds(value) -> tuple[float, float]:
-    """(lo, hi) of an interval given in hex; the empty set (None) is (+inf, -inf)."""
-    return (INF, -INF) if value is None else (float.fromhex(value[0]), float.fromhex(value[1]))
-
-
-def _bound_arrays(values) -> tuple[np.ndarray, np.ndarray]:
-    lo, hi = np.array([_bounds(v) for v in values], dtype=float).reshape(-1, 2).T
-    return lo, hi
-
-
-def _intervals(values) -> iv.IntervalArray:
-    """One IntervalArray holding the given hex intervals, empty sets included."""
-    lo, hi = _bound_arrays(values)
-    empty = lo > hi
-    order = np.argsort(empty, kind="stable")            # nonempty first, then empty
-    stacked = iv.concatenate([iv.IntervalArray(lo[~empty], hi[~empty]),
-                              iv.empty(int(empty.sum()))])
-    return stacked[np.argsort(order)]
 
 
 def _ordinal(x: np.ndarray) -> list[int]:
@@ -125,7 +108,7 @@ def _params(ops) -> list:
 def _evaluate(op: str, records: list) -> tuple[np.ndarray, np.ndarray]:
     """Bounds of op over all records, one vectorized call (one per exponent for pown)."""
     if op == "pown":
-        x = _intervals([r["args_hex"][0] for r in records])
+        x = intervals([r["args_hex"][0] for r in records])
         exponents = np.array([r["args_hex"][1] for r in records])
         lo, hi = np.empty(len(records)), np.empty(len(records))
         for n in np.unique(exponents):
@@ -133,7 +116,7 @@ def _evaluate(op: str, records: list) -> tuple[np.ndarray, np.ndarray]:
             y = iv.pown(x[sel], int(n))
             lo[sel], hi[sel] = y.lo, y.hi
         return lo, hi
-    args = [_intervals(column) for column in zip(*(r["args_hex"] for r in records))]
+    args = [intervals(column) for column in zip(*(r["args_hex"] for r in records))]
     y = INTERVAL_OPS[op](*args)
     return np.asarray(y.lo, dtype=float), np.asarray(y.hi, dtype=float)
 
@@ -141,7 +124,7 @@ def _evaluate(op: str, records: list) -> tuple[np.ndarray, np.ndarray]:
 def _interval_bounds(record) -> list:
     """Finite bounds of every interval argument and of the expected result."""
     values = [record["expected_hex"]] + [a for a in record["args_hex"] if not isinstance(a, int)]
-    return [b for v in values for b in _bounds(v) if np.isfinite(b)]
+    return [b for v in values for b in bounds(v) if np.isfinite(b)]
 
 
 def _documented(op: str, records: list, lo: np.ndarray, hi: np.ndarray):
@@ -159,7 +142,7 @@ def _documented(op: str, records: list, lo: np.ndarray, hi: np.ndarray):
                                    for b in _interval_bounds(r)):
             allowed[k], category[k] = 1, "tiny/huge"
         if op in PERIODIC_OPS and r["args_hex"][0] is not None:
-            x_lo, x_hi = _bounds(r["args_hex"][0])
+            x_lo, x_hi = bounds(r["args_hex"][0])
             full_range[k] = x_lo != x_hi and max(abs(x_lo), abs(x_hi)) >= QUADRANT_LIMIT
             if max(abs(x_lo), abs(x_hi)) >= REDUCTION_LIMIT:
                 allowed[k] += _reduction_ulps(op, r["expected_hex"])
@@ -175,7 +158,7 @@ def _reduction_ulps(op: str, expected) -> float:
     if expected is None:
         return 0.0
     worst = 0.0
-    for t in _bounds(expected):
+    for t in bounds(expected):
         if np.isfinite(t):
             slope = 1.0 + t * t if op == "tan" else 1.0
             worst = max(worst, np.ceil(REDUCTION_ERROR * slope / np.spacing(max(abs(t), 1e-300))))
@@ -196,7 +179,7 @@ def test_interval_op(op, part):
     """Result contains the tightest one and equals it but for documented widenings."""
     records = RECORDS[part][op]
     lo, hi = _evaluate(op, records)
-    exp_lo, exp_hi = _bound_arrays([r["expected_hex"] for r in records])
+    exp_lo, exp_hi = bound_arrays([r["expected_hex"] for r in records])
     contained = (lo <= exp_lo) & (hi >= exp_hi)       # true for any result if expected is empty
     wider = np.maximum(_ulps(exp_lo, lo), _ulps(hi, exp_hi))   # 0 where tightest
     allowed, category, full_range = _documented(op, records, lo, hi)
@@ -232,7 +215,7 @@ def _record_stats(op, contained, wider, documented, full_range) -> None:
 def test_numeric_op(op, part):
     """inf, sup, mag, mig exact; mid rounded to nearest; wid, rad rounded up; NaN if empty."""
     records = RECORDS[part][op]
-    got = np.asarray(NUMERIC_OPS[op](_intervals([r["args_hex"][0] for r in records])), dtype=float)
+    got = np.asarray(NUMERIC_OPS[op](intervals([r["args_hex"][0] for r in records])), dtype=float)
     expected = np.array([float.fromhex(r["expected_hex"]) for r in records])
     both_nan = np.isnan(got) & np.isnan(expected)
     ok = (got == expected) | both_nan
@@ -247,7 +230,7 @@ def test_numeric_op(op, part):
 @pytest.mark.parametrize("op, part", _params(BOOLEAN_OPS))
 def test_boolean_op(op, part):
     records = RECORDS[part][op]
-    x, y = (_intervals(column) for column in zip(*(r["args_hex"] for r in records)))
+    x, y = (intervals(column) for column in zip(*(r["args_hex"] for r in records)))
     got = np.asarray(BOOLEAN_OPS[op](x, y), dtype=bool)
     expected = np.array([r["expected_hex"] for r in records], dtype=bool)
     STATS[op]["records"] += len(records)
@@ -257,7 +240,7 @@ def test_boolean_op(op, part):
 
 
 def test_helpers():
-    x = _intervals([None, ["-0x1p+0", "0x1p+1"], None, ["-inf", "inf"]])
+    x = intervals([None, ["-0x1p+0", "0x1p+1"], None, ["-inf", "inf"]])
     assert x.is_empty.tolist() == [True, False, True, False]
     assert (x.lo[1], x.hi[1], x.lo[3], x.hi[3]) == (-1.0, 2.0, -INF, INF)
     assert iv.sqrt(x).is_empty.tolist() == [True, False, True, False]

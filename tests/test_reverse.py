@@ -34,6 +34,7 @@ from mpmath import mpf
 from boundfit import interval as iv
 from boundfit.interval import reverse as rev
 from boundfit.interval.rounding import LIBM_ULPS
+from itf_records import bound_arrays, intervals
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DATA_FILE = REPO_ROOT / "tests" / "data" / "itf1788_reverse.json"
@@ -65,23 +66,6 @@ RECORDS = _load()
 ENTIRE_HEX = ["-inf", "inf"]
 
 
-def _bounds(value) -> tuple[float, float]:
-    return (INF, -INF) if value is None else (float.fromhex(value[0]), float.fromhex(value[1]))
-
-
-def _bound_arrays(values) -> tuple[np.ndarray, np.ndarray]:
-    lo, hi = np.array([_bounds(v) for v in values], dtype=float).reshape(-1, 2).T
-    return lo, hi
-
-
-def _intervals(values) -> iv.IntervalArray:
-    """One IntervalArray holding the given hex intervals (None: empty set)."""
-    lo, hi = _bound_arrays(values)
-    empty = lo > hi
-    order = np.argsort(empty, kind="stable")
-    stacked = iv.concatenate([iv.IntervalArray(lo[~empty], hi[~empty]),
-                              iv.empty(int(empty.sum()))])
-    return stacked[np.argsort(order)]
 
 
 def _arr(pairs) -> iv.IntervalArray:
@@ -165,14 +149,14 @@ def _evaluate(op: str, records: list) -> list[tuple[np.ndarray, np.ndarray]]:
     args = [r["args_hex"] for r in records]
 
     def column(k, optional_at=None):
-        return _intervals([a[k] if len(a) > (optional_at or k) else ENTIRE_HEX for a in args])
+        return intervals([a[k] if len(a) > (optional_at or k) else ENTIRE_HEX for a in args])
 
     if op in UNARY_ITF:
         y = UNARY_ITF[op](column(0), column(1))
         return [(y.lo, y.hi)]
     if op == "pownRev":                 # [c, p] or [c, x, p]
         c = column(0)
-        x = _intervals([a[1] if len(a) == 3 else ENTIRE_HEX for a in args])
+        x = intervals([a[1] if len(a) == 3 else ENTIRE_HEX for a in args])
         exponents = np.array([a[-1] for a in args])
         lo, hi = np.empty(len(records)), np.empty(len(records))
         for n in np.unique(exponents):
@@ -196,8 +180,8 @@ def _targets(records: list) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per result piece, the tightest bounds (the ``tightest`` field where given)."""
     values = [r.get("tightest_hex", r["expected_hex"]) for r in records]
     if records[0]["op"] == "mulRevToPair":
-        return [_bound_arrays([v[k] for v in values]) for k in range(2)]
-    return [_bound_arrays(values)]
+        return [bound_arrays([v[k] for v in values]) for k in range(2)]
+    return [bound_arrays(values)]
 
 
 @pytest.mark.parametrize("op", sorted(ALLOWED_ULPS))
