@@ -200,7 +200,7 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
             h_lo, h_hi = _bisect(s_lo[wide], s_hi[wide], scale, 0.0)
             (piece_lo, piece_hi), (b_lo, b_hi) = _separate(
                 feasible, infeasible, np.concatenate([s_lo[~wide], h_lo]),
-                np.concatenate([s_hi[~wide], h_hi]), 4 * sweeps, ratio / 10)
+                np.concatenate([s_hi[~wide], h_hi]), 2 * sweeps, ratio / 10)
             inner.append(_boxes(piece_lo, piece_hi))
             boundary.append(_boxes(b_lo, b_hi))
             n_inner += piece_lo.shape[0]
