@@ -6,8 +6,9 @@ from . import interval  # noqa: E402,F401
 from .expr import (Model, TracingError, atan, cos, exp, log, model, pown, sin, sqr,  # noqa: E402
                    sqrt, tan)
 
-from .estimate import Data, feasible_set  # noqa: E402
+from .estimate import Data, GlobalLSQResult, feasible_set, global_lsq  # noqa: E402
 from .paving import FeasibleSet  # noqa: E402
 
-__all__ = ["interval", "Data", "feasible_set", "FeasibleSet", "model", "Model", "TracingError", "sqrt", "exp", "log", "sin", "cos",
+__all__ = ["interval", "Data", "feasible_set", "FeasibleSet", "global_lsq", "GlobalLSQResult",
+           "model", "Model", "TracingError", "sqrt", "exp", "log", "sin", "cos",
            "tan", "atan", "sqr", "pown"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from . import __version__
@@ -18,6 +19,26 @@ Writes PNG figures (Figs. 3a-c, 4, the feasible sets, the MSE and initial-guess 
 CSV and Markdown tables (Table 1 with the paper's claims checked, ...), summary.json and
 report.md, which ties them together with the exact command and seed. Every file is written
 atomically; progress goes to stderr. See docs/reproduce.md.
+"""
+
+
+ESTIMATE_EPILOG = """\
+examples:
+  boundfit estimate --model "L1*cos(theta) + sqrt(L2**2 - (L1*sin(theta))**2)" \\
+      --data examples/slider_crank.csv --input theta --output x_c --error 0.1 \\
+      --param L1=0:10 --param L2=0:20 --eps 1e-2 --out results
+  boundfit estimate --config problem.toml                 the same, from a TOML file
+  boundfit estimate ... --error 0:0.5                     errors e in [0, 0.5]
+  boundfit estimate ... --error-column err                per-row bounds |e_k| <= err_k
+  boundfit estimate ... --lo-column y_lo --hi-column y_hi interval data
+  boundfit estimate ... --input-error 0.001 --outliers 2 --json
+  boundfit estimate --model-file model.py:x_c --data d.csv ...   import a Python model
+
+Model text: numbers, the --input and --param names, pi, + - * / **, unary minus and the
+functions sqrt exp log sin cos tan atan sqr abs pown(x, n); nothing is eval'd.
+Writes summary.json, paving.npz, paving.png, residuals.png in --out (atomically; nothing
+on bad input). Exit status: 0 success (also a proved-empty set), 2 bad input, 1 internal
+error. See docs/cli.md.
 """
 
 
@@ -58,6 +79,117 @@ def _fail(args, message: str) -> int:
     return 2
 
 
+def _estimate(args: argparse.Namespace) -> int:
+    import json
+    import time
+
+    from .io import problem as pb
+    from .io.tables import InputError
+
+    def bad(message: str) -> int:
+        sys.stderr.write(f"boundfit estimate: error: {message}\n")
+        return 2
+
+    t0 = time.perf_counter()
+    try:
+        values: dict = {}
+        if args.config is not None:
+            values.update(pb.load_config(args.config))
+        cli = {"model": args.model, "model_file": args.model_file, "data": args.data,
+               "output": args.output, "error": args.error, "error_column": args.error_column,
+               "lo_column": args.lo_column, "hi_column": args.hi_column, "eps": args.eps,
+               "outliers": args.outliers, "max_boxes": args.max_boxes, "out": args.out}
+        values.update({k: v for k, v in cli.items() if v is not None})
+        if args.model is not None:
+            values.pop("model_file", None)
+        if args.model_file is not None:
+            values.pop("model", None)
+        if args.input:
+            values["inputs"] = args.input
+        if args.input_error:
+            values["input_error"] = args.input_error
+        if args.param:
+            values["params"] = pb.params_from_options(args.param)
+        if args.global_lsq:
+            values["global_lsq"] = True
+        prob = pb.build_problem(values)
+        if prob.global_lsq:
+            return bad("--global-lsq is not available yet (global_lsq is not implemented "
+                       "in this version of boundfit); run without it for the guaranteed "
+                       "feasible set")
+        model = pb.load_model(prob)
+        data = pb.load_data(prob, model)
+        if model.is_vector:
+            return bad(f"the model has {model.n_outputs} outputs; estimate needs one")
+    except InputError as exc:
+        return bad(str(exc))
+    except (ValueError, TypeError) as exc:
+        return bad(str(exc))
+
+    try:
+        from .estimate import feasible_set
+        from .io import output as io_out
+        progress = _Progress(enabled=sys.stderr.isatty() and not args.quiet)
+        try:
+            res = feasible_set(model, data, prob.params, eps=prob.eps, outliers=prob.outliers,
+                               max_boxes=prob.max_boxes, callback=progress)
+        except (ValueError, TypeError) as exc:
+            progress.done()
+            return bad(str(exc))
+        progress.done()
+        band = io_out.band(model, data, res)
+        summary = io_out.summary(res, prob.echo(), data, 0.0, band,
+                                 ["boundfit", "estimate"] + list(args.argv or []))
+        files = {"paving.png": io_out.paving_png(res),
+                 "residuals.png": io_out.residuals_png(
+                     data, band, model.inputs,
+                     prob.output or f"[{prob.lo_column}, {prob.hi_column}]")}
+        summary["timing"]["total_s"] = time.perf_counter() - t0
+        text = io_out.to_json(summary)
+        files = {"summary.json": text, **files}
+        try:
+            io_out.write_all(prob.out, files, res)
+        except OSError as exc:
+            return bad(f"cannot write to --out {prob.out}: {exc.strerror or exc}")
+        if args.json:
+            sys.stdout.write(text)
+        else:
+            print(io_out.table(summary))
+            print(f"wrote {len(files) + 1} files to {prob.out}")
+        return 0
+    except KeyboardInterrupt:
+        sys.stderr.write("boundfit estimate: interrupted\n")
+        return 130
+    except Exception as exc:                            # noqa: BLE001
+        if args.debug:
+            raise
+        sys.stderr.write(f"boundfit estimate: internal error: {type(exc).__name__}: {exc} "
+                         "(rerun with --debug for the traceback)\n")
+        return 1
+
+
+class _Progress:
+    """A one-line progress counter on stderr (only on a terminal)."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.shown = False
+
+    def __call__(self, info: dict) -> None:
+        if self.enabled:
+            sys.stderr.write(f"\r  paving: {info['processed']} boxes processed, "
+                             f"{info['inner']} inner, {info['boundary']} boundary, "
+                             f"{info['frontier']} to do  ({info['seconds']:.1f} s) ")
+            sys.stderr.flush()
+            self.shown = True
+
+    def done(self) -> None:
+        if self.shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+            self.shown = False
+
+
 def _int(name: str, lo: int, hi: int):
     def parse(text: str) -> int:
         try:
@@ -75,7 +207,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="boundfit",
         description="Guaranteed parameter estimation from bounded-error data.",
-        epilog="examples:\n  boundfit demo\n  boundfit reproduce --out results",
+        epilog="examples:\n  boundfit demo\n  boundfit reproduce --out results\n"
+               "  boundfit estimate --model \"a*exp(-b*t)\" --data d.csv --input t "
+               "--output y \\\n      --error 0.1 --param a=0:10 --param b=0:5 --out r\n"
+               "  boundfit estimate --config problem.toml",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"boundfit {__version__}")
@@ -111,11 +246,80 @@ def build_parser() -> argparse.ArgumentParser:
                           "most 8); results do not depend on it")
     rep.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     rep.set_defaults(func=_reproduce)
+    _estimate_parser(sub)
     return parser
 
 
+def _estimate_parser(sub) -> None:
+    est = sub.add_parser(
+        "estimate", help="guaranteed estimate from your own data (CSV/TSV) and model",
+        description="The guaranteed set of parameters consistent with bounded-error "
+                    "measurements: a CSV/TSV table, a model (safe expression text or a "
+                    "Python file) and a range per parameter.",
+        epilog=ESTIMATE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    g = est.add_argument_group("problem")
+    g.add_argument("--config", metavar="FILE.toml",
+                   help="read the problem from a TOML file (options given here override it)")
+    g.add_argument("--model", metavar="EXPR", help="the model as an expression of the inputs "
+                   "and parameters, e.g. \"a*exp(-b*t)\"")
+    g.add_argument("--model-file", metavar="FILE.py:FUNC",
+                   help="import FUNC from a Python file (a @model or a plain function); "
+                        "runs that file's code")
+    g.add_argument("--data", metavar="FILE", help="CSV or TSV table with a header row")
+    g.add_argument("--input", action="append", metavar="COLUMN",
+                   help="a model input column (repeat, or comma-separated)")
+    g.add_argument("--output", metavar="COLUMN", help="the measured column y")
+    g.add_argument("--error", metavar="E|LO:HI",
+                   help="error bound: |e| <= E, or e in [LO, HI] (y = f + e)")
+    g.add_argument("--error-column", metavar="COLUMN", help="per-row bound |e_k| <= COLUMN")
+    g.add_argument("--lo-column", metavar="COLUMN", help="interval data: lower bounds")
+    g.add_argument("--hi-column", metavar="COLUMN", help="interval data: upper bounds")
+    g.add_argument("--input-error", action="append", metavar="D|NAME=D",
+                   help="inputs known within +-D (all inputs, or NAME=D per input)")
+    g.add_argument("--param", action="append", metavar="NAME=LO:HI",
+                   help="a parameter and its search range (one per parameter)")
+    s = est.add_argument_group("solver")
+    s.add_argument("--eps", metavar="EPS", help="boxes narrower than this stay undecided "
+                   "(default 1e-3)")
+    s.add_argument("--outliers", metavar="Q", help="tolerate up to Q wrong measurements "
+                   "(default 0)")
+    s.add_argument("--max-boxes", metavar="M", help="bound on the work (default 1000000)")
+    s.add_argument("--global-lsq", action="store_true",
+                   help="also the global least-squares estimate (not available yet: "
+                        "exits with status 2)")
+    o = est.add_argument_group("output")
+    o.add_argument("--out", metavar="DIR", help="output folder (created; files replaced)")
+    o.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    o.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    o.add_argument("--debug", action="store_true", help="tracebacks for internal errors")
+    est.set_defaults(func=_estimate)
+
+
+_NUMBER = re.compile(r"^-[0-9.]")
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """'--eps -1e-3' -> '--eps=-1e-3': argparse would take -1e-3 for an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if (a.startswith("--") and "=" not in a and i + 1 < len(argv)
+                and _NUMBER.match(argv[i + 1])):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "estimate":
+        argv = _join_negative_values(argv)
     args = build_parser().parse_args(argv)
+    args.argv = argv[1:] if argv and argv[0] == "estimate" else argv
     return args.func(args)
 
 

@@ -2,5 +2,6 @@
 
 from .data import Data
 from .feasible import feasible_set
+from .global_lsq import GlobalLSQResult, global_lsq
 
-__all__ = ["Data", "feasible_set"]
+__all__ = ["Data", "feasible_set", "global_lsq", "GlobalLSQResult"]

@@ -1,0 +1,366 @@
+"""Guaranteed global least squares by batched interval branch and bound.
+
+``global_lsq(model, data, box)`` encloses the global minimum of
+
+    S(p) = sum_k (y_k - f(t_k, p))^2
+
+over a parameter box, and every point where it is reached, with no initial guess. The method
+(see docs/global_lsq.md):
+
+* lower bounds: each residual r_k = y_k - f(t_k, [p]) is enclosed over a box by the combined
+  (natural ∩ centred) form, squared with ``iv.sqr`` and the squares summed by a pairwise tree
+  of rigorous interval additions, so S([p]) ⊇ {S(p) : p in [p]};
+* upper bounds: S at the midpoint of every box whose enclosure is valid (the mean value
+  form's f(c), already computed, rounded outward: the upper end bounds S(c)), and at the end
+  points of ``scipy.optimize.least_squares`` (LM, exact Jacobian from ``model.gradient``)
+  started from the midpoints of the most promising boxes;
+* discarding: boxes whose lower bound exceeds the best upper bound, boxes where some f_k is
+  defined nowhere, and boxes where a component of the interval gradient
+  dS/dp_j = -2 sum_k r_k df_k/dp_j excludes 0 (monotonicity: no minimiser there except on
+  the face of the initial box the gradient points away from, to which the box is reduced);
+* bisection of the rest along the widest scaled dimension, many boxes at a time.
+
+Every discarded box is proven free of global minimisers, so the boxes left when the search
+stops (tolerance reached or budget exhausted) always enclose every global minimiser, and
+``minimum`` = [smallest lower bound left, best upper bound] encloses the global minimum.
+
+S is taken over the points of the box where the model is defined (the slider crank, for
+instance, does not assemble everywhere); an upper bound is only taken at points where every
+operation is proven to be inside its domain.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from .. import interval as iv
+from ..expr import evaluate as ev
+from .data import Data
+
+__all__ = ["global_lsq", "GlobalLSQResult"]
+
+STATUSES = ("complete", "budget_exhausted", "stopped", "empty")
+
+
+@dataclass
+class GlobalLSQResult:
+    """What :func:`global_lsq` proved.
+
+    ``minimum``: 0-d IntervalArray enclosing min S over the box; ``minimizers``: list of
+    (n, 2) float arrays (rows: parameters in ``params`` order, columns lo, hi) whose union
+    encloses every global minimiser; ``x``: the best point found (S(x) <= ``fx``, an upper
+    end computed in interval arithmetic); ``status``: "complete" (tolerance reached),
+    "budget_exhausted" (``max_boxes`` reached: the enclosures still hold, only looser),
+    "stopped" (the callback asked to stop) or "empty" (the model is defined nowhere in the
+    box); ``n_boxes``: boxes evaluated; ``n_local``: local LM runs; ``time``: seconds.
+    """
+
+    minimum: iv.IntervalArray
+    minimizers: list
+    x: np.ndarray | None
+    fx: float
+    status: str
+    n_boxes: int
+    n_iter: int
+    n_local: int
+    time: float
+    params: tuple = ()
+    box: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def hull(self) -> np.ndarray | None:
+        """The hull of the minimiser boxes, (n, 2), or None when there are none."""
+        if not self.minimizers:
+            return None
+        arr = np.stack(self.minimizers)
+        return np.stack([arr[:, :, 0].min(axis=0), arr[:, :, 1].max(axis=0)], axis=1)
+
+    def contains(self, p: Any) -> bool:
+        """Whether the point p (in ``params`` order) lies in one of the minimiser boxes."""
+        p = np.asarray(p, dtype=float)
+        return any(bool(np.all((b[:, 0] <= p) & (p <= b[:, 1]))) for b in self.minimizers)
+
+    def __repr__(self) -> str:
+        lines = [f"GlobalLSQResult(status={self.status!r}, boxes evaluated={self.n_boxes}, "
+                 f"iterations={self.n_iter}, local runs={self.n_local}, "
+                 f"time={self.time:.3f} s)"]
+        m = self.minimum
+        lines.append(f"  min S in [{float(m.lo):.17g}, {float(m.hi):.17g}]")
+        if self.x is not None:
+            lines.append("  best x: " + ", ".join(f"{n}={v:.12g}"
+                                                  for n, v in zip(self.params, self.x)))
+        hull = self.hull
+        lines.append(f"  {len(self.minimizers)} minimiser box(es)"
+                     + ("" if hull is None else ", hull: " + ", ".join(
+                         f"{n} in [{lo:.12g}, {hi:.12g}]"
+                         for n, (lo, hi) in zip(self.params, hull))))
+        return "\n".join(lines)
+
+
+# --- rigorous pieces ----------------------------------------------------------------------
+def _tree_sum(x: iv.IntervalArray) -> iv.IntervalArray:
+    """Rigorous sum over the last axis by pairwise ``iv.add`` (each addition is rounded
+    outward, so the result encloses the exact sum of any reals chosen in the operands);
+    an empty term gives an empty sum."""
+    while x.shape[-1] > 1:
+        if x.shape[-1] % 2:
+            pad = iv.IntervalArray._make(np.zeros(x.shape[:-1] + (1,)),
+                                         np.zeros(x.shape[:-1] + (1,)))
+            x = iv.concatenate([x, pad], axis=-1)
+        x = iv.add(x[..., 0::2], x[..., 1::2])
+    return x[..., 0]
+
+
+def _full(a, shape) -> iv.IntervalArray:
+    a = iv.as_interval(a)
+    return iv.IntervalArray._make(np.broadcast_to(a.lo, shape).copy(),
+                                  np.broadcast_to(a.hi, shape).copy())
+
+
+class _Objective:
+    """S over boxes, vectorized over boxes x measurements."""
+
+    def __init__(self, model, data: Data):
+        if model.n_outputs != 1:
+            raise ValueError("global_lsq needs a scalar model (one output per measurement)")
+        if data.y is None:
+            raise ValueError("global_lsq needs point measurements: Data(inputs, y=..., error=...)")
+        self.model = model
+        self.graph = model.graph
+        self.params = model.params
+        self.inputs = data.inputs
+        self.y = np.asarray(data.y, dtype=float)
+        self.N = self.y.size
+        self.y_iv = iv.IntervalArray(self.y.reshape(1, -1))
+        self.point_inputs = {k: (v.mid if isinstance(v, iv.IntervalArray) else np.asarray(v))
+                             for k, v in data.inputs.items()}
+
+    def boxes(self, lo: np.ndarray, hi: np.ndarray) -> dict:
+        """For B boxes (lo, hi of shape (B, n)): lower bound of S (B,), an upper bound of S
+        at the midpoint (inf where not proven), the midpoints, the interval gradient of S
+        as (lo, hi) (B, n) (None where the mean value theorem does not apply), and whether
+        S is defined somewhere in each box."""
+        B, n = lo.shape
+        shape = (B, self.N)
+        leaves = self.model.box_leaves(iv.IntervalArray(lo, hi), self.inputs)
+        with np.errstate(all="ignore"):
+            mv = ev.mean_value(self.graph, leaves, self.params)
+            k = self.graph.outputs[0]
+            natural = _full(mv.box_values[k], shape)
+            valid = np.broadcast_to(mv.valid, shape)
+            centred = mv.f_c[0]
+            jac = mv.jac[0]
+            for w, d in zip(self.params, jac):
+                if d is not None:
+                    centred = centred + d * (mv.boxes[w] - mv.mids[w])
+            centred = _full(centred, shape)
+            # the centred form only where the mean value theorem applies
+            comb = iv.intersect(natural, iv.IntervalArray._make(
+                np.where(valid, centred.lo, -np.inf), np.where(valid, centred.hi, np.inf)))
+            r = iv.sub(self.y_iv, comb)                     # residual enclosures (B, N)
+            s_box = _tree_sum(iv.sqr(r))
+            defined = ~np.any(natural.is_empty, axis=1) & ~s_box.is_empty
+            lb = np.where(defined, s_box.lo, np.inf)
+            all_valid = valid.all(axis=1) & defined
+            # S at the midpoints: f_c is a rigorous point-interval evaluation at mids
+            r_c = iv.sub(self.y_iv, _full(mv.f_c[0], shape))
+            s_c = _tree_sum(iv.sqr(r_c))
+            ok_c = all_valid & ~s_c.is_empty & np.isfinite(s_c.hi)
+            ub = np.where(ok_c, s_c.hi, np.inf)
+            # interval gradient of S / (-2): sum_k r_k J_kj
+            g_lo = np.full((B, n), -np.inf)
+            g_hi = np.full((B, n), np.inf)
+            for j, d in enumerate(jac):
+                if d is None:
+                    g_lo[:, j] = g_hi[:, j] = 0.0
+                    continue
+                g = _tree_sum(iv.mul(r, _full(d, shape)))
+                good = all_valid & ~g.is_empty
+                g_lo[:, j] = np.where(good, g.lo, -np.inf)
+                g_hi[:, j] = np.where(good, g.hi, np.inf)
+        mids = np.stack([np.broadcast_to(mv.mids[w], (B, 1))[:, 0] for w in self.params],
+                        axis=1)
+        return {"lb": lb, "ub": ub, "mid": mids, "g_lo": g_lo, "g_hi": g_hi,
+                "defined": defined, "valid": all_valid}
+
+    def at_point(self, x: np.ndarray) -> float:
+        """A rigorous upper bound of S(x) (inf where x is not proven inside the domain)."""
+        x = np.asarray(x, dtype=float).reshape(1, -1)
+        return float(self.boxes(x, x)["ub"][0])
+
+    # point arithmetic for the local solver
+    def residual(self, p: np.ndarray) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            value, _ = self.model.gradient(**self.point_inputs,
+                                           **dict(zip(self.params, p)))
+        r = self.y - np.broadcast_to(value, self.y.shape)
+        return np.where(np.isfinite(r), r, 1e150)
+
+    def jacobian(self, p: np.ndarray) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            _, jac = self.model.gradient(**self.point_inputs, **dict(zip(self.params, p)))
+        J = -np.broadcast_to(jac, (self.N, len(self.params)))
+        return np.where(np.isfinite(J), J, 0.0)
+
+
+def _local(obj: _Objective, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """LM from x0; the end point clipped into the initial box, or None on failure."""
+    from scipy.optimize import least_squares
+    method = "lm" if obj.N >= len(x0) else "trf"
+    try:
+        with np.errstate(all="ignore"):
+            sol = least_squares(obj.residual, x0, jac=obj.jacobian, method=method,
+                                xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    except (ValueError, np.linalg.LinAlgError, FloatingPointError):
+        return None
+    x = np.clip(sol.x, lo, hi)
+    return x if np.all(np.isfinite(x)) else None
+
+
+# --- the search -----------------------------------------------------------------------------
+def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int = 200_000,
+               callback: Callable | None = None, batch: int = 2048,
+               n_local: int = 3, max_local: int = 60) -> GlobalLSQResult:
+    """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``.
+
+    ``model``: a scalar :class:`boundfit.Model`; ``data``: :class:`boundfit.Data` with point
+    measurements y; ``box``: parameter name -> (lo, hi), finite, one entry per parameter.
+    ``tol``: a box is final when its widths are below ``tol`` times the initial box's, and
+    the search stops when best upper bound - smallest lower bound <= tol * |best upper bound|.
+    ``max_boxes``: budget of box evaluations. ``callback(state)``: called once per iteration
+    with a dict (iteration, n_boxes, n_live, lower, upper, x); a true return value stops the
+    search. ``batch``: boxes evaluated per vectorized pass; ``n_local``: LM runs per
+    iteration (from the midpoints of the boxes with the smallest lower bounds that contain no
+    earlier LM end point); ``max_local``: LM runs in all.
+    """
+    t0 = time.perf_counter()
+    params = model.params
+    unknown = set(box) - set(params)
+    if unknown:
+        raise ValueError(f"box names unknown parameters {sorted(unknown)}; the model's "
+                         f"parameters are {list(params)}")
+    missing = [p for p in params if p not in box]
+    if missing:
+        raise ValueError(f"box has no range for {missing}")
+    B0 = np.array([[float(box[p][0]), float(box[p][1])] for p in params])
+    if not np.all(np.isfinite(B0)) or np.any(B0[:, 0] > B0[:, 1]):
+        raise ValueError(f"box must have finite ranges lo <= hi, got {box}")
+    if not tol > 0:
+        raise ValueError("tol must be positive")
+    obj = _Objective(model, data)
+    n = len(params)
+    lo0, hi0 = B0[:, 0], B0[:, 1]
+    scale = np.where(hi0 > lo0, hi0 - lo0, 1.0)
+
+    best_ub, best_x = math.inf, None
+    local_ends: list = []
+    n_boxes = n_iter = n_loc = 0
+    # live boxes: (lo, hi, lb) to evaluate; finished: boxes below tol with their lb
+    f_lo, f_hi, f_lb = lo0[None].copy(), hi0[None].copy(), np.array([-np.inf])
+    d_lo, d_hi, d_lb = np.empty((0, n)), np.empty((0, n)), np.empty(0)
+    status = "complete"
+
+    def offer(x, value):
+        nonlocal best_ub, best_x
+        if value < best_ub:
+            best_ub, best_x = float(value), np.array(x, dtype=float)
+
+    while f_lo.shape[0]:
+        n_iter += 1
+        if n_boxes >= max_boxes:
+            status = "budget_exhausted"
+            break
+        order = np.argsort(f_lb, kind="stable")
+        take = order[:min(batch, max_boxes - n_boxes)]
+        rest = order[take.size:]
+        lo, hi = f_lo[take], f_hi[take]
+        f_lo, f_hi, f_lb = f_lo[rest], f_hi[rest], f_lb[rest]
+        res = obj.boxes(lo, hi)
+        n_boxes += lo.shape[0]
+        lb = res["lb"]
+        # upper bounds at the midpoints
+        i = int(np.argmin(res["ub"]))
+        if np.isfinite(res["ub"][i]):
+            offer(res["mid"][i], res["ub"][i])
+        # local runs from the most promising boxes
+        if n_loc < max_local:
+            started = 0
+            for b in np.argsort(lb, kind="stable"):
+                if started >= n_local or n_loc >= max_local or not np.isfinite(lb[b]):
+                    break
+                if not np.isfinite(res["ub"][b]):     # start only where S is proven defined
+                    continue
+                # a box near an earlier end point lies in an explored basin, unless its
+                # midpoint already beats the best point (correctness never depends on this)
+                reach = max(2.0 * float(((hi[b] - lo[b]) / scale).max()), 0.01)
+                if res["ub"][b] >= best_ub and any(
+                        np.max(np.abs(res["mid"][b] - e) / scale) <= reach for e in local_ends):
+                    continue
+                n_loc += 1
+                started += 1
+                x = _local(obj, res["mid"][b], lo0, hi0)
+                if x is None:
+                    continue
+                local_ends.append(x)
+                offer(x, obj.at_point(x))
+        keep = (lb <= best_ub) & res["defined"]
+        # monotonicity: where dS/dp_j = -2 g_j excludes 0, minimisers only on the face of
+        # the initial box that S decreases towards; elsewhere in the box, none.
+        g_lo, g_hi = res["g_lo"], res["g_hi"]
+        dec_up = g_lo > 0          # dS/dp_j < 0: S decreases as p_j grows -> upper face
+        dec_down = g_hi < 0        # dS/dp_j > 0 -> lower face
+        at_hi = hi >= hi0
+        at_lo = lo <= lo0
+        keep &= ~np.any((dec_up & ~at_hi) | (dec_down & ~at_lo), axis=1)
+        lo = np.where(dec_up, hi0, lo)
+        hi = np.where(dec_down, lo0, hi)
+        lo, hi, lb = lo[keep], hi[keep], lb[keep]
+        # final boxes, and bisection of the others along the widest scaled dimension
+        sw = (hi - lo) / scale
+        done = sw.max(axis=1, initial=0.0) <= tol
+        d_lo = np.concatenate([d_lo, lo[done]])
+        d_hi = np.concatenate([d_hi, hi[done]])
+        d_lb = np.concatenate([d_lb, lb[done]])
+        lo, hi, lb, sw = lo[~done], hi[~done], lb[~done], sw[~done]
+        j = np.argmax(sw, axis=1)
+        rows = np.arange(lo.shape[0])
+        m = 0.5 * (lo[rows, j] + hi[rows, j])
+        m = np.clip(m, lo[rows, j], hi[rows, j])
+        left_hi, right_lo = hi.copy(), lo.copy()
+        left_hi[rows, j] = m
+        right_lo[rows, j] = m
+        f_lo = np.concatenate([f_lo, lo, right_lo])
+        f_hi = np.concatenate([f_hi, left_hi, hi])
+        f_lb = np.concatenate([f_lb, lb, lb])
+        # prune everything against the best upper bound
+        k = f_lb <= best_ub
+        f_lo, f_hi, f_lb = f_lo[k], f_hi[k], f_lb[k]
+        k = d_lb <= best_ub
+        d_lo, d_hi, d_lb = d_lo[k], d_hi[k], d_lb[k]
+        low = min(f_lb.min(initial=np.inf), d_lb.min(initial=np.inf))
+        if callback is not None and callback({"iteration": n_iter, "n_boxes": n_boxes,
+                                              "n_live": f_lo.shape[0] + d_lo.shape[0],
+                                              "lower": low, "upper": best_ub,
+                                              "x": best_x}):
+            status = "stopped"
+            break
+        if np.isfinite(best_ub) and best_ub - low <= tol * abs(best_ub):
+            break
+    all_lo = np.concatenate([f_lo, d_lo])
+    all_hi = np.concatenate([f_hi, d_hi])
+    all_lb = np.concatenate([f_lb, d_lb])
+    if all_lo.shape[0] == 0:
+        minimum = iv.empty(())
+        status = "empty"
+    else:
+        minimum = iv.IntervalArray(np.float64(max(0.0, float(all_lb.min()))),
+                                   np.float64(best_ub))
+    minimizers = [np.stack([a, b], axis=1) for a, b in zip(all_lo, all_hi)]
+    return GlobalLSQResult(minimum=minimum, minimizers=minimizers, x=best_x, fx=best_ub,
+                           status=status, n_boxes=n_boxes, n_iter=n_iter, n_local=n_loc,
+                           time=time.perf_counter() - t0, params=params, box=B0)

@@ -1,0 +1,235 @@
+"""Writing the results of ``boundfit estimate``: summary.json, paving.npz, paving.png,
+residuals.png; every file atomically (temp file in the same folder, then rename)."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import platform
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import interval as iv
+from ..estimate.data import Data
+from ..expr.model import Model
+from ..interval.printing import format_bound
+from ..paving.result import FeasibleSet
+
+CHUNK = 4096     # boxes per eval_boxes call for the residual band
+
+
+def atomic_write(path: str | os.PathLike, payload: bytes | str) -> Path:
+    """Write through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    data = payload.encode("utf-8") if isinstance(payload, str) else payload
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def versions() -> dict[str, str]:
+    import matplotlib
+    import scipy
+    from .. import __version__
+    return {"boundfit": __version__, "python": platform.python_version(),
+            "numpy": np.__version__, "scipy": scipy.__version__,
+            "matplotlib": matplotlib.__version__}
+
+
+def band(model: Model, data: Data, res: FeasibleSet) -> tuple[np.ndarray, np.ndarray] | None:
+    """Per measurement, the hull of the model outputs over the outer boxes (None if empty)."""
+    outer = res.outer
+    if outer.shape[0] == 0:
+        return None
+    lo = np.full(data.n, np.inf)
+    hi = np.full(data.n, -np.inf)
+    for start in range(0, outer.shape[0], CHUNK):
+        y = model.eval_boxes(outer[start:start + CHUNK], data.inputs, form="natural")
+        with np.errstate(invalid="ignore"):
+            lo = np.fmin(lo, np.nanmin(np.where(np.isnan(y.lo), np.inf, y.lo), axis=0))
+            hi = np.fmax(hi, np.nanmax(np.where(np.isnan(y.hi), -np.inf, y.hi), axis=0))
+    return lo, hi
+
+
+def summary(res: FeasibleSet, problem: dict, data: Data, seconds: float,
+            band_lohi: tuple[np.ndarray, np.ndarray] | None, argv: list[str]) -> dict:
+    hull = res.hull()
+    vol = res.volume()
+    box_vol = float(np.prod(res.box[:, 1] - res.box[:, 0]))
+    if res.is_empty:
+        message = ("EMPTY: no parameter in the given ranges is consistent with the data "
+                   "(proved); check the model, the error bounds and the ranges, or allow "
+                   "outliers (--outliers)")
+    elif res.status == "budget_exhausted":
+        message = ("the box budget (--max-boxes) was reached: the hull and the outer "
+                   "approximation are still guaranteed, but coarser than eps")
+    else:
+        message = "complete: every box is proved inside, or undecided and no wider than eps"
+    out = {
+        "status": res.status, "empty": bool(res.is_empty), "message": message,
+        "params": list(res.params),
+        "hull": {p: (None if h is None else [h[0], h[1]]) for p, h in hull.items()},
+        "volume": dict(vol, box=box_vol),
+        "boxes": {"inner": int(res.inner.shape[0]), "boundary": int(res.boundary.shape[0]),
+                  "outer": int(res.n_boxes)},
+        "n_measurements": int(data.n),
+        "inconsistent_measurements": None,
+        "timing": {"paving_s": res.time, "total_s": seconds},
+        "versions": versions(),
+        "problem": problem,
+        "model_text": res.meta.get("model"),
+        "command": argv,
+        "files": ["summary.json", "paving.npz", "paving.png", "residuals.png"],
+    }
+    if band_lohi is not None:
+        lo, hi = band_lohi
+        miss = (hi < data.y_lo) | (lo > data.y_hi)
+        out["inconsistent_measurements"] = [int(k) for k in np.flatnonzero(miss)]
+    return out
+
+
+def table(s: dict) -> str:
+    """The human-readable result for stdout."""
+    p = s["problem"]
+    lines = [f"boundfit estimate: {s['n_measurements']} measurements, "
+             f"{len(s['params'])} parameter{'s' if len(s['params']) != 1 else ''}, "
+             f"eps {p['eps']:g}, outliers {p['outliers']}"]
+    lines.append(f"status: {s['status']} in {s['timing']['paving_s']:.2f} s "
+                 f"({s['boxes']['inner']} inner + {s['boxes']['boundary']} boundary boxes)")
+    if s["empty"]:
+        lines.append(s["message"])
+        return "\n".join(lines)
+    w = max(9, *(len(n) for n in s["params"]))
+    lines.append(f"{'parameter':<{w}}  {'lower bound':>22}  {'upper bound':>22}  "
+                 f"{'width':>10}")
+    for name in s["params"]:
+        lo, hi = s["hull"][name]
+        lines.append(f"{name:<{w}}  {format_bound(lo):>22}  {format_bound(hi):>22}  "
+                     f"{hi - lo:>10.3g}")
+    v = s["volume"]
+    lines.append(f"volume: inner {v['inner']:.4g}, outer {v['outer']:.4g} "
+                 f"(of the search box {v['box']:.4g})")
+    if s["status"] != "complete":
+        lines.append("note: " + s["message"])
+    return "\n".join(lines)
+
+
+def _png(fig) -> bytes:
+    import matplotlib.pyplot as plt
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def paving_png(res: FeasibleSet) -> bytes:
+    """The paving: one panel for n = 2, a line for n = 1, a pairs plot for n > 2."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = len(res.params)
+    if res.is_empty:
+        fig, ax = plt.subplots(figsize=(5, 3))
+        ax.text(0.5, 0.5, "feasible set: EMPTY (proved)", ha="center", va="center")
+        ax.set_axis_off()
+        return _png(fig)
+    if n == 1:
+        fig, ax = plt.subplots(figsize=(7, 2.2))
+        for boxes, color in ((res.boundary, "#f2c200"), (res.inner, "#2ca02c")):
+            for b in boxes:
+                ax.axvspan(b[0, 0], b[0, 1], color=color, lw=0)
+        ax.set_xlabel(res.params[0])
+        ax.set_yticks([])
+        lo, hi = res.hull()[res.params[0]]
+        pad = 0.1 * (hi - lo) or 1e-9
+        ax.set_xlim(lo - pad, hi + pad)
+        ax.set_title("feasible set: inner (green), boundary (yellow)")
+        return _png(fig)
+    if n == 2:
+        fig, ax = plt.subplots(figsize=(6, 5))
+        res.plot(ax)
+        ax.set_title("feasible set")
+        return _png(fig)
+    fig, axes = plt.subplots(n - 1, n - 1, figsize=(3.2 * (n - 1), 3.0 * (n - 1)),
+                             squeeze=False)
+    for i in range(1, n):
+        for j in range(n - 1):
+            ax = axes[i - 1, j]
+            if j >= i:
+                ax.set_axis_off()
+                continue
+            res.plot(ax, dims=(res.params[j], res.params[i]))
+            if ax.get_legend() is not None and not (i == 1 and j == 0):
+                ax.get_legend().remove()
+    fig.suptitle("feasible set: 2-D projections")
+    return _png(fig)
+
+
+def residuals_png(data: Data, band_lohi, inputs: tuple[str, ...],
+                  ylabel: str = "output") -> bytes:
+    """The measurement intervals and the band of model outputs over the feasible set."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    if len(inputs) == 1:
+        x = data.inputs[inputs[0]]
+        x = x.mid if isinstance(x, iv.IntervalArray) else np.asarray(x)
+        xlabel = inputs[0]
+    else:
+        x = np.arange(data.n)
+        xlabel = "measurement"
+    order = np.argsort(x, kind="stable")
+    fig, ax = plt.subplots(figsize=(7, 4))
+    mid = 0.5 * (data.y_lo + data.y_hi)
+    ax.errorbar(x[order], mid[order], yerr=[(mid - data.y_lo)[order], (data.y_hi - mid)[order]],
+                fmt="none", ecolor="k", elinewidth=1, capsize=2, label="measurement bounds")
+    if band_lohi is not None:
+        lo, hi = band_lohi
+        ax.fill_between(x[order], lo[order], hi[order], color="#2ca02c", alpha=0.35,
+                        step=None, label="model over the feasible set")
+        ax.set_title("data and the band of model outputs over the feasible set")
+    else:
+        ax.set_title("data (the feasible set is empty: no band)")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(loc="best")
+    return _png(fig)
+
+
+def write_all(out: Path, files: dict[str, bytes | str], res: FeasibleSet) -> list[Path]:
+    """Create ``out`` and write every file (each atomically) plus paving.npz."""
+    out.mkdir(parents=True, exist_ok=True)
+    written = [atomic_write(out / name, payload) for name, payload in files.items()]
+    res.save(out / "paving.npz")
+    return written + [out / "paving.npz"]
+
+
+def to_json(obj: Any) -> str:
+    return json.dumps(obj, indent=2, default=_default) + "\n"
+
+
+def _default(o: Any):
+    if isinstance(o, Path):
+        return str(o)
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return float(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, tuple):
+        return list(o)
+    raise TypeError(f"not JSON-able: {type(o).__name__}")

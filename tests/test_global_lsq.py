@@ -1,0 +1,242 @@
+"""global_lsq: guaranteed global least squares by interval branch and bound."""
+
+import numpy as np
+import pytest
+from scipy.optimize import least_squares
+
+from boundfit import Data, cos, exp, model, sin, sqrt
+from boundfit.estimate.global_lsq import GlobalLSQResult, global_lsq
+
+
+@model(inputs=["t"], params=["p"])
+def wave(t, p):
+    return sin(p * t)
+
+
+@model(inputs=["t"], params=["p"])
+def quartic(t, p):
+    return ((p**2 - 4)**2 + 0.5 * p) * t
+
+
+@model(inputs=["t"], params=["p"])
+def square(t, p):
+    return p**2 * t
+
+
+@model(inputs=["t"], params=["a", "b"])
+def decay(t, a, b):
+    return a * exp(-b * t)
+
+
+@model(inputs=["theta"], params=["L1", "L2"])
+def x_c(theta, L1, L2):
+    return L1 * cos(theta) + sqrt(L2**2 - (L1 * sin(theta))**2)
+
+
+def point_S(m, data, p):
+    """S(p) in floats (nan where the model is undefined)."""
+    with np.errstate(all="ignore"):
+        v = m(**data.inputs, **dict(zip(m.params, np.atleast_1d(p))))
+    return float(np.sum((data.y - v) ** 2))
+
+
+def brute_force(m, data, box, n=400, refine=5):
+    """Dense grid over the box, the best grid points refined by LM, clipped to the box."""
+    names = m.params
+    axes = [np.linspace(*box[k], n if len(names) == 1 else int(np.sqrt(n) * 4))
+            for k in names]
+    grid = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+    S = np.array([point_S(m, data, p) for p in grid])
+    S = np.where(np.isfinite(S), S, np.inf)
+    lo = np.array([box[k][0] for k in names])
+    hi = np.array([box[k][1] for k in names])
+    best_p, best_S = grid[np.argmin(S)], S.min()
+    for i in np.argsort(S)[:refine]:
+        def r(p):
+            with np.errstate(all="ignore"):
+                v = m(**data.inputs, **dict(zip(names, p)))
+            out = data.y - v
+            return np.where(np.isfinite(out), out, 1e10)
+        x = np.clip(least_squares(r, grid[i], method="lm", xtol=1e-15, ftol=1e-15,
+                                  gtol=1e-15).x, lo, hi)
+        s = point_S(m, data, x)
+        if np.isfinite(s) and s < best_S:
+            best_p, best_S = x, s
+    return best_p, best_S
+
+
+def near_a_box(res, p, slack=1e-9):
+    scale = res.box[:, 1] - res.box[:, 0]
+    return any(np.all((b[:, 0] - slack * scale <= p) & (p <= b[:, 1] + slack * scale))
+               for b in res.minimizers)
+
+
+def check_enclosure(m, data, box, **kw):
+    res = global_lsq(m, data, box, **kw)
+    p, s = brute_force(m, data, box)
+    assert res.status == "complete", res
+    assert near_a_box(res, p), (p, res)
+    lo, hi = float(res.minimum.lo), float(res.minimum.hi)
+    assert lo <= s and s <= hi * (1 + 1e-9) + 1e-300, (s, res)
+    assert lo <= res.fx <= hi
+    assert res.contains(res.x) or near_a_box(res, res.x)
+    return res, p, s
+
+
+def data_wave():
+    t = np.linspace(0, 2, 15)
+    y = np.sin(2.5 * t) + np.random.default_rng(1).normal(0, 0.02, t.size)
+    return Data(inputs={"t": t}, y=y, error=0.1)
+
+
+def data_quartic():
+    t = np.linspace(0.1, 1, 12)
+    q = lambda p: (p**2 - 4)**2 + 0.5 * p  # noqa: E731
+    P = np.linspace(-3, 3, 200001)
+    y = q(P[np.argmin(q(P))]) * t + np.random.default_rng(2).normal(0, 0.01, t.size)
+    return Data(inputs={"t": t}, y=y, error=0.1)
+
+
+# --- proven enclosure against brute force --------------------------------------------------
+def test_wave_enclosure_and_local_minimum_rejected():
+    data = data_wave()
+    res, p, s = check_enclosure(wave, data, {"p": (0, 8)})
+    assert abs(res.x[0] - 2.5) < 0.05
+    # the second local minimum near p = 6.2 is rejected: no minimiser box near it
+    assert all(b[0, 1] < 3 for b in res.minimizers)
+    # LM from a far start lands in the local minimum
+    far = least_squares(lambda q: data.y - np.sin(q * data.inputs["t"]), [5.0], method="lm")
+    assert abs(far.x[0] - 6.2) < 0.05
+    assert 2 * far.cost > 1000 * float(res.minimum.hi)
+
+
+def test_quartic_enclosure_and_local_minimum_rejected():
+    data = data_quartic()
+    res, p, s = check_enclosure(quartic, data, {"p": (-3, 3)})
+    assert res.x[0] < 0                       # global minimum near p = -2
+    assert all(b[0, 1] < 0 for b in res.minimizers)
+    far = least_squares(lambda q: data.y - ((q**2 - 4)**2 + 0.5 * q) * data.inputs["t"],
+                        [3.0], method="lm")
+    assert far.x[0] > 1.5                     # the local minimum near p = +2
+    assert point_S(quartic, data, far.x) > 10 * float(res.minimum.hi)
+
+
+def test_decay_two_parameters():
+    t = np.linspace(0, 3, 20)
+    y = 2.0 * np.exp(-1.3 * t) + np.random.default_rng(3).normal(0, 0.01, t.size)
+    data = Data(inputs={"t": t}, y=y, error=0.1)
+    res, p, s = check_enclosure(decay, data, {"a": (0, 5), "b": (0, 4)})
+    assert np.allclose(res.x, [2.0, 1.3], atol=0.05)
+
+
+def test_slider_crank_small_enclosure():
+    theta = np.linspace(0, 2 * np.pi, 10, endpoint=False)
+    y = x_c(theta=theta, L1=2.0, L2=6.0) + np.random.default_rng(4).normal(0, 0.01, 10)
+    data = Data(inputs={"theta": theta}, y=y, error=0.1)
+    check_enclosure(x_c, data, {"L1": (0, 5), "L2": (0, 10)})
+
+
+def test_every_global_minimiser_enclosed():
+    """S(p) = sum (y - p^2 t)^2 has two global minimisers, +-sqrt(c): both are kept."""
+    t = np.linspace(0, 1, 8)
+    data = Data(inputs={"t": t}, y=2.25 * t, error=0.1)
+    res = global_lsq(square, data, {"p": (-3, 3)})
+    assert res.status == "complete"
+    assert near_a_box(res, np.array([1.5])) and near_a_box(res, np.array([-1.5]))
+    assert float(res.minimum.lo) == 0.0 or float(res.minimum.lo) <= 1e-20
+    assert all(abs(abs(b[0].mean()) - 1.5) < 1e-6 for b in res.minimizers)
+
+
+def test_minimum_on_the_boundary():
+    """On p in [3, 8] the minimum of the wave problem is at the face p = 3."""
+    data = data_wave()
+    res, p, s = check_enclosure(wave, data, {"p": (3, 8)})
+    assert near_a_box(res, np.array([3.0]))
+    assert abs(res.x[0] - 3.0) < 1e-6
+
+
+# --- slider crank from no guess -----------------------------------------------------------
+def test_slider_crank_from_no_guess():
+    theta = np.linspace(0, 2 * np.pi, 30, endpoint=False)
+    y = x_c(theta=theta, L1=2.0, L2=6.0) + np.random.default_rng(0).normal(0, 0.01, 30)
+    data = Data(inputs={"theta": theta}, y=y, error=0.1)
+    res = global_lsq(x_c, data, {"L1": (0, 10), "L2": (0, 20)}, tol=1e-8)
+    assert res.status == "complete"
+    hull = res.hull
+    assert np.all(np.abs(hull - np.array([[2.0], [6.0]])) < 0.01)
+    assert np.all(hull[:, 1] - hull[:, 0] < 1e-6)
+    lo, hi = float(res.minimum.lo), float(res.minimum.hi)
+    assert 0 < lo <= hi and hi - lo < 1e-4 * hi
+    assert point_S(x_c, data, res.x) <= hi * (1 + 1e-12)
+    # LM from a far start where the mechanism does not assemble cannot even begin
+    with pytest.raises(ValueError):
+        least_squares(lambda p: data.y - x_c(theta=theta, L1=p[0], L2=p[1]), [9.0, 3.0],
+                      method="lm")
+    assert "complete" in repr(res) and "L1" in repr(res)
+
+
+# --- budget, callback, errors ---------------------------------------------------------------
+def test_budget_exhausted_still_encloses():
+    data = data_wave()
+    res = global_lsq(wave, data, {"p": (0, 8)}, max_boxes=6, batch=2)
+    assert res.status == "budget_exhausted"
+    p, s = brute_force(wave, data, {"p": (0, 8)})
+    assert near_a_box(res, p)
+    assert float(res.minimum.lo) <= s <= float(res.minimum.hi) * (1 + 1e-9)
+
+
+def test_callback_stops():
+    seen = []
+    res = global_lsq(wave, data_wave(), {"p": (0, 8)},
+                     callback=lambda st: seen.append(st) or st["iteration"] >= 3)
+    assert res.status == "stopped" and len(seen) == 3
+    assert seen[-1]["lower"] <= seen[-1]["upper"]
+
+
+def test_undefined_everywhere_is_empty():
+    theta = np.linspace(0.5, 1.5, 5)
+    data = Data(inputs={"theta": theta}, y=np.ones(5), error=0.1)
+    res = global_lsq(x_c, data, {"L1": (5, 6), "L2": (0.1, 1)})
+    assert res.status == "empty" and res.minimizers == [] and bool(res.minimum.is_empty)
+
+
+def test_bad_arguments():
+    data = data_wave()
+    with pytest.raises(ValueError, match="unknown"):
+        global_lsq(wave, data, {"p": (0, 1), "q": (0, 1)})
+    with pytest.raises(ValueError, match="no range"):
+        global_lsq(decay, data, {"a": (0, 1)})
+    with pytest.raises(ValueError, match="finite"):
+        global_lsq(wave, data, {"p": (0, np.inf)})
+    assert isinstance(global_lsq(wave, data, {"p": (2, 3)}), GlobalLSQResult)
+
+
+def test_box_bounds_contain_sampled_values():
+    """Lower bounds of S and of its gradient over random boxes hold at sampled points."""
+    from boundfit.estimate.global_lsq import _Objective
+    theta = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    y = x_c(theta=theta, L1=2.0, L2=6.0) + np.random.default_rng(5).normal(0, 0.05, 12)
+    data = Data(inputs={"theta": theta}, y=y, error=0.1)
+    obj = _Objective(x_c, data)
+    rng = np.random.default_rng(6)
+    c = rng.uniform([0.5, 3], [4, 9], (300, 2))
+    w = rng.uniform(0, 0.5, (300, 2))
+    lo, hi = c - w, c + w
+    res = obj.boxes(lo, hi)
+    for _ in range(5):
+        p = lo + (hi - lo) * rng.random(lo.shape)
+        with np.errstate(all="ignore"):
+            v, J = x_c.gradient(theta=theta[None], L1=p[:, :1], L2=p[:, 1:])
+        r = y[None] - v
+        S = np.sum(r**2, axis=1)
+        g = np.einsum("bk,bkj->bj", r, J)          # dS/dp / (-2)
+        ok = np.all(np.isfinite(r), axis=1)
+        assert np.all(res["lb"][ok] <= S[ok] * (1 + 1e-12))
+        assert np.all(~ok | ~res["defined"] | np.isfinite(res["lb"]))
+        good = res["valid"] & ok
+        assert np.all(res["g_lo"][good] <= g[good] + 1e-9)
+        assert np.all(g[good] <= res["g_hi"][good] + 1e-9)
+    S_mid = np.array([point_S(x_c, data, m) for m in res["mid"]])
+    fin = np.isfinite(res["ub"])
+    assert fin.sum() > 100
+    assert np.all(S_mid[fin] <= res["ub"][fin] * (1 + 1e-12))
