@@ -135,10 +135,26 @@ def test_three_parameters_pairs_plot(tmp_path, csv):
     assert (out / "paving.png").stat().st_size > 1000
 
 
-def test_global_lsq_not_available(tmp_path, csv):
+def test_global_lsq(tmp_path, csv):
     out = tmp_path / "o"
     proc = run(*base(csv, out, "--global-lsq"))
-    assert proc.returncode == 2 and "not available yet" in proc.stderr
+    s = check_ok(proc, out)
+    g = s["global_lsq"]
+    assert g["status"] == "complete" and g["minimum"][0] <= g["minimum"][1]
+    for name, truth in (("L1", 2.0), ("L2", 6.0)):
+        lo, hi = g["minimizers_hull"][name]
+        assert lo <= g["x"][name] + 1e-9 and g["x"][name] - 1e-9 <= hi
+        assert abs(g["x"][name] - truth) < 0.2          # noise 0.1 on 12 angles
+    assert "global least squares (complete)" in proc.stdout
+
+
+def test_global_lsq_needs_point_data(tmp_path):
+    out = tmp_path / "o"
+    data = _write(tmp_path, "i.csv", "theta,lo,hi\n0,7.9,8.1\n1,6.5,6.9\n2,4.9,5.3\n")
+    proc = run("--model", MODEL, "--data", data, "--input", "theta", "--lo-column", "lo",
+               "--hi-column", "hi", "--param", "L1=0:10", "--param", "L2=0:20",
+               "--global-lsq", "--out", out)
+    assert proc.returncode == 2 and "--global-lsq needs point measurements" in proc.stderr
     assert not out.exists()
 
 

@@ -113,14 +113,13 @@ def _estimate(args: argparse.Namespace) -> int:
         if args.global_lsq:
             values["global_lsq"] = True
         prob = pb.build_problem(values)
-        if prob.global_lsq:
-            return bad("--global-lsq is not available yet (global_lsq is not implemented "
-                       "in this version of boundfit); run without it for the guaranteed "
-                       "feasible set")
         model = pb.load_model(prob)
         data = pb.load_data(prob, model)
         if model.is_vector:
             return bad(f"the model has {model.n_outputs} outputs; estimate needs one")
+        if prob.global_lsq and data.y is None:
+            return bad("--global-lsq needs point measurements (--output with an error bound), "
+                       "not interval data (--lo-column/--hi-column)")
     except InputError as exc:
         return bad(str(exc))
     except (ValueError, TypeError) as exc:
@@ -140,6 +139,9 @@ def _estimate(args: argparse.Namespace) -> int:
         band = io_out.band(model, data, res)
         summary = io_out.summary(res, prob.echo(), data, 0.0, band,
                                  ["boundfit", "estimate"] + list(args.argv or []))
+        if prob.global_lsq:
+            from .estimate import global_lsq
+            summary["global_lsq"] = _global_lsq_summary(global_lsq(model, data, prob.params))
         files = {"paving.png": io_out.paving_png(res),
                  "residuals.png": io_out.residuals_png(
                      data, band, model.inputs,
@@ -155,6 +157,11 @@ def _estimate(args: argparse.Namespace) -> int:
             sys.stdout.write(text)
         else:
             print(io_out.table(summary))
+            if "global_lsq" in summary:
+                g = summary["global_lsq"]
+                print(f"global least squares ({g['status']}): min sum of squares in "
+                      f"[{g['minimum'][0]:.10g}, {g['minimum'][1]:.10g}] at "
+                      + ", ".join(f"{k} = {v:.10g}" for k, v in g["x"].items()))
             print(f"wrote {len(files) + 1} files to {prob.out}")
         return 0
     except KeyboardInterrupt:
@@ -166,6 +173,18 @@ def _estimate(args: argparse.Namespace) -> int:
         sys.stderr.write(f"boundfit estimate: internal error: {type(exc).__name__}: {exc} "
                          "(rerun with --debug for the traceback)\n")
         return 1
+
+
+def _global_lsq_summary(res) -> dict:
+    """The global least-squares result for summary.json."""
+    hull = res.hull                      # (n, 2), or None when nothing was found
+    return {"status": res.status,
+            "minimum": [float(res.minimum.lo), float(res.minimum.hi)],
+            "x": {p: float(v) for p, v in zip(res.params, res.x)} if res.x is not None else {},
+            "minimizers_hull": ({p: [float(lo), float(hi)] for p, (lo, hi) in
+                                 zip(res.params, hull)} if hull is not None else None),
+            "n_minimizer_boxes": len(res.minimizers), "n_boxes": res.n_boxes,
+            "time_s": res.time}
 
 
 class _Progress:
@@ -285,8 +304,8 @@ def _estimate_parser(sub) -> None:
                    "(default 0)")
     s.add_argument("--max-boxes", metavar="M", help="bound on the work (default 1000000)")
     s.add_argument("--global-lsq", action="store_true",
-                   help="also the global least-squares estimate (not available yet: "
-                        "exits with status 2)")
+                   help="also the guaranteed global least-squares minimum and its "
+                        "minimisers (point data only), in summary.json")
     o = est.add_argument_group("output")
     o.add_argument("--out", metavar="DIR", help="output folder (created; files replaced)")
     o.add_argument("--json", action="store_true", help="print summary.json on stdout")
