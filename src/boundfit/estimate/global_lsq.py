@@ -18,6 +18,8 @@ over a parameter box, and every point where it is reached, with no initial guess
   defined nowhere, and boxes where a component of the interval gradient
   dS/dp_j = -2 sum_k r_k df_k/dp_j excludes 0 (monotonicity: no minimiser there except on
   the face of the initial box the gradient points away from, to which the box is reduced);
+* contraction: with the best upper bound U, every minimiser has |y_k - f(t_k, p)| <= sqrt(U)
+  for all k, a bounded-error constraint the forward-backward contractor narrows boxes with;
 * bisection of the rest along the widest scaled dimension, many boxes at a time.
 
 Every discarded box is proven free of global minimisers, so the boxes left when the search
@@ -39,6 +41,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import interval as iv
+from ..contract.hc4 import contract
 from ..expr import evaluate as ev
 from .data import Data
 
@@ -223,6 +226,21 @@ def _local(obj: _Objective, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray):
 
 
 # --- the search -----------------------------------------------------------------------------
+def _residual_contraction(model, data: Data, lo, hi, lb, best_ub: float):
+    """Contract boxes with the first-order bound on the residuals.
+
+    A global minimiser p has S(p) <= best_ub, so every residual |y_k - f(t_k, p)| is at most
+    sqrt(best_ub): a bounded-error constraint on f, which the forward-backward contractor
+    narrows boxes against. What it cuts holds no global minimiser; lb stays a lower bound.
+    """
+    radius = float(iv.sqrt(iv.interval(best_ub)).hi)
+    target = iv.IntervalArray(data.y) + iv.interval(-radius, radius)
+    res = contract(model, iv.IntervalArray(lo, hi), data.inputs, target.lo, target.hi,
+                   max_iter=2)
+    alive = ~res.infeasible
+    return res.boxes.lo[alive], res.boxes.hi[alive], lb[alive]
+
+
 def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int = 200_000,
                callback: Callable | None = None, batch: int = 2048,
                n_local: int = 3, max_local: int = 60) -> GlobalLSQResult:
@@ -320,6 +338,8 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
         lo = np.where(dec_up, hi0, lo)
         hi = np.where(dec_down, lo0, hi)
         lo, hi, lb = lo[keep], hi[keep], lb[keep]
+        if np.isfinite(best_ub) and lo.shape[0]:
+            lo, hi, lb = _residual_contraction(model, data, lo, hi, lb, best_ub)
         # final boxes, and bisection of the others along the widest scaled dimension
         sw = (hi - lo) / scale
         done = sw.max(axis=1, initial=0.0) <= tol
