@@ -80,7 +80,6 @@ def _fail(args, message: str) -> int:
 
 
 def _estimate(args: argparse.Namespace) -> int:
-    import json
     import time
 
     from .io import problem as pb

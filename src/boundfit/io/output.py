@@ -5,39 +5,20 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import platform
-import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import interval as iv
+from ..files import atomic_write
 from ..estimate.data import Data
 from ..expr.model import Model
 from ..interval.printing import format_bound
 from ..paving.result import FeasibleSet
 
 CHUNK = 4096     # boxes per eval_boxes call for the residual band
-
-
-def atomic_write(path: str | os.PathLike, payload: bytes | str) -> Path:
-    """Write through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    data = payload.encode("utf-8") if isinstance(payload, str) else payload
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def versions() -> dict[str, str]:

@@ -27,7 +27,6 @@ import hashlib
 import importlib.util
 import math
 import numbers
-import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import Any, Sequence
@@ -13,15 +12,10 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from ..files import atomic_file
 from ..interval.printing import format_bound
 
 FORMAT_VERSION = 1
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 class FeasibleSet:
@@ -102,18 +96,9 @@ class FeasibleSet:
                     time=self.time, format_version=FORMAT_VERSION)
         from .. import __version__
         meta["boundfit_version"] = __version__
-        fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".",
-                                   prefix=path.name + ".", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez_compressed(f, inner=self.inner, boundary=self.boundary, box=self.box,
-                                    meta=np.array(json.dumps(meta)))
-            os.chmod(tmp, 0o666 & ~_umask())          # mkstemp makes it 0600
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        with atomic_file(path) as f:
+            np.savez_compressed(f, inner=self.inner, boundary=self.boundary, box=self.box,
+                                meta=np.array(json.dumps(meta)))
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "FeasibleSet":
