@@ -47,8 +47,6 @@ from .data import Data
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
 
-STATUSES = ("complete", "budget_exhausted", "stopped", "empty")
-
 
 @dataclass
 class GlobalLSQResult:

@@ -32,14 +32,6 @@ class TracingError(TypeError):
     """The model function used something that an expression graph cannot hold."""
 
 
-#: arity of every primitive ("pown" carries its integer exponent as ``attr``)
-PRIMITIVES = {
-    "add": 2, "sub": 2, "mul": 2, "div": 2, "pow": 2,
-    "neg": 1, "sqr": 1, "sqrt": 1, "exp": 1, "log": 1, "sin": 1, "cos": 1, "tan": 1,
-    "atan": 1, "abs": 1, "pown": 1,
-}
-
-
 @dataclass(frozen=True)
 class Node:
     """One vertex of the graph: an operation on earlier vertices (by index)."""

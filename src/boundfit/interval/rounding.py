@@ -50,7 +50,6 @@ INF = float("inf")
 TINY = 2.0**-960            # below this a product's error term may underflow
 HUGE = 2.0**995             # above this Veltkamp's split overflows
 PRODUCT_MAX = 2.0**1020     # above this a partial product of Dekker's algorithm may overflow
-SMALLEST_NORMAL = 2.0**-1022
 LIBM_ULPS = 2               # widening of libm results, each side
 _PHI = 2.0**-53 * (1.0 + 2.0**-52)
 _SPLIT = 134217729.0         # 2**27 + 1
@@ -192,10 +191,6 @@ def add_down(a, b):
 
 def sub_up(a, b):
     return add_up(a, -b)
-
-
-def sub_down(a, b):
-    return add_down(a, -b)
 
 
 def mul_up(a, b):

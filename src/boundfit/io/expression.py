@@ -218,9 +218,3 @@ def parse_model(text: str, inputs: Sequence[str], params: Sequence[str],
         return Model(func, inputs, params)
     except RecursionError:
         raise ExpressionError("the model expression is nested too deeply") from None
-
-
-def used_names(text: str) -> set[str]:
-    """The variable names a (syntactically valid) expression refers to."""
-    tree = ast.parse(text.strip(), mode="eval")
-    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - set(FUNCTIONS)

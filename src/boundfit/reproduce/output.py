@@ -10,7 +10,7 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any, Iterable, Sequence, TextIO
+from typing import Any, Sequence, TextIO
 
 import numpy as np
 
@@ -148,10 +148,4 @@ class Progress:
     def note(self, text: str) -> None:
         self._say("    " + text)
 
-    @property
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.t0
 
-
-def relpaths(paths: Iterable[Path], root: Path) -> list[str]:
-    return sorted(str(Path(p).relative_to(root)) for p in paths)

@@ -154,10 +154,6 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True) -
     return summary
 
 
-def _f(x):
-    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
-
-
 def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -> dict:
     mech = sc.mechanism
     claims = []
@@ -205,10 +201,6 @@ def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -
         "initial_guess": ig["summary"],
         "mse": mse["rows"],
     }
-
-
-def _claim(ok, text_bad):
-    return "yes" if ok else f"**no** ({text_bad})"
 
 
 def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
