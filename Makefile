@@ -23,6 +23,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_interval.py
 	$(PY) benchmarks/bench_model.py
 	$(PY) benchmarks/bench_vs_codac.py
+	$(PY) benchmarks/bench_global.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis
