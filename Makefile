@@ -6,9 +6,11 @@ STAMP := $(VENV)/.installed-test
 
 .PHONY: demo test bench clean
 
-$(STAMP): pyproject.toml
+# Reinstalled when the project or the C kernels change (the old build is removed first).
+$(STAMP): pyproject.toml src/boundfit/interval/_accel.c
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
+	rm -f src/boundfit/interval/_accel*.so
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
