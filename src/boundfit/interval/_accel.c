@@ -127,11 +127,10 @@ static inline double div_down(double a, double b)
 /* s = fl(sqrt(a)) and err with the sign of sqrt(a) - s; tiny or huge a scaled exactly */
 static inline double sqrt_rem(double a, double *err)
 {
-    int tiny = a < TINY, huge = (a > 0x1p1000) & (a < INFINITY);
-    double scaled = a * pick(tiny, 0x1p200, pick(huge, 0x1p-200, 1.0));
+    double scaled = a * pick(a < TINY, 0x1p200, pick(a > 0x1p1000, 0x1p-200, 1.0));
     double s = sqrt(scaled), e, p = two_prod(s, s, &e);
-    *err = pick(a == 0 || a == INFINITY, 0.0, (scaled - p) - e);
-    return s * pick(tiny, 0x1p-100, pick(huge, 0x1p100, 1.0));
+    *err = pick(a == 0, 0.0, pick(a == INFINITY, 0.0, (scaled - p) - e));
+    return s * pick(a < TINY, 0x1p-100, pick(a > 0x1p1000, 0x1p100, 1.0));
 }
 
 /* ---- interval kernels (one element) ---------------------------------------------- */
