@@ -34,6 +34,7 @@ import time
 import numpy as np
 
 from boundfit import interval as iv
+from benchtables import fmt_ratio, print_table
 
 
 def _source_fingerprint() -> str:
@@ -231,27 +232,6 @@ def fmt_ns(v):
     if v is None:
         return "n/a"
     return f"{v:.0f}" if v >= 100 else f"{v:.2f}"
-
-
-def fmt_ratio(v):
-    if v is None:
-        return "n/a"
-    return f"{v:.0f}x" if v >= 100 else f"{v:.1f}x" if v >= 10 else f"{v:.2f}x"
-
-
-def print_table(headers, rows, markdown):
-    if markdown:
-        print("| " + " | ".join(headers) + " |")
-        print("|" + "|".join("---" if i == 0 else "---:" for i in range(len(headers))) + "|")
-        for r in rows:
-            print("| " + " | ".join(r) + " |")
-        return
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
-    line = "  ".join(h.ljust(w) if i == 0 else h.rjust(w) for i, (h, w) in enumerate(zip(headers, widths)))
-    print(line)
-    print("-" * len(line))
-    for r in rows:
-        print("  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))))
 
 
 def environment_lines(args):

@@ -47,7 +47,8 @@ import numpy as np
 import boundfit
 from boundfit import cos, interval as iv, model, sin, sqrt
 from boundfit.contract import contract, hc4_revise
-from boundfit.interval import kernel as _kernel
+from boundfit.interval import rounding as _rounding
+from benchtables import fmt_ratio, print_table
 
 
 def _source_fingerprint() -> str:
@@ -209,26 +210,6 @@ def fmt_ns(v):
     return f"{v:.0f}" if v >= 100 else f"{v:.1f}" if v >= 10 else f"{v:.2f}"
 
 
-def fmt_ratio(v):
-    return f"{v:.0f}x" if v >= 100 else f"{v:.1f}x" if v >= 10 else f"{v:.2f}x"
-
-
-def print_table(headers, rows, markdown):
-    if markdown:
-        print("| " + " | ".join(headers) + " |")
-        print("|" + "|".join("---" if i == 0 else "---:" for i in range(len(headers))) + "|")
-        for r in rows:
-            print("| " + " | ".join(r) + " |")
-        return
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
-    line = "  ".join(h.ljust(w) if i == 0 else h.rjust(w)
-                     for i, (h, w) in enumerate(zip(headers, widths)))
-    print(line)
-    print("-" * len(line))
-    for r in rows:
-        print("  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))))
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--B", type=int, default=10**4, help="boxes (default 10^4)")
@@ -253,7 +234,7 @@ def main(argv=None):
            f"{platform.machine()}, {os.cpu_count()} CPUs, load average "
            + ", ".join(f"{x:.2f}" for x in os.getloadavg()),
            SOURCE,
-           "C kernels (_accel): " + ("in use" if _kernel.USE_ACCEL else "not in use (numpy kernels)"),
+           "C kernels (_accel): " + ("in use" if _rounding.USE_ACCEL else "not in use (numpy kernels)"),
            f"model: {x_c.text}  ({len(x_c.graph.nodes)} nodes)",
            f"N = {args.N}, B = {', '.join(map(str, sizes))}, wide boxes {100 * args.wide:g} %, "
            f"best of {args.repeat} after 1 warm-up, seed = {args.seed}"]

@@ -56,6 +56,7 @@ import numpy as np
 
 import boundfit
 from boundfit import Data, cos, feasible_set, model, sin, sqrt
+import benchtables
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -280,17 +281,7 @@ def fmt_hull(h: list | None, digits: int = 5) -> str:
 
 
 def print_table(headers: list[str], rows: list[list[str]], markdown: bool) -> None:
-    if markdown:
-        print("| " + " | ".join(headers) + " |")
-        print("|" + "|".join("---" if i == 0 else "---:" for i in range(len(headers))) + "|")
-        for r in rows:
-            print("| " + " | ".join(r) + " |")
-    else:
-        w = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
-             for i, h in enumerate(headers)]
-        print("  ".join(h.rjust(w[i]) for i, h in enumerate(headers)))
-        for r in rows:
-            print("  ".join(c.rjust(w[i]) for i, c in enumerate(r)))
+    benchtables.print_table(headers, rows, markdown)
     print()
 
 

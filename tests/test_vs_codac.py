@@ -34,6 +34,9 @@ VOLUME_REL = 1e-9
 
 def _bench():
     """benchmarks/bench_vs_codac.py as a module (it imports boundfit only, never codac)."""
+    benchmarks = os.path.join(ROOT, "benchmarks")
+    if benchmarks not in sys.path:                       # for its benchtables import
+        sys.path.insert(0, benchmarks)
     spec = importlib.util.spec_from_file_location(
         "bench_vs_codac", os.path.join(ROOT, "benchmarks", "bench_vs_codac.py"))
     mod = importlib.util.module_from_spec(spec)
