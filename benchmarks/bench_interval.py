@@ -29,12 +29,11 @@ import os
 import platform
 import subprocess
 import sys
-import time
 
 import numpy as np
 
 from boundfit import interval as iv
-from benchtables import fmt_ratio, print_table
+from benchlib import best_time, fmt_ratio, print_table
 
 
 def _source_fingerprint() -> str:
@@ -111,17 +110,6 @@ def operands(op: str, data: dict) -> tuple[str, ...]:
 
 
 # --- timing ----------------------------------------------------------------------------
-
-def best_time(fn, repeat: int) -> float:
-    """Best wall time of ``fn()`` over ``repeat`` calls, after one warm-up call."""
-    fn()
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
 
 FLOAT_FN = {
     "add": lambda x, y: x + y, "sub": lambda x, y: x - y, "mul": lambda x, y: x * y,

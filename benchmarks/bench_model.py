@@ -40,7 +40,6 @@ import platform
 import pstats
 import subprocess
 import sys
-import time
 
 import numpy as np
 
@@ -48,7 +47,7 @@ import boundfit
 from boundfit import cos, interval as iv, model, sin, sqrt
 from boundfit.contract import contract, hc4_revise
 from boundfit.interval import rounding as _rounding
-from benchtables import fmt_ratio, print_table
+from benchlib import best_time, fmt_ratio, print_table
 
 
 def _source_fingerprint() -> str:
@@ -107,17 +106,6 @@ def make_problem(b: int, n: int, wide: float, seed: int):
 
 
 # --- timing ----------------------------------------------------------------------------
-
-def best_time(fn, repeat: int) -> float:
-    """Best wall time of ``fn()`` over ``repeat`` calls, after one warm-up call."""
-    fn()
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
 
 def cases(boxes, theta, y_lo, y_hi):
     """name -> zero-argument callable, in table order."""

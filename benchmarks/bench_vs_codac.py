@@ -56,7 +56,7 @@ import numpy as np
 
 import boundfit
 from boundfit import Data, cos, feasible_set, model, sin, sqrt
-import benchtables
+import benchlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -281,7 +281,7 @@ def fmt_hull(h: list | None, digits: int = 5) -> str:
 
 
 def print_table(headers: list[str], rows: list[list[str]], markdown: bool) -> None:
-    benchtables.print_table(headers, rows, markdown)
+    benchlib.print_table(headers, rows, markdown)
     print()
 
 

@@ -19,7 +19,6 @@ import importlib.util
 import json
 import math
 import os
-import subprocess
 import sys
 
 import pytest
@@ -35,7 +34,7 @@ VOLUME_REL = 1e-9
 def _bench():
     """benchmarks/bench_vs_codac.py as a module (it imports boundfit only, never codac)."""
     benchmarks = os.path.join(ROOT, "benchmarks")
-    if benchmarks not in sys.path:                       # for its benchtables import
+    if benchmarks not in sys.path:                       # for its benchlib import
         sys.path.insert(0, benchmarks)
     spec = importlib.util.spec_from_file_location(
         "bench_vs_codac", os.path.join(ROOT, "benchmarks", "bench_vs_codac.py"))
@@ -129,12 +128,7 @@ def test_boundary_volume_vs_codac_recorded(case):
 
 @functools.lru_cache(maxsize=None)
 def _codac_importable() -> bool:
-    try:
-        r = subprocess.run([sys.executable, "-c", "import codac"], capture_output=True,
-                           timeout=60)
-    except (OSError, subprocess.TimeoutExpired):
-        return False
-    return r.returncode == 0
+    return bench.codac_available()
 
 
 LIVE = [pytest.param(("slider2", 40, 3e-3), id="slider2-N40-eps3e-3"),

@@ -1,6 +1,20 @@
-"""Printing the benchmark tables (plain text, or Markdown for BENCHMARKS.md)."""
+"""What the benchmark scripts share: best-of-n timing, and the tables (plain text, or
+Markdown for BENCHMARKS.md)."""
 
 from __future__ import annotations
+
+import time
+
+
+def best_time(fn, repeat: int) -> float:
+    """Best wall time of ``fn()`` over ``repeat`` calls, after one warm-up call."""
+    fn()
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def fmt_ratio(v: float | None) -> str:
