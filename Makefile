@@ -7,10 +7,10 @@ STAMP := $(VENV)/.installed-test
 .PHONY: demo test bench clean
 
 # Reinstalled when the project or the C kernels change (the old build is removed first).
-$(STAMP): pyproject.toml src/boundfit/interval/_accel.c
+$(STAMP): pyproject.toml $(wildcard src/boundfit/*/*.c src/boundfit/*/*.h)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	rm -f src/boundfit/interval/_accel*.so
+	rm -f src/boundfit/*/_*.so
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 

@@ -227,6 +227,31 @@ def _inside_domain(op: str, attr: Any, args: list) -> Any:
     return True
 
 
+def defined_on(graph: Graph, values: list) -> Any:
+    """Where f is proved defined at every point of the box, from the natural values of
+    its nodes: no square root or log of an interval reaching below its domain, no divisor
+    or negative power of an interval containing 0, no pole of tan, no empty value. False
+    means "maybe undefined somewhere" (the natural enclosure then silently leaves those
+    points out)."""
+    ok: Any = True
+    for node, value in zip(graph.nodes, values):
+        if isinstance(value, iv.IntervalArray):
+            ok = ok & ~value.is_empty
+        if not node.args:
+            continue
+        x = iv.as_interval(values[node.args[0]])
+        if node.op == "sqrt":
+            ok = ok & (x.lo >= 0)
+        elif node.op in ("log", "pow"):
+            ok = ok & (x.lo > 0)
+        elif node.op == "div":
+            y = iv.as_interval(values[node.args[1]])
+            ok = ok & ((y.lo > 0) | (y.hi < 0))
+        elif node.op in ("tan", "abs") or (node.op == "pown" and node.attr < 0):
+            ok = ok & _inside_domain(node.op, node.attr, [x])
+    return ok
+
+
 @dataclass
 class MeanValue:
     """The pieces of the mean value form over a box: f(c), the interval Jacobian J over

@@ -29,7 +29,8 @@ import numpy as np
 
 from .. import interval as iv
 from ..contract.hc4 import hc4_revise, intersect_over, mean_value_revise
-from ..expr.evaluate import static_values
+from ..contract.tape import Tape, compile_tape
+from ..expr.evaluate import defined_on, evaluate, static_values
 from ..expr.model import Model
 
 
@@ -64,7 +65,12 @@ def relaxed_hull(x: iv.IntervalArray, q: int, axis: int = 1) -> iv.IntervalArray
 
 @dataclass
 class _Constraints:
-    """The model with one set of targets: f(t_k, p) in target_k for at least n - q of k."""
+    """The model with one set of targets: f(t_k, p) in target_k for at least n - q of k.
+
+    The same constraints twice over: for the numpy path (inputs and targets as the
+    hc4 functions take them) and, where the model compiles, for the C contractor (the
+    tape, T target sets over the N measurements, and how many of the T*N must hold).
+    """
 
     model: Model
     inputs: dict
@@ -72,34 +78,62 @@ class _Constraints:
     q: int
     known: dict
     mv_width: np.ndarray    # boxes no wider than this (per parameter) get the MV contractor
+    tape: Tape | None
+    sets_lo: np.ndarray     # (T, N) targets of the tape
+    sets_hi: np.ndarray
+    required: int
+    complement_of: "_Constraints | None" = None   # set on the complement of a feasible set
 
     @classmethod
     def make(cls, model: Model, inputs: dict, targets: list, q: int,
-             mv_width: np.ndarray) -> "_Constraints":
+             mv_width: np.ndarray, compiled: bool = True) -> "_Constraints":
         n = len(model.params)
         leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, n))), inputs)
-        return cls(model, inputs, targets, q, static_values(model.graph, leaves), mv_width)
+        known = static_values(model.graph, leaves)
+        target = targets[0]
+        tape = compile_tape(model, leaves, known, target.size) if compiled else None
+        return cls(model, inputs, targets, q, known, mv_width, tape,
+                   target.lo.reshape(1, -1), target.hi.reshape(1, -1), target.size - q)
 
     def complement(self) -> "_Constraints":
         """Points violating more than q constraints: f_k <= y_lo_k or f_k >= y_hi_k for at
         least q + 1 of the k (each measurement twice, once per side)."""
         doubled = {name: _concat(v, v) for name, v in self.inputs.items()}
-        sides = [iv.IntervalArray(np.concatenate([np.full(t.size, -np.inf), t.hi.ravel()])[None],
-                                  np.concatenate([t.lo.ravel(), np.full(t.size, np.inf)])[None])
-                 for t in self.targets]
-        return _Constraints.make(self.model, doubled, sides, 2 * self.targets[0].size - self.q - 1,
-                                 self.mv_width)
+        t = self.targets[0]
+        lo, hi = t.lo.ravel(), t.hi.ravel()
+        below = np.full(t.size, -np.inf)
+        above = np.full(t.size, np.inf)
+        sides = [iv.IntervalArray(np.concatenate([below, hi])[None],
+                                  np.concatenate([lo, above])[None])]
+        numpy_side = _Constraints.make(self.model, doubled, sides, 2 * t.size - self.q - 1,
+                                       self.mv_width, compiled=False)
+        numpy_side.tape = self.tape
+        numpy_side.sets_lo = np.stack([below, hi])
+        numpy_side.sets_hi = np.stack([lo, above])
+        numpy_side.required = self.q + 1
+        numpy_side.complement_of = self
+        return numpy_side
 
     def contract(self, lo, hi, sweeps: int, ratio: float):
         """HC4 sweeps on a chunk of boxes: narrowed (lo, hi), +inf rows where empty."""
+        if self.tape is not None:
+            return self.tape.contract(lo, hi, self.sets_lo, self.sets_hi, self.required,
+                                      self.complement_of is not None, sweeps, ratio,
+                                      self.mv_width)
+        return self._contract_numpy(lo, hi, sweeps, ratio)
+
+    def _contract_numpy(self, lo, hi, sweeps: int, ratio: float):
         for _ in range(sweeps):
             box = iv.IntervalArray._make(lo, hi)
             leaves = self.model.box_leaves(box, self.inputs)
             narrowed, _ = hc4_revise(self.model.graph, leaves, self.targets, self.known)
             new_lo, new_hi = self._reduce(box, narrowed)
+            frozen = self._maybe_undefined(leaves)
+            new_lo[frozen], new_hi[frozen] = lo[frozen], hi[frozen]
             # the mean value contractor pays on small boxes (its pessimism shrinks
             # quadratically with the width): use it there only
             rows = ~(new_lo > new_hi).any(axis=1) & ((new_hi - new_lo) <= self.mv_width).all(axis=1)
+            rows &= ~frozen
             if rows.any():
                 box2 = iv.IntervalArray._make(new_lo[rows], new_hi[rows])
                 narrowed = mean_value_revise(self.model.graph,
@@ -117,6 +151,17 @@ class _Constraints:
                 break
         return lo, hi
 
+    def _maybe_undefined(self, leaves) -> np.ndarray:
+        """Per box, for the complement of a feasible set: whether f may be undefined
+        somewhere on it. Such points are outside the feasible set, so they belong to the
+        complement, but HC4 drops them (it contracts onto where f is defined): cutting
+        them away would call them inside. Those boxes are left as they are."""
+        n_boxes = np.shape(leaves[self.model.params[0]])[0]
+        if self.complement_of is None:
+            return np.zeros(n_boxes, dtype=bool)
+        values = evaluate(self.model.graph, leaves, interval=True, known=self.known)
+        ok = np.broadcast_to(defined_on(self.model.graph, values), (n_boxes, self.targets[0].size))
+        return ~ok.all(axis=1)
 
     def _reduce(self, box, narrowed):
         """Per box: the (relaxed) intersection over the measurements of each parameter."""

@@ -1,0 +1,912 @@
+/* The forward-backward (HC4) and mean value contractors in C, over a compiled model.
+ *
+ * The same algorithms as hc4.py and sivia._Constraints.contract, step for step, with the
+ * same scalar kernels as the numpy path (../interval/kernels.h), so both give the same
+ * boxes (tests/test_tape.py compares them bit for bit). What changes is where the loops
+ * are: one call contracts a whole batch of boxes, each box against all its constraints,
+ * with every operation a loop over the N measurements (vectorized), and no Python between
+ * the operations.
+ *
+ * The model is a tape: nodes in topological order, each an operation on earlier nodes, a
+ * parameter, or a data row (N values: a measured input, a box-independent sub-expression
+ * such as cos(theta_k), a constant). Nodes that depend on a parameter or on an interval
+ * input are "live": they are evaluated per box and narrowed backwards. The constraints
+ * are f(t_k, p) in target_{s,k} for T target sets s and N measurements k (K = T N of
+ * them); a point must satisfy at least `required` of them (required = K: all; 1: any,
+ * the complement of a feasible set; in between: the q-relaxed intersection).
+ *
+ * Per box, per sweep: one HC4 pass over all K constraints, each narrowing the box; the K
+ * narrowed boxes are combined (the `required`-relaxed intersection); boxes no wider than
+ * mv_width then get a mean value pass, combined the same way; sweeps stop when no width
+ * shrank by `ratio` (relative) or the box is empty. Every step only removes points that
+ * violate the constraints, in outward-rounded arithmetic: nothing feasible is lost.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <stdlib.h>
+#include "../interval/kernels.h"
+
+enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQRT };
+
+typedef struct {
+    Py_ssize_t N;                    /* measurements (of this view: see make_view) */
+    int n_nodes, n_params, n_data, T, required, out, sweeps, complement;
+    Py_ssize_t K;                    /* constraints: T * N */
+    double ratio;
+    const int *op, *arg0, *arg1;     /* per node; DATA: arg0 is its data row */
+    const unsigned char *live;       /* per node */
+    const double *data_lo, *data_hi; /* data rows, N values each */
+    const double *tgt_lo, *tgt_hi;   /* T * N targets */
+    const double *mv_width;          /* per parameter */
+    int *param_node;                 /* per parameter: its node, or -1 */
+    unsigned char *dep;              /* n_nodes * n_params: node depends on parameter j */
+    /* scratch, N doubles per row */
+    double *flo, *fhi;               /* forward values, one row per node */
+    double *wlo, *whi;               /* backward values, one row per node */
+    double *xlo, *xhi, *ylo, *yhi;   /* narrowed arguments of one node */
+    double *clo, *chi;               /* values at the box centre, one row per node */
+    double *dlo, *dhi;               /* partial derivatives, n_params rows per node */
+    double *glo, *ghi;               /* gathered rows of a view: forward values, data, target */
+    unsigned char *dead_f, *dead_w, *valid, *defined, *kind;
+    Py_ssize_t *idx;                 /* the measurements of a view */
+    double *rlo, *rhi;               /* n_params * K narrowed bounds (relaxed combination) */
+} Tape;
+
+/* What one constraint does to a box, seen from the natural enclosure F of f over it */
+enum { NONE, ALL, ACTIVE };          /* F misses the target / F inside it / else */
+
+/* ---- element kernels not in kernels.h ----------------------------------------------- */
+
+KERNEL void k_neg(double l, double h, double *lo, double *hi)
+{
+    *lo = -h;
+    *hi = -l;
+}
+
+KERNEL void k_hull(double al, double ah, double bl, double bh, double *lo, double *hi)
+{
+    *lo = min2(al, bl);
+    *hi = max2(ah, bh);
+}
+
+/* Hull of {x' in x : x' b' in c for some b' in b} (as reverse.mul_rev, but keeping the
+ * point 0 where the quotient set only approaches it: a superset, still rigorous).
+ * b away from 0: x meets c / b. b = [0, 0]: all of x if 0 is in c, else nothing. 0 in b
+ * and in c: all of x (x' * 0 = 0). 0 in b, not in c: c / b is one or two half-lines,
+ * (-inf, L] and [R, inf), met with x. */
+KERNEL void k_mul_rev(double bl, double bh, double cl, double ch, double xl, double xh,
+                      double *lo, double *hi)
+{
+    /* written with one comparison per selection (nested), so that the loop vectorizes */
+    double v = pick(cl > 0, cl, ch), dl = pick(cl > 0, bl, bh), dr = pick(cl > 0, bh, bl);
+    double left = div_up(v, dl), right = div_down(v, dr);
+    double ll = pick(dl != 0, xl, INFINITY), lh = pick(dl != 0, min2(xh, left), -INFINITY);
+    double rl = pick(dr != 0, max2(xl, right), INFINITY), rh = pick(dr != 0, xh, -INFINITY);
+    double el = min2(pick(ll > lh, INFINITY, ll), pick(rl > rh, INFINITY, rl));
+    double eh = max2(pick(ll > lh, -INFINITY, lh), pick(rl > rh, -INFINITY, rh));
+    double ql, qh, fl, fh, ol, oh;
+    /* 0 in b: with 0 in c all of x, else the half-lines (el, eh); else x & c / b */
+    double safe_l = pick(bl <= 0, pick(bh >= 0, 1.0, bl), bl);
+    double safe_h = pick(bl <= 0, pick(bh >= 0, 1.0, bh), bh);
+    k_div_regular(cl, ch, safe_l, safe_h, &ql, &qh);
+    k_intersect(xl, xh, ql, qh, &fl, &fh);
+    ol = pick(cl <= 0, pick(ch >= 0, xl, el), el);
+    oh = pick(cl <= 0, pick(ch >= 0, xh, eh), eh);
+    ol = pick(bl <= 0, pick(bh >= 0, ol, fl), fl);
+    oh = pick(bl <= 0, pick(bh >= 0, oh, fh), fh);
+    /* any operand empty, or nothing left: empty */
+    ol = pick(bl > bh, INFINITY, pick(cl > ch, INFINITY, pick(xl > xh, INFINITY, ol)));
+    *lo = pick(ol > oh, INFINITY, ol);
+    *hi = pick(ol > oh, -INFINITY, oh);
+}
+
+/* Hull of {x' in x : x'^2 in c}: x meets -sqrt(c) or sqrt(c) (as reverse.sqr_rev) */
+KERNEL void k_sqr_rev(double cl, double ch, double xl, double xh, double *lo, double *hi)
+{
+    double rl, rh, al, ah, bl, bh;
+    k_sqrt(cl, ch, &rl, &rh);
+    k_intersect(xl, xh, -rh, -rl, &al, &ah);
+    k_intersect(xl, xh, rl, rh, &bl, &bh);
+    k_hull(al, ah, bl, bh, lo, hi);
+}
+
+/* x met with sqr(c & [0, inf]) (as reverse._sqrt_rev_kernel) */
+KERNEL void k_sqrt_rev(double cl, double ch, double xl, double xh, double *lo, double *hi)
+{
+    double c_lo = max2(cl, 0.0);
+    double l = max2(max2(mul_down(c_lo, c_lo), 0.0), xl), h = min2(mul_up(ch, ch), xh);
+    int empty = ch < 0 || l > h;
+    *lo = pick(empty, INFINITY, l);
+    *hi = pick(empty, -INFINITY, h);
+}
+
+/* ---- loops over the N measurements -------------------------------------------------- */
+
+/* Element k of an output depends on element k of the inputs only (some loops run in
+ * place): no dependence between iterations, which GCC cannot prove with many pointers */
+#if defined(__GNUC__) && !defined(__clang__)
+#define ELEMENTWISE _Pragma("GCC ivdep")
+#else
+#define ELEMENTWISE
+#endif
+
+#define LOOP2(name)                                                                       \
+    VECTOR_CLONES static void loop_##name(Py_ssize_t n, const double *al, const double *ah,\
+                                          const double *bl, const double *bh, double *lo, \
+                                          double *hi)                                     \
+    {                                                                                     \
+        Py_ssize_t k;                                                                     \
+        ELEMENTWISE for (k = 0; k < n; k++) k_##name(al[k], ah[k], bl[k], bh[k], lo + k, hi + k);     \
+    }
+#define LOOP1(name)                                                                       \
+    VECTOR_CLONES static void loop_##name(Py_ssize_t n, const double *al, const double *ah,\
+                                          double *lo, double *hi)                         \
+    {                                                                                     \
+        Py_ssize_t k;                                                                     \
+        ELEMENTWISE for (k = 0; k < n; k++) k_##name(al[k], ah[k], lo + k, hi + k);                   \
+    }
+LOOP2(add)
+LOOP2(sub)
+LOOP2(mul)
+LOOP2(div)
+LOOP2(intersect)
+LOOP2(sqr_rev)
+LOOP2(sqrt_rev)
+LOOP1(neg)
+LOOP1(sqr)
+LOOP1(sqrt)
+
+VECTOR_CLONES static void loop_mul_rev(Py_ssize_t n, const double *bl, const double *bh,
+                                const double *cl, const double *ch, const double *xl,
+                                const double *xh, double *lo, double *hi)
+{
+    Py_ssize_t k;
+    ELEMENTWISE for (k = 0; k < n; k++) k_mul_rev(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
+}
+
+/* x & (z op y) into (lo, hi), for the reverse rules of + - * and neg */
+#define MEET(name, expr)                                                                  \
+    VECTOR_CLONES static void meet_##name(Py_ssize_t n, const double *zl, const double *zh, \
+                                          const double *yl, const double *yh,             \
+                                          const double *xl, const double *xh, double *lo, \
+                                          double *hi)                                     \
+    {                                                                                     \
+        Py_ssize_t k;                                                                     \
+        double tl, th;                                                                    \
+        (void)yl;                                                                         \
+        (void)yh;                                                                         \
+        ELEMENTWISE for (k = 0; k < n; k++) {                                             \
+            expr;                                                                         \
+            k_intersect(xl[k], xh[k], tl, th, lo + k, hi + k);                            \
+        }                                                                                 \
+    }
+MEET(add, k_add(zl[k], zh[k], yl[k], yh[k], &tl, &th))
+MEET(sub, k_sub(zl[k], zh[k], yl[k], yh[k], &tl, &th))
+MEET(mul, k_mul(zl[k], zh[k], yl[k], yh[k], &tl, &th))
+MEET(neg, k_neg(zl[k], zh[k], &tl, &th))
+
+VECTOR_CLONES static void mark_empty(Py_ssize_t n, const double *lo, const double *hi,
+                              unsigned char *dead)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) dead[k] |= lo[k] > hi[k];
+}
+
+static inline void fill(Py_ssize_t n, double vl, double vh, double *lo, double *hi)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) {
+        lo[k] = vl;
+        hi[k] = vh;
+    }
+}
+
+/* ---- evaluation ----------------------------------------------------------------------- */
+
+/* the row of node i among rows (lo, hi) of a scratch pair, or its data row */
+static inline const double *row_lo(const Tape *t, const double *base, int i)
+{
+    return t->op[i] == OP_DATA && !t->live[i] ? t->data_lo + (Py_ssize_t)t->arg0[i] * t->N
+                                              : base + (Py_ssize_t)i * t->N;
+}
+
+static inline const double *row_hi(const Tape *t, const double *base, int i)
+{
+    return t->op[i] == OP_DATA && !t->live[i] ? t->data_hi + (Py_ssize_t)t->arg0[i] * t->N
+                                              : base + (Py_ssize_t)i * t->N;
+}
+
+/* Natural interval values of the live nodes into rows (lo, hi), parameters in (pl, ph);
+ * dead[k] set where some value is empty, defined[k] cleared where f may be undefined
+ * somewhere on the box (a square root of an interval reaching below 0, a divisor
+ * containing 0). dead and defined may be NULL. */
+static void forward(const Tape *t, const double *pl, const double *ph, double *lo, double *hi,
+                    unsigned char *dead, unsigned char *defined)
+{
+    Py_ssize_t N = t->N, k;
+    int i;
+    if (dead) memset(dead, 0, (size_t)N);
+    if (defined) memset(defined, 1, (size_t)N);
+    for (i = 0; i < t->n_nodes; i++) {
+        double *vl = lo + i * N, *vh = hi + i * N;
+        const double *al, *ah, *bl, *bh;
+        if (!t->live[i]) continue;
+        al = row_lo(t, lo, t->arg0[i]);
+        ah = row_hi(t, hi, t->arg0[i]);
+        bl = row_lo(t, lo, t->arg1[i] < 0 ? 0 : t->arg1[i]);
+        bh = row_hi(t, hi, t->arg1[i] < 0 ? 0 : t->arg1[i]);
+        switch (t->op[i]) {
+        case OP_PARAM: fill(N, pl[t->arg0[i]], ph[t->arg0[i]], vl, vh); break;
+        case OP_DATA:
+            memcpy(vl, t->data_lo + (Py_ssize_t)t->arg0[i] * N, (size_t)N * sizeof(double));
+            memcpy(vh, t->data_hi + (Py_ssize_t)t->arg0[i] * N, (size_t)N * sizeof(double));
+            break;
+        case OP_ADD: loop_add(N, al, ah, bl, bh, vl, vh); break;
+        case OP_SUB: loop_sub(N, al, ah, bl, bh, vl, vh); break;
+        case OP_MUL: loop_mul(N, al, ah, bl, bh, vl, vh); break;
+        case OP_DIV:
+            loop_div(N, al, ah, bl, bh, vl, vh);
+            if (defined)
+                for (k = 0; k < N; k++) defined[k] &= (bl[k] > 0) | (bh[k] < 0);
+            break;
+        case OP_NEG: loop_neg(N, al, ah, vl, vh); break;
+        case OP_SQR: loop_sqr(N, al, ah, vl, vh); break;
+        case OP_SQRT:
+            loop_sqrt(N, al, ah, vl, vh);
+            if (defined)
+                for (k = 0; k < N; k++) defined[k] &= al[k] >= 0;
+            break;
+        }
+        if (dead) mark_empty(N, vl, vh, dead);
+    }
+}
+
+/* One backward sweep from the output, met with target set s, over the rows (lo, hi)
+ * (a copy of the forward values); dead[k] set where a narrowed value is empty
+ * (as hc4.hc4_revise and hc4._backward). */
+static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char *dead)
+{
+    Py_ssize_t N = t->N;
+    int i, o = t->out;
+    double *ol = lo + o * N, *oh = hi + o * N;
+    loop_intersect(N, ol, oh, t->tgt_lo + s * N, t->tgt_hi + s * N, ol, oh);
+    mark_empty(N, ol, oh, dead);
+    for (i = t->n_nodes - 1; i >= 0; i--) {
+        int a = t->arg0[i], b = t->arg1[i], op = t->op[i];
+        const double *zl = lo + i * N, *zh = hi + i * N;
+        const double *al, *ah, *bl = NULL, *bh = NULL;
+        int has_y = 0;
+        if (op == OP_PARAM || op == OP_DATA || !t->live[i]) continue;
+        al = row_lo(t, lo, a);
+        ah = row_hi(t, hi, a);
+        if (b >= 0) {
+            bl = row_lo(t, lo, b);
+            bh = row_hi(t, hi, b);
+        }
+        switch (op) {
+        case OP_ADD:        /* x & (z - y), y & (z - x) */
+            meet_sub(N, zl, zh, bl, bh, al, ah, t->xlo, t->xhi);
+            meet_sub(N, zl, zh, al, ah, bl, bh, t->ylo, t->yhi);
+            has_y = 1;
+            break;
+        case OP_SUB:        /* x & (z + y), y & (x - z) */
+            meet_add(N, zl, zh, bl, bh, al, ah, t->xlo, t->xhi);
+            loop_sub(N, al, ah, zl, zh, t->ylo, t->yhi);
+            loop_intersect(N, bl, bh, t->ylo, t->yhi, t->ylo, t->yhi);
+            has_y = 1;
+            break;
+        case OP_MUL:        /* x = mul_rev(y, z, x), y = mul_rev(x, z, y) */
+            loop_mul_rev(N, bl, bh, zl, zh, al, ah, t->xlo, t->xhi);
+            loop_mul_rev(N, t->xlo, t->xhi, zl, zh, bl, bh, t->ylo, t->yhi);
+            has_y = 1;
+            break;
+        case OP_DIV:        /* x = x & z y, y = mul_rev(z, x, y) */
+            meet_mul(N, zl, zh, bl, bh, al, ah, t->xlo, t->xhi);
+            loop_mul_rev(N, zl, zh, t->xlo, t->xhi, bl, bh, t->ylo, t->yhi);
+            has_y = 1;
+            break;
+        case OP_NEG: meet_neg(N, zl, zh, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_SQR: loop_sqr_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_SQRT: loop_sqrt_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
+        }
+        if (t->live[a]) {
+            memcpy(lo + a * N, t->xlo, (size_t)N * sizeof(double));
+            memcpy(hi + a * N, t->xhi, (size_t)N * sizeof(double));
+            mark_empty(N, t->xlo, t->xhi, dead);
+        }
+        if (has_y && t->live[b]) {
+            memcpy(lo + b * N, t->ylo, (size_t)N * sizeof(double));
+            memcpy(hi + b * N, t->yhi, (size_t)N * sizeof(double));
+            mark_empty(N, t->ylo, t->yhi, dead);
+        }
+    }
+}
+
+/* ---- combining the K narrowed boxes ------------------------------------------------- */
+
+/* The r-th smallest of a[0..n) (r >= 1), reordering a */
+static double select_rth(double *a, Py_ssize_t n, Py_ssize_t r)
+{
+    Py_ssize_t lo = 0, hi = n - 1, want = r - 1;
+    while (lo < hi) {
+        double pivot = a[lo + (hi - lo) / 2];
+        Py_ssize_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pivot) i++;
+            while (a[j] > pivot) j--;
+            if (i <= j) {
+                double tmp = a[i];
+                a[i] = a[j];
+                a[j] = tmp;
+                i++;
+                j--;
+            }
+        }
+        if (want <= j) hi = j;
+        else if (want >= i) lo = i;
+        else break;
+    }
+    return a[want];
+}
+
+/* Accumulates, per parameter, the K narrowed intervals of one pass. */
+typedef struct {
+    double *lo, *hi;     /* n_params: running max/min (all) or min/max (any) */
+    int decided;         /* all: some constraint fails on the whole box (empty); any: some
+                            constraint holds on the whole box (no contraction) */
+} Acc;
+
+/* all: the narrowed boxes lie in the box (pl, ph), so meeting them starts from it (and
+ * the constraints that leave the box whole need not be met); any: from nothing */
+static void acc_start(const Tape *t, Acc *acc, const double *pl, const double *ph)
+{
+    int j;
+    int all = t->required == t->K;
+    acc->decided = 0;
+    for (j = 0; j < t->n_params; j++) {
+        acc->lo[j] = all ? pl[j] : INFINITY;
+        acc->hi[j] = all ? ph[j] : -INFINITY;
+    }
+}
+
+/* The constraints of target set s that are not active contribute the whole box (ALL) or
+ * nothing (NONE); returns 1 when that decides the pass (see Acc.decided). */
+static int acc_inactive(const Tape *t, Acc *acc, int s, const unsigned char *kind,
+                        const double *pl, const double *ph, int none_empties)
+{
+    Py_ssize_t k, N = t->N;
+    int j;
+    if (t->required == t->K || t->required == 1) {
+        int all = t->required == t->K;
+        for (k = 0; k < N; k++)
+            if ((all && kind[k] == NONE && none_empties) || (!all && kind[k] == ALL)) {
+                acc->decided = 1;
+                return 1;
+            }
+        return 0;
+    }
+    for (j = 0; j < t->n_params; j++) {
+        double *rl = t->rlo + j * t->K + s * N, *rh = t->rhi + j * t->K + s * N;
+        for (k = 0; k < N; k++) {
+            int whole = kind[k] == ALL || (kind[k] == NONE && !none_empties);
+            rl[k] = whole ? pl[j] : INFINITY;
+            rh[k] = whole ? ph[j] : -INFINITY;
+        }
+    }
+    return 0;
+}
+
+/* Adds the m narrowed intervals (lo, hi) of parameter j for the measurements idx of
+ * target set s (empty where dead). */
+static void acc_add(const Tape *t, Acc *acc, int j, int s, Py_ssize_t m, const Py_ssize_t *idx,
+                    const double *lo, const double *hi, const unsigned char *dead)
+{
+    Py_ssize_t i;
+    double a = acc->lo[j], b = acc->hi[j];
+    if (t->required == t->K) {
+        for (i = 0; i < m; i++) {
+            a = max2(a, pick(dead[i], INFINITY, lo[i]));
+            b = min2(b, pick(dead[i], -INFINITY, hi[i]));
+        }
+    } else if (t->required == 1) {
+        for (i = 0; i < m; i++) {
+            a = min2(a, pick(dead[i], INFINITY, lo[i]));
+            b = max2(b, pick(dead[i], -INFINITY, hi[i]));
+        }
+    } else {
+        double *rl = t->rlo + j * t->K + s * t->N, *rh = t->rhi + j * t->K + s * t->N;
+        for (i = 0; i < m; i++) {
+            rl[idx[i]] = pick(dead[i], INFINITY, lo[i]);
+            rh[idx[i]] = pick(dead[i], -INFINITY, hi[i]);
+        }
+    }
+    acc->lo[j] = a;
+    acc->hi[j] = b;
+}
+
+/* The combined box into (pl, ph); returns 1 if it is empty. A decided pass leaves the
+ * box as it is (any) or empties it (all). */
+static int acc_finish(const Tape *t, Acc *acc, double *pl, double *ph)
+{
+    int j, empty = 0;
+    if (acc->decided && t->required != t->K) return 0;
+    for (j = 0; j < t->n_params; j++) {
+        double a = acc->lo[j], b = acc->hi[j];
+        if (acc->decided) {
+            a = INFINITY;
+            b = -INFINITY;
+        } else if (t->param_node[j] < 0) {
+            continue; /* no constraint on it: kept */
+        } else if (t->required != t->K && t->required != 1) {
+            double *rl = t->rlo + j * t->K, *rh = t->rhi + j * t->K;
+            Py_ssize_t i;
+            a = select_rth(rl, t->K, t->required);
+            for (i = 0; i < t->K; i++) rh[i] = -rh[i];
+            b = -select_rth(rh, t->K, t->required);
+        }
+        if (a > b) empty = 1;
+        pl[j] = pick(a > b, INFINITY, a);
+        ph[j] = pick(a > b, -INFINITY, b);
+    }
+    return empty;
+}
+
+/* ---- the two passes ------------------------------------------------------------------ */
+
+/* Sorts the constraints of target set s by what they can do to the box whose forward
+ * values are in (flo, fhi): NONE where F (the output's enclosure) is empty or misses the
+ * target, ALL where F lies inside it and f is defined on the whole box (neither HC4 nor
+ * the mean value form can then remove a point), ACTIVE elsewhere; the active ones are
+ * listed in idx (with misses_active, the NONE ones too). Returns their number. */
+static Py_ssize_t classify(const Tape *t, int s, unsigned char *kind, Py_ssize_t *idx,
+                           int misses_active)
+{
+    Py_ssize_t k, m = 0, N = t->N;
+    const double *fl = row_lo(t, t->flo, t->out), *fh = row_hi(t, t->fhi, t->out);
+    const double *gl = t->tgt_lo + s * N, *gh = t->tgt_hi + s * N;
+    for (k = 0; k < N; k++) {
+        int none = !misses_active && (t->dead_f[k] || fl[k] > gh[k] || fh[k] < gl[k]);
+        int all = !none && t->defined[k] && fl[k] >= gl[k] && fh[k] <= gh[k];
+        kind[k] = none ? NONE : all ? ALL : ACTIVE;
+        if (kind[k] == ACTIVE) idx[m++] = k;
+    }
+    return m;
+}
+
+/* v = t restricted to the m measurements idx and to target set s: the forward values,
+ * data rows and targets gathered into t's scratch (no copy when all are active). */
+static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssize_t *idx)
+{
+    Py_ssize_t N = t->N, i;
+    int r, rows = t->n_nodes + t->n_data + 1;
+    *v = *t;
+    v->T = 1;
+    v->N = v->K = m;
+    v->tgt_lo = t->tgt_lo + s * N;
+    v->tgt_hi = t->tgt_hi + s * N;
+    if (m == N) return;
+    for (r = 0; r < rows; r++) {
+        const double *src_l, *src_h;
+        double *dl = t->glo + (Py_ssize_t)r * m, *dh = t->ghi + (Py_ssize_t)r * m;
+        if (r < t->n_nodes) {
+            if (!t->live[r]) continue;
+            src_l = t->flo + (Py_ssize_t)r * N;
+            src_h = t->fhi + (Py_ssize_t)r * N;
+        } else if (r < t->n_nodes + t->n_data) {
+            src_l = t->data_lo + (Py_ssize_t)(r - t->n_nodes) * N;
+            src_h = t->data_hi + (Py_ssize_t)(r - t->n_nodes) * N;
+        } else {
+            src_l = v->tgt_lo;
+            src_h = v->tgt_hi;
+        }
+        for (i = 0; i < m; i++) {
+            dl[i] = src_l[idx[i]];
+            dh[i] = src_h[idx[i]];
+        }
+    }
+    v->flo = t->glo;
+    v->fhi = t->ghi;
+    v->data_lo = t->glo + (Py_ssize_t)t->n_nodes * m;
+    v->data_hi = t->ghi + (Py_ssize_t)t->n_nodes * m;
+    v->tgt_lo = t->glo + (Py_ssize_t)(t->n_nodes + t->n_data) * m;
+    v->tgt_hi = t->ghi + (Py_ssize_t)(t->n_nodes + t->n_data) * m;
+}
+
+static int any_undefined(const Tape *t)
+{
+    Py_ssize_t k;
+    for (k = 0; k < t->N; k++)
+        if (!t->defined[k]) return 1;
+    return 0;
+}
+
+/* One HC4 pass: the box against each constraint, combined. For the complement of a
+ * feasible set (points where f is undefined belong to it, and HC4 would drop them), a box
+ * where f may be undefined is left as it is. */
+static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
+{
+    int s, j;
+    forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
+    if (t->complement && any_undefined(t)) return 0;
+    acc_start(t, acc, pl, ph);
+    for (s = 0; s < t->T; s++) {
+        Tape v;
+        Py_ssize_t m = classify(t, s, t->kind, t->idx, 0);
+        if (acc_inactive(t, acc, s, t->kind, pl, ph, 1)) break;
+        if (!m) continue;
+        make_view(t, &v, s, m, t->idx);
+        memcpy(t->wlo, v.flo, (size_t)(t->n_nodes * m) * sizeof(double));
+        memcpy(t->whi, v.fhi, (size_t)(t->n_nodes * m) * sizeof(double));
+        memset(t->dead_w, 0, (size_t)m);
+        backward(&v, 0, t->wlo, t->whi, t->dead_w);
+        for (j = 0; j < t->n_params; j++) {
+            int p = t->param_node[j];
+            if (p >= 0) acc_add(t, acc, j, s, m, t->idx, t->wlo + p * m, t->whi + p * m,
+                                t->dead_w);
+        }
+    }
+    return acc_finish(t, acc, pl, ph);
+}
+
+/* Partial derivatives of every live node with respect to the parameters, over the box
+ * whose natural values are in (flo, fhi) (as evaluate.gradient: rows of structurally
+ * zero partials are skipped). Returns nothing; validity of the mean value theorem in
+ * t->valid (as evaluate.mean_value). */
+static void derivatives(const Tape *t)
+{
+    Py_ssize_t N = t->N, k;
+    int i, j, n = t->n_params;
+    double *tl = t->xlo, *th = t->xhi, *ul = t->ylo, *uh = t->yhi;
+    memset(t->valid, 1, (size_t)N);
+    for (i = 0; i < t->n_nodes; i++) {
+        int a = t->arg0[i], b = t->arg1[i], op = t->op[i];
+        const double *al, *ah, *bl = NULL, *bh = NULL, *vl, *vh;
+        vl = row_lo(t, t->flo, i);
+        vh = row_hi(t, t->fhi, i);
+        for (k = 0; k < N; k++) t->valid[k] &= !(vl[k] > vh[k]);
+        if (!t->live[i] || op == OP_DATA) continue;
+        if (op == OP_PARAM) {
+            for (j = 0; j < n; j++)
+                if (t->dep[i * n + j]) fill(N, 1.0, 1.0, t->dlo + (i * n + j) * N,
+                                            t->dhi + (i * n + j) * N);
+            continue;
+        }
+        al = row_lo(t, t->flo, a);
+        ah = row_hi(t, t->fhi, a);
+        if (b >= 0) {
+            bl = row_lo(t, t->flo, b);
+            bh = row_hi(t, t->fhi, b);
+        }
+        if (op == OP_SQRT)
+            for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
+        if (op == OP_DIV)
+            for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || bh[k] < 0;
+        /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v) */
+        if (op == OP_SQR) {
+            for (k = 0; k < N; k++) k_mul(2.0, 2.0, al[k], ah[k], ul + k, uh + k);
+        } else if (op == OP_SQRT) {
+            for (k = 0; k < N; k++) {
+                double two_l, two_h;
+                k_mul(2.0, 2.0, vl[k], vh[k], &two_l, &two_h);
+                k_div(1.0, 1.0, two_l, two_h, ul + k, uh + k);
+            }
+        }
+        for (j = 0; j < n; j++) {
+            int da = a >= 0 && t->dep[a * n + j], db = b >= 0 && t->dep[b * n + j];
+            double *dl = t->dlo + (i * n + j) * N, *dh = t->dhi + (i * n + j) * N;
+            const double *xl = da ? t->dlo + (a * n + j) * N : NULL;
+            const double *xh = da ? t->dhi + (a * n + j) * N : NULL;
+            const double *yl = db ? t->dlo + (b * n + j) * N : NULL;
+            const double *yh = db ? t->dhi + (b * n + j) * N : NULL;
+            if (!t->dep[i * n + j]) continue;
+            switch (op) {
+            case OP_ADD:
+                if (da && db) loop_add(N, xl, xh, yl, yh, dl, dh);
+                else memcpy(dl, da ? xl : yl, (size_t)N * sizeof(double)),
+                     memcpy(dh, da ? xh : yh, (size_t)N * sizeof(double));
+                break;
+            case OP_SUB:
+                if (da && db) loop_sub(N, xl, xh, yl, yh, dl, dh);
+                else if (da) memcpy(dl, xl, (size_t)N * sizeof(double)),
+                             memcpy(dh, xh, (size_t)N * sizeof(double));
+                else loop_neg(N, yl, yh, dl, dh);
+                break;
+            case OP_NEG: loop_neg(N, xl, xh, dl, dh); break;
+            case OP_MUL:    /* da b + db a */
+                if (da) loop_mul(N, xl, xh, bl, bh, dl, dh);
+                if (db) loop_mul(N, yl, yh, al, ah, tl, th);
+                if (da && db) loop_add(N, dl, dh, tl, th, dl, dh);
+                else if (db) memcpy(dl, tl, (size_t)N * sizeof(double)),
+                             memcpy(dh, th, (size_t)N * sizeof(double));
+                break;
+            case OP_DIV:    /* (da - db v) / b */
+                if (db) loop_mul(N, yl, yh, vl, vh, tl, th);
+                if (da && db) loop_sub(N, xl, xh, tl, th, tl, th);
+                else if (db) loop_neg(N, tl, th, tl, th);
+                else memcpy(tl, xl, (size_t)N * sizeof(double)),
+                     memcpy(th, xh, (size_t)N * sizeof(double));
+                loop_div(N, tl, th, bl, bh, dl, dh);
+                break;
+            case OP_SQR:
+            case OP_SQRT: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
+            }
+        }
+    }
+}
+
+/* The mean value contractor (as hc4.mean_value_revise): with f(p) in f(c) + sum_i J_i
+ * (p_i - c_i) and f(p) in target, p_j - c_j lies in mul_rev(J_j, target - f(c) -
+ * sum_{i != j} J_i (p_i - c_i), p_j - c_j). Run on the active constraints only (the
+ * others cannot narrow the box); constraints F misses count as active here, as in the
+ * numpy path (HC4 has just seen the box). */
+static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
+{
+    Py_ssize_t k;
+    int n = t->n_params, o = t->out, s, j, i;
+    double c[64], ol[64], oh[64];
+    forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
+    if (t->complement && any_undefined(t)) return 0;
+    for (j = 0; j < n; j++) {
+        double m = (pl[j] + ph[j]) * 0.5;
+        m = isfinite(m) ? m : pl[j] * 0.5 + ph[j] * 0.5;
+        c[j] = isfinite(m) ? m : 0.0;
+        k_sub(pl[j], ph[j], c[j], c[j], ol + j, oh + j);
+    }
+    acc_start(t, acc, pl, ph);
+    for (s = 0; s < t->T; s++) {
+        Tape v;
+        Py_ssize_t m;
+        const double *fl, *fh, *gl, *gh;
+        m = classify(t, s, t->kind, t->idx, 1);
+        if (acc_inactive(t, acc, s, t->kind, pl, ph, 0)) break;
+        if (!m) continue;
+        make_view(t, &v, s, m, t->idx);
+        derivatives(&v);
+        forward(&v, c, c, v.clo, v.chi, NULL, NULL);
+        fl = row_lo(&v, v.clo, o);
+        fh = row_hi(&v, v.chi, o);
+        gl = v.tgt_lo;
+        gh = v.tgt_hi;
+        /* narrowed bounds of each parameter per measurement: rows of wlo/whi */
+        for (j = 0; j < n; j++) fill(m, pl[j], ph[j], t->wlo + j * m, t->whi + j * m);
+        for (k = 0; k < m; k++) {
+            double tlo[64], thi[64];
+            for (i = 0; i < n; i++)
+                if (t->dep[o * n + i])
+                    k_mul(v.dlo[(o * n + i) * m + k], v.dhi[(o * n + i) * m + k], ol[i], oh[i],
+                          tlo + i, thi + i);
+            for (j = 0; j < n; j++) {
+                double rl = fl[k], rh = fh[k], ql, qh, sl, sh;
+                if (!t->dep[o * n + j]) continue;
+                for (i = 0; i < n; i++)
+                    if (i != j && t->dep[o * n + i]) k_add(rl, rh, tlo[i], thi[i], &rl, &rh);
+                k_sub(gl[k], gh[k], rl, rh, &ql, &qh);
+                k_mul_rev(v.dlo[(o * n + j) * m + k], v.dhi[(o * n + j) * m + k], ql, qh,
+                          ol[j], oh[j], &sl, &sh);
+                k_add(sl, sh, c[j], c[j], &sl, &sh);
+                k_intersect(t->wlo[j * m + k], t->whi[j * m + k], sl, sh, &sl, &sh);
+                if (v.valid[k]) {
+                    t->wlo[j * m + k] = sl;
+                    t->whi[j * m + k] = sh;
+                }
+            }
+        }
+        memset(t->dead_w, 0, (size_t)m);
+        for (j = 0; j < n; j++)
+            if (t->param_node[j] >= 0)
+                acc_add(t, acc, j, s, m, t->idx, t->wlo + j * m, t->whi + j * m, t->dead_w);
+    }
+    return acc_finish(t, acc, pl, ph);
+}
+
+/* One box to a fixpoint of the sweeps (as sivia._Constraints.contract, one row). */
+static void contract_box(const Tape *t, Acc *acc, double *pl, double *ph)
+{
+    int sweep, j, n = t->n_params;
+    double old_w[64];
+    for (sweep = 0; sweep < t->sweeps; sweep++) {
+        double shrink = 0.0;
+        int dead, narrow = 1;
+        for (j = 0; j < n; j++) old_w[j] = ph[j] - pl[j];
+        dead = hc4_pass(t, acc, pl, ph);
+        for (j = 0; j < n; j++) narrow &= (ph[j] - pl[j]) <= t->mv_width[j];
+        if (!dead && narrow) dead = mean_value_pass(t, acc, pl, ph);
+        if (dead) {
+            for (j = 0; j < n; j++) {
+                pl[j] = INFINITY;
+                ph[j] = -INFINITY;
+            }
+            return;
+        }
+        for (j = 0; j < n; j++) {
+            double s = old_w[j] > 0 ? 1.0 - (ph[j] - pl[j]) / old_w[j] : 0.0;
+            if (s > shrink) shrink = s;
+        }
+        if (shrink < t->ratio) return;
+    }
+}
+
+/* ---- Python glue -------------------------------------------------------------------- */
+
+/* A C-contiguous buffer of `count` items (count < 0: any whole number of items) */
+static int get(PyObject *obj, Py_buffer *view, int writable, const char *what,
+               Py_ssize_t itemsize, Py_ssize_t count)
+{
+    if (PyObject_GetBuffer(obj, view, (writable ? PyBUF_WRITABLE : 0) | PyBUF_C_CONTIGUOUS))
+        return -1;
+    if (count >= 0 ? view->len != itemsize * count : view->len % itemsize != 0) {
+        PyErr_Format(PyExc_ValueError, "_tape.contract: %s has %zd bytes, expected %zd", what,
+                     view->len, itemsize * count);
+        PyBuffer_Release(view);
+        view->obj = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+/* Checks the nodes: operation codes, and arguments that come earlier in the tape */
+static int check_tape(const Tape *t, int n_data)
+{
+    int i;
+    for (i = 0; i < t->n_nodes; i++) {
+        int op = t->op[i], a = t->arg0[i], b = t->arg1[i];
+        int unary = op == OP_NEG || op == OP_SQR || op == OP_SQRT;
+        int bad = op < OP_PARAM || op > OP_SQRT;
+        bad |= op == OP_PARAM && (a < 0 || a >= t->n_params);
+        bad |= op == OP_DATA && (a < 0 || a >= n_data);
+        bad |= op > OP_DATA && (a < 0 || a >= i || (unary ? b >= 0 : (b < 0 || b >= i)));
+        if (bad) {
+            PyErr_Format(PyExc_ValueError, "_tape.contract: bad node %d", i);
+            return -1;
+        }
+    }
+    if (t->required < 1 || t->required > t->K) {
+        PyErr_SetString(PyExc_ValueError, "_tape.contract: required must be in 1..T*N");
+        return -1;
+    }
+    return 0;
+}
+
+/* Scratch memory, and the parameter nodes and dependencies of the tape; 0 on success */
+static int setup(Tape *t)
+{
+    int i, j, n = t->n_params;
+    Py_ssize_t N = t->N, rows = (Py_ssize_t)(t->n_nodes > n ? t->n_nodes : n) * N;
+    Py_ssize_t gathered = (Py_ssize_t)(t->n_nodes + t->n_data + 1) * N;
+    size_t d = sizeof(double);
+    int relaxed = t->required != t->K && t->required != 1;
+    t->param_node = malloc(sizeof(int) * (size_t)n);
+    t->dep = calloc((size_t)t->n_nodes * (size_t)n, 1);
+    t->flo = malloc(d * (size_t)(rows * 6 + gathered * 2));
+    t->dlo = malloc(d * (size_t)rows * (size_t)n * 2);
+    t->xlo = malloc(d * (size_t)N * 4);
+    t->dead_f = malloc((size_t)N * 5);
+    t->idx = malloc(sizeof(Py_ssize_t) * (size_t)N);
+    t->rlo = relaxed ? malloc(d * (size_t)(t->K * n) * 2) : NULL;
+    if (!t->param_node || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->dead_f || !t->idx ||
+        (relaxed && !t->rlo)) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    t->fhi = t->flo + rows;
+    t->wlo = t->flo + 2 * rows;
+    t->whi = t->flo + 3 * rows;
+    t->clo = t->flo + 4 * rows;
+    t->chi = t->flo + 5 * rows;
+    t->glo = t->flo + 6 * rows;
+    t->ghi = t->glo + gathered;
+    t->dhi = t->dlo + rows * n;
+    t->xhi = t->xlo + N;
+    t->ylo = t->xlo + 2 * N;
+    t->yhi = t->xlo + 3 * N;
+    t->dead_w = t->dead_f + N;
+    t->valid = t->dead_f + 2 * N;
+    t->defined = t->dead_f + 3 * N;
+    t->kind = t->dead_f + 4 * N;
+    t->rhi = relaxed ? t->rlo + t->K * n : NULL;
+    for (j = 0; j < n; j++) t->param_node[j] = -1;
+    for (i = 0; i < t->n_nodes; i++) {
+        if (t->op[i] == OP_PARAM) {
+            t->param_node[t->arg0[i]] = i;
+            t->dep[i * n + t->arg0[i]] = 1;
+        } else if (t->op[i] > OP_DATA) {
+            for (j = 0; j < n; j++)
+                t->dep[i * n + j] = t->dep[t->arg0[i] * n + j] ||
+                                    (t->arg1[i] >= 0 && t->dep[t->arg1[i] * n + j]);
+        }
+    }
+    return 0;
+}
+
+static void teardown(Tape *t)
+{
+    free(t->param_node);
+    free(t->dep);
+    free(t->flo);
+    free(t->dlo);
+    free(t->xlo);
+    free(t->dead_f);
+    free(t->idx);
+    free(t->rlo);
+}
+
+static PyObject *py_contract(PyObject *self, PyObject *args)
+{
+    PyObject *o_op, *o_a0, *o_a1, *o_live, *o_dl, *o_dh, *o_tl, *o_th, *o_mv, *o_bl, *o_bh;
+    Py_buffer v[11];
+    int n_data, i, ok;
+    double acc_mem[128] = {0};
+    Tape t;
+    Acc acc;
+    (void)self;
+    memset(&t, 0, sizeof t);
+    memset(v, 0, sizeof v);
+    if (!PyArg_ParseTuple(args, "OOOOiOOnOOiiiOiOOid", &o_op, &o_a0, &o_a1, &o_live, &n_data,
+                          &o_dl, &o_dh, &t.N, &o_tl, &o_th, &t.T, &t.required, &t.complement,
+                          &o_mv, &t.n_params, &o_bl, &o_bh, &t.sweeps, &t.ratio))
+        return NULL;
+    if (t.N <= 0 || t.T <= 0 || t.n_params <= 0 || t.n_params > 64 || n_data < 0) {
+        PyErr_SetString(PyExc_ValueError, "_tape.contract: bad sizes");
+        return NULL;
+    }
+    ok = !get(o_op, &v[0], 0, "op", 4, -1);
+    t.n_nodes = ok ? (int)(v[0].len / 4) : 0;
+    ok = ok && t.n_nodes > 0 && !get(o_a0, &v[1], 0, "arg0", 4, t.n_nodes) &&
+         !get(o_a1, &v[2], 0, "arg1", 4, t.n_nodes) &&
+         !get(o_live, &v[3], 0, "live", 1, t.n_nodes) &&
+         !get(o_dl, &v[4], 0, "data_lo", 8, (Py_ssize_t)n_data * t.N) &&
+         !get(o_dh, &v[5], 0, "data_hi", 8, (Py_ssize_t)n_data * t.N) &&
+         !get(o_tl, &v[6], 0, "target_lo", 8, (Py_ssize_t)t.T * t.N) &&
+         !get(o_th, &v[7], 0, "target_hi", 8, (Py_ssize_t)t.T * t.N) &&
+         !get(o_mv, &v[8], 0, "mv_width", 8, t.n_params) &&
+         !get(o_bl, &v[9], 1, "box_lo", 8, -1) &&
+         !get(o_bh, &v[10], 1, "box_hi", 8, v[9].len / 8);
+    if (ok && (v[9].len / 8) % t.n_params) {
+        PyErr_SetString(PyExc_ValueError, "_tape.contract: box size is not a multiple of n_params");
+        ok = 0;
+    }
+    if (ok) {
+        t.K = (Py_ssize_t)t.T * t.N;
+        t.n_data = n_data;
+        t.out = t.n_nodes - 1;
+        t.op = v[0].buf;
+        t.arg0 = v[1].buf;
+        t.arg1 = v[2].buf;
+        t.live = v[3].buf;
+        t.data_lo = v[4].buf;
+        t.data_hi = v[5].buf;
+        t.tgt_lo = v[6].buf;
+        t.tgt_hi = v[7].buf;
+        t.mv_width = v[8].buf;
+        ok = !check_tape(&t, n_data) && !setup(&t);
+    }
+    if (ok) {
+        double *bl = v[9].buf, *bh = v[10].buf;
+        Py_ssize_t b, B = v[9].len / 8 / t.n_params;
+        acc.lo = acc_mem;
+        acc.hi = acc_mem + 64;
+        Py_BEGIN_ALLOW_THREADS
+        for (b = 0; b < B; b++) contract_box(&t, &acc, bl + b * t.n_params, bh + b * t.n_params);
+        Py_END_ALLOW_THREADS
+    }
+    teardown(&t);
+    for (i = 0; i < 11; i++)
+        if (v[i].obj) PyBuffer_Release(&v[i]);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
+static PyMethodDef methods[] = {
+    {"contract", py_contract, METH_VARARGS,
+     "contract(op, arg0, arg1, live, n_data, data_lo, data_hi, N, target_lo, target_hi, T, "
+     "required, complement, mv_width, n_params, box_lo, box_hi, sweeps, ratio): contract "
+     "the boxes "
+     "(B x n_params, C order) in place; empty rows become (+inf, -inf)"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_tape", "HC4 and mean value contractors over a compiled model "
+    "(see _tape.c).", -1, methods, NULL, NULL, NULL, NULL};
+
+PyMODINIT_FUNC PyInit__tape(void) { return PyModule_Create(&module); }

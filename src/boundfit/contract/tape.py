@@ -1,0 +1,114 @@
+"""A model compiled for the C contractor (_tape.c): the whole fixpoint in one call.
+
+The graph becomes a tape of nodes in topological order: parameters, data rows (the N
+values of every node that is the same for every box: measured inputs, cos(theta_k),
+constants) and the operations of the live nodes (those that depend on a parameter or on
+an interval input). :meth:`Tape.contract` then runs, per box, the same sweeps as the numpy
+path (HC4-revise, the mean value contractor on small boxes, the relaxed intersection of
+the per-measurement results) with the same rounding kernels, so it returns the same boxes,
+without a Python step between operations.
+
+The C contractor covers + - * / neg sqr sqrt in the live part of the model and one
+output; :func:`compile_tape` returns None for anything else (or where the extension is
+not built, or BOUNDFIT_PURE_NUMPY=1), and the numpy path runs instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import interval as iv
+from ..expr.evaluate import varying
+from ..expr.model import Model
+from ..interval import rounding as rnd
+
+try:  # built at install where a compiler exists, like interval/_accel.c
+    from . import _tape
+except ImportError:  # pragma: no cover - exercised only without a compiler
+    _tape = None
+
+_PARAM, _DATA = 0, 1
+_OPCODES = {"add": 2, "sub": 3, "mul": 4, "div": 5, "neg": 6, "sqr": 7, "sqrt": 8}
+
+
+@dataclass(frozen=True)
+class Tape:
+    """The compiled model: per node an opcode and two arguments (-1: none), a live flag,
+    and the data rows ((n_data, N) lower and upper bounds)."""
+
+    op: np.ndarray
+    arg0: np.ndarray
+    arg1: np.ndarray
+    live: np.ndarray
+    data_lo: np.ndarray
+    data_hi: np.ndarray
+    n_params: int
+
+    @property
+    def n_measurements(self) -> int:
+        return self.data_lo.shape[1]
+
+    def contract(self, lo: np.ndarray, hi: np.ndarray, target_lo: np.ndarray,
+                 target_hi: np.ndarray, required: int, complement: bool, sweeps: int,
+                 ratio: float, mv_width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Contract the boxes (lo, hi), (B, n) each, against f(t_k, p) in target_{s,k}
+        ((T, N) bounds) for at least ``required`` of the T*N constraints. ``complement``:
+        the constraints describe the complement of a feasible set, which also holds the
+        points where f is undefined: boxes where f may be undefined are left as they are.
+        Returns new arrays; empty boxes are rows of (+inf, -inf)."""
+        rnd.check_rounding_mode()
+        lo = np.array(lo, dtype=np.float64, order="C")
+        hi = np.array(hi, dtype=np.float64, order="C")
+        t_lo = np.ascontiguousarray(target_lo, dtype=np.float64)
+        t_hi = np.ascontiguousarray(target_hi, dtype=np.float64)
+        if lo.shape[0]:
+            _tape.contract(self.op, self.arg0, self.arg1, self.live, self.data_lo.shape[0],
+                           self.data_lo, self.data_hi, self.n_measurements, t_lo, t_hi,
+                           t_lo.shape[0], int(required), int(bool(complement)),
+                           np.ascontiguousarray(mv_width, dtype=np.float64), self.n_params,
+                           lo, hi, int(sweeps), float(ratio))
+        return lo, hi
+
+
+def compile_tape(model: Model, leaves: dict[str, Any], known: dict[int, Any],
+                 n: int) -> Tape | None:
+    """The tape of a one-output model for the leaves of :meth:`Model.box_leaves` (params
+    (B, 1), inputs (1, n)) and the box-independent values ``known``
+    (:func:`~boundfit.expr.evaluate.static_values`); None where the C contractor cannot
+    run it."""
+    if _tape is None or not rnd.USE_ACCEL or model.is_vector:
+        return None
+    graph = model.graph
+    out = graph.outputs[0]
+    live = varying(graph, leaves)
+    if not live[out]:
+        return None
+    op, arg0, arg1, rows_lo, rows_hi = [], [], [], [], []
+    for i, node in enumerate(graph.nodes[:out + 1]):
+        a = (list(node.args) + [-1, -1])[:2]
+        if node.op == "param":
+            op.append(_PARAM)
+            a = [model.params.index(node.attr), -1]
+        elif not live[i] or node.op == "input":
+            value = iv.as_interval(known[i] if i in known else
+                                   node.attr if node.op == "const" else leaves[node.attr])
+            op.append(_DATA)
+            a = [len(rows_lo), -1]
+            rows_lo.append(np.broadcast_to(value.lo, (1, n)).ravel())
+            rows_hi.append(np.broadcast_to(value.hi, (1, n)).ravel())
+        elif node.op in _OPCODES:
+            op.append(_OPCODES[node.op])
+        else:
+            return None
+        arg0.append(a[0])
+        arg1.append(a[1])
+    if not rows_lo:
+        rows_lo, rows_hi = [np.zeros(n)], [np.zeros(n)]
+    return Tape(np.array(op, dtype=np.int32), np.array(arg0, dtype=np.int32),
+                np.array(arg1, dtype=np.int32),
+                np.array(live[:out + 1], dtype=np.uint8), np.ascontiguousarray(rows_lo),
+                np.ascontiguousarray(rows_hi), len(model.params))
+
