@@ -372,14 +372,14 @@ static void acc_start(const Tape *t, Acc *acc, const double *pl, const double *p
 /* The constraints of target set s that are not active contribute the whole box (ALL) or
  * nothing (NONE); returns 1 when that decides the pass (see Acc.decided). */
 static int acc_inactive(const Tape *t, Acc *acc, int s, const unsigned char *kind,
-                        const double *pl, const double *ph, int none_empties)
+                        const double *pl, const double *ph)
 {
     Py_ssize_t k, N = t->N;
     int j;
     if (t->required == t->K || t->required == 1) {
         int all = t->required == t->K;
         for (k = 0; k < N; k++)
-            if ((all && kind[k] == NONE && none_empties) || (!all && kind[k] == ALL)) {
+            if ((all && kind[k] == NONE) || (!all && kind[k] == ALL)) {
                 acc->decided = 1;
                 return 1;
             }
@@ -388,9 +388,8 @@ static int acc_inactive(const Tape *t, Acc *acc, int s, const unsigned char *kin
     for (j = 0; j < t->n_params; j++) {
         double *rl = t->rlo + j * t->K + s * N, *rh = t->rhi + j * t->K + s * N;
         for (k = 0; k < N; k++) {
-            int whole = kind[k] == ALL || (kind[k] == NONE && !none_empties);
-            rl[k] = whole ? pl[j] : INFINITY;
-            rh[k] = whole ? ph[j] : -INFINITY;
+            rl[k] = kind[k] == ALL ? pl[j] : INFINITY;
+            rh[k] = kind[k] == ALL ? ph[j] : -INFINITY;
         }
     }
     return 0;
@@ -457,15 +456,14 @@ static int acc_finish(const Tape *t, Acc *acc, double *pl, double *ph)
  * values are in (flo, fhi): NONE where F (the output's enclosure) is empty or misses the
  * target, ALL where F lies inside it and f is defined on the whole box (neither HC4 nor
  * the mean value form can then remove a point), ACTIVE elsewhere; the active ones are
- * listed in idx (with misses_active, the NONE ones too). Returns their number. */
-static Py_ssize_t classify(const Tape *t, int s, unsigned char *kind, Py_ssize_t *idx,
-                           int misses_active)
+ * listed in idx. Returns their number. */
+static Py_ssize_t classify(const Tape *t, int s, unsigned char *kind, Py_ssize_t *idx)
 {
     Py_ssize_t k, m = 0, N = t->N;
     const double *fl = row_lo(t, t->flo, t->out), *fh = row_hi(t, t->fhi, t->out);
     const double *gl = t->tgt_lo + s * N, *gh = t->tgt_hi + s * N;
     for (k = 0; k < N; k++) {
-        int none = !misses_active && (t->dead_f[k] || fl[k] > gh[k] || fh[k] < gl[k]);
+        int none = t->dead_f[k] || fl[k] > gh[k] || fh[k] < gl[k];
         int all = !none && t->defined[k] && fl[k] >= gl[k] && fh[k] <= gh[k];
         kind[k] = none ? NONE : all ? ALL : ACTIVE;
         if (kind[k] == ACTIVE) idx[m++] = k;
@@ -531,8 +529,8 @@ static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
     acc_start(t, acc, pl, ph);
     for (s = 0; s < t->T; s++) {
         Tape v;
-        Py_ssize_t m = classify(t, s, t->kind, t->idx, 0);
-        if (acc_inactive(t, acc, s, t->kind, pl, ph, 1)) break;
+        Py_ssize_t m = classify(t, s, t->kind, t->idx);
+        if (acc_inactive(t, acc, s, t->kind, pl, ph)) break;
         if (!m) continue;
         make_view(t, &v, s, m, t->idx);
         memcpy(t->wlo, v.flo, (size_t)(t->n_nodes * m) * sizeof(double));
@@ -636,9 +634,8 @@ static void derivatives(const Tape *t)
 
 /* The mean value contractor (as hc4.mean_value_revise): with f(p) in f(c) + sum_i J_i
  * (p_i - c_i) and f(p) in target, p_j - c_j lies in mul_rev(J_j, target - f(c) -
- * sum_{i != j} J_i (p_i - c_i), p_j - c_j). Run on the active constraints only (the
- * others cannot narrow the box); constraints F misses count as active here, as in the
- * numpy path (HC4 has just seen the box). */
+ * sum_{i != j} J_i (p_i - c_i), p_j - c_j). Run on the active constraints only: the
+ * others leave the box whole (F inside the target) or empty it (F misses it). */
 static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
 {
     Py_ssize_t k;
@@ -657,8 +654,8 @@ static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
         Tape v;
         Py_ssize_t m;
         const double *fl, *fh, *gl, *gh;
-        m = classify(t, s, t->kind, t->idx, 1);
-        if (acc_inactive(t, acc, s, t->kind, pl, ph, 0)) break;
+        m = classify(t, s, t->kind, t->idx);
+        if (acc_inactive(t, acc, s, t->kind, pl, ph)) break;
         if (!m) continue;
         make_view(t, &v, s, m, t->idx);
         derivatives(&v);

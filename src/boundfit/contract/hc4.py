@@ -101,7 +101,8 @@ def mean_value_revise(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     With f(p) in f(c) + sum_i J_i (p_i - c_i) and f(p) in [y]:
     J_j (p_j - c_j) in [y] - f(c) - sum_{i != j} J_i (p_i - c_i), so p_j - c_j lies in the
     reverse product (mul_rev) of that by J_j. Narrows where the mean value theorem applies
-    (else leaves the box as it is). Returns the narrowed ``wrt`` leaves, (B, N) each.
+    (else leaves the box as it is); empty where the natural enclosure misses the target.
+    Returns the narrowed ``wrt`` leaves, (B, N) each.
     """
     boxes = {w: iv.as_interval(leaves[w]) for w in wrt}
     values = evaluate(graph, dict(leaves, **boxes), interval=True, known=known)
@@ -128,7 +129,12 @@ def mean_value_revise(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     full = np.broadcast_shapes(*(iv.as_interval(v).shape for v in mv.f_c),
                                *(iv.as_interval(t).shape for t in targets),
                                *(n.shape for n in narrowed.values()))
-    return {w: iv.IntervalArray._make(np.broadcast_to(n.lo, full), np.broadcast_to(n.hi, full))
+    # where the natural enclosure already misses a target, no point of the box qualifies
+    miss = np.zeros(full, dtype=bool)
+    for out, target in zip(graph.outputs, targets):
+        miss |= np.broadcast_to(iv.intersect(values[out], target).is_empty, full)
+    return {w: iv.IntervalArray._make(np.where(miss, np.inf, np.broadcast_to(n.lo, full)),
+                                      np.where(miss, -np.inf, np.broadcast_to(n.hi, full)))
             for w, n in narrowed.items()}
 
 
