@@ -89,16 +89,6 @@ def _hull_outside(prob, res, hull_ref):
 
 CASES = [pytest.param(c, id=f"N{c['N']}-eps{c['eps']:g}") for c in REF["cases"]]
 
-# Measured gap, not met yet (issue 4 stays open): on these cases boundfit's outer hull sticks
-# out of codac's by less than eps (N=500, eps=1e-3: L2 >= 5.9994481 against codac's
-# 5.9995228), because codac's separator cuts the extreme boxes further. strict: the test
-# reports when the gap closes.
-HULL_GAP = pytest.mark.xfail(strict=True, reason="outer hull wider than codac's by < eps")
-HULL_CASES = [pytest.param(c, id=f"N{c['N']}-eps{c['eps']:g}",
-                           marks=[HULL_GAP] if c["N"] == 500 else [])
-              for c in REF["cases"]]
-
-
 @pytest.mark.parametrize("case", CASES)
 def test_reference_data_unchanged(case):
     prob = bench.Problem(case["model"], case["N"], REF["data"]["seed"])
@@ -107,7 +97,7 @@ def test_reference_data_unchanged(case):
         f"{REF['command']}")
 
 
-@pytest.mark.parametrize("case", HULL_CASES)
+@pytest.mark.parametrize("case", CASES)
 def test_outer_hull_inside_codac_recorded(case):
     prob, res = _boundfit(case["model"], case["N"], case["eps"], REF["data"]["seed"])
     text = _report(f"N={case['N']} eps={case['eps']:g} (codac {REF['codac_version']}, recorded)",
@@ -147,8 +137,7 @@ def _live(kind, n, eps):
     return prob, res, cd, hull_ref
 
 
-@pytest.mark.parametrize("case", [pytest.param(p.values[0], id=p.id, marks=[HULL_GAP])
-                                  for p in LIVE])
+@pytest.mark.parametrize("case", LIVE)
 def test_outer_hull_inside_codac_live(case):
     prob, res, cd, hull_ref = _live(*case)
     text = _report(f"{case} (codac {cd['version']}, live)", prob, res, hull_ref,

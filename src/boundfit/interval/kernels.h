@@ -70,10 +70,11 @@ KERNEL double two_sum(double a, double b, double *e)
 KERNEL double two_prod(double a, double b, double *e)
 {
     double p = a * b, ap = fabs(p);
-    double c = SPLIT * a, ah = c - (c - a), al = a - ah;
-    double d = SPLIT * b, bh = d - (d - b), bl = b - bh;
-    double exact = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
-    double t = pick(ap <= PRODUCT_MAX, exact, NAN);
+    /* the exact error by one fused multiply-add, NaN where Dekker's product (the numpy
+     * path's) gives NaN: where Veltkamp's split of an operand overflows */
+    double exact = __builtin_fma(a, b, -p);
+    int split_ok = fabs(SPLIT * a) <= MAXF && fabs(SPLIT * b) <= MAXF;
+    double t = pick(ap <= PRODUCT_MAX && split_ok, exact, NAN);
     t = pick(ap >= TINY, t, pick(p == 0, copysign(1.0, a) * copysign(1.0, b), NAN));
     t = pick(a == 0, 0.0, pick(b == 0, 0.0, t));
     *e = t;
@@ -208,9 +209,9 @@ KERNEL void k_sqrt(double l, double h, double *lo, double *hi)
     *hi = pick(h < 0, -INFINITY, round_up(s, e));
 }
 
-/* Vectorized clones of the hot loops for AVX2 and AVX-512, chosen at run time */
+/* Vectorized clones of the hot loops for AVX-512 and AVX2 (with FMA), chosen at run time */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define VECTOR_CLONES
 #endif

@@ -12,7 +12,13 @@ vectorized over boxes x measurements:
 3. what remains is bisected along its widest dimension (relative to the initial box), its
    halves going to the back of the frontier, until it is no wider than eps; then it is
    halved once more and both halves are contracted to a fixpoint, and what is left of them
-   is boundary.
+   is boundary;
+4. the boundary boxes that carry a bound of the outer hull (the interval estimate of each
+   parameter) are refined further, to eps / 32, so that the hull is tight to much better
+   than eps.
+
+The contractions run in C over the model compiled to a tape (contract/tape.py) where the
+model allows it, else in numpy (contract/hc4.py); both give the same boxes.
 
 With q > 0 the N per-measurement contractions are combined by the q-relaxed intersection
 (a point must lie in at least N - q of them), as in GOMNE, instead of the intersection.
@@ -22,7 +28,7 @@ inner is inside S, inner plus boundary covers S: both are guaranteed.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 import numpy as np
@@ -98,21 +104,19 @@ class _Constraints:
     def complement(self) -> "_Constraints":
         """Points violating more than q constraints: f_k <= y_lo_k or f_k >= y_hi_k for at
         least q + 1 of the k (each measurement twice, once per side)."""
-        doubled = {name: _concat(v, v) for name, v in self.inputs.items()}
         t = self.targets[0]
         lo, hi = t.lo.ravel(), t.hi.ravel()
-        below = np.full(t.size, -np.inf)
-        above = np.full(t.size, np.inf)
-        sides = [iv.IntervalArray(np.concatenate([below, hi])[None],
-                                  np.concatenate([lo, above])[None])]
-        numpy_side = _Constraints.make(self.model, doubled, sides, 2 * t.size - self.q - 1,
+        below, above = np.full(t.size, -np.inf), np.full(t.size, np.inf)
+        sides = dict(sets_lo=np.stack([below, hi]), sets_hi=np.stack([lo, above]),
+                     required=self.q + 1, complement_of=self)
+        if self.tape is not None:       # the numpy fields are not used
+            return replace(self, targets=[], known={}, q=-1, **sides)
+        doubled = {name: _concat(v, v) for name, v in self.inputs.items()}
+        targets = [iv.IntervalArray(np.concatenate([below, hi])[None],
+                                    np.concatenate([lo, above])[None])]
+        numpy_side = _Constraints.make(self.model, doubled, targets, 2 * t.size - self.q - 1,
                                        self.mv_width, compiled=False)
-        numpy_side.tape = self.tape
-        numpy_side.sets_lo = np.stack([below, hi])
-        numpy_side.sets_hi = np.stack([lo, above])
-        numpy_side.required = self.q + 1
-        numpy_side.complement_of = self
-        return numpy_side
+        return replace(numpy_side, **sides)
 
     def contract(self, lo, hi, sweeps: int, ratio: float):
         """HC4 sweeps on a chunk of boxes: narrowed (lo, hi), +inf rows where empty."""
@@ -264,8 +268,63 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
             pending = 0
             status = "budget_exhausted"
     n = box0.shape[0]
-    return PavingRun(_cat(inner, n), _cat(boundary, n), status, steps, processed,
-                     time.perf_counter() - start)
+    inner, boundary = _cat(inner, n), _cat(boundary, n)
+    if status == "complete" and boundary.shape[0]:
+        inner, boundary, extra = _sharpen_hull(
+            lambda lo, hi: _separate(feasible, infeasible, lo, hi, 2 * sweeps, ratio / 10),
+            inner, boundary, scale, eps / 2**HULL_DEPTH)
+        if extra:                       # reported as one more step
+            processed += extra
+            steps += 1
+            if callback is not None:
+                callback({"step": steps, "inner": inner.shape[0],
+                          "boundary": boundary.shape[0], "frontier": 0,
+                          "processed": processed, "seconds": time.perf_counter() - start})
+    return PavingRun(inner, boundary, status, steps, processed, time.perf_counter() - start)
+
+
+HULL_DEPTH = 5          # boxes carrying a bound of the hull are refined to eps / 2**HULL_DEPTH
+HULL_ROUNDS = 64        # bisection rounds per bound, at most
+
+
+def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
+                  scale: np.ndarray, tiny: float):
+    """Refine the boundary boxes that carry a bound of the outer hull.
+
+    The hull of inner and boundary is the guaranteed interval estimate of each parameter;
+    boundary boxes up to eps wide leave each of its bounds up to eps loose. Each round, the
+    boundary boxes attaining a bound are bisected and their halves separated (what is cut
+    away is outside or inside, as in the main loop), all bounds at once; a bound is settled
+    once the boxes attaining it are no wider than ``tiny``, or an inner box attains it
+    (then it is a bound of the set itself). Returns (inner, boundary, boxes separated).
+    """
+    separated = 0
+    n = boundary.shape[1]
+    settled = np.zeros((n, 2), dtype=bool)
+    for _ in range(HULL_ROUNDS):
+        if not boundary.shape[0]:
+            break
+        wide = (boundary[:, :, 1] - boundary[:, :, 0]).max(axis=1) > tiny
+        at = np.zeros(boundary.shape[0], dtype=bool)
+        for j in range(n):
+            for side, pick in ((0, np.min), (1, np.max)):
+                if settled[j, side]:
+                    continue
+                best = pick(boundary[:, j, side])
+                attaining = (boundary[:, j, side] == best) & wide
+                if inner.shape[0] and pick([best, pick(inner[:, j, side])]) != best \
+                        or inner.shape[0] and pick(inner[:, j, side]) == best \
+                        or not attaining.any():
+                    settled[j, side] = True
+                at |= attaining
+        if not at.any():
+            break
+        halves = _bisect(boundary[at, :, 0], boundary[at, :, 1], scale, 0.0)
+        (p_lo, p_hi), (b_lo, b_hi) = separate(*halves)
+        separated += halves[0].shape[0]
+        inner = np.concatenate([inner, _boxes(p_lo, p_hi)])
+        boundary = np.concatenate([boundary[~at], _boxes(b_lo, b_hi)])
+    return inner, boundary, separated
 
 
 def _take(frontier: list, k: int):
