@@ -10,13 +10,16 @@ that use every operation of the tape (+ - * / neg sqr sqrt, interval inputs).
 from __future__ import annotations
 
 import importlib
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from boundfit import Data, cos, feasible_set, model, sin, sqrt
+from boundfit import Data, cos, exp, feasible_set, model, sin, sqrt
 from boundfit import interval as iv
 from boundfit.contract import tape as tape_module
+from itf_records import bound_arrays, intervals
 
 sivia = importlib.import_module("boundfit.paving.sivia")
 
@@ -87,6 +90,37 @@ def test_same_boxes_as_numpy(case, q, mv):
     assert min(outcomes.values()) > 0, outcomes      # every kind of outcome was compared
 
 
+@model(inputs=["theta"], params=["L1", "L2", "e", "theta0"])
+def offset_crank(theta, L1, L2, e, theta0):
+    return L1 * cos(theta + theta0) + sqrt(L2**2 - (L1 * sin(theta + theta0) - e)**2)
+
+
+@needs_tape
+@pytest.mark.parametrize("mv", [False, True])
+def test_with_live_sin_cos_nearly_the_same_boxes_as_numpy(mv):
+    """sin and cos of a parameter: the reverse rules use glibc's asin/acos, the numpy path
+    numpy's, which differ by an ulp now and then; the boxes agree to a few ulps of the box
+    width, and both are rigorous (the kernels are checked on their own below)."""
+    theta = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    rng = np.random.default_rng(2)
+    truth = np.array([2.0, 6.0, 0.5, 0.05])
+    data = Data(inputs={"theta": theta}, y=offset_crank(theta, *truth) + rng.uniform(-0.1, 0.1, 60),
+                error=0.1)
+    outcomes = {"empty": 0, "narrowed": 0}
+    for sides in _pair(offset_crank, data, 0, np.full(4, 0.5 if mv else -1.0)):
+        compiled, plain = sides
+        for lo, hi in _random_boxes(np.random.default_rng(4), truth, 60):
+            got, want = compiled.contract(lo, hi, 3, 0.1), plain.contract(lo, hi, 3, 0.1)
+            empty = (got[0] > got[1]).any()
+            assert empty == (want[0] > want[1]).any()
+            if not empty:
+                scale = (hi - lo).max()
+                assert np.abs(got[0] - want[0]).max() <= 1e-12 * scale
+                assert np.abs(got[1] - want[1]).max() <= 1e-12 * scale
+            outcomes["empty" if empty else "narrowed"] += 1
+    assert min(outcomes.values()) > 0, outcomes
+
+
 @needs_tape
 def test_same_boxes_as_numpy_for_a_batch():
     """A chunk of boxes: each C box is the numpy one run on its own."""
@@ -107,7 +141,7 @@ def test_same_boxes_as_numpy_for_a_batch():
 def test_unsupported_operations_fall_back_to_numpy():
     @model(inputs=["t"], params=["k"])
     def decay(t, k):
-        return sin(k * t)
+        return exp(-k * t)
 
     data = Data(inputs={"t": np.linspace(0, 1, 5)}, y=np.zeros(5), error=0.1)
     targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
@@ -156,3 +190,141 @@ def test_points_where_the_model_is_undefined_are_never_inner(compiled, monkeypat
     # the band between b = a^2 and b = a^2 + 1 inside the box has area (8 sqrt 2 - 4) / 3
     area = (8 * np.sqrt(2) - 4) / 3
     assert 0.95 * area < res.volume()["inner"] <= area <= res.volume()["outer"] < 1.05 * area
+
+
+# --- the element kernels of the tape ---------------------------------------------------
+
+def _kernel(name, *operands):
+    """The C kernel over interval operands (IntervalArrays); an IntervalArray."""
+    bounds = []
+    for x in operands:
+        bounds += [np.ascontiguousarray(x.lo, dtype=float), np.ascontiguousarray(x.hi, dtype=float)]
+    lo, hi = np.empty(bounds[0].size), np.empty(bounds[0].size)
+    tape_module._tape.kernel(name, lo, hi, *bounds)
+    return lo, hi
+
+
+def _random_intervals(rng, n, scale):
+    """Intervals of every width around points of every magnitude, with some half-lines,
+    points, zeros and empties."""
+    mid = rng.choice([-1, 1], n) * 10 ** rng.uniform(-8, np.log10(scale), n)
+    mid[rng.random(n) < 0.05] = 0.0
+    with np.errstate(over="ignore"):                    # overflows are half-lines
+        half = 10 ** rng.uniform(-17, np.log10(scale), n) * np.abs(mid).clip(1e-3)
+        half[rng.random(n) < 0.1] = 0.0
+        lo, hi = mid - half, mid + half
+    lo[rng.random(n) < 0.03] = -np.inf
+    hi[rng.random(n) < 0.03] = np.inf
+    empty = rng.random(n) < 0.03
+    lo[empty], hi[empty] = np.inf, -np.inf
+    return iv.IntervalArray._make(lo, hi, True)
+
+
+def _ordinal(x):
+    bits = np.ascontiguousarray(x, dtype=np.float64).view(np.int64)
+    return np.where(bits < 0, -(bits & 0x7FFF_FFFF_FFFF_FFFF), bits)
+
+
+@needs_tape
+@pytest.mark.parametrize("name", ["sin", "cos"])
+@pytest.mark.parametrize("scale", [10.0, 1e6, 1e300])
+def test_sin_cos_kernels_are_the_numpy_ones(name, scale):
+    x = _random_intervals(np.random.default_rng(int(scale) % 1000), 20000, scale)
+    near = np.arange(-40, 40) * (np.pi / 4)                 # near extrema and zeros
+    x = iv.concatenate([x, iv.IntervalArray(near - 1e-12, near + 1e-12),
+                        iv.IntervalArray(near, near)])
+    lo, hi = _kernel(name, x)
+    want = getattr(iv, name)(x)
+    np.testing.assert_array_equal(lo, want.lo)
+    np.testing.assert_array_equal(hi, want.hi)
+
+
+@needs_tape
+@pytest.mark.parametrize("name", ["sqr_rev", "sqrt_rev"])
+def test_square_root_kernels_are_the_numpy_ones(name):
+    rng = np.random.default_rng(5)
+    c, x = _random_intervals(rng, 20000, 1e10), _random_intervals(rng, 20000, 1e10)
+    lo, hi = _kernel(name, c, x)
+    want = getattr(iv, name)(c, x)
+    np.testing.assert_array_equal(lo, want.lo)
+    np.testing.assert_array_equal(hi, want.hi)
+
+
+@needs_tape
+def test_mul_rev_kernel_contains_numpy_and_equals_it_for_bounded_factors():
+    rng = np.random.default_rng(6)
+    b, c, x = (_random_intervals(rng, 30000, 1e8) for _ in range(3))
+    lo, hi = _kernel("mul_rev", b, c, x)
+    want = iv.mul_rev(b, c, x)
+    empty = want.lo > want.hi
+    assert np.all(empty | ((lo <= want.lo) & (hi >= want.hi)))
+    # the numpy path drops the point 0 where c / b only approaches it (b unbounded)
+    bounded = np.isfinite(b.lo) & np.isfinite(b.hi)
+    np.testing.assert_array_equal(lo[bounded], want.lo[bounded])
+    np.testing.assert_array_equal(hi[bounded], want.hi[bounded])
+
+
+@needs_tape
+@pytest.mark.parametrize("name", ["sin_rev", "cos_rev"])
+def test_sin_cos_reverse_kernels(name):
+    """Rigour: every float x' of x with f(x') in c (decided with mpmath) is kept. Tightness:
+    within a few ulps of the numpy kernel (glibc's asin/acos here, numpy's own there)."""
+    import mpmath
+    rng = np.random.default_rng(8)
+    n = 4000
+    x = _random_intervals(rng, n, 50.0)
+    finite = np.isfinite(x.lo) & np.isfinite(x.hi) & (x.lo <= x.hi)
+    points = np.where(finite, np.where(finite, x.lo, 0) + rng.random(n) *
+                      np.where(finite, x.hi - x.lo, 0), 0.0)
+    f = np.sin(points) if name == "sin_rev" else np.cos(points)
+    width = 10 ** rng.uniform(-16, 0, n)
+    c = iv.IntervalArray(np.maximum(f - width * rng.random(n), -2.0), f + width * rng.random(n))
+    c = iv.IntervalArray._make(np.where(x.lo > x.hi, np.inf, c.lo), np.where(x.lo > x.hi, -np.inf, c.hi), True)
+    lo, hi = _kernel(name, c, x)
+    mp_f = mpmath.sin if name == "sin_rev" else mpmath.cos
+    for k in range(n):
+        if not (x.lo[k] <= points[k] <= x.hi[k]):
+            continue
+        with mpmath.workprec(200):
+            value = mp_f(mpmath.mpf(points[k]))
+        if c.lo[k] <= value <= c.hi[k]:
+            assert lo[k] <= points[k] <= hi[k], (k, x[k], c[k], points[k], lo[k], hi[k])
+    want = getattr(iv, name)(c, x)
+    both = (lo <= hi) & (want.lo <= want.hi)
+    assert np.all((lo > hi) == (want.lo > want.hi))
+    assert np.abs(_ordinal(lo[both]) - _ordinal(want.lo[both])).max() <= 2 * 2 + 1
+    assert np.abs(_ordinal(hi[both]) - _ordinal(want.hi[both])).max() <= 2 * 2 + 1
+
+
+ITF_DATA = Path(__file__).resolve().parent / "data" / "itf1788_reverse.json"
+ITF_OPS = {"sqrRev": ("sqr_rev", 1), "sinRev": ("sin_rev", 1), "cosRev": ("cos_rev", 1),
+           "mulRev": ("mul_rev", 2)}
+
+
+@needs_tape
+@pytest.mark.parametrize("op", sorted(ITF_OPS))
+def test_reverse_kernels_contain_the_itf1788_results(op):
+    """The ITF1788 vectors of the reverse operations the tape uses: every C result contains
+    the tightest one; sqrRev is tightest; sinRev and cosRev within the libm margin; mulRev
+    tightest, except that it may keep the point 0 where the quotient only approaches it."""
+    name, n_fixed = ITF_OPS[op]
+    records = [r for r in json.loads(ITF_DATA.read_text()) if r["op"] == op]
+    assert records
+    columns = []
+    for k in range(n_fixed + 1):        # the optional last operand x is entire by default
+        columns.append(intervals([r["args_hex"][k] if len(r["args_hex"]) > k
+                                  else ["-inf", "inf"] for r in records]))
+    lo, hi = _kernel(name, *columns)
+    t_lo, t_hi = bound_arrays([r.get("tightest_hex", r["expected_hex"]) for r in records])
+    t_empty = t_lo > t_hi
+    assert np.all(t_empty | ((lo <= t_lo) & (hi >= t_hi))), op
+    both = ~t_empty & (lo <= hi)
+    wider = np.maximum(_ordinal(t_lo[both]) - _ordinal(lo[both]),
+                       _ordinal(hi[both]) - _ordinal(t_hi[both]))
+    if op == "mulRev":
+        extra = wider > 0
+        assert np.all((lo[both][extra] == 0) | (hi[both][extra] == 0)), op
+        assert np.all((lo <= hi) == ~t_empty | (lo == 0) | (hi == 0))
+    else:
+        assert wider.max(initial=0) <= (0 if op == "sqrRev" else 2 * 2 + 1), op
+        assert np.all((lo > hi) == t_empty), op

@@ -25,8 +25,10 @@
 #include <Python.h>
 #include <stdlib.h>
 #include "../interval/kernels.h"
+#include "trig.h"
 
-enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQRT };
+enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQRT, OP_SIN,
+       OP_COS };
 
 typedef struct {
     Py_ssize_t N;                    /* measurements (of this view: see make_view) */
@@ -96,6 +98,7 @@ KERNEL void k_mul_rev(double bl, double bh, double cl, double ch, double xl, dou
     oh = pick(bl <= 0, pick(bh >= 0, oh, fh), fh);
     /* any operand empty, or nothing left: empty */
     ol = pick(bl > bh, INFINITY, pick(cl > ch, INFINITY, pick(xl > xh, INFINITY, ol)));
+    oh = pick(bl > bh, -INFINITY, pick(cl > ch, -INFINITY, pick(xl > xh, -INFINITY, oh)));
     *lo = pick(ol > oh, INFINITY, ol);
     *hi = pick(ol > oh, -INFINITY, oh);
 }
@@ -162,6 +165,28 @@ VECTOR_CLONES static void loop_mul_rev(Py_ssize_t n, const double *bl, const dou
 {
     Py_ssize_t k;
     ELEMENTWISE for (k = 0; k < n; k++) k_mul_rev(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
+}
+
+/* sin or cos (forward), and their reverse rules: x & sin^-1(z); empty stays empty */
+static void loop_sincos(Py_ssize_t n, int is_sin, const double *al, const double *ah,
+                        double *lo, double *hi)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) k_sincos(is_sin, al[k], ah[k], lo + k, hi + k);
+}
+
+static void loop_sincos_rev(Py_ssize_t n, int is_sin, const double *zl, const double *zh,
+                            const double *xl, const double *xh, double *lo, double *hi)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) {
+        if (zl[k] > zh[k] || xl[k] > xh[k]) {
+            lo[k] = INFINITY;
+            hi[k] = -INFINITY;
+        } else {
+            k_sincos_rev(is_sin, zl[k], zh[k], xl[k], xh[k], lo + k, hi + k);
+        }
+    }
 }
 
 /* x & (z op y) into (lo, hi), for the reverse rules of + - * and neg */
@@ -256,6 +281,8 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
             if (defined)
                 for (k = 0; k < N; k++) defined[k] &= al[k] >= 0;
             break;
+        case OP_SIN: loop_sincos(N, 1, al, ah, vl, vh); break;
+        case OP_COS: loop_sincos(N, 0, al, ah, vl, vh); break;
         }
         if (dead) mark_empty(N, vl, vh, dead);
     }
@@ -308,6 +335,8 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
         case OP_NEG: meet_neg(N, zl, zh, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_SQR: loop_sqr_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_SQRT: loop_sqrt_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_SIN: loop_sincos_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_COS: loop_sincos_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
         }
         if (t->live[a]) {
             memcpy(lo + a * N, t->xlo, (size_t)N * sizeof(double));
@@ -579,7 +608,8 @@ static void derivatives(const Tape *t)
             for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
         if (op == OP_DIV)
             for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || bh[k] < 0;
-        /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v) */
+        /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v),
+         * sin cos a, cos -sin a */
         if (op == OP_SQR) {
             for (k = 0; k < N; k++) k_mul(2.0, 2.0, al[k], ah[k], ul + k, uh + k);
         } else if (op == OP_SQRT) {
@@ -588,6 +618,11 @@ static void derivatives(const Tape *t)
                 k_mul(2.0, 2.0, vl[k], vh[k], &two_l, &two_h);
                 k_div(1.0, 1.0, two_l, two_h, ul + k, uh + k);
             }
+        } else if (op == OP_SIN) {
+            loop_sincos(N, 0, al, ah, ul, uh);
+        } else if (op == OP_COS) {
+            loop_sincos(N, 1, al, ah, ul, uh);
+            loop_neg(N, ul, uh, ul, uh);
         }
         for (j = 0; j < n; j++) {
             int da = a >= 0 && t->dep[a * n + j], db = b >= 0 && t->dep[b * n + j];
@@ -626,7 +661,9 @@ static void derivatives(const Tape *t)
                 loop_div(N, tl, th, bl, bh, dl, dh);
                 break;
             case OP_SQR:
-            case OP_SQRT: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
+            case OP_SQRT:
+            case OP_SIN:
+            case OP_COS: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
             }
         }
     }
@@ -747,8 +784,8 @@ static int check_tape(const Tape *t, int n_data)
     int i;
     for (i = 0; i < t->n_nodes; i++) {
         int op = t->op[i], a = t->arg0[i], b = t->arg1[i];
-        int unary = op == OP_NEG || op == OP_SQR || op == OP_SQRT;
-        int bad = op < OP_PARAM || op > OP_SQRT;
+        int unary = op == OP_NEG || op == OP_SQR || op == OP_SQRT || op == OP_SIN || op == OP_COS;
+        int bad = op < OP_PARAM || op > OP_COS;
         bad |= op == OP_PARAM && (a < 0 || a >= t->n_params);
         bad |= op == OP_DATA && (a < 0 || a >= n_data);
         bad |= op > OP_DATA && (a < 0 || a >= i || (unary ? b >= 0 : (b < 0 || b >= i)));
@@ -893,12 +930,75 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* kernel(name, out_lo, out_hi, a_lo, a_hi[, b_lo, b_hi[, c_lo, c_hi]]): one element
+ * kernel of the tape over arrays of nonempty or empty intervals, for the tests (as the
+ * tape calls it, empty operands give empty results) */
+static PyObject *py_kernel(PyObject *self, PyObject *args)
+{
+    static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
+                                  "mul_rev", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3};
+    const char *name;
+    PyObject *objs[8] = {NULL};
+    Py_buffer v[8];
+    int which = -1, i, ok = 1, n_in;
+    Py_ssize_t n = 0, k;
+    (void)self;
+    memset(v, 0, sizeof v);
+    if (!PyArg_ParseTuple(args, "sOOOO|OOOO", &name, &objs[0], &objs[1], &objs[2], &objs[3],
+                          &objs[4], &objs[5], &objs[6], &objs[7]))
+        return NULL;
+    for (i = 0; names[i]; i++)
+        if (!strcmp(name, names[i])) which = i;
+    if (which < 0) {
+        PyErr_Format(PyExc_ValueError, "_tape.kernel: unknown kernel %s", name);
+        return NULL;
+    }
+    n_in = 2 + 2 * arity[which];
+    for (i = 0; i < 8 && ok; i++) {
+        if ((i < n_in) != (objs[i] != NULL)) {
+            PyErr_Format(PyExc_TypeError, "_tape.kernel: %s takes %d intervals", name,
+                         arity[which]);
+            ok = 0;
+        } else if (objs[i]) {
+            ok = !get(objs[i], &v[i], i < 2, "an operand", 8, i ? n : -1);
+            if (!i) n = v[0].len / 8;
+        }
+    }
+    if (ok) {
+        double *lo = v[0].buf, *hi = v[1].buf;
+        const double *a = v[2].buf, *b = v[3].buf;
+        const double *c = n_in > 4 ? v[4].buf : NULL, *d = n_in > 4 ? v[5].buf : NULL;
+        const double *e = n_in > 6 ? v[6].buf : NULL, *f = n_in > 6 ? v[7].buf : NULL;
+        switch (which) {
+        case 0: case 1:
+            for (k = 0; k < n; k++) {
+                if (a[k] > b[k]) lo[k] = INFINITY, hi[k] = -INFINITY;
+                else k_sincos(which == 0, a[k], b[k], lo + k, hi + k);
+            }
+            break;
+        case 2: loop_sqr_rev(n, a, b, c, d, lo, hi); break;
+        case 3: loop_sqrt_rev(n, a, b, c, d, lo, hi); break;
+        case 4: loop_sincos_rev(n, 1, a, b, c, d, lo, hi); break;
+        case 5: loop_sincos_rev(n, 0, a, b, c, d, lo, hi); break;
+        case 6: loop_mul_rev(n, a, b, c, d, e, f, lo, hi); break;
+        }
+    }
+    for (i = 0; i < 8; i++)
+        if (v[i].obj) PyBuffer_Release(&v[i]);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"contract", py_contract, METH_VARARGS,
      "contract(op, arg0, arg1, live, n_data, data_lo, data_hi, N, target_lo, target_hi, T, "
      "required, complement, mv_width, n_params, box_lo, box_hi, sweeps, ratio): contract "
      "the boxes "
      "(B x n_params, C order) in place; empty rows become (+inf, -inf)"},
+    {"kernel", py_kernel, METH_VARARGS,
+     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos sqr_rev sqrt_rev "
+     "sin_rev cos_rev mul_rev) over arrays, for the tests"},
     {NULL, NULL, 0, NULL},
 };
 

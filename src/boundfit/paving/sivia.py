@@ -14,11 +14,12 @@ vectorized over boxes x measurements:
    halved once more and both halves are contracted to a fixpoint, and what is left of them
    is boundary;
 4. the boundary boxes that carry a bound of the outer hull (the interval estimate of each
-   parameter) are refined further, to eps / 32, so that the hull is tight to much better
-   than eps.
+   parameter) are refined further (a branch and bound on each bound, contracting against
+   the constraints only), so that the hull is tight to much better than eps.
 
 The contractions run in C over the model compiled to a tape (contract/tape.py) where the
-model allows it, else in numpy (contract/hc4.py); both give the same boxes.
+model allows it, else in numpy (contract/hc4.py); both give the same boxes (to a few ulps
+where sin or cos of a parameter is involved).
 
 With q > 0 the N per-measurement contractions are combined by the q-relaxed intersection
 (a point must lie in at least N - q of them), as in GOMNE, instead of the intersection.
@@ -210,6 +211,13 @@ def _separate(feasible: _Constraints, infeasible: _Constraints, lo, hi, sweeps: 
     return _difference(lo, hi, in_lo, in_hi), (in_lo[left], in_hi[left])
 
 
+def _outer_only(feasible: _Constraints, lo, hi, sweeps: int, ratio: float):
+    """Contract boxes against the constraints only (no inner test): (no inner pieces,
+    the boxes left)."""
+    lo, hi = feasible.contract(lo, hi, sweeps, ratio)
+    alive = ~(lo > hi).any(axis=1)
+    return (lo[:0], hi[:0]), (lo[alive], hi[alive])
+
 def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray, eps: float,
           outliers: int = 0, max_boxes: int = 10**6, sweeps: int = 3, ratio: float = 0.1,
           mv_fraction: float = 0.01, callback: Callable[[dict], None] | None = None) -> PavingRun:
@@ -271,7 +279,7 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     inner, boundary = _cat(inner, n), _cat(boundary, n)
     if status == "complete" and boundary.shape[0]:
         inner, boundary, extra = _sharpen_hull(
-            lambda lo, hi: _separate(feasible, infeasible, lo, hi, 2 * sweeps, ratio / 10),
+            lambda lo, hi: _outer_only(feasible, lo, hi, sweeps, ratio),
             inner, boundary, scale, eps / 2**HULL_DEPTH)
         if extra:                       # reported as one more step
             processed += extra
@@ -292,38 +300,42 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
     """Refine the boundary boxes that carry a bound of the outer hull.
 
     The hull of inner and boundary is the guaranteed interval estimate of each parameter;
-    boundary boxes up to eps wide leave each of its bounds up to eps loose. Each round, the
-    boundary boxes attaining a bound are bisected and their halves separated (what is cut
-    away is outside or inside, as in the main loop), all bounds at once; a bound is settled
-    once the boxes attaining it are no wider than ``tiny``, or an inner box attains it
-    (then it is a bound of the set itself). Returns (inner, boundary, boxes separated).
+    boundary boxes up to eps wide leave each of its bounds up to eps loose. Each round, for
+    each bound (p_j low or high), the widest box attaining it is bisected across its
+    widest dimension and both halves are separated (what is cut away is outside or inside,
+    as in the main loop): a branch and bound for min and max p_j over the outer set, all
+    bounds at once. A bound is settled once the boxes attaining it are no wider than
+    ``tiny``, or an inner box attains it (then it is a bound of the set itself).
+    ``separate(lo, hi)`` returns ((inner pieces), (boxes left)) as :func:`_separate` does
+    (the caller contracts against the constraints only: only the outer set matters here).
+    Returns (inner, boundary, boxes separated).
     """
     separated = 0
     n = boundary.shape[1]
     settled = np.zeros((n, 2), dtype=bool)
     for _ in range(HULL_ROUNDS):
-        if not boundary.shape[0]:
+        if not boundary.shape[0] or settled.all():
             break
-        wide = (boundary[:, :, 1] - boundary[:, :, 0]).max(axis=1) > tiny
-        at = np.zeros(boundary.shape[0], dtype=bool)
+        width = (boundary[:, :, 1] - boundary[:, :, 0]).max(axis=1)
+        chosen = np.zeros(boundary.shape[0], dtype=bool)
         for j in range(n):
             for side, pick in ((0, np.min), (1, np.max)):
                 if settled[j, side]:
                     continue
                 best = pick(boundary[:, j, side])
-                attaining = (boundary[:, j, side] == best) & wide
-                if inner.shape[0] and pick([best, pick(inner[:, j, side])]) != best \
-                        or inner.shape[0] and pick(inner[:, j, side]) == best \
-                        or not attaining.any():
+                reach = pick(inner[:, j, side]) if inner.shape[0] else None
+                candidates = np.flatnonzero((boundary[:, j, side] == best) & (width > tiny))
+                if reach is not None and pick([best, reach]) == reach or not candidates.size:
                     settled[j, side] = True
-                at |= attaining
-        if not at.any():
+                    continue
+                chosen[candidates[np.argmax(width[candidates])]] = True
+        if not chosen.any():
             break
-        halves = _bisect(boundary[at, :, 0], boundary[at, :, 1], scale, 0.0)
+        halves = _bisect(boundary[chosen, :, 0], boundary[chosen, :, 1], scale, 0.0)
         (p_lo, p_hi), (b_lo, b_hi) = separate(*halves)
         separated += halves[0].shape[0]
         inner = np.concatenate([inner, _boxes(p_lo, p_hi)])
-        boundary = np.concatenate([boundary[~at], _boxes(b_lo, b_hi)])
+        boundary = np.concatenate([boundary[~chosen], _boxes(b_lo, b_hi)])
     return inner, boundary, separated
 
 
