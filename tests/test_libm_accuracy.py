@@ -1,4 +1,6 @@
-"""The measured error of numpy's exp, log, sin, cos, tan, arctan on this platform.
+"""The measured error of numpy's exp, log, sin, cos, tan, arctan, arcsin, arccos on this
+platform, and of the C library's asin and acos (the C contractor's sin and cos reverse
+rules call those; Python's math module calls the same functions).
 
 boundfit widens every libm result by LIBM_ULPS ulps each side, and trig results at
 |x| >= REDUCTION_LIMIT also by REDUCTION_ERROR absolute (tan: times 1 + tan**2). This test
@@ -56,8 +58,15 @@ SAMPLES = {
     "arctan": np.concatenate([RNG.uniform(-10, 10, N), log_uniform(-320, 308.25, 2 * N),
                               SUBNORMALS, [1.7976931348623157e308, 2.0**27, 2.0**-27]]),
 }
+UNIT = np.concatenate([RNG.uniform(-1, 1, N), 1 - log_uniform(-16, -1, N, signed=False),
+                       -1 + log_uniform(-16, -1, N, signed=False), log_uniform(-320, 0, 500),
+                       SUBNORMALS, [1.0, -1.0, 0.0, 0.7071067811865476, -0.7071067811865476]])
+SAMPLES.update({"arcsin": UNIT, "arccos": UNIT, "libc asin": UNIT, "libc acos": UNIT})
 ORACLES = {"exp": mpmath.exp, "log": mpmath.log, "sin": mpmath.sin, "cos": mpmath.cos,
-           "tan": mpmath.tan, "arctan": mpmath.atan}
+           "tan": mpmath.tan, "arctan": mpmath.atan, "arcsin": mpmath.asin,
+           "arccos": mpmath.acos, "libc asin": mpmath.asin, "libc acos": mpmath.acos}
+FUNCTIONS = {"libc asin": np.vectorize(math.asin, otypes=[float]),
+             "libc acos": np.vectorize(math.acos, otypes=[float])}
 
 
 def libm_values(f, x):
@@ -71,7 +80,7 @@ def libm_values(f, x):
 def measure(name):
     """Per sample: (x, exact value, worst libm error (absolute), that error in ulps)."""
     x = SAMPLES[name]
-    runs = libm_values(getattr(np, name), x)
+    runs = libm_values(FUNCTIONS.get(name) or getattr(np, name), x)
     rows = []
     for i, xi in enumerate(x):
         with mpmath.workprec(200 + max(0, math.frexp(xi)[1])):

@@ -20,6 +20,12 @@
  * mv_width then get a mean value pass, combined the same way; sweeps stop when no width
  * shrank by `ratio` (relative) or the box is empty. Every step only removes points that
  * violate the constraints, in outward-rounded arithmetic: nothing feasible is lost.
+ *
+ * What makes it fast, besides C: the forward evaluation over the box decides most
+ * constraints outright (classify): where the enclosure of f misses the target the
+ * constraint empties the box, where it lies inside (f defined on the whole box) it cannot
+ * narrow it; only the others, near the boundary of the set a few of the N, are gathered
+ * (make_view) and swept backward. Operations: + - * / neg sqr sqrt sin cos (trig.h).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>

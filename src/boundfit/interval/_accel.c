@@ -1,10 +1,11 @@
 /* One-pass kernels for the interval operations +, -, *, /, sqr, sqrt and intersection.
  *
  * The same algorithms as the numpy kernels (arithmetic.py, elementary.py, rounding.py),
- * element by element: error-free transformations in round-to-nearest (the FPU mode is
- * never touched), then rounding to the neighbouring float only where the exact error points
- * outward. Compiled with -ffp-contract=off so that no multiply-add is fused behind our back
- * (Dekker's product relies on separately rounded products); -fno-trapping-math and
+ * element by element (the kernels are in kernels.h): error-free transformations in
+ * round-to-nearest (the FPU mode is never touched), then rounding to the neighbouring float
+ * only where the exact error points outward. Compiled with -ffp-contract=off so that no
+ * multiply-add is fused behind our back (TwoSum relies on separately rounded operations;
+ * the one fused multiply-add of TwoProduct is explicit); -fno-trapping-math and
  * -fno-math-errno only let the compiler evaluate both sides of a selection (no FP flag or
  * errno is ever read here), which is what makes the loops vectorize; neither changes a
  * value. docs/rounding.md has the maths.

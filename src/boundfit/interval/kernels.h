@@ -2,8 +2,9 @@
  *
  * Error-free transformations in round-to-nearest (the FPU mode is never touched), then
  * rounding to the neighbouring float only where the exact error points outward. Users
- * compile with -ffp-contract=off (Dekker's product relies on separately rounded products)
- * and may use -fno-trapping-math -fno-math-errno (no FP flag or errno is read here).
+ * compile with -ffp-contract=off (TwoSum relies on separately rounded operations; the
+ * fused multiply-add of TwoProduct is explicit) and may use -fno-trapping-math
+ * -fno-math-errno (no FP flag or errno is read here).
  * Empty intervals are (+inf, -inf). docs/rounding.md has the maths.
  */
 #ifndef BOUNDFIT_KERNELS_H
@@ -64,7 +65,7 @@ KERNEL double two_sum(double a, double b, double *e)
     return s;
 }
 
-/* p = fl(a*b) and e = a*b - p exactly (Dekker, Veltkamp split) where TINY <= |p| <=
+/* p = fl(a*b) and e = a*b - p exactly (one fused multiply-add) where TINY <= |p| <=
  * PRODUCT_MAX; 0 * anything is exactly 0; an underflow to 0 gives e = +-1 (the sign of the
  * exact product); elsewhere e is NaN (unknown). */
 KERNEL double two_prod(double a, double b, double *e)
