@@ -280,7 +280,7 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     if status == "complete" and boundary.shape[0]:
         inner, boundary, extra = _sharpen_hull(
             lambda lo, hi: _outer_only(feasible, lo, hi, sweeps, ratio),
-            inner, boundary, scale, eps / 2**HULL_DEPTH)
+            inner, boundary, scale, eps / 2**HULL_DEPTH, max_boxes)
         if extra:                       # reported as one more step
             processed += extra
             steps += 1
@@ -296,7 +296,7 @@ HULL_ROUNDS = 64        # bisection rounds per bound, at most
 
 
 def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
-                  scale: np.ndarray, tiny: float):
+                  scale: np.ndarray, tiny: float, max_boxes: int):
     """Refine the boundary boxes that carry a bound of the outer hull.
 
     The hull of inner and boundary is the guaranteed interval estimate of each parameter;
@@ -308,7 +308,8 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
     ``tiny``, or an inner box attains it (then it is a bound of the set itself).
     ``separate(lo, hi)`` returns ((inner pieces), (boxes left)) as :func:`_separate` does
     (the caller contracts against the constraints only: only the outer set matters here).
-    Returns (inner, boundary, boxes separated).
+    Stops before the boxes kept would exceed ``max_boxes``. Returns (inner, boundary, boxes
+    separated).
     """
     separated = 0
     n = boundary.shape[1]
@@ -329,7 +330,7 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
                     settled[j, side] = True
                     continue
                 chosen[candidates[np.argmax(width[candidates])]] = True
-        if not chosen.any():
+        if not chosen.any() or inner.shape[0] + boundary.shape[0] + chosen.sum() > max_boxes:
             break
         halves = _bisect(boundary[chosen, :, 0], boundary[chosen, :, 1], scale, 0.0)
         (p_lo, p_hi), (b_lo, b_hi) = separate(*halves)
