@@ -389,6 +389,7 @@ typedef struct {
     double *lo, *hi;     /* n_params: running max/min (all) or min/max (any) */
     int decided;         /* all: some constraint fails on the whole box (empty); any: some
                             constraint holds on the whole box (no contraction) */
+    int classified;      /* the last HC4 pass sorted every constraint (see classify) */
 } Acc;
 
 /* all: the narrowed boxes lie in the box (pl, ph), so meeting them starts from it (and
@@ -506,9 +507,11 @@ static Py_ssize_t classify(const Tape *t, int s, unsigned char *kind, Py_ssize_t
     return m;
 }
 
-/* v = t restricted to the m measurements idx and to target set s: the forward values,
- * data rows and targets gathered into t's scratch (no copy when all are active). */
-static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssize_t *idx)
+/* v = t restricted to the m measurements idx and to target set s: the data rows, the
+ * targets and (with_forward) the forward values gathered into t's scratch (no copy when
+ * all are active); without, v's forward rows are free for a new forward evaluation. */
+static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssize_t *idx,
+                      int with_forward)
 {
     Py_ssize_t N = t->N, i;
     int r, rows = t->n_nodes + t->n_data + 1;
@@ -522,7 +525,7 @@ static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssiz
         const double *src_l, *src_h;
         double *dl = t->glo + (Py_ssize_t)r * m, *dh = t->ghi + (Py_ssize_t)r * m;
         if (r < t->n_nodes) {
-            if (!t->live[r]) continue;
+            if (!t->live[r] || !with_forward) continue;
             src_l = t->flo + (Py_ssize_t)r * N;
             src_h = t->fhi + (Py_ssize_t)r * N;
         } else if (r < t->n_nodes + t->n_data) {
@@ -559,15 +562,17 @@ static int any_undefined(const Tape *t)
 static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
 {
     int s, j;
+    acc->classified = 0;
     forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
     if (t->complement && any_undefined(t)) return 0;
     acc_start(t, acc, pl, ph);
     for (s = 0; s < t->T; s++) {
         Tape v;
-        Py_ssize_t m = classify(t, s, t->kind, t->idx);
-        if (acc_inactive(t, acc, s, t->kind, pl, ph)) break;
+        unsigned char *kind = t->kind + s * t->N;
+        Py_ssize_t m = classify(t, s, kind, t->idx);
+        if (acc_inactive(t, acc, s, kind, pl, ph)) return acc_finish(t, acc, pl, ph);
         if (!m) continue;
-        make_view(t, &v, s, m, t->idx);
+        make_view(t, &v, s, m, t->idx, 1);
         memcpy(t->wlo, v.flo, (size_t)(t->n_nodes * m) * sizeof(double));
         memcpy(t->whi, v.fhi, (size_t)(t->n_nodes * m) * sizeof(double));
         memset(t->dead_w, 0, (size_t)m);
@@ -578,6 +583,7 @@ static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
                                 t->dead_w);
         }
     }
+    acc->classified = 1;
     return acc_finish(t, acc, pl, ph);
 }
 
@@ -677,15 +683,18 @@ static void derivatives(const Tape *t)
 
 /* The mean value contractor (as hc4.mean_value_revise): with f(p) in f(c) + sum_i J_i
  * (p_i - c_i) and f(p) in target, p_j - c_j lies in mul_rev(J_j, target - f(c) -
- * sum_{i != j} J_i (p_i - c_i), p_j - c_j). Run on the active constraints only: the
- * others leave the box whole (F inside the target) or empty it (F misses it). */
+ * sum_{i != j} J_i (p_i - c_i), p_j - c_j); empty where the natural enclosure F misses the
+ * target. Runs right after an HC4 pass on the box it narrowed, and reuses its sorting of
+ * the constraints: F over the narrower box lies in F over the wider one, so what left the
+ * wider box whole leaves this one whole, and what emptied it empties this one; only the
+ * active ones are evaluated. When that HC4 pass stopped early (a decided pass, or a
+ * complement where f may be undefined) the box is as it was, and so is the result. */
 static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
 {
     Py_ssize_t k;
     int n = t->n_params, o = t->out, s, j, i;
     double c[64], ol[64], oh[64];
-    forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
-    if (t->complement && any_undefined(t)) return 0;
+    if (!acc->classified) return 0;
     for (j = 0; j < n; j++) {
         double m = (pl[j] + ph[j]) * 0.5;
         m = isfinite(m) ? m : pl[j] * 0.5 + ph[j] * 0.5;
@@ -695,12 +704,19 @@ static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
     acc_start(t, acc, pl, ph);
     for (s = 0; s < t->T; s++) {
         Tape v;
-        Py_ssize_t m;
-        const double *fl, *fh, *gl, *gh;
-        m = classify(t, s, t->kind, t->idx);
-        if (acc_inactive(t, acc, s, t->kind, pl, ph)) break;
+        Py_ssize_t m = 0;
+        const double *fl, *fh, *gl, *gh, *bl, *bh;
+        const unsigned char *kind = t->kind + s * t->N;
+        for (k = 0; k < t->N; k++)
+            if (kind[k] == ACTIVE) t->idx[m++] = k;
+        if (acc_inactive(t, acc, s, kind, pl, ph)) break;
         if (!m) continue;
-        make_view(t, &v, s, m, t->idx);
+        make_view(t, &v, s, m, t->idx, 0);
+        forward(&v, pl, ph, v.flo, v.fhi, t->dead_w, NULL);
+        bl = row_lo(&v, v.flo, o);
+        bh = row_hi(&v, v.fhi, o);
+        for (k = 0; k < m; k++)       /* F misses the target: nothing is left */
+            t->dead_w[k] |= bl[k] > v.tgt_hi[k] || bh[k] < v.tgt_lo[k];
         derivatives(&v);
         forward(&v, c, c, v.clo, v.chi, NULL, NULL);
         fl = row_lo(&v, v.clo, o);
@@ -731,7 +747,6 @@ static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
                 }
             }
         }
-        memset(t->dead_w, 0, (size_t)m);
         for (j = 0; j < n; j++)
             if (t->param_node[j] >= 0)
                 acc_add(t, acc, j, s, m, t->idx, t->wlo + j * m, t->whi + j * m, t->dead_w);
@@ -820,7 +835,7 @@ static int setup(Tape *t)
     t->flo = malloc(d * (size_t)(rows * 6 + gathered * 2));
     t->dlo = malloc(d * (size_t)rows * (size_t)n * 2);
     t->xlo = malloc(d * (size_t)N * 4);
-    t->dead_f = malloc((size_t)N * 5);
+    t->dead_f = malloc((size_t)N * (4 + (size_t)t->T));
     t->idx = malloc(sizeof(Py_ssize_t) * (size_t)N);
     t->rlo = relaxed ? malloc(d * (size_t)(t->K * n) * 2) : NULL;
     if (!t->param_node || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->dead_f || !t->idx ||
