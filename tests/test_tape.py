@@ -138,6 +138,27 @@ def test_same_boxes_as_numpy_for_a_batch():
 
 
 @needs_tape
+@pytest.mark.parametrize("q", [0, 3])
+def test_blocks_of_measurements_change_nothing(q):
+    """The C contractor bounds its memory by taking the measurements a block at a time;
+    the boxes are the same whatever the block size (here 7 and 16 against one block)."""
+    model_, data, centre = _crank_case(40, seed=5)
+    changed = 0
+    for side, _ in _pair(model_, data, q, np.full(2, 0.5)):
+        lo = np.concatenate([b[0] for b in _random_boxes(np.random.default_rng(9), centre, 40)])
+        hi = np.concatenate([b[1] for b in _random_boxes(np.random.default_rng(9), centre, 40)])
+        args = (side.sets_lo, side.sets_hi, side.required, side.complement_of is not None, 3,
+                0.1, side.mv_width)
+        whole = side.tape.contract(lo, hi, *args)
+        for block in (7, 16):
+            got = side.tape.contract(lo, hi, *args, block=block)
+            np.testing.assert_array_equal(got[0], whole[0])
+            np.testing.assert_array_equal(got[1], whole[1])
+        changed += int(not (np.array_equal(whole[0], lo) and np.array_equal(whole[1], hi)))
+    assert changed                                      # some boxes were narrowed
+
+
+@needs_tape
 def test_unsupported_operations_fall_back_to_numpy():
     @model(inputs=["t"], params=["k"])
     def decay(t, k):

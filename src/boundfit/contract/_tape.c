@@ -37,9 +37,13 @@ enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQR
        OP_COS };
 
 typedef struct {
-    Py_ssize_t N;                    /* measurements (of this view: see make_view) */
+    Py_ssize_t N;                    /* measurements of this block or view (block_view,
+                                        make_view); their rows of data are N long */
+    Py_ssize_t k0, N_all, K_all;     /* its first measurement, all measurements, all
+                                        constraints (T * N_all) */
     int n_nodes, n_params, n_data, T, required, out, sweeps, complement;
-    Py_ssize_t K;                    /* constraints: T * N */
+    Py_ssize_t K;                    /* constraints of this block: T * N */
+    Py_ssize_t block;                /* measurements per block, at most */
     double ratio;
     const int *op, *arg0, *arg1;     /* per node; DATA: arg0 is its data row */
     const unsigned char *live;       /* per node */
@@ -55,7 +59,9 @@ typedef struct {
     double *clo, *chi;               /* values at the box centre, one row per node */
     double *dlo, *dhi;               /* partial derivatives, n_params rows per node */
     double *glo, *ghi;               /* gathered rows of a view: forward values, data, target */
-    unsigned char *dead_f, *dead_w, *valid, *defined, *kind;
+    double *blo, *bhi;               /* a block's data rows and targets */
+    unsigned char *dead_f, *dead_w, *valid, *defined;
+    unsigned char *kind;             /* T * N_all: NONE, ALL or ACTIVE (classify) */
     Py_ssize_t *idx;                 /* the measurements of a view */
     double *rlo, *rhi;               /* n_params * K narrowed bounds (relaxed combination) */
 } Tape;
@@ -397,7 +403,7 @@ typedef struct {
 static void acc_start(const Tape *t, Acc *acc, const double *pl, const double *ph)
 {
     int j;
-    int all = t->required == t->K;
+    int all = t->required == t->K_all;
     acc->decided = 0;
     for (j = 0; j < t->n_params; j++) {
         acc->lo[j] = all ? pl[j] : INFINITY;
@@ -412,8 +418,8 @@ static int acc_inactive(const Tape *t, Acc *acc, int s, const unsigned char *kin
 {
     Py_ssize_t k, N = t->N;
     int j;
-    if (t->required == t->K || t->required == 1) {
-        int all = t->required == t->K;
+    if (t->required == t->K_all || t->required == 1) {
+        int all = t->required == t->K_all;
         for (k = 0; k < N; k++)
             if ((all && kind[k] == NONE) || (!all && kind[k] == ALL)) {
                 acc->decided = 1;
@@ -422,7 +428,8 @@ static int acc_inactive(const Tape *t, Acc *acc, int s, const unsigned char *kin
         return 0;
     }
     for (j = 0; j < t->n_params; j++) {
-        double *rl = t->rlo + j * t->K + s * N, *rh = t->rhi + j * t->K + s * N;
+        Py_ssize_t at = j * t->K_all + s * t->N_all + t->k0;
+        double *rl = t->rlo + at, *rh = t->rhi + at;
         for (k = 0; k < N; k++) {
             rl[k] = kind[k] == ALL ? pl[j] : INFINITY;
             rh[k] = kind[k] == ALL ? ph[j] : -INFINITY;
@@ -438,7 +445,7 @@ static void acc_add(const Tape *t, Acc *acc, int j, int s, Py_ssize_t m, const P
 {
     Py_ssize_t i;
     double a = acc->lo[j], b = acc->hi[j];
-    if (t->required == t->K) {
+    if (t->required == t->K_all) {
         for (i = 0; i < m; i++) {
             a = max2(a, pick(dead[i], INFINITY, lo[i]));
             b = min2(b, pick(dead[i], -INFINITY, hi[i]));
@@ -449,7 +456,8 @@ static void acc_add(const Tape *t, Acc *acc, int j, int s, Py_ssize_t m, const P
             b = max2(b, pick(dead[i], -INFINITY, hi[i]));
         }
     } else {
-        double *rl = t->rlo + j * t->K + s * t->N, *rh = t->rhi + j * t->K + s * t->N;
+        Py_ssize_t at = j * t->K_all + s * t->N_all + t->k0;
+        double *rl = t->rlo + at, *rh = t->rhi + at;
         for (i = 0; i < m; i++) {
             rl[idx[i]] = pick(dead[i], INFINITY, lo[i]);
             rh[idx[i]] = pick(dead[i], -INFINITY, hi[i]);
@@ -464,7 +472,7 @@ static void acc_add(const Tape *t, Acc *acc, int j, int s, Py_ssize_t m, const P
 static int acc_finish(const Tape *t, Acc *acc, double *pl, double *ph)
 {
     int j, empty = 0;
-    if (acc->decided && t->required != t->K) return 0;
+    if (acc->decided && t->required != t->K_all) return 0;
     for (j = 0; j < t->n_params; j++) {
         double a = acc->lo[j], b = acc->hi[j];
         if (acc->decided) {
@@ -472,12 +480,12 @@ static int acc_finish(const Tape *t, Acc *acc, double *pl, double *ph)
             b = -INFINITY;
         } else if (t->param_node[j] < 0) {
             continue; /* no constraint on it: kept */
-        } else if (t->required != t->K && t->required != 1) {
-            double *rl = t->rlo + j * t->K, *rh = t->rhi + j * t->K;
+        } else if (t->required != t->K_all && t->required != 1) {
+            double *rl = t->rlo + j * t->K_all, *rh = t->rhi + j * t->K_all;
             Py_ssize_t i;
-            a = select_rth(rl, t->K, t->required);
-            for (i = 0; i < t->K; i++) rh[i] = -rh[i];
-            b = -select_rth(rh, t->K, t->required);
+            a = select_rth(rl, t->K_all, t->required);
+            for (i = 0; i < t->K_all; i++) rh[i] = -rh[i];
+            b = -select_rth(rh, t->K_all, t->required);
         }
         if (a > b) empty = 1;
         pl[j] = pick(a > b, INFINITY, a);
@@ -556,21 +564,45 @@ static int any_undefined(const Tape *t)
     return 0;
 }
 
-/* One HC4 pass: the box against each constraint, combined. For the complement of a
- * feasible set (points where f is undefined belong to it, and HC4 would drop them), a box
- * where f may be undefined is left as it is. */
-static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
+/* The measurements are processed in blocks of at most BLOCK (scratch memory is bounded
+ * by it): b = t restricted to measurements [k0, k0 + n), its data rows and targets
+ * gathered (no copy when there is one block). */
+#define BLOCK 16384                  /* the default; py_contract's `block` */
+
+static void block_view(const Tape *t, Tape *b, Py_ssize_t k0, Py_ssize_t n)
+{
+    int r;
+    *b = *t;
+    if (n == t->N) return;
+    b->N = n;
+    b->K = (Py_ssize_t)t->T * n;
+    b->k0 = k0;
+    for (r = 0; r < t->n_data; r++) {
+        memcpy(t->blo + r * n, t->data_lo + r * t->N + k0, (size_t)n * sizeof(double));
+        memcpy(t->bhi + r * n, t->data_hi + r * t->N + k0, (size_t)n * sizeof(double));
+    }
+    for (r = 0; r < t->T; r++) {
+        memcpy(t->blo + (t->n_data + r) * n, t->tgt_lo + r * t->N + k0, (size_t)n * sizeof(double));
+        memcpy(t->bhi + (t->n_data + r) * n, t->tgt_hi + r * t->N + k0, (size_t)n * sizeof(double));
+    }
+    b->data_lo = t->blo;
+    b->data_hi = t->bhi;
+    b->tgt_lo = t->blo + (Py_ssize_t)t->n_data * n;
+    b->tgt_hi = t->bhi + (Py_ssize_t)t->n_data * n;
+}
+
+/* One HC4 pass over one block, accumulated into acc; 1 when the pass is decided (acc), or
+ * -1 for a complement where f may be undefined on the box. */
+static int hc4_block(const Tape *t, Acc *acc, double *pl, double *ph)
 {
     int s, j;
-    acc->classified = 0;
     forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
-    if (t->complement && any_undefined(t)) return 0;
-    acc_start(t, acc, pl, ph);
+    if (t->complement && any_undefined(t)) return -1;
     for (s = 0; s < t->T; s++) {
         Tape v;
-        unsigned char *kind = t->kind + s * t->N;
+        unsigned char *kind = t->kind + s * t->N_all + t->k0;
         Py_ssize_t m = classify(t, s, kind, t->idx);
-        if (acc_inactive(t, acc, s, kind, pl, ph)) return acc_finish(t, acc, pl, ph);
+        if (acc_inactive(t, acc, s, kind, pl, ph)) return 1;
         if (!m) continue;
         make_view(t, &v, s, m, t->idx, 1);
         memcpy(t->wlo, v.flo, (size_t)(t->n_nodes * m) * sizeof(double));
@@ -582,6 +614,25 @@ static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
             if (p >= 0) acc_add(t, acc, j, s, m, t->idx, t->wlo + p * m, t->whi + p * m,
                                 t->dead_w);
         }
+    }
+    return 0;
+}
+
+/* One HC4 pass: the box against each constraint, combined. For the complement of a
+ * feasible set (points where f is undefined belong to it, and HC4 would drop them), a box
+ * where f may be undefined is left as it is. */
+static int hc4_pass(const Tape *t, Acc *acc, double *pl, double *ph)
+{
+    Py_ssize_t k0;
+    acc->classified = 0;
+    acc_start(t, acc, pl, ph);
+    for (k0 = 0; k0 < t->N; k0 += t->block) {
+        Tape b;
+        int r;
+        block_view(t, &b, k0, t->N - k0 < t->block ? t->N - k0 : t->block);
+        r = hc4_block(&b, acc, pl, ph);
+        if (r < 0) return 0;
+        if (r > 0) return acc_finish(t, acc, pl, ph);
     }
     acc->classified = 1;
     return acc_finish(t, acc, pl, ph);
@@ -689,27 +740,19 @@ static void derivatives(const Tape *t)
  * wider box whole leaves this one whole, and what emptied it empties this one; only the
  * active ones are evaluated. When that HC4 pass stopped early (a decided pass, or a
  * complement where f may be undefined) the box is as it was, and so is the result. */
-static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
+static int mean_value_block(const Tape *t, Acc *acc, const double *pl, const double *ph,
+                            const double *c, const double *ol, const double *oh)
 {
     Py_ssize_t k;
     int n = t->n_params, o = t->out, s, j, i;
-    double c[64], ol[64], oh[64];
-    if (!acc->classified) return 0;
-    for (j = 0; j < n; j++) {
-        double m = (pl[j] + ph[j]) * 0.5;
-        m = isfinite(m) ? m : pl[j] * 0.5 + ph[j] * 0.5;
-        c[j] = isfinite(m) ? m : 0.0;
-        k_sub(pl[j], ph[j], c[j], c[j], ol + j, oh + j);
-    }
-    acc_start(t, acc, pl, ph);
     for (s = 0; s < t->T; s++) {
         Tape v;
         Py_ssize_t m = 0;
         const double *fl, *fh, *gl, *gh, *bl, *bh;
-        const unsigned char *kind = t->kind + s * t->N;
+        const unsigned char *kind = t->kind + s * t->N_all + t->k0;
         for (k = 0; k < t->N; k++)
             if (kind[k] == ACTIVE) t->idx[m++] = k;
-        if (acc_inactive(t, acc, s, kind, pl, ph)) break;
+        if (acc_inactive(t, acc, s, kind, pl, ph)) return 1;
         if (!m) continue;
         make_view(t, &v, s, m, t->idx, 0);
         forward(&v, pl, ph, v.flo, v.fhi, t->dead_w, NULL);
@@ -750,6 +793,27 @@ static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
         for (j = 0; j < n; j++)
             if (t->param_node[j] >= 0)
                 acc_add(t, acc, j, s, m, t->idx, t->wlo + j * m, t->whi + j * m, t->dead_w);
+    }
+    return 0;
+}
+
+static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
+{
+    Py_ssize_t k0;
+    int j;
+    double c[64], ol[64], oh[64];
+    if (!acc->classified) return 0;
+    for (j = 0; j < t->n_params; j++) {
+        double m = (pl[j] + ph[j]) * 0.5;
+        m = isfinite(m) ? m : pl[j] * 0.5 + ph[j] * 0.5;
+        c[j] = isfinite(m) ? m : 0.0;
+        k_sub(pl[j], ph[j], c[j], c[j], ol + j, oh + j);
+    }
+    acc_start(t, acc, pl, ph);
+    for (k0 = 0; k0 < t->N; k0 += t->block) {
+        Tape b;
+        block_view(t, &b, k0, t->N - k0 < t->block ? t->N - k0 : t->block);
+        if (mean_value_block(&b, acc, pl, ph, c, ol, oh)) break;
     }
     return acc_finish(t, acc, pl, ph);
 }
@@ -815,7 +879,7 @@ static int check_tape(const Tape *t, int n_data)
             return -1;
         }
     }
-    if (t->required < 1 || t->required > t->K) {
+    if (t->required < 1 || t->required > t->K_all) {
         PyErr_SetString(PyExc_ValueError, "_tape.contract: required must be in 1..T*N");
         return -1;
     }
@@ -826,18 +890,20 @@ static int check_tape(const Tape *t, int n_data)
 static int setup(Tape *t)
 {
     int i, j, n = t->n_params;
-    Py_ssize_t N = t->N, rows = (Py_ssize_t)(t->n_nodes > n ? t->n_nodes : n) * N;
+    Py_ssize_t N = t->N < t->block ? t->N : t->block;     /* scratch rows: one block */
+    Py_ssize_t rows = (Py_ssize_t)(t->n_nodes > n ? t->n_nodes : n) * N;
     Py_ssize_t gathered = (Py_ssize_t)(t->n_nodes + t->n_data + 1) * N;
+    Py_ssize_t block = (Py_ssize_t)(t->n_data + t->T) * N;
     size_t d = sizeof(double);
-    int relaxed = t->required != t->K && t->required != 1;
+    int relaxed = t->required != t->K_all && t->required != 1;
     t->param_node = malloc(sizeof(int) * (size_t)n);
     t->dep = calloc((size_t)t->n_nodes * (size_t)n, 1);
-    t->flo = malloc(d * (size_t)(rows * 6 + gathered * 2));
+    t->flo = malloc(d * (size_t)(rows * 6 + gathered * 2 + block * 2));
     t->dlo = malloc(d * (size_t)rows * (size_t)n * 2);
     t->xlo = malloc(d * (size_t)N * 4);
-    t->dead_f = malloc((size_t)N * (4 + (size_t)t->T));
+    t->dead_f = malloc((size_t)N * 4 + (size_t)t->K_all);
     t->idx = malloc(sizeof(Py_ssize_t) * (size_t)N);
-    t->rlo = relaxed ? malloc(d * (size_t)(t->K * n) * 2) : NULL;
+    t->rlo = relaxed ? malloc(d * (size_t)(t->K_all * n) * 2) : NULL;
     if (!t->param_node || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->dead_f || !t->idx ||
         (relaxed && !t->rlo)) {
         PyErr_NoMemory();
@@ -850,6 +916,8 @@ static int setup(Tape *t)
     t->chi = t->flo + 5 * rows;
     t->glo = t->flo + 6 * rows;
     t->ghi = t->glo + gathered;
+    t->blo = t->ghi + gathered;
+    t->bhi = t->blo + block;
     t->dhi = t->dlo + rows * n;
     t->xhi = t->xlo + N;
     t->ylo = t->xlo + 2 * N;
@@ -858,7 +926,7 @@ static int setup(Tape *t)
     t->valid = t->dead_f + 2 * N;
     t->defined = t->dead_f + 3 * N;
     t->kind = t->dead_f + 4 * N;
-    t->rhi = relaxed ? t->rlo + t->K * n : NULL;
+    t->rhi = relaxed ? t->rlo + t->K_all * n : NULL;
     for (j = 0; j < n; j++) t->param_node[j] = -1;
     for (i = 0; i < t->n_nodes; i++) {
         if (t->op[i] == OP_PARAM) {
@@ -896,11 +964,13 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
     (void)self;
     memset(&t, 0, sizeof t);
     memset(v, 0, sizeof v);
-    if (!PyArg_ParseTuple(args, "OOOOiOOnOOiiiOiOOid", &o_op, &o_a0, &o_a1, &o_live, &n_data,
+    t.block = BLOCK;
+    if (!PyArg_ParseTuple(args, "OOOOiOOnOOiiiOiOOid|n", &o_op, &o_a0, &o_a1, &o_live, &n_data,
                           &o_dl, &o_dh, &t.N, &o_tl, &o_th, &t.T, &t.required, &t.complement,
-                          &o_mv, &t.n_params, &o_bl, &o_bh, &t.sweeps, &t.ratio))
+                          &o_mv, &t.n_params, &o_bl, &o_bh, &t.sweeps, &t.ratio, &t.block))
         return NULL;
-    if (t.N <= 0 || t.T <= 0 || t.n_params <= 0 || t.n_params > 64 || n_data < 0) {
+    if (t.N <= 0 || t.T <= 0 || t.n_params <= 0 || t.n_params > 64 || n_data < 0 ||
+        t.block <= 0) {
         PyErr_SetString(PyExc_ValueError, "_tape.contract: bad sizes");
         return NULL;
     }
@@ -921,7 +991,9 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
         ok = 0;
     }
     if (ok) {
-        t.K = (Py_ssize_t)t.T * t.N;
+        t.K = t.K_all = (Py_ssize_t)t.T * t.N;
+        t.N_all = t.N;
+        t.k0 = 0;
         t.n_data = n_data;
         t.out = t.n_nodes - 1;
         t.op = v[0].buf;
@@ -1014,8 +1086,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
 static PyMethodDef methods[] = {
     {"contract", py_contract, METH_VARARGS,
      "contract(op, arg0, arg1, live, n_data, data_lo, data_hi, N, target_lo, target_hi, T, "
-     "required, complement, mv_width, n_params, box_lo, box_hi, sweeps, ratio): contract "
-     "the boxes "
+     "required, complement, mv_width, n_params, box_lo, box_hi, sweeps, ratio[, block]): "
+     "contract the boxes "
      "(B x n_params, C order) in place; empty rows become (+inf, -inf)"},
     {"kernel", py_kernel, METH_VARARGS,
      "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos sqr_rev sqrt_rev "

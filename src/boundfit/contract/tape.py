@@ -54,12 +54,15 @@ class Tape:
 
     def contract(self, lo: np.ndarray, hi: np.ndarray, target_lo: np.ndarray,
                  target_hi: np.ndarray, required: int, complement: bool, sweeps: int,
-                 ratio: float, mv_width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                 ratio: float, mv_width: np.ndarray,
+                 block: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Contract the boxes (lo, hi), (B, n) each, against f(t_k, p) in target_{s,k}
         ((T, N) bounds) for at least ``required`` of the T*N constraints. ``complement``:
         the constraints describe the complement of a feasible set, which also holds the
         points where f is undefined: boxes where f may be undefined are left as they are.
-        Returns new arrays; empty boxes are rows of (+inf, -inf)."""
+        ``block``: measurements per block (the C default bounds the scratch memory; the
+        result does not depend on it). Returns new arrays; empty boxes are rows of
+        (+inf, -inf)."""
         rnd.check_rounding_mode()
         lo = np.array(lo, dtype=np.float64, order="C")
         hi = np.array(hi, dtype=np.float64, order="C")
@@ -70,7 +73,8 @@ class Tape:
                            self.data_lo, self.data_hi, self.n_measurements, t_lo, t_hi,
                            t_lo.shape[0], int(required), int(bool(complement)),
                            np.ascontiguousarray(mv_width, dtype=np.float64), self.n_params,
-                           lo, hi, int(sweeps), float(ratio))
+                           lo, hi, int(sweeps), float(ratio),
+                           *(() if block is None else (int(block),)))
         return lo, hi
 
 
