@@ -1,6 +1,6 @@
 """The measured error of numpy's exp, log, sin, cos, tan, arctan, arcsin, arccos on this
-platform, and of the C library's asin and acos (the C contractor's sin and cos reverse
-rules call those; Python's math module calls the same functions).
+platform, and of the C library's asin, acos, exp and log (the C contractor calls those;
+Python's math module calls the same functions).
 
 boundfit widens every libm result by LIBM_ULPS ulps each side, and trig results at
 |x| >= REDUCTION_LIMIT also by REDUCTION_ERROR absolute (tan: times 1 + tan**2). This test
@@ -61,12 +61,25 @@ SAMPLES = {
 UNIT = np.concatenate([RNG.uniform(-1, 1, N), 1 - log_uniform(-16, -1, N, signed=False),
                        -1 + log_uniform(-16, -1, N, signed=False), log_uniform(-320, 0, 500),
                        SUBNORMALS, [1.0, -1.0, 0.0, 0.7071067811865476, -0.7071067811865476]])
-SAMPLES.update({"arcsin": UNIT, "arccos": UNIT, "libc asin": UNIT, "libc acos": UNIT})
+SAMPLES.update({"arcsin": UNIT, "arccos": UNIT, "libc asin": UNIT, "libc acos": UNIT,
+                "libc exp": SAMPLES["exp"], "libc log": SAMPLES["log"]})
 ORACLES = {"exp": mpmath.exp, "log": mpmath.log, "sin": mpmath.sin, "cos": mpmath.cos,
            "tan": mpmath.tan, "arctan": mpmath.atan, "arcsin": mpmath.asin,
-           "arccos": mpmath.acos, "libc asin": mpmath.asin, "libc acos": mpmath.acos}
-FUNCTIONS = {"libc asin": np.vectorize(math.asin, otypes=[float]),
-             "libc acos": np.vectorize(math.acos, otypes=[float])}
+           "arccos": mpmath.acos, "libc asin": mpmath.asin, "libc acos": mpmath.acos,
+           "libc exp": mpmath.exp, "libc log": mpmath.log}
+def _libc(f):
+    """The C library's function (Python's math module calls it) over an array; overflow
+    gives inf as in C."""
+    def safe(v):
+        try:
+            return f(v)
+        except OverflowError:
+            return math.inf
+    return np.vectorize(safe, otypes=[float])
+
+
+FUNCTIONS = {"libc asin": _libc(math.asin), "libc acos": _libc(math.acos),
+             "libc exp": _libc(math.exp), "libc log": _libc(math.log)}
 
 
 def libm_values(f, x):

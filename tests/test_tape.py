@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from boundfit import Data, cos, exp, feasible_set, model, sin, sqrt
+from boundfit import Data, cos, exp, feasible_set, log, model, sin, sqrt
 from boundfit import interval as iv
 from boundfit.contract import tape as tape_module
 from itf_records import bound_arrays, intervals
@@ -121,6 +121,35 @@ def test_with_live_sin_cos_nearly_the_same_boxes_as_numpy(mv):
     assert min(outcomes.values()) > 0, outcomes
 
 
+@model(inputs=["t"], params=["a", "b", "c"])
+def kinetics(t, a, b, c):
+    return a * exp(-b * t) + log(c + t)
+
+
+@needs_tape
+@pytest.mark.parametrize("mv", [False, True])
+def test_with_live_exp_log_nearly_the_same_boxes_as_numpy(mv):
+    """exp and log of a parameter: the C library's functions and numpy's differ by an ulp
+    now and then, so the boxes agree to a few ulps of the box width."""
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.1, 4.0, 50)
+    truth = np.array([2.0, 0.7, 1.5])
+    data = Data(inputs={"t": t}, y=kinetics(t, *truth) + rng.uniform(-0.02, 0.02, 50),
+                error=0.02)
+    outcomes = {"empty": 0, "narrowed": 0}
+    for compiled, plain in _pair(kinetics, data, 0, np.full(3, 0.5 if mv else -1.0)):
+        for lo, hi in _random_boxes(np.random.default_rng(6), truth, 60):
+            got, want = compiled.contract(lo, hi, 3, 0.1), plain.contract(lo, hi, 3, 0.1)
+            empty = (got[0] > got[1]).any()
+            assert empty == (want[0] > want[1]).any()
+            if not empty:
+                scale = (hi - lo).max()
+                assert np.abs(got[0] - want[0]).max() <= 1e-12 * scale
+                assert np.abs(got[1] - want[1]).max() <= 1e-12 * scale
+            outcomes["empty" if empty else "narrowed"] += 1
+    assert min(outcomes.values()) > 0, outcomes
+
+
 @needs_tape
 def test_same_boxes_as_numpy_for_a_batch():
     """A chunk of boxes: each C box is the numpy one run on its own."""
@@ -162,7 +191,7 @@ def test_blocks_of_measurements_change_nothing(q):
 def test_unsupported_operations_fall_back_to_numpy():
     @model(inputs=["t"], params=["k"])
     def decay(t, k):
-        return exp(-k * t)
+        return (k * t) ** 3 + abs(k)
 
     data = Data(inputs={"t": np.linspace(0, 1, 5)}, y=np.zeros(5), error=0.1)
     targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
@@ -349,3 +378,28 @@ def test_reverse_kernels_contain_the_itf1788_results(op):
     else:
         assert wider.max(initial=0) <= (0 if op == "sqrRev" else 2 * 2 + 1), op
         assert np.all((lo > hi) == t_empty), op
+
+
+@needs_tape
+@pytest.mark.parametrize("name", ["exp", "log"])
+def test_exp_log_kernels(name):
+    """The C library's exp and log (numpy has its own on AVX-512): within a few ulps of
+    numpy's kernels, and containing the function of every interval's endpoints (mpmath);
+    the reverse rules, x & log(c) and x & exp(c), likewise."""
+    import mpmath
+    rng = np.random.default_rng(11)
+    x = _random_intervals(rng, 20000, 700.0)
+    c = _random_intervals(rng, 20000, 50.0)
+    mp_f = mpmath.exp if name == "exp" else mpmath.log
+    lo, hi = _kernel(name, x)
+    for got, want in (((lo, hi), getattr(iv, name)(x)),
+                      (_kernel(name + "_rev", c, x),
+                       iv.intersect(x, (iv.log if name == "exp" else iv.exp)(c)))):
+        assert np.all((got[0] > got[1]) == (want.lo > want.hi))
+        both = got[0] <= got[1]
+        assert np.abs(_ordinal(got[0][both]) - _ordinal(want.lo[both])).max() <= 2 * 2 + 1
+        assert np.abs(_ordinal(got[1][both]) - _ordinal(want.hi[both])).max() <= 2 * 2 + 1
+    inside = (lo <= hi) & np.isfinite(x.lo) & np.isfinite(x.hi) & (x.lo > 0)
+    for k in np.flatnonzero(inside)[:2000]:
+        with mpmath.workprec(120):
+            assert lo[k] <= mp_f(mpmath.mpf(x.lo[k])) and mp_f(mpmath.mpf(x.hi[k])) <= hi[k]

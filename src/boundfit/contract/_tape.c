@@ -25,7 +25,8 @@
  * constraints outright (classify): where the enclosure of f misses the target the
  * constraint empties the box, where it lies inside (f defined on the whole box) it cannot
  * narrow it; only the others, near the boundary of the set a few of the N, are gathered
- * (make_view) and swept backward. Operations: + - * / neg sqr sqrt sin cos (trig.h).
+ * (make_view) and swept backward. Operations: + - * / neg sqr sqrt sin cos exp log
+ * (the last four in trig.h).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -34,7 +35,7 @@
 #include "trig.h"
 
 enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQRT, OP_SIN,
-       OP_COS };
+       OP_COS, OP_EXP, OP_LOG };
 
 typedef struct {
     Py_ssize_t N;                    /* measurements of this block or view (block_view,
@@ -187,6 +188,32 @@ static void loop_sincos(Py_ssize_t n, int is_sin, const double *al, const double
     for (k = 0; k < n; k++) k_sincos(is_sin, al[k], ah[k], lo + k, hi + k);
 }
 
+/* exp, log over nonempty intervals; empty stays empty */
+static void loop_explog(Py_ssize_t n, int is_exp, const double *al, const double *ah,
+                        double *lo, double *hi)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) {
+        if (al[k] > ah[k]) {
+            lo[k] = INFINITY;
+            hi[k] = -INFINITY;
+        } else if (is_exp) {
+            k_exp(al[k], ah[k], lo + k, hi + k);
+        } else {
+            k_log(al[k], ah[k], lo + k, hi + k);
+        }
+    }
+}
+
+/* the reverse rules of exp and log: x & log(z), x & exp(z) */
+static void loop_explog_rev(Py_ssize_t n, int is_exp, const double *zl, const double *zh,
+                            const double *xl, const double *xh, double *lo, double *hi)
+{
+    Py_ssize_t k;
+    loop_explog(n, !is_exp, zl, zh, lo, hi);
+    for (k = 0; k < n; k++) k_intersect(xl[k], xh[k], lo[k], hi[k], lo + k, hi + k);
+}
+
 static void loop_sincos_rev(Py_ssize_t n, int is_sin, const double *zl, const double *zh,
                             const double *xl, const double *xh, double *lo, double *hi)
 {
@@ -295,6 +322,12 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
             break;
         case OP_SIN: loop_sincos(N, 1, al, ah, vl, vh); break;
         case OP_COS: loop_sincos(N, 0, al, ah, vl, vh); break;
+        case OP_EXP: loop_explog(N, 1, al, ah, vl, vh); break;
+        case OP_LOG:
+            loop_explog(N, 0, al, ah, vl, vh);
+            if (defined)
+                for (k = 0; k < N; k++) defined[k] &= al[k] > 0;
+            break;
         }
         if (dead) mark_empty(N, vl, vh, dead);
     }
@@ -349,6 +382,8 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
         case OP_SQRT: loop_sqrt_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_SIN: loop_sincos_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_COS: loop_sincos_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_EXP: loop_explog_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_LOG: loop_explog_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
         }
         if (t->live[a]) {
             memcpy(lo + a * N, t->xlo, (size_t)N * sizeof(double));
@@ -671,8 +706,10 @@ static void derivatives(const Tape *t)
             for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
         if (op == OP_DIV)
             for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || bh[k] < 0;
+        if (op == OP_LOG)
+            for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
         /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v),
-         * sin cos a, cos -sin a */
+         * sin cos a, cos -sin a, exp v, log 1 / a */
         if (op == OP_SQR) {
             for (k = 0; k < N; k++) k_mul(2.0, 2.0, al[k], ah[k], ul + k, uh + k);
         } else if (op == OP_SQRT) {
@@ -686,6 +723,11 @@ static void derivatives(const Tape *t)
         } else if (op == OP_COS) {
             loop_sincos(N, 1, al, ah, ul, uh);
             loop_neg(N, ul, uh, ul, uh);
+        } else if (op == OP_EXP) {
+            memcpy(ul, vl, (size_t)N * sizeof(double));
+            memcpy(uh, vh, (size_t)N * sizeof(double));
+        } else if (op == OP_LOG) {
+            for (k = 0; k < N; k++) k_div(1.0, 1.0, al[k], ah[k], ul + k, uh + k);
         }
         for (j = 0; j < n; j++) {
             int da = a >= 0 && t->dep[a * n + j], db = b >= 0 && t->dep[b * n + j];
@@ -726,7 +768,9 @@ static void derivatives(const Tape *t)
             case OP_SQR:
             case OP_SQRT:
             case OP_SIN:
-            case OP_COS: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
+            case OP_COS:
+            case OP_EXP:
+            case OP_LOG: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
             }
         }
     }
@@ -869,8 +913,8 @@ static int check_tape(const Tape *t, int n_data)
     int i;
     for (i = 0; i < t->n_nodes; i++) {
         int op = t->op[i], a = t->arg0[i], b = t->arg1[i];
-        int unary = op == OP_NEG || op == OP_SQR || op == OP_SQRT || op == OP_SIN || op == OP_COS;
-        int bad = op < OP_PARAM || op > OP_COS;
+        int unary = op == OP_NEG || op >= OP_SQR;
+        int bad = op < OP_PARAM || op > OP_LOG;
         bad |= op == OP_PARAM && (a < 0 || a >= t->n_params);
         bad |= op == OP_DATA && (a < 0 || a >= n_data);
         bad |= op > OP_DATA && (a < 0 || a >= i || (unary ? b >= 0 : (b < 0 || b >= i)));
@@ -1029,8 +1073,8 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
 static PyObject *py_kernel(PyObject *self, PyObject *args)
 {
     static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
-                                  "mul_rev", NULL};
-    static const int arity[] = {1, 1, 2, 2, 2, 2, 3};
+                                  "mul_rev", "exp", "log", "exp_rev", "log_rev", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2};
     const char *name;
     PyObject *objs[8] = {NULL};
     Py_buffer v[8];
@@ -1075,6 +1119,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
         case 4: loop_sincos_rev(n, 1, a, b, c, d, lo, hi); break;
         case 5: loop_sincos_rev(n, 0, a, b, c, d, lo, hi); break;
         case 6: loop_mul_rev(n, a, b, c, d, e, f, lo, hi); break;
+        case 7: case 8: loop_explog(n, which == 7, a, b, lo, hi); break;
+        case 9: case 10: loop_explog_rev(n, which == 9, a, b, c, d, lo, hi); break;
         }
     }
     for (i = 0; i < 8; i++)
@@ -1090,8 +1136,8 @@ static PyMethodDef methods[] = {
      "contract the boxes "
      "(B x n_params, C order) in place; empty rows become (+inf, -inf)"},
     {"kernel", py_kernel, METH_VARARGS,
-     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos sqr_rev sqrt_rev "
-     "sin_rev cos_rev mul_rev) over arrays, for the tests"},
+     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log sqr_rev "
+     "sqrt_rev sin_rev cos_rev exp_rev log_rev mul_rev) over arrays, for the tests"},
     {NULL, NULL, 0, NULL},
 };
 

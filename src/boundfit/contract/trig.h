@@ -1,4 +1,5 @@
-/* sin and cos over intervals, and their reverse operations, for the C contractor.
+/* sin, cos, exp and log over intervals, and the reverse operations of sin and cos, for the
+ * C contractor.
  *
  * Ports of interval/trig.py (_sincos_kernel) and interval/reverse.py (_sincos_rev_kernel,
  * _periodic_hull, _compare, _half_pi_multiple_plus, _asin_parts), step for step; the
@@ -196,6 +197,23 @@ static void k_sincos_rev(int is_sin, double cl, double ch, double xl, double xh,
     }
     *rl = empty ? INFINITY : lo;
     *rh = empty ? -INFINITY : hi;
+}
+
+/* exp and log (as interval/elementary.py's kernels, with the C library's exp and log) */
+static inline void k_exp(double lo, double hi, double *rl, double *rh)
+{
+    *rl = fmax(libm_down(exp(lo)), lo >= 0 ? 1.0 : 0.0);
+    *rh = fmin(libm_up(exp(hi)), hi <= 0 ? 1.0 : INFINITY);
+}
+
+static inline void k_log(double lo, double hi, double *rl, double *rh)
+{
+    double low = lo <= 0 ? -INFINITY : libm_down(log(lo));
+    double high = libm_up(log(fmax(hi, 0.0)));
+    low = fmax(low, lo >= 1 ? 0.0 : -INFINITY);
+    high = fmin(high, hi <= 1 ? 0.0 : INFINITY);
+    *rl = hi <= 0 ? INFINITY : low;
+    *rh = hi <= 0 ? -INFINITY : high;
 }
 
 #endif
