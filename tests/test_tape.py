@@ -150,6 +150,33 @@ def test_with_live_exp_log_nearly_the_same_boxes_as_numpy(mv):
     assert min(outcomes.values()) > 0, outcomes
 
 
+@model(inputs=["t"], params=["a", "b"])
+def pole(t, a, b):
+    return a / (b - t) + sqrt(a * b)
+
+
+@needs_tape
+@pytest.mark.parametrize("mv", [-1.0, 0.5, 1e300])
+def test_same_boxes_as_numpy_on_extreme_boxes(mv):
+    """Boxes up to 1e300 wide, point boxes, divisors containing 0 (extended division,
+    entire intermediate values), square roots of partly negative intervals."""
+    t = np.linspace(0, 3, 30)
+    data = Data(inputs={"t": t}, y=pole(t, 2.0, 5.0), error=0.5)
+    rng = np.random.default_rng(12)
+    for compiled, plain in _pair(pole, data, 0, np.full(2, mv)):
+        for trial in range(100):
+            kind = trial % 4
+            c = rng.normal(0, 1, 2) * 10 ** rng.uniform(-3, 3 if kind else 300, 2)
+            w = np.zeros(2) if kind == 3 else 10 ** rng.uniform(-16, 3 if kind else 300, 2)
+            with np.errstate(over="ignore"):
+                lo, hi = (c - w)[None], (c + w)[None]
+            if not np.all(np.isfinite(lo) & np.isfinite(hi)):
+                continue
+            got, want = compiled.contract(lo, hi, 3, 0.1), plain.contract(lo, hi, 3, 0.1)
+            np.testing.assert_array_equal(got[0], want[0])
+            np.testing.assert_array_equal(got[1], want[1])
+
+
 @needs_tape
 def test_same_boxes_as_numpy_for_a_batch():
     """A chunk of boxes: each C box is the numpy one run on its own."""
