@@ -34,7 +34,7 @@ def crank(theta, L1, L2):
 
 @model(inputs=["t"], params=["a", "b", "c"])
 def rational(t, a, b, c):
-    return (a * t - b) / (1 + c**2 * t) - (-a) * b + sqrt(c**2 + t)
+    return (a * t - b) / (1 + c**2 * t) - (-a) * b + sqrt(c**2 + t) + abs(a - 2 * t)
 
 
 def _crank_case(n, seed):
@@ -218,7 +218,7 @@ def test_blocks_of_measurements_change_nothing(q):
 def test_unsupported_operations_fall_back_to_numpy():
     @model(inputs=["t"], params=["k"])
     def decay(t, k):
-        return (k * t) ** 3 + abs(k)
+        return (k * t) ** 3
 
     data = Data(inputs={"t": np.linspace(0, 1, 5)}, y=np.zeros(5), error=0.1)
     targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
@@ -317,12 +317,13 @@ def test_sin_cos_kernels_are_the_numpy_ones(name, scale):
 
 
 @needs_tape
-@pytest.mark.parametrize("name", ["sqr_rev", "sqrt_rev"])
-def test_square_root_kernels_are_the_numpy_ones(name):
+@pytest.mark.parametrize("name", ["sqr_rev", "sqrt_rev", "abs_rev", "abs"])
+def test_square_root_and_abs_kernels_are_the_numpy_ones(name):
     rng = np.random.default_rng(5)
     c, x = _random_intervals(rng, 20000, 1e10), _random_intervals(rng, 20000, 1e10)
-    lo, hi = _kernel(name, c, x)
-    want = getattr(iv, name)(c, x)
+    operands = (c,) if name == "abs" else (c, x)
+    lo, hi = _kernel(name, *operands)
+    want = getattr(iv, name)(*operands)
     np.testing.assert_array_equal(lo, want.lo)
     np.testing.assert_array_equal(hi, want.hi)
 
@@ -374,16 +375,17 @@ def test_sin_cos_reverse_kernels(name):
 
 
 ITF_DATA = Path(__file__).resolve().parent / "data" / "itf1788_reverse.json"
-ITF_OPS = {"sqrRev": ("sqr_rev", 1), "sinRev": ("sin_rev", 1), "cosRev": ("cos_rev", 1),
-           "mulRev": ("mul_rev", 2)}
+ITF_OPS = {"sqrRev": ("sqr_rev", 1), "absRev": ("abs_rev", 1), "sinRev": ("sin_rev", 1),
+           "cosRev": ("cos_rev", 1), "mulRev": ("mul_rev", 2)}
 
 
 @needs_tape
 @pytest.mark.parametrize("op", sorted(ITF_OPS))
 def test_reverse_kernels_contain_the_itf1788_results(op):
     """The ITF1788 vectors of the reverse operations the tape uses: every C result contains
-    the tightest one; sqrRev is tightest; sinRev and cosRev within the libm margin; mulRev
-    tightest, except that it may keep the point 0 where the quotient only approaches it."""
+    the tightest one; sqrRev and absRev are tightest; sinRev and cosRev within the libm
+    margin; mulRev tightest, except that it may keep the point 0 where the quotient only
+    approaches it."""
     name, n_fixed = ITF_OPS[op]
     records = [r for r in json.loads(ITF_DATA.read_text()) if r["op"] == op]
     assert records
@@ -403,7 +405,7 @@ def test_reverse_kernels_contain_the_itf1788_results(op):
         assert np.all((lo[both][extra] == 0) | (hi[both][extra] == 0)), op
         assert np.all((lo <= hi) == ~t_empty | (lo == 0) | (hi == 0))
     else:
-        assert wider.max(initial=0) <= (0 if op == "sqrRev" else 2 * 2 + 1), op
+        assert wider.max(initial=0) <= (0 if op in ("sqrRev", "absRev") else 2 * 2 + 1), op
         assert np.all((lo > hi) == t_empty), op
 
 

@@ -25,7 +25,7 @@
  * constraints outright (classify): where the enclosure of f misses the target the
  * constraint empties the box, where it lies inside (f defined on the whole box) it cannot
  * narrow it; only the others, near the boundary of the set a few of the N, are gathered
- * (make_view) and swept backward. Operations: + - * / neg sqr sqrt sin cos exp log
+ * (make_view) and swept backward. Operations: + - * / neg sqr sqrt abs sin cos exp log
  * (the last four in trig.h).
  */
 #define PY_SSIZE_T_CLEAN
@@ -35,7 +35,7 @@
 #include "trig.h"
 
 enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQRT, OP_SIN,
-       OP_COS, OP_EXP, OP_LOG };
+       OP_COS, OP_EXP, OP_LOG, OP_ABS };
 
 typedef struct {
     Py_ssize_t N;                    /* measurements of this block or view (block_view,
@@ -126,6 +126,31 @@ KERNEL void k_sqr_rev(double cl, double ch, double xl, double xh, double *lo, do
     k_hull(al, ah, bl, bh, lo, hi);
 }
 
+/* |x| = [mig x, mag x] */
+KERNEL void k_abs(double l, double h, double *lo, double *hi)
+{
+    double mig = pick(l <= 0 && h >= 0, 0.0, min2(fabs(l), fabs(h)));
+    *lo = pick(l > h, INFINITY, mig);
+    *hi = pick(l > h, -INFINITY, max2(fabs(l), fabs(h)));
+}
+
+/* hull of {x' in x : |x'| in c}: x meets -c' or c', c' = c & [0, inf] (as
+ * reverse._abs_rev_kernel) */
+KERNEL void k_abs_rev(double cl, double ch, double xl, double xh, double *lo, double *hi)
+{
+    double c_lo = pick(ch < 0, INFINITY, max2(cl, 0.0)), al, ah, bl, bh;
+    k_intersect(xl, xh, -ch, -c_lo, &al, &ah);
+    k_intersect(xl, xh, c_lo, ch, &bl, &bh);
+    k_hull(al, ah, bl, bh, lo, hi);
+}
+
+/* the sign of x as an interval: -1, 0 or 1 at each end */
+KERNEL void k_sign(double l, double h, double *lo, double *hi)
+{
+    *lo = pick(l > 0, 1.0, pick(l == 0, 0.0, -1.0));
+    *hi = pick(h < 0, -1.0, pick(h == 0, 0.0, 1.0));
+}
+
 /* x met with sqr(c & [0, inf]) (as reverse._sqrt_rev_kernel) */
 KERNEL void k_sqrt_rev(double cl, double ch, double xl, double xh, double *lo, double *hi)
 {
@@ -168,9 +193,12 @@ LOOP2(div)
 LOOP2(intersect)
 LOOP2(sqr_rev)
 LOOP2(sqrt_rev)
+LOOP2(abs_rev)
 LOOP1(neg)
 LOOP1(sqr)
 LOOP1(sqrt)
+LOOP1(abs)
+LOOP1(sign)
 
 VECTOR_CLONES static void loop_mul_rev(Py_ssize_t n, const double *bl, const double *bh,
                                 const double *cl, const double *ch, const double *xl,
@@ -328,6 +356,7 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
             if (defined)
                 for (k = 0; k < N; k++) defined[k] &= al[k] > 0;
             break;
+        case OP_ABS: loop_abs(N, al, ah, vl, vh); break;
         }
         if (dead) mark_empty(N, vl, vh, dead);
     }
@@ -384,6 +413,7 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
         case OP_COS: loop_sincos_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_EXP: loop_explog_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_LOG: loop_explog_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_ABS: loop_abs_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
         }
         if (t->live[a]) {
             memcpy(lo + a * N, t->xlo, (size_t)N * sizeof(double));
@@ -708,8 +738,10 @@ static void derivatives(const Tape *t)
             for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || bh[k] < 0;
         if (op == OP_LOG)
             for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
+        if (op == OP_ABS)
+            for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0 || ah[k] < 0;
         /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v),
-         * sin cos a, cos -sin a, exp v, log 1 / a */
+         * sin cos a, cos -sin a, exp v, log 1 / a, abs sign a */
         if (op == OP_SQR) {
             for (k = 0; k < N; k++) k_mul(2.0, 2.0, al[k], ah[k], ul + k, uh + k);
         } else if (op == OP_SQRT) {
@@ -728,6 +760,8 @@ static void derivatives(const Tape *t)
             memcpy(uh, vh, (size_t)N * sizeof(double));
         } else if (op == OP_LOG) {
             for (k = 0; k < N; k++) k_div(1.0, 1.0, al[k], ah[k], ul + k, uh + k);
+        } else if (op == OP_ABS) {
+            loop_sign(N, al, ah, ul, uh);
         }
         for (j = 0; j < n; j++) {
             int da = a >= 0 && t->dep[a * n + j], db = b >= 0 && t->dep[b * n + j];
@@ -770,7 +804,8 @@ static void derivatives(const Tape *t)
             case OP_SIN:
             case OP_COS:
             case OP_EXP:
-            case OP_LOG: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
+            case OP_LOG:
+            case OP_ABS: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
             }
         }
     }
@@ -914,7 +949,7 @@ static int check_tape(const Tape *t, int n_data)
     for (i = 0; i < t->n_nodes; i++) {
         int op = t->op[i], a = t->arg0[i], b = t->arg1[i];
         int unary = op == OP_NEG || op >= OP_SQR;
-        int bad = op < OP_PARAM || op > OP_LOG;
+        int bad = op < OP_PARAM || op > OP_ABS;
         bad |= op == OP_PARAM && (a < 0 || a >= t->n_params);
         bad |= op == OP_DATA && (a < 0 || a >= n_data);
         bad |= op > OP_DATA && (a < 0 || a >= i || (unary ? b >= 0 : (b < 0 || b >= i)));
@@ -1073,8 +1108,9 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
 static PyObject *py_kernel(PyObject *self, PyObject *args)
 {
     static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
-                                  "mul_rev", "exp", "log", "exp_rev", "log_rev", NULL};
-    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2};
+                                  "mul_rev", "exp", "log", "exp_rev", "log_rev", "abs",
+                                  "abs_rev", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2};
     const char *name;
     PyObject *objs[8] = {NULL};
     Py_buffer v[8];
@@ -1121,6 +1157,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
         case 6: loop_mul_rev(n, a, b, c, d, e, f, lo, hi); break;
         case 7: case 8: loop_explog(n, which == 7, a, b, lo, hi); break;
         case 9: case 10: loop_explog_rev(n, which == 9, a, b, c, d, lo, hi); break;
+        case 11: loop_abs(n, a, b, lo, hi); break;
+        case 12: loop_abs_rev(n, a, b, c, d, lo, hi); break;
         }
     }
     for (i = 0; i < 8; i++)
@@ -1136,8 +1174,9 @@ static PyMethodDef methods[] = {
      "contract the boxes "
      "(B x n_params, C order) in place; empty rows become (+inf, -inf)"},
     {"kernel", py_kernel, METH_VARARGS,
-     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log sqr_rev "
-     "sqrt_rev sin_rev cos_rev exp_rev log_rev mul_rev) over arrays, for the tests"},
+     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs "
+     "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev) over arrays, for "
+     "the tests"},
     {NULL, NULL, 0, NULL},
 };
 

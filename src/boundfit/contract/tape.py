@@ -8,8 +8,8 @@ path (HC4-revise, the mean value contractor on small boxes, the relaxed intersec
 the per-measurement results) with the same rounding kernels, so it returns the same boxes,
 without a Python step between operations.
 
-The C contractor covers + - * / neg sqr sqrt sin cos exp log in the live part of the model
-and one output; :func:`compile_tape` returns None for anything else (or where the extension
+The C contractor covers + - * / neg sqr sqrt abs sin cos exp log in the live part of the
+model and one output; :func:`compile_tape` returns None for anything else (or where the extension
 is not built, or BOUNDFIT_PURE_NUMPY=1), and the numpy path runs instead.
 """
 
@@ -32,7 +32,7 @@ except ImportError:  # pragma: no cover - exercised only without a compiler
 
 _PARAM, _DATA = 0, 1
 _OPCODES = {"add": 2, "sub": 3, "mul": 4, "div": 5, "neg": 6, "sqr": 7, "sqrt": 8, "sin": 9,
-            "cos": 10, "exp": 11, "log": 12}
+            "cos": 10, "exp": 11, "log": 12, "abs": 13}
 
 
 @dataclass(frozen=True)

@@ -247,7 +247,7 @@ def defined_on(graph: Graph, values: list) -> Any:
         elif node.op == "div":
             y = iv.as_interval(values[node.args[1]])
             ok = ok & ((y.lo > 0) | (y.hi < 0))
-        elif node.op in ("tan", "abs") or (node.op == "pown" and node.attr < 0):
+        elif node.op == "tan" or (node.op == "pown" and node.attr < 0):
             ok = ok & _inside_domain(node.op, node.attr, [x])
     return ok
 
