@@ -432,3 +432,55 @@ def test_exp_log_kernels(name):
     for k in np.flatnonzero(inside)[:2000]:
         with mpmath.workprec(120):
             assert lo[k] <= mp_f(mpmath.mpf(x.lo[k])) and mp_f(mpmath.mpf(x.hi[k])) <= hi[k]
+
+
+@model(inputs=["t"], params=["p"])
+def reciprocal(t, p):
+    return t / p
+
+
+@needs_tape
+def test_mean_value_centre_of_a_half_line_lies_in_it():
+    """The centre of [2, inf] is MAX (as IntervalArray.mid), not 0 (where 1/p has no
+    value): the mean value pass must not empty a box of feasible points."""
+    targets = [iv.IntervalArray(np.array([[0.0]]), np.array([[0.5]]))]
+    for mv_width in (np.inf, 1e300):
+        got = sivia._Constraints.make(reciprocal, {"t": np.array([1.0])}, targets, 0,
+                                      np.full(1, mv_width))
+        want = sivia._Constraints.make(reciprocal, {"t": np.array([1.0])}, targets, 0,
+                                       np.full(1, mv_width), compiled=False)
+        lo, hi = np.array([[1.0]]), np.array([[np.inf]])
+        result = got.contract(lo, hi, 3, 0.1)
+        assert result[0][0, 0] <= 3.0 <= result[1][0, 0]        # 1/3 is in [0, 0.5]
+        np.testing.assert_array_equal(result[0], want.contract(lo, hi, 3, 0.1)[0])
+
+
+@model(inputs=["t"], params=["a"])
+def with_unused_part(t, a):
+    unused = sqrt(a)                                    # noqa: F841 (never returned)
+    return a * t
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_sub_expression_the_model_does_not_return_does_not_restrict_it(compiled):
+    """a * t is defined for a < 0; the unused sqrt(a) must not cut those points."""
+    assert "sqrt" not in with_unused_part.text
+    data = Data(inputs={"t": np.array([1.0, 2.0])}, y=np.array([-1.5, -3.0]), error=0.6)
+    targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
+    side = sivia._Constraints.make(with_unused_part, data.inputs, targets, 0, np.ones(1),
+                                   compiled=compiled)
+    lo, hi = side.contract(np.array([[-2.0]]), np.array([[-1.0]]), 3, 0.1)
+    assert lo[0, 0] <= -1.5 <= hi[0, 0]
+
+
+def test_more_parameters_than_the_c_contractor_takes_fall_back_to_numpy():
+    names = [f"p{i}" for i in range(tape_module.MAX_PARAMS + 1)]
+    namespace: dict = {}
+    exec(f"def f(t, {', '.join(names)}):\n    return t * ({' + '.join(names)})", namespace)
+    many = model(inputs=["t"], params=names)(namespace["f"])
+    data = Data(inputs={"t": np.array([1.0])}, y=np.array([0.0]), error=1.0)
+    targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
+    side = sivia._Constraints.make(many, data.inputs, targets, 0, np.ones(len(names)))
+    assert side.tape is None
+    lo, hi = side.contract(np.full((1, len(names)), -1.0), np.full((1, len(names)), 0.01), 2, 0.1)
+    assert np.all(lo <= hi)

@@ -323,10 +323,15 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
         double *vl = lo + i * N, *vh = hi + i * N;
         const double *al, *ah, *bl, *bh;
         if (!t->live[i]) continue;
-        al = row_lo(t, lo, t->arg0[i]);
-        ah = row_hi(t, hi, t->arg0[i]);
-        bl = row_lo(t, lo, t->arg1[i] < 0 ? 0 : t->arg1[i]);
-        bh = row_hi(t, hi, t->arg1[i] < 0 ? 0 : t->arg1[i]);
+        al = ah = bl = bh = NULL;
+        if (t->op[i] > OP_DATA) {
+            al = row_lo(t, lo, t->arg0[i]);
+            ah = row_hi(t, hi, t->arg0[i]);
+        }
+        if (t->arg1[i] >= 0) {
+            bl = row_lo(t, lo, t->arg1[i]);
+            bh = row_hi(t, hi, t->arg1[i]);
+        }
         switch (t->op[i]) {
         case OP_PARAM: fill(N, pl[t->arg0[i]], ph[t->arg0[i]], vl, vh); break;
         case OP_DATA:
@@ -621,11 +626,13 @@ static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssiz
     v->tgt_hi = t->ghi + (Py_ssize_t)(t->n_nodes + t->n_data) * m;
 }
 
+/* f may be undefined somewhere on the box for some measurement (an empty value is that
+ * too), as evaluate.defined_on */
 static int any_undefined(const Tape *t)
 {
     Py_ssize_t k;
     for (k = 0; k < t->N; k++)
-        if (!t->defined[k]) return 1;
+        if (!t->defined[k] || t->dead_f[k]) return 1;
     return 0;
 }
 
@@ -882,9 +889,11 @@ static int mean_value_pass(const Tape *t, Acc *acc, double *pl, double *ph)
     int j;
     double c[64], ol[64], oh[64];
     if (!acc->classified) return 0;
-    for (j = 0; j < t->n_params; j++) {
+    for (j = 0; j < t->n_params; j++) { /* the midpoint, as IntervalArray.mid: in the box */
         double m = (pl[j] + ph[j]) * 0.5;
         m = isfinite(m) ? m : pl[j] * 0.5 + ph[j] * 0.5;
+        if (pl[j] == -INFINITY) m = ph[j] == INFINITY ? 0.0 : -MAXF;
+        else if (ph[j] == INFINITY) m = MAXF;
         c[j] = isfinite(m) ? m : 0.0;
         k_sub(pl[j], ph[j], c[j], c[j], ol + j, oh + j);
     }
@@ -933,8 +942,12 @@ static int get(PyObject *obj, Py_buffer *view, int writable, const char *what,
     if (PyObject_GetBuffer(obj, view, (writable ? PyBUF_WRITABLE : 0) | PyBUF_C_CONTIGUOUS))
         return -1;
     if (count >= 0 ? view->len != itemsize * count : view->len % itemsize != 0) {
-        PyErr_Format(PyExc_ValueError, "_tape.contract: %s has %zd bytes, expected %zd", what,
-                     view->len, itemsize * count);
+        if (count >= 0)
+            PyErr_Format(PyExc_ValueError, "_tape.contract: %s has %zd bytes, expected %zd",
+                         what, view->len, itemsize * count);
+        else
+            PyErr_Format(PyExc_ValueError, "_tape.contract: %s has %zd bytes, not a multiple "
+                         "of %zd", what, view->len, itemsize);
         PyBuffer_Release(view);
         view->obj = NULL;
         return -1;
@@ -950,8 +963,10 @@ static int check_tape(const Tape *t, int n_data)
         int op = t->op[i], a = t->arg0[i], b = t->arg1[i];
         int unary = op == OP_NEG || op >= OP_SQR;
         int bad = op < OP_PARAM || op > OP_ABS;
-        bad |= op == OP_PARAM && (a < 0 || a >= t->n_params);
+        bad |= op == OP_PARAM && (a < 0 || a >= t->n_params || !t->live[i]);
         bad |= op == OP_DATA && (a < 0 || a >= n_data);
+        bad |= op <= OP_DATA && b != -1;
+        bad |= op > OP_DATA && !t->live[i];
         bad |= op > OP_DATA && (a < 0 || a >= i || (unary ? b >= 0 : (b < 0 || b >= i)));
         if (bad) {
             PyErr_Format(PyExc_ValueError, "_tape.contract: bad node %d", i);

@@ -31,6 +31,7 @@ except ImportError:  # pragma: no cover - exercised only without a compiler
     _tape = None
 
 _PARAM, _DATA = 0, 1
+MAX_PARAMS = 64                 # the C contractor's limit (more: the numpy path)
 _OPCODES = {"add": 2, "sub": 3, "mul": 4, "div": 5, "neg": 6, "sqr": 7, "sqrt": 8, "sin": 9,
             "cos": 10, "exp": 11, "log": 12, "abs": 13}
 
@@ -84,7 +85,7 @@ def compile_tape(model: Model, leaves: dict[str, Any], known: dict[int, Any],
     (B, 1), inputs (1, n)) and the box-independent values ``known``
     (:func:`~boundfit.expr.evaluate.static_values`); None where the C contractor cannot
     run it."""
-    if _tape is None or not rnd.USE_ACCEL or model.is_vector:
+    if _tape is None or not rnd.USE_ACCEL or model.is_vector or len(model.params) > MAX_PARAMS:
         return None
     graph = model.graph
     out = graph.outputs[0]

@@ -69,6 +69,32 @@ class Graph:
     def constant(self, value: Any) -> int:
         return self.add(Node("const", (), _as_constant(value)))
 
+    def pruned(self) -> "Graph":
+        """The graph without the operations that no output depends on (the leaves stay).
+
+        A model function may compute a sub-expression it never returns; its domain (a
+        square root, a logarithm) must not restrict the model's, and its values must not
+        be computed for nothing.
+        """
+        keep = [node.op in ("input", "param") for node in self.nodes]
+        for k in self.outputs:
+            keep[k] = True
+        for i in range(len(self.nodes) - 1, -1, -1):
+            if keep[i]:
+                for a in self.nodes[i].args:
+                    keep[a] = True
+        if all(keep):
+            return self
+        new, where = Graph(), {}
+        for i, node in enumerate(self.nodes):
+            if keep[i]:
+                where[i] = len(new.nodes)
+                moved = Node(node.op, tuple(where[a] for a in node.args), node.attr)
+                new.nodes.append(moved)
+                new.index[moved.key()] = where[i]
+        new.outputs = [where[k] for k in self.outputs]
+        return new
+
     def uses(self) -> list[int]:
         """How many times each node is an argument (the occurrences of sub-expressions)."""
         count = [0] * len(self.nodes)

@@ -208,7 +208,7 @@ def _trace(func: Callable, inputs: Sequence[str], params: Sequence[str]) -> tupl
         else:
             raise TracingError(f"model {func.__name__!r} must return an expression of its "
                                f"arguments (or a tuple of them), got {type(out).__name__}")
-    return graph, isinstance(result, (tuple, list))
+    return graph.pruned(), isinstance(result, (tuple, list))
 
 
 def model(inputs: Sequence[str] = (), params: Sequence[str] = ()) -> Callable[[Callable], Model]:
