@@ -312,30 +312,34 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
     separated).
     """
     separated = 0
-    n = boundary.shape[1]
-    settled = np.zeros((n, 2), dtype=bool)
+    settled = np.zeros(2 * boundary.shape[1], dtype=bool)    # per bound: lows, then highs
+
+    def bounds(boxes):          # every bound as a minimum: the lows and minus the highs
+        return np.concatenate([boxes[:, :, 0], -boxes[:, :, 1]], axis=1)
+
+    reach = bounds(inner).min(axis=0) if inner.shape[0] else None
     for _ in range(HULL_ROUNDS):
         if not boundary.shape[0] or settled.all():
             break
+        ends = bounds(boundary)
+        best = ends.min(axis=0)
         width = (boundary[:, :, 1] - boundary[:, :, 0]).max(axis=1)
+        attaining = (ends == best) & (width > tiny)[:, None]
+        settled |= ~attaining.any(axis=0)
+        if reach is not None:
+            settled |= reach <= best            # an inner box reaches as far
+        score = np.where(attaining & ~settled, width[:, None], -1.0)
         chosen = np.zeros(boundary.shape[0], dtype=bool)
-        for j in range(n):
-            for side, pick in ((0, np.min), (1, np.max)):
-                if settled[j, side]:
-                    continue
-                best = pick(boundary[:, j, side])
-                reach = pick(inner[:, j, side]) if inner.shape[0] else None
-                candidates = np.flatnonzero((boundary[:, j, side] == best) & (width > tiny))
-                if reach is not None and pick([best, reach]) == reach or not candidates.size:
-                    settled[j, side] = True
-                    continue
-                chosen[candidates[np.argmax(width[candidates])]] = True
+        chosen[score.argmax(axis=0)[~settled]] = True       # the widest per open bound
         if not chosen.any() or inner.shape[0] + boundary.shape[0] + chosen.sum() > max_boxes:
             break
         halves = _bisect(boundary[chosen, :, 0], boundary[chosen, :, 1], scale, 0.0)
         (p_lo, p_hi), (b_lo, b_hi) = separate(*halves)
         separated += halves[0].shape[0]
-        inner = np.concatenate([inner, _boxes(p_lo, p_hi)])
+        if p_lo.shape[0]:
+            inner = np.concatenate([inner, _boxes(p_lo, p_hi)])
+            found = bounds(inner).min(axis=0)
+            reach = found if reach is None else np.minimum(reach, found)
         boundary = np.concatenate([boundary[~chosen], _boxes(b_lo, b_hi)])
     return inner, boundary, separated
 
