@@ -95,6 +95,23 @@ def offset_crank(theta, L1, L2, e, theta0):
     return L1 * cos(theta + theta0) + sqrt(L2**2 - (L1 * sin(theta + theta0) - e)**2)
 
 
+def _assert_nearly_the_numpy_boxes(model_, data, truth, mv, seed):
+    """C and numpy contractions of random boxes around ``truth``: the same emptiness, and
+    bounds within 1e-12 of the box width; both outcomes seen."""
+    outcomes = {"empty": 0, "narrowed": 0}
+    for compiled, plain in _pair(model_, data, 0, np.full(truth.size, 0.5 if mv else -1.0)):
+        for lo, hi in _random_boxes(np.random.default_rng(seed), truth, 60):
+            got, want = compiled.contract(lo, hi, 3, 0.1), plain.contract(lo, hi, 3, 0.1)
+            empty = (got[0] > got[1]).any()
+            assert empty == (want[0] > want[1]).any()
+            if not empty:
+                scale = (hi - lo).max()
+                assert np.abs(got[0] - want[0]).max() <= 1e-12 * scale
+                assert np.abs(got[1] - want[1]).max() <= 1e-12 * scale
+            outcomes["empty" if empty else "narrowed"] += 1
+    assert min(outcomes.values()) > 0, outcomes
+
+
 @needs_tape
 @pytest.mark.parametrize("mv", [False, True])
 def test_with_live_sin_cos_nearly_the_same_boxes_as_numpy(mv):
@@ -106,19 +123,7 @@ def test_with_live_sin_cos_nearly_the_same_boxes_as_numpy(mv):
     truth = np.array([2.0, 6.0, 0.5, 0.05])
     data = Data(inputs={"theta": theta}, y=offset_crank(theta, *truth) + rng.uniform(-0.1, 0.1, 60),
                 error=0.1)
-    outcomes = {"empty": 0, "narrowed": 0}
-    for sides in _pair(offset_crank, data, 0, np.full(4, 0.5 if mv else -1.0)):
-        compiled, plain = sides
-        for lo, hi in _random_boxes(np.random.default_rng(4), truth, 60):
-            got, want = compiled.contract(lo, hi, 3, 0.1), plain.contract(lo, hi, 3, 0.1)
-            empty = (got[0] > got[1]).any()
-            assert empty == (want[0] > want[1]).any()
-            if not empty:
-                scale = (hi - lo).max()
-                assert np.abs(got[0] - want[0]).max() <= 1e-12 * scale
-                assert np.abs(got[1] - want[1]).max() <= 1e-12 * scale
-            outcomes["empty" if empty else "narrowed"] += 1
-    assert min(outcomes.values()) > 0, outcomes
+    _assert_nearly_the_numpy_boxes(offset_crank, data, truth, mv, seed=4)
 
 
 @model(inputs=["t"], params=["a", "b", "c"])
@@ -136,18 +141,7 @@ def test_with_live_exp_log_nearly_the_same_boxes_as_numpy(mv):
     truth = np.array([2.0, 0.7, 1.5])
     data = Data(inputs={"t": t}, y=kinetics(t, *truth) + rng.uniform(-0.02, 0.02, 50),
                 error=0.02)
-    outcomes = {"empty": 0, "narrowed": 0}
-    for compiled, plain in _pair(kinetics, data, 0, np.full(3, 0.5 if mv else -1.0)):
-        for lo, hi in _random_boxes(np.random.default_rng(6), truth, 60):
-            got, want = compiled.contract(lo, hi, 3, 0.1), plain.contract(lo, hi, 3, 0.1)
-            empty = (got[0] > got[1]).any()
-            assert empty == (want[0] > want[1]).any()
-            if not empty:
-                scale = (hi - lo).max()
-                assert np.abs(got[0] - want[0]).max() <= 1e-12 * scale
-                assert np.abs(got[1] - want[1]).max() <= 1e-12 * scale
-            outcomes["empty" if empty else "narrowed"] += 1
-    assert min(outcomes.values()) > 0, outcomes
+    _assert_nearly_the_numpy_boxes(kinetics, data, truth, mv, seed=6)
 
 
 @model(inputs=["t"], params=["a", "b"])
