@@ -206,20 +206,21 @@ def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     return ([values[k] for k in graph.outputs], [partials[k] for k in graph.outputs])
 
 
-def _inside_domain(op: str, attr: Any, args: list) -> Any:
-    """Where the operation is defined and differentiable on all of its argument intervals
-    (the mean value theorem then applies through it); True where nothing is excluded."""
+def _inside_domain(op: str, attr: Any, args: list, differentiable: bool = True) -> Any:
+    """Where the operation is defined on all of its argument intervals, and, with
+    ``differentiable``, differentiable there too (the mean value theorem then applies
+    through it: sqrt away from 0, abs away from its kink); True where nothing is excluded."""
     args = [iv.as_interval(a) for a in args]
     x = args[0]
     if op == "sqrt":
-        return x.lo > 0
+        return x.lo > 0 if differentiable else x.lo >= 0
     if op in ("log", "pow"):
         return x.lo > 0
     if op == "div":
         return (args[1].lo > 0) | (args[1].hi < 0)
     if op == "pown" and attr < 0:
         return (x.lo > 0) | (x.hi < 0)
-    if op == "abs":
+    if op == "abs" and differentiable:
         return (x.lo > 0) | (x.hi < 0)
     if op == "tan":
         t = iv.tan(x)
@@ -227,28 +228,19 @@ def _inside_domain(op: str, attr: Any, args: list) -> Any:
     return True
 
 
-def defined_on(graph: Graph, values: list) -> Any:
-    """Where f is proved defined at every point of the box, from the natural values of
-    its nodes: no square root or log of an interval reaching below its domain, no divisor
-    or negative power of an interval containing 0, no pole of tan, no empty value. False
-    means "maybe undefined somewhere" (the natural enclosure then silently leaves those
-    points out)."""
+def defined_on(graph: Graph, values: list, differentiable: bool = False) -> Any:
+    """Where f is proved defined at every point of the box (and, with ``differentiable``,
+    differentiable), from the natural values of its nodes: no square root or log of an
+    interval reaching below its domain, no divisor or negative power of an interval
+    containing 0, no pole of tan, no empty value. False means "maybe not" (the natural
+    enclosure silently leaves undefined points out)."""
     ok: Any = True
     for node, value in zip(graph.nodes, values):
         if isinstance(value, iv.IntervalArray):
             ok = ok & ~value.is_empty
-        if not node.args:
-            continue
-        x = iv.as_interval(values[node.args[0]])
-        if node.op == "sqrt":
-            ok = ok & (x.lo >= 0)
-        elif node.op in ("log", "pow"):
-            ok = ok & (x.lo > 0)
-        elif node.op == "div":
-            y = iv.as_interval(values[node.args[1]])
-            ok = ok & ((y.lo > 0) | (y.hi < 0))
-        elif node.op == "tan" or (node.op == "pown" and node.attr < 0):
-            ok = ok & _inside_domain(node.op, node.attr, [x])
+        if node.args:
+            ok = ok & _inside_domain(node.op, node.attr, [values[a] for a in node.args],
+                                     differentiable)
     return ok
 
 
@@ -278,12 +270,7 @@ def mean_value(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     over_box = dict(leaves, **boxes)
     if box_values is None:
         box_values = evaluate(graph, over_box, interval=True)
-    valid: Any = True
-    for node, value in zip(graph.nodes, box_values):
-        if node.args:
-            valid = valid & _inside_domain(node.op, node.attr, [box_values[a] for a in node.args])
-        if isinstance(value, iv.IntervalArray):
-            valid = valid & ~value.is_empty
+    valid = defined_on(graph, box_values, differentiable=True)
     mids = {w: np.where(np.isfinite(b.mid), b.mid, 0.0) for w, b in boxes.items()}
     at_centre = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mids.items()})
     f_c = [evaluate(graph, at_centre, interval=True)[k] for k in graph.outputs]
