@@ -11,6 +11,7 @@ from .. import interval as iv
 from ..expr.model import Model
 from ..paving.result import FeasibleSet
 from ..paving.sivia import sivia
+from .box import parameter_box
 from .data import Data
 
 
@@ -32,7 +33,7 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
     if model.is_vector:
         raise ValueError(f"feasible_set needs a model with one output; {model.name!r} has "
                          f"{model.n_outputs}")
-    box0 = _initial_box(model, box)
+    box0 = parameter_box(model, box)
     eps = _positive("eps", eps)
     if isinstance(outliers, bool) or not isinstance(outliers, numbers.Integral) or outliers < 0:
         raise ValueError(f"outliers must be an integer >= 0, got {outliers!r}")
@@ -52,31 +53,6 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
             "boxes_processed": run.boxes_processed}
     return FeasibleSet(model.params, run.inner, run.boundary, run.status, box0, eps,
                        run.seconds, meta)
-
-
-def _initial_box(model: Model, box: dict) -> np.ndarray:
-    if not isinstance(box, dict):
-        raise TypeError("box must be a dict: parameter name -> (lo, hi)")
-    unknown = sorted(set(box) - set(model.params))
-    if unknown:
-        raise ValueError(f"unknown parameter(s) {unknown}; the model's parameters are "
-                         f"{list(model.params)}")
-    missing = [p for p in model.params if p not in box]
-    if missing:
-        raise ValueError(f"no range given for parameter(s) {missing}")
-    rows = []
-    for p in model.params:
-        try:
-            lo, hi = (float(v) for v in box[p])
-        except (TypeError, ValueError):
-            raise ValueError(f"the range of {p!r} must be a pair of numbers (lo, hi), "
-                             f"got {box[p]!r}") from None
-        if not (np.isfinite(lo) and np.isfinite(hi)):
-            raise ValueError(f"the range of {p!r} must be finite (bounded), got ({lo}, {hi})")
-        if lo > hi:
-            raise ValueError(f"the range of {p!r} is inverted: lo {lo} > hi {hi}")
-        rows.append((lo, hi))
-    return np.array(rows)
 
 
 def _positive(name: str, value: Any) -> float:

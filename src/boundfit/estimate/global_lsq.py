@@ -43,6 +43,7 @@ import numpy as np
 from .. import interval as iv
 from ..contract.hc4 import contract
 from ..expr import evaluate as ev
+from .box import parameter_box
 from .data import Data
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
@@ -256,16 +257,7 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     """
     t0 = time.perf_counter()
     params = model.params
-    unknown = set(box) - set(params)
-    if unknown:
-        raise ValueError(f"box names unknown parameters {sorted(unknown)}; the model's "
-                         f"parameters are {list(params)}")
-    missing = [p for p in params if p not in box]
-    if missing:
-        raise ValueError(f"box has no range for {missing}")
-    B0 = np.array([[float(box[p][0]), float(box[p][1])] for p in params])
-    if not np.all(np.isfinite(B0)) or np.any(B0[:, 0] > B0[:, 1]):
-        raise ValueError(f"box must have finite ranges lo <= hi, got {box}")
+    B0 = parameter_box(model, box)
     if not tol > 0:
         raise ValueError("tol must be positive")
     obj = _Objective(model, data)

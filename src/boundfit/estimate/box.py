@@ -1,0 +1,34 @@
+"""The parameter box of an estimation problem, checked."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..expr.model import Model
+
+
+def parameter_box(model: Model, box: dict) -> np.ndarray:
+    """The (n, 2) array of a search box given as parameter name -> (lo, hi), one finite,
+    ordered range per parameter of the model, with a clear error for anything else."""
+    if not isinstance(box, dict):
+        raise TypeError("box must be a dict: parameter name -> (lo, hi)")
+    unknown = sorted(set(box) - set(model.params))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {unknown}; the model's parameters are "
+                         f"{list(model.params)}")
+    missing = [p for p in model.params if p not in box]
+    if missing:
+        raise ValueError(f"no range given for parameter(s) {missing}")
+    rows = []
+    for p in model.params:
+        try:
+            lo, hi = (float(v) for v in box[p])
+        except (TypeError, ValueError):
+            raise ValueError(f"the range of {p!r} must be a pair of numbers (lo, hi), "
+                             f"got {box[p]!r}") from None
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise ValueError(f"the range of {p!r} must be finite (bounded), got ({lo}, {hi})")
+        if lo > hi:
+            raise ValueError(f"the range of {p!r} is inverted: lo {lo} > hi {hi}")
+        rows.append((lo, hi))
+    return np.array(rows)
