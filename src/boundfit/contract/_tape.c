@@ -43,7 +43,6 @@ typedef struct {
     Py_ssize_t k0, N_all, K_all;     /* its first measurement, all measurements, all
                                         constraints (T * N_all) */
     int n_nodes, n_params, n_data, T, required, out, sweeps, complement;
-    Py_ssize_t K;                    /* constraints of this block: T * N */
     Py_ssize_t block;                /* measurements per block, at most */
     double ratio;
     const int *op, *arg0, *arg1;     /* per node; DATA: arg0 is its data row */
@@ -595,7 +594,7 @@ static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssiz
     int r, rows = t->n_nodes + t->n_data + 1;
     *v = *t;
     v->T = 1;
-    v->N = v->K = m;
+    v->N = m;
     v->tgt_lo = t->tgt_lo + s * N;
     v->tgt_hi = t->tgt_hi + s * N;
     if (m == N) return;
@@ -647,7 +646,6 @@ static void block_view(const Tape *t, Tape *b, Py_ssize_t k0, Py_ssize_t n)
     *b = *t;
     if (n == t->N) return;
     b->N = n;
-    b->K = (Py_ssize_t)t->T * n;
     b->k0 = k0;
     for (r = 0; r < t->n_data; r++) {
         memcpy(t->blo + r * n, t->data_lo + r * t->N + k0, (size_t)n * sizeof(double));
@@ -1085,7 +1083,7 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
         ok = 0;
     }
     if (ok) {
-        t.K = t.K_all = (Py_ssize_t)t.T * t.N;
+        t.K_all = (Py_ssize_t)t.T * t.N;
         t.N_all = t.N;
         t.k0 = 0;
         t.n_data = n_data;

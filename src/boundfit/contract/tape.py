@@ -9,8 +9,8 @@ the per-measurement results) with the same rounding kernels, so it returns the s
 without a Python step between operations.
 
 The C contractor covers + - * / neg sqr sqrt abs sin cos exp log in the live part of the
-model and one output; :func:`compile_tape` returns None for anything else (or where the extension
-is not built, or BOUNDFIT_PURE_NUMPY=1), and the numpy path runs instead.
+model and one output; :func:`compile_tape` returns None for anything else (or where the
+extension is not built, or BOUNDFIT_PURE_NUMPY=1), and the numpy path runs instead.
 """
 
 from __future__ import annotations
