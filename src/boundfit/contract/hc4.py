@@ -53,7 +53,8 @@ def _backward(op: str, attr: Any, z, x, y):
 
 
 def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],
-               known: dict[int, Any] | None = None) -> tuple[dict, np.ndarray]:
+               known: dict[int, Any] | None = None,
+               values: list | None = None) -> tuple[dict, np.ndarray]:
     """One forward-backward sweep.
 
     ``leaves``: name -> value (IntervalArray or floats), broadcasting together (e.g. params
@@ -61,9 +62,11 @@ def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],
     precomputed values of box-independent nodes (:func:`static_values`). Returns the
     narrowed interval leaves (broadcast to the full (B, N) shape) and the mask of
     (box, measurement) pairs proved infeasible. Nodes that depend on no interval leaf are
-    not narrowed (nothing of theirs could be contracted).
+    not narrowed (nothing of theirs could be contracted). ``values``: the natural values
+    of all nodes for these leaves, if already computed (the list is narrowed in place).
     """
-    values = evaluate(graph, leaves, interval=True, known=known)
+    if values is None:
+        values = evaluate(graph, leaves, interval=True, known=known)
     live = varying(graph, leaves)
     shape = np.broadcast_shapes(*(np.shape(v.lo) if isinstance(v, iv.IntervalArray) else np.shape(v)
                                   for v in values), *(iv.as_interval(t).shape for t in targets))

@@ -131,9 +131,10 @@ class _Constraints:
         for _ in range(sweeps):
             box = iv.IntervalArray._make(lo, hi)
             leaves = self.model.box_leaves(box, self.inputs)
-            narrowed, _ = hc4_revise(self.model.graph, leaves, self.targets, self.known)
+            values = evaluate(self.model.graph, leaves, interval=True, known=self.known)
+            frozen = self._maybe_undefined(values, lo.shape[0])
+            narrowed, _ = hc4_revise(self.model.graph, leaves, self.targets, self.known, values)
             new_lo, new_hi = self._reduce(box, narrowed)
-            frozen = self._maybe_undefined(leaves)
             new_lo[frozen], new_hi[frozen] = lo[frozen], hi[frozen]
             # the mean value contractor pays on small boxes (its pessimism shrinks
             # quadratically with the width): use it there only
@@ -156,16 +157,16 @@ class _Constraints:
                 break
         return lo, hi
 
-    def _maybe_undefined(self, leaves) -> np.ndarray:
+    def _maybe_undefined(self, values: list, n_boxes: int) -> np.ndarray:
         """Per box, for the complement of a feasible set: whether f may be undefined
-        somewhere on it. Such points are outside the feasible set, so they belong to the
-        complement, but HC4 drops them (it contracts onto where f is defined): cutting
-        them away would call them inside. Those boxes are left as they are."""
-        n_boxes = np.shape(leaves[self.model.params[0]])[0]
+        somewhere on it (from the natural values of its nodes). Such points are outside
+        the feasible set, so they belong to the complement, but HC4 drops them (it
+        contracts onto where f is defined): cutting them away would call them inside.
+        Those boxes are left as they are."""
         if self.complement_of is None:
             return np.zeros(n_boxes, dtype=bool)
-        values = evaluate(self.model.graph, leaves, interval=True, known=self.known)
-        ok = np.broadcast_to(defined_on(self.model.graph, values), (n_boxes, self.targets[0].size))
+        ok = np.broadcast_to(defined_on(self.model.graph, values),
+                             (n_boxes, self.targets[0].size))
         return ~ok.all(axis=1)
 
     def _reduce(self, box, narrowed):
