@@ -24,40 +24,16 @@ Usage:  python benchmarks/bench_interval.py [--n N] [--repeat R] [--markdown]
 from __future__ import annotations
 
 import argparse
-import hashlib
-import os
 import platform
-import subprocess
 import sys
 
 import numpy as np
 
 from boundfit import interval as iv
-from benchlib import best_time, fmt_ratio, print_table
+from benchlib import best_time, fmt_ratio, print_table, source_fingerprint
 
 
-def _source_fingerprint() -> str:
-    """The commit, whether src/ has uncommitted changes, and a hash of the interval sources
-    as imported (other people may be editing src/ while benchmarks run)."""
-    pkg = os.path.dirname(iv.__file__)
-    h = hashlib.sha256()
-    for name in sorted(os.listdir(pkg)):
-        if name.endswith(".py"):
-            with open(os.path.join(pkg, name), "rb") as f:
-                h.update(name.encode() + b"\0" + f.read())
-    root = os.path.dirname(os.path.dirname(os.path.dirname(pkg)))
-    try:
-        head = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"],
-                              capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--", "src"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        rev = head + (" + uncommitted changes in src/" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        rev = "unknown revision"
-    return f"boundfit {rev}; interval sources sha256 {h.hexdigest()[:12]}"
-
-
-SOURCE = _source_fingerprint()   # taken at import, i.e. the code that is timed
+SOURCE = source_fingerprint(("interval",))   # taken at import, i.e. the code that is timed
 
 try:  # crival installs the module `ival`
     import ival as crival

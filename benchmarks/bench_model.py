@@ -33,48 +33,21 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import hashlib
 import io
 import os
 import platform
 import pstats
-import subprocess
 import sys
 
 import numpy as np
 
-import boundfit
 from boundfit import cos, interval as iv, model, sin, sqrt
 from boundfit.contract import contract, hc4_revise
 from boundfit.interval import rounding as _rounding
-from benchlib import best_time, fmt_ratio, print_table
+from benchlib import best_time, fmt_ratio, print_table, source_fingerprint
 
 
-def _source_fingerprint() -> str:
-    """The commit, whether src/ has uncommitted changes, and a hash of the sources timed
-    (interval, expr and contract packages, as imported)."""
-    pkg = os.path.dirname(boundfit.__file__)
-    h = hashlib.sha256()
-    for sub in ("interval", "expr", "contract"):
-        d = os.path.join(pkg, sub)
-        for name in sorted(os.listdir(d)):
-            if name.endswith((".py", ".c")):
-                with open(os.path.join(d, name), "rb") as f:
-                    h.update(f"{sub}/{name}".encode() + b"\0" + f.read())
-    root = os.path.dirname(os.path.dirname(pkg))
-    try:
-        head = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"],
-                              capture_output=True, text=True, check=True).stdout.strip()
-        timed = [os.path.join(pkg, sub) for sub in ("interval", "expr", "contract")]
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--", *timed],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        rev = head + (" + uncommitted changes in the timed sources" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        rev = "unknown revision"
-    return f"boundfit {rev}; interval+expr+contract sources sha256 {h.hexdigest()[:12]}"
-
-
-SOURCE = _source_fingerprint()   # taken at import, i.e. the code that is timed
+SOURCE = source_fingerprint(("interval", "expr", "contract"))   # the code that is timed
 
 
 @model(inputs=["theta"], params=["L1", "L2"])

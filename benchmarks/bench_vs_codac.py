@@ -69,30 +69,7 @@ TRUE = {"L1": 2.0, "L2": 6.0, "e": 0.5, "theta0": 0.05}
 BOXES = {"L1": (0.0, 10.0), "L2": (0.0, 20.0), "e": (-2.0, 2.0), "theta0": (-0.2, 0.2)}
 
 
-def source_fingerprint() -> str:
-    """The commit, whether src/ has uncommitted changes, and a hash of the boundfit sources
-    imported (the code that is timed; src/ may change between runs)."""
-    pkg = os.path.dirname(boundfit.__file__)
-    h = hashlib.sha256()
-    for d, subdirs, files in sorted(os.walk(pkg)):
-        subdirs.sort()
-        for name in sorted(files):
-            if name.endswith((".py", ".c")):
-                with open(os.path.join(d, name), "rb") as f:
-                    h.update(os.path.relpath(os.path.join(d, name), pkg).encode() + b"\0"
-                             + f.read())
-    try:
-        head = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
-                              capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--", pkg],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        rev = head + (" + uncommitted changes in src/" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        rev = "unknown revision"
-    return f"boundfit {rev}; sources sha256 {h.hexdigest()[:12]}"
-
-
-SOURCE = source_fingerprint()   # taken at import: the code that is timed
+SOURCE = benchlib.source_fingerprint()   # taken at import: the code that is timed
 
 
 # --- models ----------------------------------------------------------------------------

@@ -1,9 +1,44 @@
-"""What the benchmark scripts share: best-of-n timing, and the tables (plain text, or
-Markdown for BENCHMARKS.md)."""
+"""What the benchmark scripts share: the fingerprint of the code timed, best-of-n timing,
+and the tables (plain text, or Markdown for BENCHMARKS.md)."""
 
 from __future__ import annotations
 
+import hashlib
+import os
+import subprocess
 import time
+
+import boundfit
+
+SOURCE_SUFFIXES = (".py", ".c", ".h")
+
+
+def source_fingerprint(subpackages: tuple[str, ...] = ()) -> str:
+    """The commit, whether the timed sources have uncommitted changes, and a hash of them
+    as imported (src/ may change while benchmarks run): the boundfit subpackages named,
+    or the whole package."""
+    pkg = os.path.dirname(boundfit.__file__)
+    tops = [os.path.join(pkg, sub) for sub in subpackages] or [pkg]
+    h = hashlib.sha256()
+    for top in tops:
+        for d, subdirs, files in sorted(os.walk(top)):
+            subdirs.sort()
+            for name in sorted(files):
+                if name.endswith(SOURCE_SUFFIXES):
+                    path = os.path.join(d, name)
+                    with open(path, "rb") as f:
+                        h.update(os.path.relpath(path, pkg).encode() + b"\0" + f.read())
+    root = os.path.dirname(os.path.dirname(pkg))
+    try:
+        head = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--", *tops],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        rev = head + (" + uncommitted changes in the timed sources" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        rev = "unknown revision"
+    label = "+".join(subpackages) + " " if subpackages else ""
+    return f"boundfit {rev}; {label}sources sha256 {h.hexdigest()[:12]}"
 
 
 def best_time(fn, repeat: int) -> float:
