@@ -212,7 +212,9 @@ BF = {"sin": bf.sin, "sqrt": bf.sqrt, "exp": bf.exp}
 @st.composite
 def expressions(draw, depth=0, need_name=True):
     """Text of an expression over a and b; every operator has a name below it, so that
-    Python (which would round 2/3 before boundfit sees it) and the parser agree."""
+    Python (which would round 2/3 before boundfit sees it) and the parser agree. The
+    operands of / and ** are parenthesized: "a+1" / "3" would read a + 1/3 (a constant
+    quotient that Python folds); + - * of the digits are exact either way."""
     if depth > 3 or draw(st.integers(0, 3)) == 0:
         if need_name or draw(st.booleans()):
             return draw(st.sampled_from(["a", "b"]))
@@ -229,7 +231,10 @@ def expressions(draw, depth=0, need_name=True):
     if draw(st.booleans()):
         first, second = second, first
     space = draw(st.sampled_from(["", " "]))
-    return f"{first}{space}{draw(st.sampled_from(['+', '-', '*', '/', '**']))}{space}{second}"
+    op = draw(st.sampled_from(['+', '-', '*', '/', '**']))
+    if op in ("/", "**"):
+        first, second = f"({first})", f"({second})"
+    return f"{first}{space}{op}{space}{second}"
 
 
 @examples(60)

@@ -761,7 +761,7 @@ Y = np.ones(5)
     (dict(inputs={"theta": THETA}, y_lo=Y, y_hi=Y, error=0.1), ValueError, "error applies to y"),
     (dict(inputs={}, y=[], error=0.1), ValueError, "no measurements"),
     (dict(inputs={"theta": THETA}, y=["a"] * 5, error=0.1), TypeError, "y must be real numbers"),
-    (dict(inputs={"theta": THETA}, y=np.ones((5, 1)), error=0.1), ValueError, "1-d"),
+    (dict(inputs={"theta": THETA}, y=np.ones((5, 1, 1)), error=0.1), ValueError, "1-d"),
 ])
 def test_bad_data(kwargs, exc, match):
     with pytest.raises(exc, match=match):
@@ -822,11 +822,12 @@ def test_data_inputs_must_match_the_model():
         feasible_set(x_c, none, box=BOX)
 
 
-def test_vector_model_rejected():
+def test_vector_model_needs_vector_data():
     @model(inputs=["t"], params=["a"])
     def two(t, a):
         return a * t, a + t
-    with pytest.raises(ValueError, match="one output"):
+    with pytest.raises(ValueError, match=r"the model has 2 output\(s\) \(y0, y1\) but the data "
+                                         r"have 1 value\(s\) per measurement"):
         feasible_set(two, Data(inputs={"t": THETA}, y=Y, error=0.5), box={"a": (0, 1)})
 
 

@@ -311,7 +311,7 @@ def test_bad_tape_is_a_clear_error():
     (compiled, _), _ = _pair(model_, data, 0, np.ones(2))
     t = compiled.tape
     bad = tape_module.Tape(t.op, np.full_like(t.arg0, 99), t.arg1, t.live, t.data_lo, t.data_hi,
-                           t.n_params)
+                           t.n_params, t.outputs)
     with pytest.raises(ValueError, match="bad node"):
         bad.contract(np.zeros((1, 2)), np.ones((1, 2)), compiled.sets_lo, compiled.sets_hi, 10,
                      False, 3, 0.1, np.ones(2))

@@ -16,7 +16,9 @@
  * (K = T N of them); a point must satisfy at least `required` of them (required = K: all;
  * 1: any, the complement of a feasible set; in between: the q-relaxed intersection), or of
  * their groups of `pieces` consecutive measurements (the pieces of a split interval input:
- * a group holds where one of its pieces does).
+ * a group holds where one of its pieces does); a complement's T sets are the ways one row
+ * fails, so there `required` counts rows. A vector model has several output nodes: a
+ * target set then bounds each of them, and a row meets it where every output does.
  *
  * Files: tape_loops.h (element kernels and their loops; sin cos exp log in trig.h),
  * tape_eval.h (forward, backward, derivatives over a row), tape_contract.h (the passes,
@@ -90,8 +92,9 @@ static int check_tape(const Tape *t, int n_data)
         PyErr_SetString(PyExc_ValueError, "_tape.contract: pieces must divide N");
         return -1;
     }
-    if (t->required < 1 || t->required > t->K_all / t->pieces) {
-        PyErr_SetString(PyExc_ValueError, "_tape.contract: required must be in 1..T*N/pieces");
+    if (t->required < 1 || t->required > (t->complement ? t->N : t->K_all / t->pieces)) {
+        PyErr_SetString(PyExc_ValueError, "_tape.contract: required must be in 1..T*N/pieces "
+                        "(a complement: 1..N)");
         return -1;
     }
     return 0;
@@ -114,9 +117,9 @@ static int setup(Tape *t)
     Py_ssize_t N = t->N < t->block ? t->N : t->block;     /* one block */
     Py_ssize_t E = G * t->N > N ? G * t->N : N;
     Py_ssize_t rows = (Py_ssize_t)(t->n_nodes > n ? t->n_nodes : n) * E;
-    Py_ssize_t gathered = (Py_ssize_t)(t->n_nodes + t->n_data + 1) * E;
-    Py_ssize_t block = (Py_ssize_t)(t->n_data + t->T) * N;
-    Py_ssize_t grouped = (Py_ssize_t)(t->n_data + t->T + 2 * n) * E;
+    Py_ssize_t gathered = (Py_ssize_t)(t->n_nodes + t->n_data + t->n_out) * E;
+    Py_ssize_t block = (Py_ssize_t)(t->n_data + t->T * t->n_out) * N;
+    Py_ssize_t grouped = (Py_ssize_t)(t->n_data + t->T * t->n_out + 2 * n) * E;
     size_t d = sizeof(double);
     int relaxed = combine_mode(t) == RELAXED;
     t->group = G;
@@ -308,10 +311,11 @@ static void side_contract(Side *sd, double *lo, double *hi, unsigned char *st, P
     contract_shares(sd->w, n_shares);
 }
 
-/* The model's arguments common to contract and pave, into t and the buffers v[0..8] */
+/* The model's arguments common to contract and pave, into t and the buffers v[0..7]:
+ * op, arg0, arg1, live, data_lo, data_hi, mv_width, outs (the output nodes) */
 static int parse_model(Tape *t, Py_buffer *v, PyObject *const *o, int n_data)
 {
-    int ok;
+    int ok, j;
     if (t->N <= 0 || t->n_params <= 0 || t->n_params > 64 || n_data < 0 || t->block <= 0) {
         PyErr_SetString(PyExc_ValueError, "_tape: bad sizes");
         return -1;
@@ -323,12 +327,21 @@ static int parse_model(Tape *t, Py_buffer *v, PyObject *const *o, int n_data)
          !get(o[3], &v[3], 0, "live", 1, t->n_nodes) &&
          !get(o[4], &v[4], 0, "data_lo", 8, (Py_ssize_t)n_data * t->N) &&
          !get(o[5], &v[5], 0, "data_hi", 8, (Py_ssize_t)n_data * t->N) &&
-         !get(o[6], &v[6], 0, "mv_width", 8, t->n_params);
+         !get(o[6], &v[6], 0, "mv_width", 8, t->n_params) &&
+         !get(o[7], &v[7], 0, "outs", 4, -1);
     if (!ok) return -1;
+    t->n_out = (int)(v[7].len / 4);
+    t->outs = v[7].buf;
+    for (j = 0; j < t->n_out; j++)
+        if (t->outs[j] < 0 || t->outs[j] >= t->n_nodes || !((const unsigned char *)v[3].buf)[t->outs[j]])
+            t->n_out = 0;
+    if (t->n_out <= 0) {
+        PyErr_SetString(PyExc_ValueError, "_tape: the outputs must be live nodes of the tape");
+        return -1;
+    }
     t->N_all = t->N;
     t->k0 = 0;
     t->n_data = n_data;
-    t->out = t->n_nodes - 1;
     t->op = v[0].buf;
     t->arg0 = v[1].buf;
     t->arg1 = v[2].buf;
@@ -339,7 +352,7 @@ static int parse_model(Tape *t, Py_buffer *v, PyObject *const *o, int n_data)
     return 0;
 }
 
-/* A side's targets (T x N) and how its constraints combine, into t (a copy of the model) */
+/* A side's targets (T x n_out x N) and how its constraints combine, into t (a copy of the model) */
 static int parse_side(Tape *t, Py_buffer *v, PyObject *o_lo, PyObject *o_hi, int T,
                       int required, int pieces, int complement)
 {
@@ -351,8 +364,8 @@ static int parse_side(Tape *t, Py_buffer *v, PyObject *o_lo, PyObject *o_hi, int
         PyErr_SetString(PyExc_ValueError, "_tape: bad number of target sets");
         return -1;
     }
-    if (get(o_lo, &v[0], 0, "target_lo", 8, (Py_ssize_t)T * t->N) ||
-        get(o_hi, &v[1], 0, "target_hi", 8, (Py_ssize_t)T * t->N))
+    if (get(o_lo, &v[0], 0, "target_lo", 8, (Py_ssize_t)T * t->n_out * t->N) ||
+        get(o_hi, &v[1], 0, "target_hi", 8, (Py_ssize_t)T * t->n_out * t->N))
         return -1;
     t->K_all = (Py_ssize_t)T * t->N;
     t->tgt_lo = v[0].buf;
@@ -369,8 +382,8 @@ static void release(Py_buffer *v, int n)
 
 static PyObject *py_contract(PyObject *self, PyObject *args)
 {
-    PyObject *o[7], *o_tl, *o_th, *o_bl, *o_bh, *o_st;
-    Py_buffer v[12];
+    PyObject *o[8], *o_tl, *o_th, *o_bl, *o_bh, *o_st;
+    Py_buffer v[13];
     int n_data, ok, threads, T, required, pieces, complement;
     double thread_work = THREAD_WORK;
     Py_ssize_t B = 0;
@@ -381,8 +394,8 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
     memset(v, 0, sizeof v);
     t.block = BLOCK;
     if (!sd) return PyErr_NoMemory();
-    if (!PyArg_ParseTuple(args, "OOOOiOOnOOiiiiOiOOidOi|nd", &o[0], &o[1], &o[2], &o[3],
-                          &n_data, &o[4], &o[5], &t.N, &o_tl, &o_th, &T, &required, &pieces,
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOOiiiiOiOOidOi|nd", &o[0], &o[1], &o[2], &o[3],
+                          &o[7], &n_data, &o[4], &o[5], &t.N, &o_tl, &o_th, &T, &required, &pieces,
                           &complement, &o[6], &t.n_params, &o_bl, &o_bh, &t.sweeps, &t.ratio,
                           &o_st, &threads, &t.block, &thread_work)) {
         free(sd);
@@ -391,23 +404,23 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
     ok = threads >= 1 && thread_work >= 0;
     if (!ok) PyErr_SetString(PyExc_ValueError, "_tape.contract: bad thread counts");
     ok = ok && !parse_model(&t, v, o, n_data) &&
-         !parse_side(&t, v + 7, o_tl, o_th, T, required, pieces, complement) &&
-         !get(o_bl, &v[9], 1, "box_lo", 8, -1) && !get(o_bh, &v[10], 1, "box_hi", 8, v[9].len / 8);
-    if (ok && (v[9].len / 8) % t.n_params) {
+         !parse_side(&t, v + 8, o_tl, o_th, T, required, pieces, complement) &&
+         !get(o_bl, &v[10], 1, "box_lo", 8, -1) && !get(o_bh, &v[11], 1, "box_hi", 8, v[10].len / 8);
+    if (ok && (v[10].len / 8) % t.n_params) {
         PyErr_SetString(PyExc_ValueError, "_tape.contract: box size is not a multiple of n_params");
         ok = 0;
     }
-    B = ok ? v[9].len / 8 / t.n_params : 0;
-    ok = ok && (o_st == Py_None || !get(o_st, &v[11], 1, "settled", 1, B * ((t.N + 7) / 8)));
+    B = ok ? v[10].len / 8 / t.n_params : 0;
+    ok = ok && (o_st == Py_None || !get(o_st, &v[12], 1, "settled", 1, B * ((t.N + 7) / 8)));
     ok = ok && !side_setup(sd, &t, threads, thread_work);
     if (ok) {
         Py_BEGIN_ALLOW_THREADS
-        side_contract(sd, v[9].buf, v[10].buf, o_st == Py_None ? NULL : v[11].buf, B);
+        side_contract(sd, v[10].buf, v[11].buf, o_st == Py_None ? NULL : v[12].buf, B);
         Py_END_ALLOW_THREADS
     }
     side_teardown(sd);
     free(sd);
-    release(v, 12);
+    release(v, 13);
     if (!ok) return NULL;
     Py_RETURN_NONE;
 }
@@ -481,7 +494,7 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
 
 static PyMethodDef methods[] = {
     {"contract", py_contract, METH_VARARGS,
-     "contract(op, arg0, arg1, live, n_data, data_lo, data_hi, N, target_lo, target_hi, T, "
+     "contract(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, target_lo, target_hi, T, "
      "required, pieces, complement, mv_width, n_params, box_lo, box_hi, sweeps, ratio, settled, "
      "threads[, block[, thread_work]]): contract the boxes (B x n_params, C order) in place, "
      "over up to `threads` threads (one per thread_work box x measurement x node "

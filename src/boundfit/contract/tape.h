@@ -12,7 +12,10 @@ typedef struct {
                                         data are N long */
     Py_ssize_t k0, N_all, K_all;     /* its first measurement, all measurements, all
                                         constraints (T * N_all) */
-    int n_nodes, n_params, n_data, T, required, out, sweeps, complement;
+    int n_nodes, n_params, n_data, T, required, sweeps, complement;
+    int n_out;                       /* outputs of the model (a measurement row has one
+                                        target per output in every target set) */
+    const int *outs;                 /* their nodes */
     int pieces;                      /* constraints per group: consecutive measurements that
                                         are pieces of one (split interval inputs); a group
                                         holds where one of its pieces does */
@@ -21,7 +24,8 @@ typedef struct {
     const int *op, *arg0, *arg1;     /* per node; DATA: arg0 is its data row */
     const unsigned char *live;       /* per node */
     const double *data_lo, *data_hi; /* data rows, N values each */
-    const double *tgt_lo, *tgt_hi;   /* T * N targets */
+    const double *tgt_lo, *tgt_hi;   /* T * n_out rows of N targets: set s, output j at
+                                        row s * n_out + j (tgt_row) */
     const double *prow_lo, *prow_hi; /* NULL, or n_params rows of N: the parameters' bounds
                                         per element (a view over several boxes) */
     const double *mv_width;          /* per parameter */
@@ -51,13 +55,23 @@ typedef struct {
     void *slots;                     /* group Slot's (tape_contract.h) */
 } Tape;
 
+/* The targets of output j in target set s: a row of N */
+static inline Py_ssize_t tgt_row(const Tape *t, int s, int j)
+{
+    return ((Py_ssize_t)s * t->n_out + j) * t->N;
+}
+
 /* How the constraints combine: all must hold, one must, or at least `required` of them
- * (of their groups, where pieces > 1: a group's narrowed box is the hull of its pieces') */
+ * (of their groups, where pieces > 1: a group's narrowed box is the hull of its pieces').
+ * A complement's T target sets are the ways in which one row can fail (below or above the
+ * target of each output): they are one group per row (a row fails where one of its sets
+ * holds), so that `required` counts rows. */
 enum { ALL_OF, ANY_OF, RELAXED };
 
 static inline int combine_mode(const Tape *t)
 {
     if (t->pieces > 1) return RELAXED;
+    if (t->complement && t->T > 1) return t->required == 1 ? ANY_OF : RELAXED;
     return t->required == t->K_all ? ALL_OF : t->required == 1 ? ANY_OF : RELAXED;
 }
 

@@ -12,8 +12,10 @@ library's functions and numpy's may differ by an ulp and the boxes by a few ulps
 rigorous). :meth:`Tape.scratch_bytes` is the memory one call takes.
 
 The C contractor covers + - * / neg sqr sqrt abs sin cos exp log in the live part of the
-model and one output; :func:`compile_tape` returns None for anything else (or where the
-extension is not built, or BOUNDFIT_PURE_NUMPY=1), and the numpy path runs instead.
+model, with one output or several (a vector model: a measurement row then has one target
+per output in every target set, and holds where every output meets its target);
+:func:`compile_tape` returns None for anything else (or where the extension is not built,
+or BOUNDFIT_PURE_NUMPY=1), and the numpy path runs instead.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ _OPCODES = {"add": 2, "sub": 3, "mul": 4, "div": 5, "neg": 6, "sqr": 7, "sqrt": 
 @dataclass(frozen=True)
 class Tape:
     """The compiled model: per node an opcode and two arguments (-1: none), a live flag,
-    and the data rows ((n_data, N) lower and upper bounds)."""
+    the data rows ((n_data, N) lower and upper bounds) and the output nodes."""
 
     op: np.ndarray
     arg0: np.ndarray
@@ -55,6 +57,11 @@ class Tape:
     data_lo: np.ndarray
     data_hi: np.ndarray
     n_params: int
+    outputs: np.ndarray
+
+    @property
+    def n_outputs(self) -> int:
+        return self.outputs.size
 
     @property
     def n_measurements(self) -> int:
@@ -68,14 +75,14 @@ class Tape:
         (node values, derivatives, gathered rows; the per-constraint results of the
         relaxed intersection, one set per box of a group; the list of empty data rows)."""
         n, n_nodes, n_data = self.n_params, self.op.size, self.data_lo.shape[0]
-        n_meas = self.n_measurements
+        n_meas, m = self.n_measurements, self.n_outputs
         group = self.group_size(block)
         n_block = min(n_meas, block)
         e = max(group * n_meas, n_block)
         rows = max(n_nodes, n) * e
-        gathered = (n_nodes + n_data + 1) * e
-        block_rows = (n_data + n_sets) * n_block
-        grouped = (n_data + n_sets + 2 * n) * e
+        gathered = (n_nodes + n_data + m) * e
+        block_rows = (n_data + n_sets * m) * n_block
+        grouped = (n_data + n_sets * m + 2 * n) * e
         k_all = n_sets * n_meas
         relaxed = required not in (k_all, 1)
         doubles = (rows * 6 + gathered * 2 + block_rows * 2 + grouped * 2 + rows * n * 2
@@ -102,7 +109,8 @@ class Tape:
                  thread_work: float | None = None,
                  pieces: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """Contract the boxes (lo, hi), (B, n) each, against f(t_k, p) in target_{s,k}
-        ((T, N) bounds) for at least ``required`` of the T*N constraints (``pieces`` > 1: of
+        ((T, m, N) bounds: m outputs, row k holds in set s where every output meets its
+        target; (T, N) for one output) for at least ``required`` of the T*N constraints (``pieces`` > 1: of
         their groups of ``pieces`` consecutive measurements, the pieces of one measurement
         whose interval inputs were split; a group holds where one of its pieces does, so its
         narrowed box is the hull of theirs). ``complement``:
@@ -125,8 +133,7 @@ class Tape:
         rnd.check_rounding_mode()
         lo = np.array(lo, dtype=np.float64, order="C")
         hi = np.array(hi, dtype=np.float64, order="C")
-        t_lo = np.ascontiguousarray(target_lo, dtype=np.float64)
-        t_hi = np.ascontiguousarray(target_hi, dtype=np.float64)
+        t_lo, t_hi = self._targets(target_lo, target_hi)
         if lo.ndim != 2 or lo.shape != hi.shape or lo.shape[1] != self.n_params:
             raise ValueError(f"the boxes' lo and hi must both be (B, {self.n_params}) arrays, "
                              f"got {lo.shape} and {hi.shape}")
@@ -138,7 +145,8 @@ class Tape:
             raise ValueError(f"settled must be a C-contiguous uint8 array of shape "
                              f"{(lo.shape[0], self.settled_bytes())}")
         if lo.shape[0]:
-            _tape.contract(self.op, self.arg0, self.arg1, self.live, self.data_lo.shape[0],
+            _tape.contract(self.op, self.arg0, self.arg1, self.live, self.outputs,
+                           self.data_lo.shape[0],
                            self.data_lo, self.data_hi, self.n_measurements, t_lo, t_hi,
                            t_lo.shape[0], int(required), int(pieces), int(bool(complement)),
                            np.ascontiguousarray(mv_width, dtype=np.float64), self.n_params,
@@ -147,10 +155,23 @@ class Tape:
                            *(() if thread_work is None else (float(thread_work),)))
         return lo, hi
 
+    def _targets(self, target_lo, target_hi) -> tuple[np.ndarray, np.ndarray]:
+        """Targets as (T, m, N) C-contiguous doubles ((T, N) taken as m = 1)."""
+        out = []
+        for t in (target_lo, target_hi):
+            t = np.ascontiguousarray(t, dtype=np.float64)
+            if t.ndim == 2 and self.n_outputs == 1:
+                t = t.reshape(t.shape[0], 1, t.shape[1])
+            if t.ndim != 3 or t.shape[1:] != (self.n_outputs, self.n_measurements):
+                raise ValueError(f"the targets must be (T, {self.n_outputs}, "
+                                 f"{self.n_measurements}) arrays, got shape {t.shape}")
+            out.append(t)
+        return out[0], out[1]
+
 
 @dataclass(frozen=True)
 class Side:
-    """One side of the separator for :meth:`Tape.pave`: (T, N) targets, the constraints
+    """One side of the separator for :meth:`Tape.pave`: (T, m, N) targets, the constraints
     that must hold (``required``, of groups of ``pieces``), and whether boxes keep settled
     bits for it."""
 
@@ -194,15 +215,15 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
     n = tape.n_params
 
     def sides(s: Side):
-        lo = np.ascontiguousarray(s.target_lo, dtype=np.float64)
-        hi = np.ascontiguousarray(s.target_hi, dtype=np.float64)
+        lo, hi = tape._targets(s.target_lo, s.target_hi)
         return lo, hi, lo.shape[0], int(s.required)
 
     f_lo, f_hi, f_t, f_req = sides(feasible)
     c_lo, c_hi, c_t, c_req = sides(complement)
     vec = [np.ascontiguousarray(v, dtype=np.float64)
            for v in (box0[:, 0], box0[:, 1], eps, scale, mv_width)]
-    out = _tape.pave(tape.op, tape.arg0, tape.arg1, tape.live, tape.data_lo.shape[0],
+    out = _tape.pave(tape.op, tape.arg0, tape.arg1, tape.live, tape.outputs,
+                     tape.data_lo.shape[0],
                      tape.data_lo, tape.data_hi, tape.n_measurements, vec[4], n,
                      f_lo, f_hi, f_t, f_req, int(feasible.pieces), int(feasible.settled),
                      c_lo, c_hi, c_t, c_req, int(complement.settled),
@@ -229,16 +250,16 @@ def thread_count(threads: int) -> int:
 
 def compile_tape(model: Model, leaves: dict[str, Any], known: dict[int, Any],
                  n: int) -> Tape | None:
-    """The tape of a one-output model for the leaves of :meth:`Model.box_leaves` (params
-    (B, 1), inputs (1, n)) and the box-independent values ``known``
-    (:func:`~boundfit.expr.evaluate.static_values`); None where the C contractor cannot
-    run it."""
-    if _tape is None or not rnd.USE_ACCEL or model.is_vector or len(model.params) > MAX_PARAMS:
+    """The tape of a model (one output or several) for the leaves of
+    :meth:`Model.box_leaves` (params (B, 1), inputs (1, n)) and the box-independent values
+    ``known`` (:func:`~boundfit.expr.evaluate.static_values`); None where the C contractor
+    cannot run it (some output depends on no parameter, among other things)."""
+    if _tape is None or not rnd.USE_ACCEL or len(model.params) > MAX_PARAMS:
         return None
     graph = model.graph
-    out = graph.outputs[0]
+    out = max(graph.outputs)
     live = varying(graph, leaves)
-    if not live[out]:
+    if not all(live[k] for k in graph.outputs):
         return None
     op, arg0, arg1, rows_lo, rows_hi = [], [], [], [], []
     for i, node in enumerate(graph.nodes[:out + 1]):
@@ -264,5 +285,6 @@ def compile_tape(model: Model, leaves: dict[str, Any], known: dict[int, Any],
     return Tape(np.array(op, dtype=np.int32), np.array(arg0, dtype=np.int32),
                 np.array(arg1, dtype=np.int32),
                 np.array(live[:out + 1], dtype=np.uint8), np.ascontiguousarray(rows_lo),
-                np.ascontiguousarray(rows_hi), len(model.params))
+                np.ascontiguousarray(rows_hi), len(model.params),
+                np.array(graph.outputs, dtype=np.int32))
 

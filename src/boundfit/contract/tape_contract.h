@@ -137,11 +137,25 @@ static void acc_add(const Tape *t, Acc *acc, int j, int s, Py_ssize_t m, const P
     acc->hi[j] = b;
 }
 
-/* Relaxed: the narrowed bounds of parameter j of each group (the hull of its pieces'),
- * in place at the front of rl, rh; returns the number of groups. */
+/* Relaxed: the narrowed bounds of parameter j of each group (the hull of its pieces', or
+ * for a complement of the T sets of its row), in place at the front of rl, rh; returns the
+ * number of groups. */
 static Py_ssize_t group_hulls(const Tape *t, double *rl, double *rh)
 {
     Py_ssize_t i, p, m = t->pieces, groups = t->K_all / m;
+    int s;
+    if (t->complement && t->T > 1) {     /* row i: sets s at s * N_all + i (i reads ahead) */
+        for (i = 0; i < t->N_all; i++) {
+            double a = rl[i], b = rh[i];
+            for (s = 1; s < t->T; s++) {
+                a = min2(a, rl[s * t->N_all + i]);
+                b = max2(b, rh[s * t->N_all + i]);
+            }
+            rl[i] = a;
+            rh[i] = b;
+        }
+        return t->N_all;
+    }
     if (m == 1) return groups;
     for (i = 0; i < groups; i++) {
         double a = INFINITY, b = -INFINITY;
@@ -192,14 +206,19 @@ static int acc_finish(const Tape *t, Acc *acc, double *pl, double *ph)
 static Py_ssize_t classify(const Tape *t, int s, unsigned char *kind, Py_ssize_t *idx)
 {
     Py_ssize_t k, m = 0, N = t->N;
-    const double *fl = row_lo(t, t->flo, t->out), *fh = row_hi(t, t->fhi, t->out);
-    const double *gl = t->tgt_lo + s * N, *gh = t->tgt_hi + s * N;
-    for (k = 0; k < N; k++) {
-        int none = t->dead_f[k] || fl[k] > gh[k] || fh[k] < gl[k];
-        int all = !none && t->defined[k] && fl[k] >= gl[k] && fh[k] <= gh[k];
-        kind[k] = none ? NONE : all ? ALL : ACTIVE;
-        if (kind[k] == ACTIVE) idx[m++] = k;
+    int j;
+    for (k = 0; k < N; k++) kind[k] = t->dead_f[k] ? NONE : t->defined[k] ? ALL : ACTIVE;
+    for (j = 0; j < t->n_out; j++) {      /* a row: NONE if one output misses, ALL if all in */
+        const double *fl = row_lo(t, t->flo, t->outs[j]), *fh = row_hi(t, t->fhi, t->outs[j]);
+        const double *gl = t->tgt_lo + tgt_row(t, s, j), *gh = t->tgt_hi + tgt_row(t, s, j);
+        for (k = 0; k < N; k++) {
+            int none = fl[k] > gh[k] || fh[k] < gl[k];
+            int inside = fl[k] >= gl[k] && fh[k] <= gh[k];
+            kind[k] = none ? NONE : kind[k] == ALL && !inside ? ACTIVE : kind[k];
+        }
     }
+    for (k = 0; k < N; k++)
+        if (kind[k] == ACTIVE) idx[m++] = k;
     return m;
 }
 
@@ -209,12 +228,12 @@ static Py_ssize_t classify(const Tape *t, int s, unsigned char *kind, Py_ssize_t
 static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssize_t *idx)
 {
     Py_ssize_t N = t->N, i;
-    int r, rows = t->n_nodes + t->n_data + 1;
+    int r, rows = t->n_nodes + t->n_data + t->n_out;
     *v = *t;
     v->T = 1;
     v->N = m;
-    v->tgt_lo = t->tgt_lo + s * N;
-    v->tgt_hi = t->tgt_hi + s * N;
+    v->tgt_lo = t->tgt_lo + tgt_row(t, s, 0);
+    v->tgt_hi = t->tgt_hi + tgt_row(t, s, 0);
     if (m == N) return;
     v->prow_lo = v->prow_hi = NULL;  /* not gathered: the parameters' rows are forward rows */
     for (r = 0; r < rows; r++) {
@@ -228,8 +247,8 @@ static void make_view(const Tape *t, Tape *v, int s, Py_ssize_t m, const Py_ssiz
             src_l = t->data_lo + (Py_ssize_t)(r - t->n_nodes) * N;
             src_h = t->data_hi + (Py_ssize_t)(r - t->n_nodes) * N;
         } else {
-            src_l = v->tgt_lo;
-            src_h = v->tgt_hi;
+            src_l = v->tgt_lo + (Py_ssize_t)(r - t->n_nodes - t->n_data) * N;
+            src_h = v->tgt_hi + (Py_ssize_t)(r - t->n_nodes - t->n_data) * N;
         }
         for (i = 0; i < m; i++) {
             dl[i] = src_l[idx[i]];
@@ -258,7 +277,7 @@ static void block_view(const Tape *t, Tape *b, Py_ssize_t k0, Py_ssize_t n)
         memcpy(t->blo + r * n, t->data_lo + r * t->N + k0, (size_t)n * sizeof(double));
         memcpy(t->bhi + r * n, t->data_hi + r * t->N + k0, (size_t)n * sizeof(double));
     }
-    for (r = 0; r < t->T; r++) {
+    for (r = 0; r < t->T * t->n_out; r++) {
         memcpy(t->blo + (t->n_data + r) * n, t->tgt_lo + r * t->N + k0, (size_t)n * sizeof(double));
         memcpy(t->bhi + (t->n_data + r) * n, t->tgt_hi + r * t->N + k0, (size_t)n * sizeof(double));
     }
@@ -296,7 +315,7 @@ static Py_ssize_t group_view(const Tape *t, int G, Acc *const *acc, double *cons
                              double *const *ph, const int *out, Tape *o)
 {
     Py_ssize_t N = t->N, M = 0, k, e;
-    int g, r, rows = t->n_data + t->T;
+    int g, r, rows = t->n_data + t->T * t->n_out;
     *o = *t;
     for (g = 0; g < G; g++) {
         t->first[g] = M;
@@ -417,6 +436,41 @@ static void hc4_group(const Tape *t, int G, Acc *const *acc, double *const *pl,
     settle(t, G, acc, out);
 }
 
+/* The mean value step of output node o (the q-th output) over view v (its derivatives and
+ * values at the centres computed), narrowing the parameters' rows t->wlo, t->whi of each
+ * element where the mean value theorem holds (v.valid). */
+static void mean_value_output(const Tape *t, const Tape *v, int o, int q, double *const *c,
+                              double *const *ol, double *const *oh)
+{
+    Py_ssize_t e, M = v->N;
+    int n = t->n_params, i, j;
+    const double *fl = row_lo(v, v->clo, o), *fh = row_hi(v, v->chi, o);
+    const double *gl = v->tgt_lo + tgt_row(v, 0, q), *gh = v->tgt_hi + tgt_row(v, 0, q);
+    for (e = 0; e < M; e++) {
+        double tlo[64], thi[64];
+        const double *gol = ol[t->seg[e]], *goh = oh[t->seg[e]], *gc = c[t->seg[e]];
+        for (i = 0; i < n; i++)
+            if (t->dep[o * n + i])
+                k_mul(v->dlo[(o * n + i) * M + e], v->dhi[(o * n + i) * M + e], gol[i], goh[i],
+                      tlo + i, thi + i);
+        for (j = 0; j < n; j++) {
+            double rl = fl[e], rh = fh[e], sl, sh, zl, zh;
+            if (!t->dep[o * n + j]) continue;
+            for (i = 0; i < n; i++)
+                if (i != j && t->dep[o * n + i]) k_add(rl, rh, tlo[i], thi[i], &rl, &rh);
+            k_sub(gl[e], gh[e], rl, rh, &zl, &zh);
+            k_mul_rev(v->dlo[(o * n + j) * M + e], v->dhi[(o * n + j) * M + e], zl, zh,
+                      gol[j], goh[j], &sl, &sh);
+            k_add(sl, sh, gc[j], gc[j], &sl, &sh);
+            k_intersect(t->wlo[j * M + e], t->whi[j * M + e], sl, sh, &sl, &sh);
+            if (v->valid[e]) {
+                t->wlo[j * M + e] = sl;
+                t->whi[j * M + e] = sh;
+            }
+        }
+    }
+}
+
 /* The mean value contractor (as hc4.mean_value_revise) over block t for G boxes: with
  * f(p) in f(c) + sum_i J_i (p_i - c_i) and f(p) in target, p_j - c_j lies in
  * mul_rev(J_j, target - f(c) - sum_{i != j} J_i (p_i - c_i), p_j - c_j); empty where the
@@ -430,11 +484,10 @@ static void mean_value_group(const Tape *t, int G, Acc *const *acc, double *cons
                              double *const *oh, int *out)
 {
     Py_ssize_t k, e;
-    int n = t->n_params, o = t->out, s, j, i, g, r;
+    int n = t->n_params, s, j, g, r, q, rows = t->n_data + t->n_out;
     for (s = 0; s < t->T; s++) {
         Tape v = *t;
         Py_ssize_t M = 0;
-        const double *fl, *fh, *bl, *bh;
         double *ql, *qh, *cl;
         for (g = 0; g < G; g++) {           /* the active elements of each box */
             const unsigned char *kind = acc[g]->kind + s * t->N_all + t->k0;
@@ -453,18 +506,18 @@ static void mean_value_group(const Tape *t, int G, Acc *const *acc, double *cons
         t->first[G] = M;
         if (!M) continue;
         /* the view: data rows, targets of set s, parameter and centre rows, M elements */
-        for (r = 0; r < t->n_data + 1; r++) {
+        for (r = 0; r < rows; r++) {
             const double *sl = r < t->n_data ? t->data_lo + (Py_ssize_t)r * t->N
-                                             : t->tgt_lo + (Py_ssize_t)s * t->N;
+                                             : t->tgt_lo + tgt_row(t, s, r - t->n_data);
             const double *sh = r < t->n_data ? t->data_hi + (Py_ssize_t)r * t->N
-                                             : t->tgt_hi + (Py_ssize_t)s * t->N;
+                                             : t->tgt_hi + tgt_row(t, s, r - t->n_data);
             for (e = 0; e < M; e++) {
                 t->olo[r * M + e] = sl[t->oidx[e]];
                 t->ohi[r * M + e] = sh[t->oidx[e]];
             }
         }
-        ql = t->olo + (Py_ssize_t)(t->n_data + 1) * M;
-        qh = t->ohi + (Py_ssize_t)(t->n_data + 1) * M;
+        ql = t->olo + (Py_ssize_t)rows * M;
+        qh = t->ohi + (Py_ssize_t)rows * M;
         cl = qh + (Py_ssize_t)n * M;        /* the centre rows, after the parameter rows */
         for (j = 0; j < n; j++)
             for (e = 0; e < M; e++) {
@@ -481,44 +534,22 @@ static void mean_value_group(const Tape *t, int G, Acc *const *acc, double *cons
         v.prow_lo = ql;
         v.prow_hi = qh;
         forward(&v, NULL, NULL, v.flo, v.fhi, t->dead_w, NULL);
-        bl = row_lo(&v, v.flo, o);
-        bh = row_hi(&v, v.fhi, o);
-        for (e = 0; e < M; e++)           /* F misses the target: nothing is left */
-            t->dead_w[e] |= bl[e] > v.tgt_hi[e] || bh[e] < v.tgt_lo[e];
+        for (q = 0; q < t->n_out; q++) {    /* F misses a target: nothing is left */
+            const double *bl = row_lo(&v, v.flo, t->outs[q]), *bh = row_hi(&v, v.fhi, t->outs[q]);
+            const double *gl = v.tgt_lo + tgt_row(&v, 0, q), *gh = v.tgt_hi + tgt_row(&v, 0, q);
+            for (e = 0; e < M; e++) t->dead_w[e] |= bl[e] > gh[e] || bh[e] < gl[e];
+        }
         derivatives(&v);
         v.prow_lo = v.prow_hi = cl;       /* f at the centres */
         forward(&v, NULL, NULL, v.clo, v.chi, NULL, NULL);
-        fl = row_lo(&v, v.clo, o);
-        fh = row_hi(&v, v.chi, o);
         /* narrowed bounds of each parameter per element: rows of wlo/whi */
         for (j = 0; j < n; j++)
             for (e = 0; e < M; e++) {
                 t->wlo[j * M + e] = ql[j * M + e];
                 t->whi[j * M + e] = qh[j * M + e];
             }
-        for (e = 0; e < M; e++) {
-            double tlo[64], thi[64];
-            const double *gol = ol[t->seg[e]], *goh = oh[t->seg[e]], *gc = c[t->seg[e]];
-            for (i = 0; i < n; i++)
-                if (t->dep[o * n + i])
-                    k_mul(v.dlo[(o * n + i) * M + e], v.dhi[(o * n + i) * M + e], gol[i], goh[i],
-                          tlo + i, thi + i);
-            for (j = 0; j < n; j++) {
-                double rl = fl[e], rh = fh[e], sl, sh, zl, zh;
-                if (!t->dep[o * n + j]) continue;
-                for (i = 0; i < n; i++)
-                    if (i != j && t->dep[o * n + i]) k_add(rl, rh, tlo[i], thi[i], &rl, &rh);
-                k_sub(v.tgt_lo[e], v.tgt_hi[e], rl, rh, &zl, &zh);
-                k_mul_rev(v.dlo[(o * n + j) * M + e], v.dhi[(o * n + j) * M + e], zl, zh,
-                          gol[j], goh[j], &sl, &sh);
-                k_add(sl, sh, gc[j], gc[j], &sl, &sh);
-                k_intersect(t->wlo[j * M + e], t->whi[j * M + e], sl, sh, &sl, &sh);
-                if (v.valid[e]) {
-                    t->wlo[j * M + e] = sl;
-                    t->whi[j * M + e] = sh;
-                }
-            }
-        }
+        for (q = 0; q < t->n_out; q++)      /* each output in turn (as hc4.mean_value_revise) */
+            mean_value_output(t, &v, t->outs[q], q, c, ol, oh);
         for (g = 0; g < G; g++) {
             Py_ssize_t e0 = t->first[g], m = t->first[g + 1] - e0;
             if (!m) continue;

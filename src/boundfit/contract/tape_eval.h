@@ -93,16 +93,19 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
     }
 }
 
-/* One backward sweep from the output, met with target set s, over the rows (lo, hi)
- * (a copy of the forward values); dead[k] set where a narrowed value is empty
+/* One backward sweep from the outputs, each met with its targets of set s, over the rows
+ * (lo, hi) (a copy of the forward values); dead[k] set where a narrowed value is empty
  * (as hc4.hc4_revise and hc4._backward). */
 static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char *dead)
 {
     Py_ssize_t N = t->N;
-    int i, o = t->out;
-    double *ol = lo + o * N, *oh = hi + o * N;
-    loop_intersect(N, ol, oh, t->tgt_lo + s * N, t->tgt_hi + s * N, ol, oh);
-    mark_empty(N, ol, oh, dead);
+    int i, j;
+    for (j = 0; j < t->n_out; j++) {
+        double *ol = lo + (Py_ssize_t)t->outs[j] * N, *oh = hi + (Py_ssize_t)t->outs[j] * N;
+        loop_intersect(N, ol, oh, t->tgt_lo + tgt_row(t, s, j), t->tgt_hi + tgt_row(t, s, j),
+                       ol, oh);
+        mark_empty(N, ol, oh, dead);
+    }
     for (i = t->n_nodes - 1; i >= 0; i--) {
         int a = t->arg0[i], b = t->arg1[i], op = t->op[i];
         const double *zl = lo + i * N, *zh = hi + i * N;

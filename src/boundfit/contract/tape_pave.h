@@ -494,9 +494,9 @@ static PyObject *boxes_bytes(const Boxes *b, int hi)
  * boxes carrying the hull's bounds are then refined to tiny (sharpen_hull). */
 static PyObject *py_pave(PyObject *self, PyObject *args)
 {
-    PyObject *o[7], *o_ftl, *o_fth, *o_ctl, *o_cth, *o_bl, *o_bh, *o_eps, *o_scale, *callback;
+    PyObject *o[8], *o_ftl, *o_fth, *o_ctl, *o_cth, *o_bl, *o_bh, *o_eps, *o_scale, *callback;
     PyObject *o_tiny, *result = NULL;
-    Py_buffer v[16];
+    Py_buffer v[17];
     int n_data, f_T, f_req, f_pieces, f_st, c_T, c_req, c_st, threads, ok, limit = 0;
     int hull_rounds;
     double thread_work = THREAD_WORK, hull_max_boxes;
@@ -509,8 +509,8 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     memset(v, 0, sizeof v);
     memset(&pv, 0, sizeof pv);
     t.block = BLOCK;
-    if (!PyArg_ParseTuple(args, "OOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdi|nd", &o[0], &o[1],
-                          &o[2], &o[3], &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_ftl,
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdi|nd", &o[0], &o[1],
+                          &o[2], &o[3], &o[7], &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_ftl,
                           &o_fth, &f_T, &f_req, &f_pieces, &f_st, &o_ctl, &o_cth, &c_T, &c_req,
                           &c_st, &o_bl, &o_bh, &o_eps, &o_scale, &t.sweeps, &t.ratio, &chunk,
                           &bg.max_boxes, &bg.max_memory, &bg.bytes_per_box, &bg.step_bytes,
@@ -527,13 +527,13 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     }
     ok = ok && !parse_model(&t, v, o, n_data);
     tf = tc = t;
-    ok = ok && !parse_side(&tf, v + 7, o_ftl, o_fth, f_T, f_req, f_pieces, 0) &&
-         !parse_side(&tc, v + 9, o_ctl, o_cth, c_T, c_req, 1, 1) &&
-         !get(o_bl, &v[11], 0, "box_lo", 8, t.n_params) &&
-         !get(o_bh, &v[12], 0, "box_hi", 8, t.n_params) &&
-         !get(o_eps, &v[13], 0, "eps", 8, t.n_params) &&
-         !get(o_scale, &v[14], 0, "scale", 8, t.n_params) &&
-         !get(o_tiny, &v[15], 0, "tiny", 8, t.n_params);
+    ok = ok && !parse_side(&tf, v + 8, o_ftl, o_fth, f_T, f_req, f_pieces, 0) &&
+         !parse_side(&tc, v + 10, o_ctl, o_cth, c_T, c_req, 1, 1) &&
+         !get(o_bl, &v[12], 0, "box_lo", 8, t.n_params) &&
+         !get(o_bh, &v[13], 0, "box_hi", 8, t.n_params) &&
+         !get(o_eps, &v[14], 0, "eps", 8, t.n_params) &&
+         !get(o_scale, &v[15], 0, "scale", 8, t.n_params) &&
+         !get(o_tiny, &v[16], 0, "tiny", 8, t.n_params);
     ok = ok && !side_setup(pv.feasible, &tf, threads, thread_work) &&
          !side_setup(pv.complement, &tc, threads, thread_work);
     if (ok) {
@@ -548,15 +548,15 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
         pv.n = t.n_params;
         pv.sweeps = t.sweeps;
         pv.ratio = t.ratio;
-        pv.eps = v[13].buf;
-        pv.scale = v[14].buf;
+        pv.eps = v[14].buf;
+        pv.scale = v[15].buf;
         ok = !boxes_reserve(&pv.frontier, 1);
         if (!ok) PyErr_NoMemory();
-        else boxes_put(&pv.frontier, v[11].buf, v[12].buf, NULL, 0);
+        else boxes_put(&pv.frontier, v[12].buf, v[13].buf, NULL, 0);
     }
     ok = ok && !pave_loop(&pv, &bg, chunk, callback, &steps, &processed, &unsplittable, &limit);
     if (ok && !limit && pv.boundary.len) {
-        separated = sharpen_hull(&pv, v[15].buf, hull_max_boxes, hull_rounds);
+        separated = sharpen_hull(&pv, v[16].buf, hull_max_boxes, hull_rounds);
         if (separated < 0) {
             PyErr_NoMemory();
             ok = 0;
@@ -579,7 +579,7 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     boxes_free(&pv.stuck);
     PyMem_RawFree(pv.in_lo);
     PyMem_RawFree(pv.in_hi);
-    release(v, 16);
+    release(v, 17);
     return result;
 }
 

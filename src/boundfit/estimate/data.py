@@ -32,6 +32,14 @@ and for interval data y_lo in [c_lo, c_hi], y_hi in [d_lo, d_hi]: outer [c_lo, d
 [c_hi, d_lo]. A number that is a double has a point enclosure, so both targets coincide where
 y - E is exact.
 
+Vector measurements (a model with m outputs, e.g. the (x, y) of an arm's end effector):
+``y`` is an (N, m) array, or a dict output name -> (N,) values; ``error`` is a scalar, one
+bound per output ((m,), or a dict name -> bound or (N,) bounds), an (N, m) array, or a pair
+(e_lo, e_hi) of those (numpy broadcasting against (N, m)); ``y_lo``/``y_hi`` likewise. Row k
+is one measurement: its m values are taken at the same inputs, and a parameter is consistent
+with it where every output meets its target (``outliers=q`` counts rows). The targets are
+then (N, m) arrays; ``outputs`` holds the names (a dict's keys) or None (by position).
+
 Inputs (regressors such as an angle) given as floats stay float arrays; an input with a value
 that a double cannot hold becomes the IntervalArray of its enclosures; an input given as an
 IntervalArray is an interval input (the true input lies in it): outer boxes keep every
@@ -71,6 +79,10 @@ class Data:
     def __init__(self, inputs: dict[str, Any] | None = None, y: Any = None,
                  error: Any = None, y_lo: Any = None, y_hi: Any = None):
         self.inputs = {name: _input(name, v) for name, v in (inputs or {}).items()}
+        self.outputs, columns = _vector_columns(y, error, y_lo, y_hi)
+        if columns is not None:
+            self._stack([_column_data(inputs, label, c) for label, c in columns])
+            return
         if y is not None:
             if y_lo is not None or y_hi is not None:
                 raise ValueError("give either y with error, or y_lo and y_hi, not both")
@@ -116,15 +128,45 @@ class Data:
         self.y_lo, self.y_hi = y_lo.lo.copy(), y_hi.hi.copy()
         self.inner_lo, self.inner_hi = y_lo.hi.copy(), y_hi.lo.copy()
 
+    def _stack(self, columns: list["Data"]) -> None:
+        """The (N, m) targets of a vector measurement from its m one-output columns (one
+        column: (N,) targets, as for 1-d data)."""
+        if len(columns) == 1:
+            for name in ("y_lo", "y_hi", "inner_lo", "inner_hi", "y", "y_enclosure", "error"):
+                setattr(self, name, getattr(columns[0], name))
+            return
+        for name in ("y_lo", "y_hi", "inner_lo", "inner_hi"):
+            setattr(self, name, np.stack([getattr(c, name) for c in columns], axis=1))
+        if columns[0].y is None:
+            self.y = self.y_enclosure = self.error = None
+            return
+        self.y = np.stack([c.y for c in columns], axis=1)
+        self.y_enclosure = iv.stack([c.y_enclosure for c in columns], axis=1)
+        self.error = tuple(iv.stack([c.error[i] for c in columns], axis=1) for i in (0, 1))
+
     @property
     def n(self) -> int:
-        """The number of measurements."""
-        return self.y_lo.size
+        """The number of measurements (rows)."""
+        return self.y_lo.shape[0]
+
+    @property
+    def n_outputs(self) -> int:
+        """The values per measurement: 1, or m for vector measurements."""
+        return 1 if self.y_lo.ndim == 1 else self.y_lo.shape[1]
+
+    def output_targets(self, names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+        """(y_lo, y_hi, inner_lo, inner_hi) as (m, N) arrays, columns in the order of the
+        model outputs ``names`` (matched by name where the data have names)."""
+        order = _output_order(self.outputs, names, self.n_outputs)
+        return tuple(np.asarray(getattr(self, a)).reshape(self.n, -1)[:, order].T.copy()
+                     for a in ("y_lo", "y_hi", "inner_lo", "inner_hi"))
 
     def __repr__(self) -> str:
         inputs = ", ".join(f"{k}: {'interval' if isinstance(v, iv.IntervalArray) else 'float'}"
                            for k, v in self.inputs.items())
-        return f"Data(n={self.n}, inputs={{{inputs}}}, y in [{self.y_lo.min():g}, {self.y_hi.max():g}])"
+        outs = f", outputs={self.n_outputs}" if self.n_outputs > 1 else ""
+        return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in [{self.y_lo.min():g}, "
+                f"{self.y_hi.max():g}])")
 
 
 def _input(name: str, value: Any):
@@ -201,3 +243,127 @@ def _broadcast(x: iv.IntervalArray, n: int) -> iv.IntervalArray:
                          "(give one bound, or one per measurement)")
     return iv.IntervalArray._make(np.broadcast_to(x.lo, (n,)), np.broadcast_to(x.hi, (n,)),
                                   False)
+
+
+# --- vector measurements: one column per output ------------------------------------------
+
+def _vector_columns(y, error, y_lo, y_hi) -> tuple[tuple[str, ...] | None, list[dict] | None]:
+    """(output names or None, (label, keyword arguments) of each output's column) for
+    vector data; (None, None) for one value per measurement."""
+    main = y if y is not None else y_lo
+    if isinstance(main, dict):
+        names = tuple(str(k) for k in main)
+        if not names:
+            raise ValueError("y has no outputs (an empty dict)")
+        if y_hi is not None and y is None and (not isinstance(y_hi, dict)
+                                               or set(map(str, y_hi)) != set(names)):
+            raise ValueError(f"y_lo and y_hi must name the same outputs ({list(names)})")
+        m = len(names)
+    else:
+        m = _width(main)
+        if m is None:
+            return None, None
+        names = None
+    labels = names or tuple(f"output {j}" for j in range(m))
+    columns = []
+    for j, label in enumerate(labels):
+        if y is not None:
+            columns.append((label, {"y": _column(y, j, label, m, names, "y"),
+                                    "error": _error_column(error, j, label, m, names)}))
+        else:
+            columns.append((label, {"y_lo": _column(y_lo, j, label, m, names, "y_lo"),
+                                    "y_hi": _column(y_hi, j, label, m, names, "y_hi")}))
+    return names, columns
+
+
+def _column_data(inputs, label: str, kwargs: dict) -> "Data":
+    """One output's column as one-output Data; its errors name the output."""
+    try:
+        return Data(inputs, **kwargs)
+    except (ValueError, TypeError) as exc:
+        where = label if label.startswith("output ") else f"output {label!r}"
+        raise type(exc)(f"{where}: {exc}") from None
+
+
+def _width(value) -> int | None:
+    """m for an (N, m) array of numbers, None for a 1-d one."""
+    if value is None:
+        return None
+    if isinstance(value, iv.IntervalArray):
+        return value.shape[1] if value.ndim == 2 else None
+    arr = np.asarray(value, dtype=object)
+    return arr.shape[1] if arr.ndim == 2 else None
+
+
+def _column(value, j: int, label: str, m: int, names, what: str):
+    """Output j's (N,) values of an (N, m) array or a dict."""
+    if isinstance(value, dict):
+        if names is None or set(map(str, value)) != set(names):
+            raise ValueError(f"{what} must name the outputs {list(names or ())}")
+        return {str(k): v for k, v in value.items()}[names[j]]
+    if names is not None:
+        raise ValueError(f"{what} is an array but the outputs are named: give a dict")
+    if isinstance(value, iv.IntervalArray):
+        if value.ndim != 2 or value.shape[1] != m:
+            raise ValueError(f"{what} must have shape (N, {m}), got {value.shape}")
+        return value[:, j]
+    arr = np.asarray(value, dtype=object)
+    if arr.ndim != 2 or arr.shape[1] != m:
+        raise ValueError(f"{what} must have shape (N, {m}) (one column per output), got "
+                         f"{arr.shape}")
+    col = arr[:, j]
+    return col.astype(float) if np.asarray(value).dtype.kind == "f" else list(col)
+
+
+def _error_column(error, j: int, label: str, m: int, names):
+    """Output j's error bound(s): a scalar, per output ((m,) or a dict), (N, m), (N, 1), or
+    a pair (e_lo, e_hi) of those."""
+    if error is None:
+        return None
+    if isinstance(error, tuple):
+        if len(error) != 2:
+            raise ValueError("an asymmetric error is a pair (e_lo, e_hi)")
+        return tuple(_error_column(e, j, label, m, names) for e in error)
+    if isinstance(error, dict):
+        known = set(names or ())
+        unknown = [str(k) for k in error if str(k) not in known]
+        if unknown:
+            raise ValueError(f"error given for {unknown[0]!r}, which is not an output "
+                             f"(the outputs: {sorted(known) or 'unnamed'})")
+        missing = [n for n in names if n not in map(str, error)]
+        if missing:
+            raise ValueError(f"no error bound for output {missing[0]!r}")
+        return {str(k): v for k, v in error.items()}[names[j]]
+    if isinstance(error, iv.IntervalArray):
+        if error.ndim == 0 or error.size == 1:
+            return error.reshape(-1)
+        if error.ndim == 1 and error.size == m:
+            return error[j:j + 1]
+        if error.ndim == 2 and error.shape[1] in (1, m):
+            return error[:, j if error.shape[1] == m else 0]
+        raise ValueError(f"the error bounds have shape {error.shape}; for {m} outputs give "
+                         f"a scalar, ({m},), (N, {m}) or (N, 1)")
+    arr = np.asarray(error, dtype=object)
+    if arr.ndim == 0:
+        return error
+    if arr.ndim == 1 and arr.size == m:
+        return arr[j]
+    if arr.ndim == 2 and arr.shape[1] in (1, m):
+        col = arr[:, j if arr.shape[1] == m else 0]
+        return col.astype(float) if np.asarray(error).dtype.kind == "f" else list(col)
+    raise ValueError(f"the error bounds have shape {arr.shape}; for {m} outputs give a "
+                     f"scalar, one per output ({m},), (N, {m}) or (N, 1)")
+
+
+def _output_order(data_names, model_names: tuple[str, ...], m: int) -> list[int]:
+    """The data's column of each model output."""
+    if len(model_names) != m:
+        raise ValueError(f"the model has {len(model_names)} output(s) "
+                         f"({', '.join(model_names)}) but the data have {m} value(s) per "
+                         f"measurement")
+    if data_names is None:
+        return list(range(m))
+    if set(data_names) != set(model_names):
+        raise ValueError(f"the data's outputs {list(data_names)} differ from the model's "
+                         f"{list(model_names)}")
+    return [list(data_names).index(n) for n in model_names]

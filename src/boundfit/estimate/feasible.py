@@ -21,6 +21,11 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
                  input_pieces: int | None = None) -> FeasibleSet:
     """Inner and outer approximations of S = {p in box : f(t_k, p) in F_k for all k}.
 
+    A vector model (m outputs) takes vector data (:class:`Data` with ``y`` an (N, m) array
+    or a dict by output name): F_k is then a box, row k holds where every output meets its
+    target, and ``outliers=q`` tolerates up to q wrong ROWS (a bad camera frame spoils x
+    and y together).
+
     ``box``: parameter name -> (lo, hi), finite; ``eps``: boxes no wider than this are
     left undecided (boundary): a width, ``rel(f)`` (f times each parameter's range), or a
     dict parameter -> either (see :mod:`boundfit.paving.resolution`); the result's
@@ -56,9 +61,6 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
         raise TypeError("model must be a boundfit Model (decorate the function with @model)")
     if not isinstance(data, Data):
         raise TypeError("data must be a boundfit.Data")
-    if model.is_vector:
-        raise ValueError(f"feasible_set needs a model with one output; {model.name!r} has "
-                         f"{model.n_outputs}")
     box0, box_in = parameter_box(model, box)
     widths = eps_widths(eps, model.params, box0)
     pieces = _input_pieces(input_pieces, data)
@@ -76,18 +78,22 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
     if set(data.inputs) != set(model.inputs):
         raise ValueError(f"the data's inputs {sorted(data.inputs)} differ from the model's "
                          f"{sorted(model.inputs)}")
-    targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
+    y_lo, y_hi, inner_lo, inner_hi = data.output_targets(model.outputs)
+    targets = [iv.IntervalArray(lo.reshape(1, -1), hi.reshape(1, -1)) for lo, hi in zip(y_lo, y_hi)]
     run = sivia(model, data.inputs, targets, box0, widths, int(outliers), int(max_boxes),
-                callback=callback, inner_targets=(data.inner_lo, data.inner_hi),
+                callback=callback, inner_targets=(inner_lo, inner_hi),
                 max_memory=memory, threads=threads, input_pieces=pieces)
-    meta = {"model": model.text, "inputs": list(model.inputs), "n_measurements": data.n,
+    meta = {"model": model.text, "inputs": list(model.inputs), "outputs": list(model.outputs),
+            "n_measurements": data.n,
             "outliers": int(outliers), "max_boxes": int(max_boxes), "steps": run.steps,
             "boxes_processed": run.boxes_processed, "max_memory": run.max_memory,
             "bytes_per_box": run.bytes_per_box, "step_bytes": run.step_bytes,
             "limit": run.limit, "unsplittable": run.unsplittable, "input_pieces": pieces}
     inner, boundary = restrict_inner(run.inner, run.boundary, box_in)
-    return FeasibleSet(model.params, inner, boundary, run.status, box0,
-                       dict(zip(model.params, widths.tolist())), run.seconds, meta)
+    result = FeasibleSet(model.params, inner, boundary, run.status, box0,
+                         dict(zip(model.params, widths.tolist())), run.seconds, meta)
+    result.model = model
+    return result
 
 
 INPUT_PIECES = 8        # pieces per measurement of interval inputs, by default

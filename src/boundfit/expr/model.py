@@ -31,13 +31,15 @@ class Model:
     :meth:`gradient`, :meth:`enclose` and :meth:`eval_boxes` for the other modes.
     """
 
-    def __init__(self, func: Callable, inputs: Sequence[str], params: Sequence[str]):
+    def __init__(self, func: Callable, inputs: Sequence[str], params: Sequence[str],
+                 outputs: Sequence[str] | None = None):
         self.func = func
         self.name = getattr(func, "__name__", "model")
         self.inputs = tuple(inputs)
         self.params = tuple(params)
         self.graph, self.is_vector = _trace(func, self.inputs, self.params)
         self.n_outputs = len(self.graph.outputs)
+        self.outputs = _output_names(outputs, self.n_outputs, self.is_vector)
 
     # --- binding -----------------------------------------------------------------------
     @property
@@ -147,7 +149,7 @@ class Model:
 
     def __repr__(self) -> str:
         return (f"Model({self.name}: inputs={list(self.inputs)}, params={list(self.params)}, "
-                f"outputs={self.n_outputs}, nodes={len(self.graph.nodes)})\n  {self.text}")
+                f"outputs={list(self.outputs)}, nodes={len(self.graph.nodes)})\n  {self.text}")
 
 
 def as_boxes(boxes: Any, n: int) -> iv.IntervalArray:
@@ -224,13 +226,31 @@ def _trace(func: Callable, inputs: Sequence[str], params: Sequence[str]) -> tupl
     return graph.pruned(), isinstance(result, (tuple, list))
 
 
-def model(inputs: Sequence[str] = (), params: Sequence[str] = ()) -> Callable[[Callable], Model]:
-    """Decorator: trace ``func(inputs..., params...)`` into a :class:`Model`."""
+def _output_names(names: Sequence[str] | None, m: int, is_vector: bool) -> tuple[str, ...]:
+    """The outputs' names: given, or "y" (one output) / "y0", "y1", ... (a tuple)."""
+    if names is None:
+        return tuple(f"y{j}" for j in range(m)) if is_vector else ("y",)
+    names = (names,) if isinstance(names, str) else tuple(names)
+    if len(names) != m:
+        raise ValueError(f"outputs names {len(names)} output(s) ({', '.join(names)}) but the "
+                         f"model returns {m}")
+    if len(set(names)) != m or not all(isinstance(n, str) and n for n in names):
+        raise ValueError(f"output names must be distinct non-empty strings, got {list(names)}")
+    return names
+
+
+def model(inputs: Sequence[str] = (), params: Sequence[str] = (),
+          outputs: Sequence[str] | None = None) -> Callable[[Callable], Model]:
+    """Decorator: trace ``func(inputs..., params...)`` into a :class:`Model`.
+
+    ``outputs``: the names of its outputs (a model returning a tuple has one per element),
+    which name the columns of vector data (:class:`~boundfit.Data` with ``y`` a dict) and of
+    predictions; default "y", or "y0", "y1", ... for a tuple."""
     if callable(inputs):
         raise TypeError("use @model(inputs=[...], params=[...]), naming the parameters")
     if not params:
         raise ValueError("a model needs at least one parameter (params=[...])")
 
     def wrap(func: Callable) -> Model:
-        return Model(func, inputs, params)
+        return Model(func, inputs, params, outputs)
     return wrap

@@ -45,7 +45,7 @@ __all__ = ["UNIT", "slider_position", "x_c", "crank_pin", "rod_centre", "slider_
            "Mechanism"]
 
 
-@model(inputs=["theta"], params=["L1", "L2"])
+@model(inputs=["theta"], params=["L1", "L2"], outputs=["X_C"])
 def slider_position(theta, L1, L2):
     """X_C(theta; L1, L2), the slider's abscissa (eq. 4.5)."""
     return L1 * cos(theta) + sqrt(L2**2 - (L1 * sin(theta))**2)
@@ -54,13 +54,13 @@ def slider_position(theta, L1, L2):
 x_c = slider_position
 
 
-@model(inputs=["theta"], params=["L1"])
+@model(inputs=["theta"], params=["L1"], outputs=["x_B", "y_B"])
 def crank_pin(theta, L1):
     """B(theta; L1) = (x_B, y_B), the crank pin (eq. 4.2)."""
     return L1 * cos(theta), L1 * sin(theta)
 
 
-@model(inputs=["theta"], params=["L1", "L2"])
+@model(inputs=["theta"], params=["L1", "L2"], outputs=["x_C2", "y_C2"])
 def rod_centre(theta, L1, L2):
     """C2(theta; L1, L2) = (B + C) / 2, the rod's centre: (x_B + X_C) / 2 simplifies to
     L1 cos theta + sqrt(L2^2 - (L1 sin theta)^2) / 2 (one occurrence of each term fewer,
@@ -68,19 +68,19 @@ def rod_centre(theta, L1, L2):
     return L1 * cos(theta) + sqrt(L2**2 - (L1 * sin(theta))**2) / 2, L1 * sin(theta) / 2
 
 
-@model(inputs=["theta"], params=["L1", "L2", "e", "theta0"])
+@model(inputs=["theta"], params=["L1", "L2", "e", "theta0"], outputs=["X_C"])
 def slider_position_offset(theta, L1, L2, e, theta0):
     """X_C(theta; L1, L2, e, theta0): slider on the line y = e, encoder zero offset theta0."""
     return L1 * cos(theta + theta0) + sqrt(L2**2 - (L1 * sin(theta + theta0) - e)**2)
 
 
-@model(inputs=["theta"], params=["L1", "theta0"])
+@model(inputs=["theta"], params=["L1", "theta0"], outputs=["x_B", "y_B"])
 def crank_pin_offset(theta, L1, theta0):
     """B with the encoder zero offset: (L1 cos(theta + theta0), L1 sin(theta + theta0))."""
     return L1 * cos(theta + theta0), L1 * sin(theta + theta0)
 
 
-@model(inputs=["theta"], params=["L1", "L2", "e", "theta0"])
+@model(inputs=["theta"], params=["L1", "L2", "e", "theta0"], outputs=["x_C2", "y_C2"])
 def rod_centre_offset(theta, L1, L2, e, theta0):
     """C2 for the offset mechanism: C = (X_C, e)."""
     a = theta + theta0

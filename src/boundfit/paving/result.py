@@ -51,6 +51,7 @@ class FeasibleSet:
         self.eps = checked_eps(eps, self.params)
         self.time = float(seconds)
         self.meta = dict(meta or {})
+        self.model = None               # the Model paved (set by feasible_set; not saved)
 
     @property
     def outer(self) -> np.ndarray:
@@ -102,6 +103,24 @@ class FeasibleSet:
         _, labels = connected_components(graph, directed=False)
         groups = [boxes[labels == k] for k in np.unique(labels)]
         return sorted(groups, key=lambda g: -g.shape[0])
+
+    # --- predictions -------------------------------------------------------------------
+    def predict(self, inputs: dict[str, Any], model: Any = None):
+        """Guaranteed bands of the model's outputs at new inputs (name -> (M,) values): the
+        outer band holds f(t_k, p) for every p of the outer approximation, the inner band
+        only values that some inner point reaches (NaN where none); see
+        :mod:`boundfit.estimate.predict`. ``model``: the Model paved (needed after
+        :meth:`load`, which does not restore it). Returns a
+        :class:`~boundfit.estimate.predict.Prediction`."""
+        from ..estimate.predict import predict
+        model = model if model is not None else self.model
+        if model is None:
+            raise ValueError("this feasible set does not know its model (it was loaded from "
+                             "a file): pass model=")
+        if tuple(model.params) != self.params:
+            raise ValueError(f"the model's parameters {list(model.params)} are not the "
+                             f"feasible set's {list(self.params)}")
+        return predict(model, self.inner, self.boundary, inputs)
 
     # --- persistence -------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:

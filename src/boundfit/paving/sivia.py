@@ -90,11 +90,14 @@ def relaxed_hull(x: iv.IntervalArray, q: int, axis: int = 1) -> iv.IntervalArray
 
 @dataclass
 class _Constraints:
-    """The model with one set of targets: f(t_k, p) in target_k for at least n - q of k.
+    """The model with one set of targets: f(t_k, p) in target_k for at least n - q of k
+    (for a vector model, f_j(t_k, p) in target_jk for every output j: a measurement row
+    holds or fails as a whole, and q counts rows).
 
     The same constraints twice over: for the numpy path (inputs and targets as the
-    hc4 functions take them) and, where the model compiles, for the C contractor (the
-    tape, T target sets over the N measurements, and how many of the T*N must hold).
+    hc4 functions take them: one target array per output) and, where the model compiles,
+    for the C contractor (the tape, T target sets over the N rows with one target per
+    output, and how many of the T*N must hold).
     """
 
     model: Model
@@ -104,11 +107,12 @@ class _Constraints:
     known: dict
     mv_width: np.ndarray    # boxes no wider than this (per parameter) get the MV contractor
     tape: Tape | None
-    sets_lo: np.ndarray     # (T, N) targets of the tape
+    sets_lo: np.ndarray     # (T, m, N) targets of the tape (m outputs)
     sets_hi: np.ndarray
     required: int
     complement_of: "_Constraints | None" = None   # set on the complement of a feasible set
     pieces: int = 1         # consecutive measurements that are the pieces of one (split_inputs)
+    ways: int = 1           # a complement's ways for a row to fail (target sets, numpy path)
 
     @classmethod
     def make(cls, model: Model, inputs: dict, targets: list, q: int,
@@ -116,36 +120,49 @@ class _Constraints:
         n = len(model.params)
         leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, n))), inputs)
         known = static_values(model.graph, leaves)
-        target = targets[0]
-        tape = compile_tape(model, leaves, known, target.size) if compiled else None
+        size = targets[0].size
+        tape = compile_tape(model, leaves, known, size) if compiled else None
         return cls(model, inputs, targets, q, known, mv_width, tape,
-                   target.lo.reshape(1, -1), target.hi.reshape(1, -1),
-                   target.size // pieces - q, pieces=pieces)
+                   np.stack([t.lo.reshape(-1) for t in targets])[None],
+                   np.stack([t.hi.reshape(-1) for t in targets])[None],
+                   size // pieces - q, pieces=pieces)
 
     def complement(self, inner_lo: np.ndarray, inner_hi: np.ndarray) -> "_Constraints":
-        """Points violating more than q constraints, against the inner targets (bounds
-        rounded inward, so that a point that violates none of these is consistent with the
-        exact data): f_k <= inner_lo_k or f_k >= inner_hi_k for at least q + 1 of the k
-        (each measurement twice, once per side). Where inner_lo_k > inner_hi_k (no double
-        is provably consistent) every f satisfies one side: every point is in the
-        complement for that measurement. A point counted on both sides of one measurement
-        only makes the complement larger, which keeps inner boxes inside S."""
-        lo, hi = np.asarray(inner_lo, dtype=float).ravel(), np.asarray(inner_hi, dtype=float).ravel()
-        n = self.targets[0].size if self.targets else self.sets_lo.shape[1]
-        if lo.shape != (n,) or hi.shape != (n,):
-            raise ValueError(f"the inner targets need {n} bounds each, got {lo.size} and "
+        """Points violating more than q constraints, against the inner targets ((m, N)
+        bounds, rounded inward, so that a point that violates none of these is consistent
+        with the exact data): f_jk <= inner_lo_jk or f_jk >= inner_hi_jk for at least q + 1
+        of the rows k: 2 m target sets, set (j, side) bounding output j only, are the
+        ways in which row k can fail, and a row counts once whichever ways it fails (its
+        narrowed box is the hull of theirs). Where inner_lo_jk > inner_hi_jk (no double is
+        provably consistent) every f satisfies one side: every point is in the complement
+        for that row."""
+        m = self.sets_lo.shape[1]
+        n = self.sets_lo.shape[2]
+        lo = np.asarray(inner_lo, dtype=float).reshape(-1)
+        hi = np.asarray(inner_hi, dtype=float).reshape(-1)
+        if lo.shape != (m * n,) or hi.shape != (m * n,):
+            raise ValueError(f"the inner targets need {m * n} bounds each, got {lo.size} and "
                              f"{hi.size}")
-        below, above = np.full(n, -np.inf), np.full(n, np.inf)
-        sides = dict(sets_lo=np.stack([below, hi]), sets_hi=np.stack([lo, above]),
+        lo, hi = lo.reshape(m, n), hi.reshape(m, n)
+        entire_lo, entire_hi = np.full((m, n), -np.inf), np.full((m, n), np.inf)
+        sets_lo, sets_hi = [], []
+        for j in range(m):
+            for side_lo, side_hi in ((-np.inf, lo[j]), (hi[j], np.inf)):
+                s_lo, s_hi = entire_lo.copy(), entire_hi.copy()
+                s_lo[j], s_hi[j] = side_lo, side_hi
+                sets_lo.append(s_lo)
+                sets_hi.append(s_hi)
+        sides = dict(sets_lo=np.stack(sets_lo), sets_hi=np.stack(sets_hi),
                      required=self.q + 1, complement_of=self, pieces=1)
         if self.tape is not None:       # the numpy fields are not used
             return replace(self, targets=[], known={}, q=-1, **sides)
-        doubled = {name: _concat(v, v) for name, v in self.inputs.items()}
-        targets = [iv.IntervalArray._make(np.concatenate([below, hi])[None],
-                                          np.concatenate([lo, above])[None], False)]
-        numpy_side = _Constraints.make(self.model, doubled, targets, 2 * n - self.q - 1,
+        copies = {name: _concat([v] * (2 * m)) for name, v in self.inputs.items()}
+        targets = [iv.IntervalArray._make(sides["sets_lo"][:, j].reshape(1, -1),
+                                          sides["sets_hi"][:, j].reshape(1, -1), False)
+                   for j in range(m)]
+        numpy_side = _Constraints.make(self.model, copies, targets, n - self.q - 1,
                                        self.mv_width, compiled=False)
-        return replace(numpy_side, **sides)
+        return replace(numpy_side, ways=2 * m, **sides)
 
     @property
     def settled_bytes(self) -> int:
@@ -225,7 +242,8 @@ class _Constraints:
     def _reduce(self, box, narrowed):
         """Per box: the (relaxed) intersection over the measurements of each parameter (of
         the hulls of each measurement's pieces, where its inputs were split)."""
-        cols = [relaxed_hull(_piece_hull(narrowed[p], self.pieces), self.q) if p in narrowed
+        cols = [relaxed_hull(_way_hull(_piece_hull(narrowed[p], self.pieces), self.ways),
+                             self.q) if p in narrowed
                 else box[:, j] for j, p in enumerate(self.model.params)]
         return np.stack([c.lo for c in cols], axis=1), np.stack([c.hi for c in cols], axis=1)
 
@@ -245,6 +263,17 @@ def _piece_hull(x: iv.IntervalArray, pieces: int) -> iv.IntervalArray:
     b = x.shape[0]
     lo = x.lo.reshape(b, -1, pieces).min(axis=2)
     hi = x.hi.reshape(b, -1, pieces).max(axis=2)
+    return iv.IntervalArray._make(lo, hi, False)
+
+
+def _way_hull(x: iv.IntervalArray, ways: int) -> iv.IntervalArray:
+    """(B, ways * N) narrowed intervals, the ways sets one after the other -> (B, N): the
+    hull over the ways in which each row fails (a complement's target sets)."""
+    if ways == 1:
+        return x
+    b = x.shape[0]
+    lo = x.lo.reshape(b, ways, -1).min(axis=1)
+    hi = x.hi.reshape(b, ways, -1).max(axis=1)
     return iv.IntervalArray._make(lo, hi, False)
 
 
@@ -288,10 +317,10 @@ def _cuts(x: iv.IntervalArray, q: int) -> tuple[np.ndarray, np.ndarray]:
     return p_lo, p_hi
 
 
-def _concat(a, b):
-    if isinstance(a, iv.IntervalArray):
-        return iv.concatenate([a, b])
-    return np.concatenate([np.asarray(a), np.asarray(b)])
+def _concat(parts: list):
+    if isinstance(parts[0], iv.IntervalArray):
+        return iv.concatenate(parts)
+    return np.concatenate([np.asarray(p) for p in parts])
 
 
 def _difference(out_lo, out_hi, in_lo, in_hi):
@@ -378,9 +407,11 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     """Pave ``box0`` ((n, 2) floats) into inner and boundary boxes of the feasible set.
 
     ``targets``: one (1, N) IntervalArray per model output, the outer targets (rounded
-    outward); ``inner_targets``: (lo, hi), (N,) floats each, the inner targets (rounded
-    inward, lo > hi where empty; see :class:`~boundfit.estimate.data.Data`). Outer
-    contractions use the first, the inner test the second.
+    outward); ``inner_targets``: (lo, hi), (m, N) floats each (m outputs; (N,) for one),
+    the inner targets (rounded inward, lo > hi where empty; see
+    :class:`~boundfit.estimate.data.Data`). Outer contractions use the first, the inner
+    test the second. For a vector model a measurement row holds where every output meets
+    its target, and ``outliers`` counts rows.
 
     ``eps``: a width, or one width per parameter ((n,) floats): a box is bisected until it
     is no wider than eps in every dimension; then, unless it is no wider than eps / 2 in
@@ -410,8 +441,8 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     threads = default_threads() if threads is None else max(1, int(threads))
     inputs, pieces = split_inputs(inputs, input_pieces)
     targets = [_repeat(t, pieces) for t in targets]
-    inner_targets = tuple(np.repeat(np.asarray(b, dtype=float).ravel(), pieces)
-                          for b in inner_targets)
+    inner_targets = tuple(np.repeat(np.asarray(b, dtype=float).reshape(len(targets), -1),
+                                    pieces, axis=1) for b in inner_targets)
     n_meas = targets[0].shape[-1]
     chunk = int(max(16, min(4096, (1 << 19) // max(n_meas, 1))))
     scale = _scale(box0)

@@ -1,0 +1,144 @@
+"""Guaranteed predictions: what the model's outputs can be, given only what the data prove.
+
+For new inputs t_1 .. t_M and a feasible set with outer boxes O and inner boxes I:
+
+* the OUTER band of output j at t_k holds f_j(t_k, p) for every p in the outer
+  approximation (so for every parameter consistent with the data): the hull over the boxes
+  B of O of the enclosure of f_j(t_k, B) (natural form met with the mean value form);
+* the INNER band holds only values that some feasible p reaches: on an inner box B (every
+  point feasible, f defined and continuous there) f_j(t_k, B) is an interval holding the
+  values at any two points a, b of B, so it holds [min(A_hi, B_hi), max(A_lo, B_lo)] for
+  enclosures A of f_j(t_k, a) and B of f_j(t_k, b) (rounded inward by construction). a and
+  b are the corners of B that the gradient at its centre points down and up (any points are
+  rigorous; these make the interval wide). The intervals of all inner boxes that overlap
+  chain into one; the widest chain is the band, NaN where there are no inner boxes.
+
+Tolerance analysis of a calibrated arm: the outer band is where the end effector may be, the
+inner band where it provably can be.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import interval as iv
+from ..expr.model import Model
+
+CHUNK_ELEMENTS = 1 << 17        # boxes x rows evaluated at a time
+
+
+@dataclass
+class Prediction:
+    """Bands per input row and output: ``lo``, ``hi`` (outer, (M, m)), ``inner_lo``,
+    ``inner_hi`` (inner, (M, m), NaN where none), for the outputs ``outputs``."""
+
+    outputs: tuple[str, ...]
+    lo: np.ndarray
+    hi: np.ndarray
+    inner_lo: np.ndarray
+    inner_hi: np.ndarray
+
+    def __repr__(self) -> str:
+        rows = self.lo.shape[0]
+        lines = [f"Prediction({rows} rows, outputs {', '.join(self.outputs)}; outer band, "
+                 f"inner band)"]
+        for k in range(min(rows, 5)):
+            cells = [f"{o} in [{self.lo[k, j]:.10g}, {self.hi[k, j]:.10g}] ⊇ "
+                     f"[{self.inner_lo[k, j]:.10g}, {self.inner_hi[k, j]:.10g}]"
+                     for j, o in enumerate(self.outputs)]
+            lines.append(f"  row {k}: " + "; ".join(cells))
+        if rows > 5:
+            lines.append(f"  ... {rows - 5} more rows")
+        return "\n".join(lines)
+
+
+def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
+            inputs: dict[str, Any]) -> Prediction:
+    """The outer and inner bands of every output at each row of ``inputs`` (name -> (M,)
+    values, as for :class:`~boundfit.Data`), over the boxes (inner, boundary: (B, n, 2))."""
+    from .data import Data
+    if not isinstance(inputs, dict) or set(inputs) != set(model.inputs):
+        raise ValueError(f"predict needs a dict of the model's inputs {list(model.inputs)}, "
+                         f"got {sorted(inputs) if isinstance(inputs, dict) else inputs!r}")
+    sizes = {np.size(v.lo) if isinstance(v, iv.IntervalArray) else np.size(np.asarray(v, dtype=object))
+             for v in inputs.values()}
+    if len(sizes) > 1:
+        raise ValueError(f"predict's inputs have different numbers of rows: {sorted(sizes)}")
+    M = sizes.pop() if sizes else 1
+    rows = Data(inputs, y=np.zeros(M), error=0.0).inputs        # checked as data are
+    outer = np.concatenate([inner, boundary])
+    if not outer.shape[0]:
+        raise ValueError("the feasible set is empty: there is nothing to predict")
+    lo, hi = np.full((M, model.n_outputs), np.inf), np.full((M, model.n_outputs), -np.inf)
+    in_lo, in_hi = np.full_like(lo, np.nan), np.full_like(hi, np.nan)
+    for sl in _row_chunks(M, outer.shape[0]):
+        cols = {k: v[sl] for k, v in rows.items()}
+        for b0 in range(0, outer.shape[0], CHUNK_ELEMENTS):
+            part = outer[b0:b0 + CHUNK_ELEMENTS]
+            values = _outputs(model.eval_boxes(iv.IntervalArray(part[..., 0], part[..., 1]),
+                                               cols, form="combined"))
+            for j, v in enumerate(values):
+                lo[sl, j] = np.minimum(lo[sl, j], v.lo.min(axis=0))
+                hi[sl, j] = np.maximum(hi[sl, j], v.hi.max(axis=0))
+        if inner.shape[0]:
+            in_lo[sl], in_hi[sl] = _widest_chain(*_inner_of_boxes(model, inner, cols))
+    return Prediction(model.outputs, lo, hi, in_lo, in_hi)
+
+
+def _row_chunks(M: int, B: int):
+    """Slices of rows such that B boxes x rows stay near CHUNK_ELEMENTS."""
+    step = max(1, CHUNK_ELEMENTS // max(B, 1))
+    return [slice(r, min(M, r + step)) for r in range(0, M, step)]
+
+
+def _outputs(result) -> list:
+    return list(result) if isinstance(result, tuple) else [result]
+
+
+def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict):
+    """(m, B, M) inner intervals of f_j(t_k, B) for each box B and row k (NaN where the
+    two ends give none)."""
+    leaves = {k: v.reshape(1, -1) if isinstance(v, iv.IntervalArray) else np.asarray(v)[None, :]
+              for k, v in inputs.items()}
+    centre = 0.5 * (boxes[..., 0] + boxes[..., 1])                     # (B, n)
+    with np.errstate(all="ignore"):
+        _, jac = model.gradient(**leaves, **{p: centre[:, j:j + 1]
+                                             for j, p in enumerate(model.params)})
+    lo, hi = [], []
+    for j, g in enumerate(_outputs(jac) if model.is_vector else [jac]):
+        g = np.nan_to_num(np.asarray(g, dtype=float))                  # (B, M, n)
+        up = np.where(g >= 0, boxes[:, None, :, 1], boxes[:, None, :, 0])
+        down = np.where(g >= 0, boxes[:, None, :, 0], boxes[:, None, :, 1])
+        a, b = (_outputs(model(**leaves, **{p: iv.IntervalArray(c[..., i])
+                                            for i, p in enumerate(model.params)}))[j]
+                for c in (down, up))
+        l, h = np.minimum(a.hi, b.hi), np.maximum(a.lo, b.lo)
+        ok = l <= h
+        lo.append(np.where(ok, l, np.nan))
+        hi.append(np.where(ok, h, np.nan))
+    return np.stack(lo), np.stack(hi)
+
+
+def _widest_chain(lo: np.ndarray, hi: np.ndarray):
+    """Per (output, row), the widest union of overlapping intervals over the boxes ((m, B,
+    M) lo and hi, NaN where none): (M, m) lo and hi, NaN where there is none at all."""
+    m, B, M = lo.shape
+    lo_k = np.where(np.isnan(lo), np.inf, lo)
+    order = np.argsort(lo_k, axis=1, kind="stable")
+    lo_s = np.take_along_axis(lo_k, order, axis=1)
+    hi_s = np.take_along_axis(np.where(np.isnan(hi), -np.inf, hi), order, axis=1)
+    reach = np.maximum.accumulate(hi_s, axis=1)
+    starts = np.ones(lo_s.shape, dtype=bool)
+    starts[:, 1:] = lo_s[:, 1:] > reach[:, :-1]
+    first = np.maximum.accumulate(np.where(starts, np.arange(B)[None, :, None], 0), axis=1)
+    chain_lo = np.take_along_axis(lo_s, first, axis=1)
+    with np.errstate(invalid="ignore"):
+        width = np.where(np.isfinite(lo_s), reach - chain_lo, -np.inf)
+    best = np.argmax(width, axis=1)[:, None, :]
+    some = np.isfinite(np.take_along_axis(width, best, axis=1))[:, 0]
+    b_lo = np.where(some, np.take_along_axis(chain_lo, best, axis=1)[:, 0], np.nan)
+    b_hi = np.where(some, np.take_along_axis(reach, best, axis=1)[:, 0], np.nan)
+    return b_lo.T, b_hi.T
