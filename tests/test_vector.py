@@ -266,3 +266,35 @@ def test_predict_needs_its_model_after_load(tmp_path):
         res.predict({"q1": [0.1]})
     with pytest.raises(ValueError, match="different numbers of rows"):
         res.predict({"q1": [0.1, 0.2], "q2": [0.2]})
+
+
+# --- global least squares -------------------------------------------------------------------
+
+def test_global_lsq_of_a_vector_model_encloses_the_least_squares_minimum():
+    from scipy.optimize import least_squares
+
+    from boundfit import global_lsq
+    arm = planar_arm(2)
+    inputs, y = _arm_data(dict(L1=1.0, L2=0.6), arm, 15, 0.01, 0)
+    data = Data(inputs, y=y, error=0.01)
+    res = global_lsq(arm, data, dict(L1=(0.5, 1.5), L2=(0.3, 0.9)))
+    assert res.status == "complete"
+
+    def residuals(p):
+        x, yy = arm(**inputs, L1=p[0], L2=p[1])
+        return np.concatenate([y["x"] - x, y["y"] - yy])
+    best = least_squares(residuals, [1.0, 0.6], xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    s_min = float((best.fun**2).sum())
+    assert res.minimum.lo <= s_min * (1 + 1e-12) and s_min <= res.minimum.hi * (1 + 1e-9)
+    hull = res.hull
+    assert all(hull[j][0] - 1e-9 <= best.x[j] <= hull[j][1] + 1e-9 for j in range(2))
+
+
+def test_predict_with_interval_inputs_has_an_outer_band_only():
+    from boundfit import interval as iv
+    arm, res = _fitted_arm(0)
+    q = np.array([0.1, 0.7])
+    exact = res.predict({"q1": q, "q2": q})
+    wide = res.predict({"q1": iv.IntervalArray(q - 1e-3, q + 1e-3), "q2": q})
+    assert (wide.lo <= exact.lo).all() and (wide.hi >= exact.hi).all()
+    assert np.isnan(wide.inner_lo).all() and np.isnan(wide.inner_hi).all()

@@ -41,10 +41,17 @@ examples:
   boundfit estimate ... --lo-column y_lo --hi-column y_hi interval data
   boundfit estimate ... --input-error 0.001 --outliers 2 --json
   boundfit estimate --model-file model.py:x_c --data d.csv ...   import a Python model
+  boundfit estimate --model "(L1*cos(q1) + L2*cos(q1+q2), L1*sin(q1) + L2*sin(q1+q2))" \
+      --data arm.csv --input q1,q2 --output x,y --error x=0.1 --error y=0.2 \
+      --param L1=0.5:1.5 --param L2=0.3:0.9 --predict poses.csv --out arm
+                          a vector model: one output column per tuple element; a row
+                          holds where all of them do (--outliers counts rows)
 
 Model text: numbers, the --input and --param names, pi, + - * / **, unary minus and the
 functions sqrt exp log sin cos tan atan sqr abs pown(x, n); nothing is eval'd.
-Writes summary.json, paving.npz, paving.png, residuals.png in --out, all at once: after
+Writes summary.json, paving.npz, paving.png, residuals.png (and with --predict,
+predictions.csv: the guaranteed band of each output at each row of that file) in --out,
+all at once: after
 Ctrl-C, SIGTERM, kill -9 or a full disk --out holds the previous run's complete set, never
 a mixture; nothing on bad input; an input is never replaced. Exit status: 0 success (also
 a proved-empty set), 2 bad input (or an --out that cannot be used), 130 Ctrl-C, 143
@@ -96,17 +103,20 @@ def _bad(command: str, message: str) -> int:
 def _estimate(args: argparse.Namespace) -> int:
     from .files import OutputError, OutputSet
     from .io import output as io_out
+    from .io import problem as pb
     from .io.tables import InputError
 
     t0 = time.perf_counter()
     try:
         prob, model, data = _estimate_problem(args)
+        rows = None if args.predict is None else pb.load_inputs(args.predict, prob)
     except (InputError, ValueError, TypeError) as exc:
         return _bad("estimate", str(exc))
     try:
-        with OutputSet(prob.out, files=io_out.FILES, inputs=_estimate_inputs(args, prob),
+        with OutputSet(prob.out, files=io_out.FILES + (io_out.PREDICTIONS,),
+                   inputs=_estimate_inputs(args, prob),
                        force=args.force) as staging:
-            summary = _estimate_into(args, prob, model, data, staging, t0)
+            summary = _estimate_into(args, prob, model, data, rows, staging, t0)
     except (OutputError, InputError) as exc:
         return _bad("estimate", str(exc))
     except OSError as exc:                              # a full disk, a vanished folder
@@ -149,8 +159,6 @@ def _estimate_problem(args: argparse.Namespace):
     prob = pb.build_problem(values)
     model = pb.load_model(prob)
     data = pb.load_data(prob, model)
-    if model.is_vector:
-        raise InputError(f"the model has {model.n_outputs} outputs; estimate needs one")
     if prob.global_lsq and data.y is None:
         raise InputError("--global-lsq needs point measurements (--output with an error "
                          "bound), not interval data (--lo-column/--hi-column)")
@@ -161,6 +169,8 @@ def _estimate_inputs(args: argparse.Namespace, prob) -> list[str]:
     """The files a run reads: none of them may be among its outputs."""
     from .io import problem as pb
     inputs = [str(prob.data)]
+    if args.predict is not None:
+        inputs.append(args.predict)
     if args.config is not None:
         inputs.append(args.config)
     if prob.model_file:
@@ -168,9 +178,10 @@ def _estimate_inputs(args: argparse.Namespace, prob) -> list[str]:
     return inputs
 
 
-def _estimate_into(args: argparse.Namespace, prob, model, data, staging: Path,
+def _estimate_into(args: argparse.Namespace, prob, model, data, rows, staging: Path,
                    t0: float) -> dict:
-    """Solve, and write every output into the folder ``staging``; the summary."""
+    """Solve, and write every output into the folder ``staging`` (with ``rows``, the inputs
+    of --predict, predictions.csv); the summary."""
     from .estimate import feasible_set
     from .files import atomic_write
     from .io import output as io_out
@@ -187,11 +198,19 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, staging: Path,
     res.save(staging / "paving.npz")
     band = io_out.band(model, data, res)
     atomic_write(staging / "paving.png", io_out.paving_png(res))
-    label = prob.output or f"[{prob.lo_column}, {prob.hi_column}]"
+    labels = tuple(prob.output) or (f"[{prob.lo_column}, {prob.hi_column}]",)
     atomic_write(staging / "residuals.png",
-                 io_out.residuals_png(data, band, model.inputs, label))
+                 io_out.residuals_png(data, band, model.inputs, labels))
     summary = io_out.summary(res, prob.echo(), data, 0.0, band,
                              ["boundfit", "estimate"] + list(args.argv or []))
+    if rows is not None and res.is_empty:
+        summary["predictions"] = "none: the feasible set is empty"
+    elif rows is not None:
+        atomic_write(staging / io_out.PREDICTIONS,
+                     io_out.predictions_csv(res.predict(rows.inputs), rows))
+        summary["files"].append(io_out.PREDICTIONS)
+        summary["predictions"] = {"file": io_out.PREDICTIONS, "rows": len(rows.table.lines),
+                                  "source": str(Path(args.predict).resolve())}
     if prob.global_lsq:
         from .estimate import global_lsq
         summary["global_lsq"] = _global_lsq_summary(global_lsq(model, data, prob.params))
@@ -352,10 +371,14 @@ def _estimate_parser(sub) -> None:
     g.add_argument("--data", metavar="FILE", help="CSV or TSV table with a header row")
     g.add_argument("--input", action="append", metavar="COLUMN",
                    help="a model input column (repeat, or comma-separated)")
-    g.add_argument("--output", metavar="COLUMN", help="the measured column y")
-    g.add_argument("--error", metavar="E|LO:HI",
-                   help="error bound: |e| <= E, or e in [LO, HI] (y = f + e)")
-    g.add_argument("--error-column", metavar="COLUMN", help="per-row bound |e_k| <= COLUMN")
+    g.add_argument("--output", action="append", metavar="COLUMN",
+                   help="the measured column y; for a tuple model one per output, in "
+                        "order (repeat, or comma-separated)")
+    g.add_argument("--error", action="append", metavar="E|LO:HI|OUTPUT=E",
+                   help="error bound: |e| <= E, or e in [LO, HI] (y = f + e); OUTPUT=... "
+                        "for one output (repeat it)")
+    g.add_argument("--error-column", action="append", metavar="COLUMN|OUTPUT=COLUMN",
+                   help="per-row bound |e_k| <= COLUMN (OUTPUT=COLUMN for one output)")
     g.add_argument("--lo-column", metavar="COLUMN", help="interval data: lower bounds")
     g.add_argument("--hi-column", metavar="COLUMN", help="interval data: upper bounds")
     g.add_argument("--input-error", action="append", metavar="D|NAME=D",
@@ -382,6 +405,8 @@ def _estimate_parser(sub) -> None:
                    "as a whole when the run ends well, untouched otherwise)")
     o.add_argument("--force", action="store_true", help="write into a folder that holds "
                    "files boundfit did not write (they are kept)")
+    o.add_argument("--predict", metavar="FILE", help="a CSV/TSV table of inputs: write "
+                   "predictions.csv, each output's guaranteed band at each of its rows")
     o.add_argument("--json", action="store_true", help="print summary.json on stdout")
     o.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     o.add_argument("--debug", action="store_true", help="tracebacks for internal errors")

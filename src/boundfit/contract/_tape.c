@@ -92,9 +92,9 @@ static int check_tape(const Tape *t, int n_data)
         PyErr_SetString(PyExc_ValueError, "_tape.contract: pieces must divide N");
         return -1;
     }
-    if (t->required < 1 || t->required > (t->complement ? t->N : t->K_all / t->pieces)) {
+    if (t->required < 1 || t->required > (t->complement ? t->N : t->K_all) / t->pieces) {
         PyErr_SetString(PyExc_ValueError, "_tape.contract: required must be in 1..T*N/pieces "
-                        "(a complement: 1..N)");
+                        "(a complement: 1..N/pieces)");
         return -1;
     }
     return 0;

@@ -64,14 +64,16 @@ static inline Py_ssize_t tgt_row(const Tape *t, int s, int j)
 /* How the constraints combine: all must hold, one must, or at least `required` of them
  * (of their groups, where pieces > 1: a group's narrowed box is the hull of its pieces').
  * A complement's T target sets are the ways in which one row can fail (below or above the
- * target of each output): they are one group per row (a row fails where one of its sets
- * holds), so that `required` counts rows. */
+ * target of each output), and its pieces the parts of its split inputs: the T x pieces
+ * constraints of a row are one group (the row fails where one of them holds), so that
+ * `required` counts rows. */
 enum { ALL_OF, ANY_OF, RELAXED };
 
 static inline int combine_mode(const Tape *t)
 {
+    if (t->complement && (t->T > 1 || t->pieces > 1))
+        return t->required == 1 ? ANY_OF : RELAXED;
     if (t->pieces > 1) return RELAXED;
-    if (t->complement && t->T > 1) return t->required == 1 ? ANY_OF : RELAXED;
     return t->required == t->K_all ? ALL_OF : t->required == 1 ? ANY_OF : RELAXED;
 }
 

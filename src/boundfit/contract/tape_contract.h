@@ -138,23 +138,25 @@ static void acc_add(const Tape *t, Acc *acc, int j, int s, Py_ssize_t m, const P
 }
 
 /* Relaxed: the narrowed bounds of parameter j of each group (the hull of its pieces', or
- * for a complement of the T sets of its row), in place at the front of rl, rh; returns the
- * number of groups. */
+ * for a complement of the T sets x pieces of its row), in place at the front of rl, rh;
+ * returns the number of groups. */
 static Py_ssize_t group_hulls(const Tape *t, double *rl, double *rh)
 {
     Py_ssize_t i, p, m = t->pieces, groups = t->K_all / m;
     int s;
-    if (t->complement && t->T > 1) {     /* row i: sets s at s * N_all + i (i reads ahead) */
-        for (i = 0; i < t->N_all; i++) {
-            double a = rl[i], b = rh[i];
-            for (s = 1; s < t->T; s++) {
-                a = min2(a, rl[s * t->N_all + i]);
-                b = max2(b, rh[s * t->N_all + i]);
-            }
+    if (t->complement) {        /* row i: s * N_all + i * m + p (writes trail the reads) */
+        groups = t->N_all / m;
+        for (i = 0; i < groups; i++) {
+            double a = INFINITY, b = -INFINITY;
+            for (s = 0; s < t->T; s++)
+                for (p = 0; p < m; p++) {
+                    a = min2(a, rl[s * t->N_all + i * m + p]);
+                    b = max2(b, rh[s * t->N_all + i * m + p]);
+                }
             rl[i] = a;
             rh[i] = b;
         }
-        return t->N_all;
+        return groups;
     }
     if (m == 1) return groups;
     for (i = 0; i < groups; i++) {

@@ -528,7 +528,7 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     ok = ok && !parse_model(&t, v, o, n_data);
     tf = tc = t;
     ok = ok && !parse_side(&tf, v + 8, o_ftl, o_fth, f_T, f_req, f_pieces, 0) &&
-         !parse_side(&tc, v + 10, o_ctl, o_cth, c_T, c_req, 1, 1) &&
+         !parse_side(&tc, v + 10, o_ctl, o_cth, c_T, c_req, f_pieces, 1) &&
          !get(o_bl, &v[12], 0, "box_lo", 8, t.n_params) &&
          !get(o_bh, &v[13], 0, "box_hi", 8, t.n_params) &&
          !get(o_eps, &v[14], 0, "eps", 8, t.n_params) &&

@@ -37,6 +37,7 @@ operation is proven to be inside its domain.
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from dataclasses import dataclass, field
@@ -48,7 +49,7 @@ from .. import interval as iv
 from ..contract.hc4 import contract
 from ..expr import evaluate as ev
 from .box import parameter_box
-from .data import Data
+from .data import Data, _output_order
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
 
@@ -126,6 +127,58 @@ def _full(a, shape) -> iv.IntervalArray:
     a = iv.as_interval(a)
     return iv.IntervalArray._make(np.broadcast_to(a.lo, shape).copy(),
                                   np.broadcast_to(a.hi, shape).copy())
+
+
+def stack_outputs(model, data: Data):
+    """A vector model and its (N, m) data as one output per row: the model
+    g(t, w, p) = sum_j w_j f_j(t, p) of the selector inputs w_0 .. w_{m-1}, and the data's
+    N x m values as N m rows (row k, output j at k m + j, with w the j-th unit vector).
+    g is f_j exactly in interval arithmetic too: 1 * F = F and 0 * F = [0, 0] for every
+    nonempty F (IEEE 1788), in the natural and the centred forms and the derivatives; where
+    some f_i is defined nowhere on a box, so is the residual of output i at that row, and g
+    says so for every output of the row, which changes nothing: S is undefined there."""
+    from ..expr.model import Model
+    m = model.n_outputs
+    data_m = data.n_outputs
+    if data_m != m:
+        raise ValueError(f"the model has {m} outputs ({', '.join(model.outputs)}) but the data "
+                         f"have {data_m} value(s) per measurement")
+    if data.y is None:
+        raise ValueError("global_lsq needs point measurements: Data(inputs, y=..., error=...)")
+    order = _output_order(data.outputs, model.outputs, m)
+    select = [f"_output_{j}" for j in range(m)]
+    while set(select) & set(model.names):
+        select = ["_" + s for s in select]
+
+    def stacked(**v):
+        outs = model.func(**{name: v[name] for name in model.names})
+        outs = outs if isinstance(outs, (tuple, list)) else (outs,)
+        total = v[select[0]] * outs[0]
+        for w, out in zip(select[1:], outs[1:]):
+            total = total + v[w] * out
+        return total
+
+    stacked.__name__ = f"{model.name}_stacked"
+    stacked.__signature__ = inspect.Signature(
+        [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY)
+         for n in list(model.inputs) + select + list(model.params)])
+    scalar = Model(stacked, list(model.inputs) + select, model.params)
+    inputs = {name: _repeat_rows(v, m) for name, v in data.inputs.items()}
+    unit = np.eye(m)
+    inputs.update({w: np.tile(unit[j], data.n) for j, w in enumerate(select)})
+
+    def flat(x: iv.IntervalArray) -> iv.IntervalArray:
+        return iv.IntervalArray._make(x.lo[:, order].reshape(-1), x.hi[:, order].reshape(-1),
+                                      False)
+    flat_data = Data(inputs, y=flat(data.y_enclosure),
+                     error=(flat(data.error[0]), flat(data.error[1])))
+    return scalar, flat_data
+
+
+def _repeat_rows(v, m: int):
+    if isinstance(v, iv.IntervalArray):
+        return iv.IntervalArray._make(np.repeat(v.lo, m), np.repeat(v.hi, m), False)
+    return np.repeat(np.asarray(v), m)
 
 
 class _Objective:
@@ -249,7 +302,8 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
                n_local: int = 3, max_local: int = 60) -> GlobalLSQResult:
     """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``.
 
-    ``model``: a scalar :class:`boundfit.Model`; ``data``: :class:`boundfit.Data` with point
+    ``model``: a :class:`boundfit.Model` (for m outputs, S sums the squares of all N x m
+    residuals: :func:`stack_outputs`); ``data``: :class:`boundfit.Data` with point
     measurements y; ``box``: parameter name -> (lo, hi), finite, one entry per parameter.
     ``tol``: a box is final when its widths are below ``tol`` times the initial box's, and
     the search stops when best upper bound - smallest lower bound <= tol * |best upper bound|.
@@ -261,6 +315,8 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     """
     t0 = time.perf_counter()
     params = model.params
+    if model.is_vector:
+        model, data = stack_outputs(model, data)
     # B_in, the exact range's doubles: upper bounds of the minimum come from points in it
     # only (a point of the outward box outside the exact range may lie below the minimum)
     B0, B_in = parameter_box(model, box)

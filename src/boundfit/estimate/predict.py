@@ -11,7 +11,8 @@ For new inputs t_1 .. t_M and a feasible set with outer boxes O and inner boxes 
   enclosures A of f_j(t_k, a) and B of f_j(t_k, b) (rounded inward by construction). a and
   b are the corners of B that the gradient at its centre points down and up (any points are
   rigorous; these make the interval wide). The intervals of all inner boxes that overlap
-  chain into one; the widest chain is the band, NaN where there are no inner boxes.
+  chain into one; the widest chain is the band, NaN where there are no inner boxes (and
+  where an input is an interval: the value reached then depends on the unknown input).
 
 Tolerance analysis of a calibrated arm: the outer band is where the end effector may be, the
 inner band where it provably can be.
@@ -83,7 +84,7 @@ def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
             for j, v in enumerate(values):
                 lo[sl, j] = np.minimum(lo[sl, j], v.lo.min(axis=0))
                 hi[sl, j] = np.maximum(hi[sl, j], v.hi.max(axis=0))
-        if inner.shape[0]:
+        if inner.shape[0] and not any(isinstance(v, iv.IntervalArray) for v in cols.values()):
             in_lo[sl], in_hi[sl] = _widest_chain(*_inner_of_boxes(model, inner, cols))
     return Prediction(model.outputs, lo, hi, in_lo, in_hi)
 

@@ -70,7 +70,7 @@ class ExpressionError(ValueError):
 
     def __init__(self, message: str, text: str = "", column: int | None = None,
                  token: str | None = None):
-        self.text, self.column, self.token = text, column, token
+        self.text, self.column, self.token, self.message = text, column, token, message
         where = f" at column {column}" if column is not None else ""
         shown = f" in {_excerpt(text, column)}" if text else ""
         super().__init__(f"{message}{where}{shown}")
@@ -454,18 +454,70 @@ def _call(name: str, args: list[Any]) -> Any:
     return func(*values)
 
 
+def split_outputs(text: str) -> list[tuple[int, str]]:
+    """The parts of a tuple model text "(e1, e2, ...)" or "e1, e2, ..." as (offset, part)
+    (commas outside any bracket, or inside one pair of brackets around the whole text);
+    [(0, text)] for one expression. Commas inside calls are the calls' own."""
+    src = text.strip()
+    lead = len(text) - len(text.lstrip())
+    try:
+        toks = [t for t in _tokens(src) if t.type == tokenize.OP and t.string in "(),"]
+    except _Unexpected:
+        return [(0, text)]                   # parse() explains
+    depth, pairs, opened, cuts = 0, {}, [], {0: [], 1: []}
+    for i, t in enumerate(toks):
+        if t.string == "(":
+            opened.append(i)
+            depth += 1
+        elif t.string == ")" and opened:
+            pairs[opened.pop()] = i
+            depth -= 1
+        elif t.string == "," and depth in cuts:
+            cuts[depth].append(t.start[1])
+    wrapped = (bool(toks) and toks[0].string == "(" and toks[0].start[1] == 0
+               and pairs.get(0) == len(toks) - 1 and toks[-1].end[1] == len(src))
+    commas = cuts[1] if wrapped and not cuts[0] else cuts[0]
+    if not commas:
+        return [(0, text)]
+    bounds = [1 if wrapped and not cuts[0] else 0] + [c + 1 for c in commas]
+    ends = commas + [len(src) - 1 if wrapped and not cuts[0] else len(src)]
+    return [(lead + b, src[b:e]) for b, e in zip(bounds, ends)]
+
+
+def _parse_outputs(text: str, names: list[str]) -> list[list[Step]]:
+    """One program per output of a model text (see :func:`split_outputs`); errors point
+    into the whole text."""
+    programs = []
+    for offset, part in split_outputs(text):
+        if len(programs) or offset:
+            if not part.strip():
+                raise ExpressionError("an output of the tuple is empty", text.strip(),
+                                      offset + 1)
+        try:
+            programs.append(parse(part, names))
+        except ExpressionError as exc:
+            if exc.column is None and not exc.text:
+                raise
+            column = None if exc.column is None else \
+                exc.column + offset + len(part) - len(part.lstrip())
+            raise ExpressionError(exc.message, text.strip(), column, exc.token) from None
+    return programs
+
+
 def expression_function(text: str, inputs: Sequence[str], params: Sequence[str],
                         name: str = "model"):
-    """A Python function f(inputs..., params...) computing ``text`` (checked, not eval'd)."""
+    """A Python function f(inputs..., params...) computing ``text`` (checked, not eval'd);
+    a tuple text "(e1, e2)" gives a function returning a tuple (a vector model)."""
     inputs, params = list(inputs), list(params)
     check_names(inputs, params)
     names = inputs + params
-    program = parse(text, names)
+    programs = _parse_outputs(text, names)
 
     def func(*args, **kwargs):
         env = dict(zip(names, args))
         env.update(kwargs)
-        return run(program, env)
+        values = tuple(run(program, env) for program in programs)
+        return values if len(values) > 1 else values[0]
 
     func.__signature__ = inspect.Signature(
         [inspect.Parameter(n, inspect.Parameter.POSITIONAL_OR_KEYWORD) for n in names])
@@ -475,11 +527,12 @@ def expression_function(text: str, inputs: Sequence[str], params: Sequence[str],
 
 
 def parse_model(text: str, inputs: Sequence[str], params: Sequence[str],
-                name: str = "model") -> Model:
-    """The :class:`Model` of a model text over the given inputs and parameters."""
+                name: str = "model", outputs: Sequence[str] | None = None) -> Model:
+    """The :class:`Model` of a model text over the given inputs and parameters (a tuple
+    text: a vector model, its outputs named ``outputs``)."""
     if not params:
         raise ExpressionError("a model needs at least one parameter")
     try:
-        return Model(expression_function(text, inputs, params, name), inputs, params)
+        return Model(expression_function(text, inputs, params, name), inputs, params, outputs)
     except TracingError as exc:        # a constant beyond the double range
         raise ExpressionError(str(exc), text.strip()) from None

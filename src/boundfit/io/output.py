@@ -17,6 +17,7 @@ from ..paving.resolution import describe
 from ..paving.result import BOUNDARY_COLOR, INNER_COLOR, FeasibleSet
 
 FILES = ("summary.json", "paving.npz", "paving.png", "residuals.png")
+PREDICTIONS = "predictions.csv"      # written with --predict
 BAND_CHUNK_BYTES = 64 << 20      # working memory of one eval_boxes call in the residual band
 
 
@@ -30,12 +31,14 @@ def versions() -> dict[str, str]:
 
 
 def band(model: Model, data: Data, res: FeasibleSet) -> tuple[np.ndarray, np.ndarray] | None:
-    """Per measurement, the hull of the model outputs over the outer boxes (None if empty);
-    in chunks of boxes and rows of about BAND_CHUNK_BYTES working memory each."""
+    """Per measurement, the hull of the model outputs over the outer boxes ((N,) lo and hi,
+    (N, m) for m outputs; None if empty); in chunks of boxes and rows of about
+    BAND_CHUNK_BYTES working memory each."""
     if res.is_empty:
         return None
-    lo = np.full(data.n, np.inf)
-    hi = np.full(data.n, -np.inf)
+    shape = (data.n,) if model.n_outputs == 1 else (data.n, model.n_outputs)
+    lo = np.full(shape, np.inf)
+    hi = np.full(shape, -np.inf)
     cells = _band_cells(model)
     n_rows = min(data.n, cells)
     n_boxes = max(1, cells // n_rows)
@@ -45,7 +48,9 @@ def band(model: Model, data: Data, res: FeasibleSet) -> tuple[np.ndarray, np.nda
         for boxes in (res.inner, res.boundary):      # not res.outer: no copy of them all
             for b0 in range(0, boxes.shape[0], n_boxes):
                 y = model.eval_boxes(boxes[b0:b0 + n_boxes], inputs, form="natural")
-                _widen(lo[rows], hi[rows], y)
+                for j, yj in enumerate(y if model.is_vector else [y]):
+                    _widen(lo[rows].reshape(-1, model.n_outputs)[:, j],
+                           hi[rows].reshape(-1, model.n_outputs)[:, j], yj)
     return lo, hi
 
 
@@ -93,6 +98,7 @@ def summary(res: FeasibleSet, problem: dict, data: Data, seconds: float,
         "boxes": {"inner": int(res.inner.shape[0]), "boundary": int(res.boundary.shape[0]),
                   "outer": int(res.n_boxes)},
         "n_measurements": int(data.n),
+        "outputs": res.meta.get("outputs", ["y"]),
         "inconsistent_measurements": None,
         "timing": {"paving_s": res.time, "total_s": seconds},
         "versions": versions(),
@@ -104,8 +110,27 @@ def summary(res: FeasibleSet, problem: dict, data: Data, seconds: float,
     if band_lohi is not None:
         lo, hi = band_lohi
         miss = (hi < data.y_lo) | (lo > data.y_hi)
+        miss = miss if miss.ndim == 1 else miss.any(axis=1)      # a row: any of its outputs
         out["inconsistent_measurements"] = [int(k) for k in np.flatnonzero(miss)]
     return out
+
+
+def predictions_csv(pred, rows) -> bytes:
+    """predictions.csv: each row of the --predict table (its input cells as written), then
+    per output its outer band (OUTPUT_lo, OUTPUT_hi: every parameter of the outer
+    approximation gives a value inside) and inner band (OUTPUT_inner_lo, OUTPUT_inner_hi:
+    values some inner point reaches; empty where none), as shortest round-trip doubles."""
+    inputs = list(rows.table.values)
+    header = inputs + [f"{o}_{part}" for o in pred.outputs
+                       for part in ("lo", "hi", "inner_lo", "inner_hi")]
+    lines = [",".join(header)]
+    for k in range(len(rows.table.lines)):
+        cells = [str(rows.table.values[name][k]) for name in inputs]
+        for j in range(len(pred.outputs)):
+            for v in (pred.lo[k, j], pred.hi[k, j], pred.inner_lo[k, j], pred.inner_hi[k, j]):
+                cells.append("" if np.isnan(v) else repr(float(v)))
+        lines.append(",".join(cells))
+    return ("\n".join(lines) + "\n").encode()
 
 
 def table(s: dict) -> str:
@@ -200,8 +225,9 @@ def _merged(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def residuals_png(data: Data, band_lohi, inputs: tuple[str, ...],
-                  ylabel: str = "output") -> bytes:
-    """The measurement intervals and the band of model outputs over the feasible set."""
+                  labels: tuple[str, ...] = ("output",)) -> bytes:
+    """The measurement intervals and the band of model outputs over the feasible set: one
+    panel per output (``labels``: their names)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -213,19 +239,34 @@ def residuals_png(data: Data, band_lohi, inputs: tuple[str, ...],
         x = np.arange(data.n)
         xlabel = "measurement"
     order = np.argsort(x, kind="stable")
-    fig, ax = plt.subplots(figsize=(7, 4))
-    mid = 0.5 * (data.y_lo + data.y_hi)
-    ax.errorbar(x[order], mid[order], yerr=[(mid - data.y_lo)[order], (data.y_hi - mid)[order]],
-                fmt="none", ecolor="k", elinewidth=1, capsize=2, label="measurement bounds")
-    if band_lohi is not None:
-        lo, hi = band_lohi
-        ax.fill_between(x[order], lo[order], hi[order], color="#2ca02c", alpha=0.35,
-                        step=None, label="model over the feasible set")
-        ax.set_title("data and the band of model outputs over the feasible set")
-    else:
-        ax.set_title("data (the feasible set is empty: no band)")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.legend(loc="best")
+    by_row = len(inputs) != 1          # no axis to draw a band along: residuals per row
+    m = len(labels)
+    fig, axes = plt.subplots(m, 1, figsize=(7, 4 if m == 1 else 2.8 * m), squeeze=False,
+                             sharex=True)
+    y_lo, y_hi = data.y_lo.reshape(data.n, -1), data.y_hi.reshape(data.n, -1)
+    for j, (ax, label) in enumerate(zip(axes[:, 0], labels)):
+        lo_j, hi_j = y_lo[:, j], y_hi[:, j]
+        lo = hi = None
+        if band_lohi is not None:
+            lo, hi = (b.reshape(data.n, -1)[:, j] for b in band_lohi)
+        centre = 0.5 * (lo + hi) if by_row and lo is not None else np.zeros(data.n)
+        mid = 0.5 * (lo_j + hi_j)
+        ax.errorbar(x[order], (mid - centre)[order],
+                    yerr=[(mid - lo_j)[order], (hi_j - mid)[order]],
+                    fmt="none", ecolor="k", elinewidth=1, capsize=2, label="measurement bounds")
+        if lo is not None and by_row:
+            ax.errorbar(x, np.zeros(data.n), yerr=[centre - lo, hi - centre], fmt="none",
+                        ecolor="#2ca02c", elinewidth=5, alpha=0.5,
+                        label="model over the feasible set")
+        elif lo is not None:
+            ax.fill_between(x[order], lo[order], hi[order], color="#2ca02c", alpha=0.35,
+                            step=None, label="model over the feasible set")
+        ax.set_ylabel(f"{label} - model (centre of its band)" if by_row and lo is not None
+                      else label)
+        if j == 0:
+            ax.set_title("data and the band of model outputs over the feasible set"
+                         if band_lohi is not None else
+                         "data (the feasible set is empty: no band)")
+            ax.legend(loc="best")
+    axes[-1, 0].set_xlabel(xlabel)
     return _png(fig)
-

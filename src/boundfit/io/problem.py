@@ -45,7 +45,7 @@ from ..estimate.data import Data
 from ..expr.graph import TracingError
 from ..expr.model import Model
 from ..paving.resolution import rel
-from .expression import ExpressionError, check_names, parse_model
+from .expression import ExpressionError, check_names, parse_model, split_outputs
 from .tables import InputError, Table, exact_number, read_cells
 
 DEFAULT_EPS = rel(1e-3)      # the command line's: a thousandth of each parameter's range
@@ -59,9 +59,9 @@ class Problem:
     inputs: list[str] = field(default_factory=list)
     model: str | None = None
     model_file: str | None = None
-    output: str | None = None
-    error: Any = None                 # exact Decimal E, or (lo, hi)
-    error_column: str | None = None
+    output: list[str] = field(default_factory=list)   # the measured column(s), one per output
+    error: Any = None                 # exact Decimal E, or (lo, hi); or {output: either}
+    error_column: Any = None          # a column, or {output: column}
     lo_column: str | None = None
     hi_column: str | None = None
     input_error: Any = None           # None, exact Decimal D, or {name: D}
@@ -79,6 +79,7 @@ class Problem:
         d["data"] = str(self.data.resolve())
         d["out"] = str(self.out.resolve()) if self.out else None
         d["params"] = {k: [lo, hi] for k, (lo, hi) in self.params.items()}
+        d["output"] = (self.output[0] if len(self.output) == 1 else self.output) or None
         d["eps"] = _eps_echo(self.eps)
         d["config"] = str(self.config.resolve()) if self.config else None
         try:
@@ -265,9 +266,14 @@ TOML_TYPES = {
     "inputs": ("a column name or a list of column names",
                lambda v: isinstance(v, str) or (isinstance(v, list)
                                                 and all(isinstance(x, str) for x in v))),
-    "output": ("a string (a column name)", lambda v: isinstance(v, str)),
-    "error": ("a number E or a pair [lo, hi] of numbers", lambda v: _is_number(v) or _is_pair(v)),
-    "error_column": ("a string (a column name)", lambda v: isinstance(v, str)),
+    "output": ("a column name or a list of column names (one per model output)",
+               lambda v: isinstance(v, str) or (isinstance(v, list)
+                                                and all(isinstance(x, str) for x in v))),
+    "error": ("a number E, a pair [lo, hi] of numbers, or a table of output = either",
+              lambda v: _is_number(v) or _is_pair(v)
+              or _is_table_of(v, lambda x: _is_number(x) or _is_pair(x))),
+    "error_column": ("a column name, or a table of output = column name",
+                     lambda v: isinstance(v, str) or _is_table_of(v, lambda x: isinstance(x, str))),
     "lo_column": ("a string (a column name)", lambda v: isinstance(v, str)),
     "hi_column": ("a string (a column name)", lambda v: isinstance(v, str)),
     "input_error": ("a number or a table of input = number",
@@ -358,7 +364,9 @@ def _convert_numbers(cfg: dict) -> None:
     if "params" in cfg:
         cfg["params"] = {k: param_range(k, v) for k, v in cfg["params"].items()}
     if "error" in cfg:
-        cfg["error"] = error_value(cfg["error"], "error")
+        e = cfg["error"]
+        cfg["error"] = ({k: error_value(v, f"error.{k}") for k, v in e.items()}
+                        if isinstance(e, dict) else error_value(e, "error"))
     if "input_error" in cfg:
         cfg["input_error"] = input_error_value(cfg["input_error"], "input_error")
     if "eps" in cfg:
@@ -381,12 +389,10 @@ def build_problem(values: dict) -> Problem:
         raise InputError("give the data: --data FILE.csv")
     if not values.get("params"):
         raise InputError("give the parameter ranges: --param NAME=LO:HI (one per parameter)")
-    inputs = []
-    for item in values.get("inputs") or []:
-        for name in str(item).split(","):
-            name = name.strip()
-            if name:
-                inputs.append(name)
+    inputs = _names(values.get("inputs"))
+    outputs = _names(values.get("output"))
+    if len(set(outputs)) != len(outputs):
+        raise InputError(f"--output names a column twice: {outputs}")
     eps = eps_value(values.get("eps"), values["params"])
     interval_data = values.get("lo_column") is not None or values.get("hi_column") is not None
     if interval_data:
@@ -398,20 +404,16 @@ def build_problem(values: dict) -> Problem:
                 raise InputError(f"{opt} does not go with --lo-column/--hi-column "
                                  "(interval data carry their own bounds)")
     else:
-        if values.get("output") is None:
+        if not outputs:
             raise InputError("give the measured column: --output COLUMN (or --lo-column "
                              "and --hi-column for interval data)")
-        if values.get("error") is None and values.get("error_column") is None:
-            raise InputError("give the error bound: --error E, --error LO:HI or "
-                             "--error-column COLUMN")
-        if values.get("error") is not None and values.get("error_column") is not None:
-            raise InputError("give either --error or --error-column, not both")
+    error, error_column = _errors_per_output(values.get("error"), values.get("error_column"),
+                                             outputs, interval_data)
     prob = Problem(
         data=Path(values["data"]), params=dict(values["params"]), inputs=inputs,
         model=values.get("model"), model_file=values.get("model_file"),
-        output=values.get("output"),
-        error=None if values.get("error") is None else error_value(values["error"]),
-        error_column=values.get("error_column"), lo_column=values.get("lo_column"),
+        output=outputs, error=error,
+        error_column=error_column, lo_column=values.get("lo_column"),
         hi_column=values.get("hi_column"),
         input_error=input_error_value(values.get("input_error")), eps=eps,
         outliers=integer("--outliers", _given(values, "outliers", 0), 0),
@@ -433,6 +435,73 @@ def build_problem(values: dict) -> Problem:
     return prob
 
 
+def _names(value: Any) -> list[str]:
+    """Column names from "a,b", ["a", "b,c"], or None."""
+    items = [value] if isinstance(value, str) else list(value or [])
+    return [n.strip() for item in items for n in str(item).split(",") if n.strip()]
+
+
+def _named(items: Any, what: str, parse) -> tuple[Any, dict]:
+    """--error / --error-column values: (the one for every output or None, {output:
+    value}); from the command line a list of "VALUE" or "NAME=VALUE", from a config a
+    value or a table."""
+    if items is None:
+        return None, {}
+    if isinstance(items, dict):
+        return None, {str(k): parse(v) for k, v in items.items()}
+    if not isinstance(items, list):
+        return parse(items), {}
+    every, named = None, {}
+    for item in items:
+        name, sep, value = str(item).partition("=")
+        if sep and not name.strip():
+            raise InputError(f"{what} {item!r}: give VALUE or OUTPUT=VALUE")
+        if sep:
+            if name.strip() in named:
+                raise InputError(f"{what} gives output {name.strip()!r} twice")
+            named[name.strip()] = parse(value.strip())
+        elif every is not None:
+            raise InputError(f"{what} is given twice for every output; name the output "
+                             f"(OUTPUT=VALUE) to give one bound per output")
+        else:
+            every = parse(item)
+    return every, named
+
+
+def _errors_per_output(error: Any, column: Any, outputs: list[str],
+                       interval_data: bool) -> tuple[Any, Any]:
+    """(error, error_column) checked against the outputs: each output gets exactly one of
+    an error bound and an error column (named, or the one for every output); one output
+    keeps the plain values, several get {output: value} dicts."""
+    e_all, e_named = _named(error, "--error", error_value)
+    c_all, c_named = _named(column, "--error-column", str)
+    if interval_data:
+        return None, None
+    for name in list(e_named) + list(c_named):
+        if name not in outputs:
+            raise InputError(f"an error is given for {name!r}, which is not an --output "
+                             f"(the outputs: {', '.join(outputs)})")
+    if e_all is not None and c_all is not None:
+        raise InputError("give either --error or --error-column, not both")
+    errors, columns = {}, {}
+    for name in outputs:
+        if name in e_named and name in c_named:
+            raise InputError(f"output {name!r} has both --error and --error-column")
+        if name in e_named or (name not in c_named and e_all is not None):
+            errors[name] = e_named.get(name, e_all)
+        elif name in c_named or c_all is not None:
+            columns[name] = c_named.get(name, c_all)
+        else:
+            raise InputError(f"give the error bound of output {name!r}: --error E, --error "
+                             f"LO:HI, --error-column COLUMN (or OUTPUT=... for one output)"
+                             if len(outputs) > 1 else
+                             "give the error bound: --error E, --error LO:HI or "
+                             "--error-column COLUMN")
+    if len(outputs) == 1:
+        return errors.get(outputs[0]), columns.get(outputs[0])
+    return errors or None, columns or None
+
+
 def _given(values: dict, key: str, default: Any) -> Any:
     """values[key], or the default where it is absent or None (0 and false are values)."""
     value = values.get(key)
@@ -445,7 +514,9 @@ def load_model(prob: Problem) -> Model:
     params = list(prob.params)
     try:
         if prob.model is not None:
-            return parse_model(prob.model, prob.inputs, params)
+            several = len(split_outputs(prob.model)) == len(prob.output) > 1
+            return parse_model(prob.model, prob.inputs, params,
+                               outputs=prob.output if several else None)
         return _model_from_file(prob.model_file, prob.inputs, params)
     except (ExpressionError, TracingError) as exc:
         raise InputError(f"--model: {exc}") from None
@@ -515,16 +586,30 @@ def load_data(prob: Problem, model: Model) -> Data:
     if prob.lo_column is not None:
         value_cols = [prob.lo_column, prob.hi_column]
     else:
-        value_cols = [prob.output] + ([prob.error_column] if prob.error_column else [])
-    table = read_cells(prob.data, list(prob.inputs) + value_cols)
+        columns = prob.error_column.values() if isinstance(prob.error_column, dict) else \
+            [prob.error_column] if prob.error_column else []
+        value_cols = prob.output + [c for c in dict.fromkeys(columns) if c not in prob.output]
+    if prob.lo_column is None and len(prob.output) != model.n_outputs:
+        raise InputError(f"the model has {model.n_outputs} output(s) ({', '.join(model.outputs)})"
+                         f" but --output gives {len(prob.output)} column(s) "
+                         f"({', '.join(prob.output)})")
+    table = read_cells(prob.data, list(dict.fromkeys(list(prob.inputs) + value_cols)))
     inputs = {name: _input_column(table, name, _input_error(prob, name))
               for name in prob.inputs}
     try:
         if prob.lo_column is not None:
             data = Data(inputs, y_lo=_interval_bound(table, prob.lo_column, prob.hi_column),
                         y_hi=_column(table, prob.hi_column))
-        else:
-            data = Data(inputs, y=_column(table, prob.output), error=_error(prob, table))
+        elif len(prob.output) == 1:
+            data = Data(inputs, y=_column(table, prob.output[0]),
+                        error=_error(table, prob.error, prob.error_column))
+        else:                   # the columns in the order of the model's outputs
+            named = lambda d: d.get(col) if isinstance(d, dict) else None  # noqa: E731
+            y, error = {}, {}
+            for out, col in zip(model.outputs, prob.output):
+                y[out] = _column(table, col)
+                error[out] = _error(table, named(prob.error), named(prob.error_column))
+            data = Data(inputs, y=y, error=error)
     except (ValueError, TypeError) as exc:
         if isinstance(exc, InputError):
             raise
@@ -533,6 +618,21 @@ def load_data(prob: Problem, model: Model) -> Data:
         raise InputError(f"--outliers {prob.outliers} must be less than the number of "
                          f"measurements ({len(table.lines)})")
     return data
+
+
+@dataclass
+class InputRows:
+    """Rows of inputs to predict at (``boundfit estimate --predict``): the table read and
+    the inputs as :class:`Data` takes them (with the input errors of the problem)."""
+    table: Table
+    inputs: dict
+
+
+def load_inputs(path: str, prob: Problem) -> InputRows:
+    """The model's input columns of a CSV/TSV table, every cell checked."""
+    table = read_cells(path, list(prob.inputs))
+    return InputRows(table, {name: _input_column(table, name, _input_error(prob, name))
+                             for name in prob.inputs})
 
 
 def _column(table: Table, name: str) -> iv.IntervalArray | np.ndarray:
@@ -563,18 +663,19 @@ def _interval_bound(table: Table, lo: str, hi: str) -> iv.IntervalArray | np.nda
     return _column(table, lo)
 
 
-def _error(prob: Problem, table: Table) -> Any:
-    """The error bounds for Data: enclosures of the exact E, (e_lo, e_hi), or the column."""
-    if prob.error_column:
-        for k, e in enumerate(table.values[prob.error_column]):
+def _error(table: Table, error: Any, column: str | None) -> Any:
+    """One output's error bounds for Data: enclosures of the exact E, (e_lo, e_hi), or the
+    column."""
+    if column:
+        for k, e in enumerate(table.values[column]):
             if e < 0:
                 raise InputError(f"{table.where(k)}: negative error bound {e} in column "
-                                 f"{prob.error_column!r}")
-        return _column(table, prob.error_column)
-    if isinstance(prob.error, tuple):
-        pair = iv.enclose(list(prob.error))
+                                 f"{column!r}")
+        return _column(table, column)
+    if isinstance(error, tuple):
+        pair = iv.enclose(list(error))
         return (_plain(pair[0]), _plain(pair[1]))
-    return _plain(iv.enclose([prob.error])[0])
+    return _plain(iv.enclose([error])[0])
 
 
 def _plain(enc: iv.IntervalArray) -> iv.IntervalArray | np.ndarray:

@@ -132,12 +132,13 @@ class _Constraints:
         bounds, rounded inward, so that a point that violates none of these is consistent
         with the exact data): f_jk <= inner_lo_jk or f_jk >= inner_hi_jk for at least q + 1
         of the rows k: 2 m target sets, set (j, side) bounding output j only, are the
-        ways in which row k can fail, and a row counts once whichever ways it fails (its
-        narrowed box is the hull of theirs). Where inner_lo_jk > inner_hi_jk (no double is
+        ways in which row k can fail, and a row counts once whichever ways (and pieces of
+        its split inputs: it fails for some input in its interval where one piece fails)
+        it fails in (its narrowed box is the hull of theirs). Where inner_lo_jk > inner_hi_jk (no double is
         provably consistent) every f satisfies one side: every point is in the complement
         for that row."""
         m = self.sets_lo.shape[1]
-        n = self.sets_lo.shape[2]
+        n = self.sets_lo.shape[2]               # rows x pieces
         lo = np.asarray(inner_lo, dtype=float).reshape(-1)
         hi = np.asarray(inner_hi, dtype=float).reshape(-1)
         if lo.shape != (m * n,) or hi.shape != (m * n,):
@@ -153,15 +154,16 @@ class _Constraints:
                 sets_lo.append(s_lo)
                 sets_hi.append(s_hi)
         sides = dict(sets_lo=np.stack(sets_lo), sets_hi=np.stack(sets_hi),
-                     required=self.q + 1, complement_of=self, pieces=1)
+                     required=self.q + 1, complement_of=self, pieces=self.pieces)
         if self.tape is not None:       # the numpy fields are not used
             return replace(self, targets=[], known={}, q=-1, **sides)
         copies = {name: _concat([v] * (2 * m)) for name, v in self.inputs.items()}
         targets = [iv.IntervalArray._make(sides["sets_lo"][:, j].reshape(1, -1),
                                           sides["sets_hi"][:, j].reshape(1, -1), False)
                    for j in range(m)]
-        numpy_side = _Constraints.make(self.model, copies, targets, n - self.q - 1,
-                                       self.mv_width, compiled=False)
+        numpy_side = _Constraints.make(self.model, copies, targets,
+                                       n // self.pieces - self.q - 1, self.mv_width,
+                                       compiled=False)
         return replace(numpy_side, ways=2 * m, **sides)
 
     @property
@@ -242,7 +244,7 @@ class _Constraints:
     def _reduce(self, box, narrowed):
         """Per box: the (relaxed) intersection over the measurements of each parameter (of
         the hulls of each measurement's pieces, where its inputs were split)."""
-        cols = [relaxed_hull(_way_hull(_piece_hull(narrowed[p], self.pieces), self.ways),
+        cols = [relaxed_hull(_piece_hull(_way_hull(narrowed[p], self.ways), self.pieces),
                              self.q) if p in narrowed
                 else box[:, j] for j, p in enumerate(self.model.params)]
         return np.stack([c.lo for c in cols], axis=1), np.stack([c.hi for c in cols], axis=1)
