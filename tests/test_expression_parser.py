@@ -73,7 +73,8 @@ def test_interval_evaluation_is_rigorous():
     ("sin(a, b)", "sin() takes 1 argument, got 2", 1),
     ("pown(a, b)", "exponent of pown(x, n) must be an integer", 9),
     ("sin(x=a)", "positional arguments only", 5),
-    ("(a, b)", "tuple", 1),
+    ("a + (a, b)", "tuple '(a, b)' is not allowed", 5),   # a tuple only as the whole text
+    ("((a, b), b)", "tuple '(a, b)' is not allowed", 2),
     ("(b := a)", "assignment", 2),
 ])
 def test_rejected_with_token_and_column(text, message, column):

@@ -298,3 +298,12 @@ def test_predict_with_interval_inputs_has_an_outer_band_only():
     wide = res.predict({"q1": iv.IntervalArray(q - 1e-3, q + 1e-3), "q2": q})
     assert (wide.lo <= exact.lo).all() and (wide.hi >= exact.hi).all()
     assert np.isnan(wide.inner_lo).all() and np.isnan(wide.inner_hi).all()
+
+
+def test_a_tuple_text_is_a_vector_model():
+    from boundfit.io.expression import parse_model
+    m = parse_model("(a*t, b + t)", ["t"], ["a", "b"], outputs=["u", "v"])
+    assert m.is_vector and m.outputs == ("u", "v")
+    assert [float(v) for v in m(t=2.0, a=3.0, b=1.0)] == [6.0, 3.0]
+    same = parse_model("a*t, b + t", ["t"], ["a", "b"])
+    assert same.text == m.text and same.outputs == ("y0", "y1")
