@@ -92,6 +92,12 @@ def data_wave():
     return Data(inputs={"t": t}, y=y, error=0.1)
 
 
+def data_many_minima():
+    t = np.linspace(0, 10, 40)
+    y = np.sin(2.5 * t) + np.random.default_rng(1).normal(0, 0.02, t.size)
+    return Data(inputs={"t": t}, y=y, error=0.1)
+
+
 def data_quartic():
     t = np.linspace(0.1, 1, 12)
     q = lambda p: (p**2 - 4)**2 + 0.5 * p  # noqa: E731
@@ -180,8 +186,8 @@ def test_slider_crank_from_no_guess():
 
 # --- budget, callback, errors ---------------------------------------------------------------
 def test_budget_exhausted_still_encloses():
-    data = data_wave()
-    res = global_lsq(wave, data, {"p": (0, 8)}, max_boxes=6, batch=2)
+    data = data_many_minima()
+    res = global_lsq(wave, data, {"p": (0, 8)}, max_boxes=3, batch=1)
     assert res.status == "budget_exhausted"
     p, s = brute_force(wave, data, {"p": (0, 8)})
     assert near_a_box(res, p)
@@ -190,7 +196,7 @@ def test_budget_exhausted_still_encloses():
 
 def test_callback_stops():
     seen = []
-    res = global_lsq(wave, data_wave(), {"p": (0, 8)},
+    res = global_lsq(wave, data_many_minima(), {"p": (0, 8)}, batch=1,
                      callback=lambda st: seen.append(st) or st["iteration"] >= 3)
     assert res.status == "stopped" and len(seen) == 3
     assert seen[-1]["lower"] <= seen[-1]["upper"]
@@ -278,3 +284,52 @@ def test_an_exact_search_range_encloses_the_exact_minimum(a_range, minimum, mini
     assert float(res.minimum.hi) == np.inf or minimum <= Fraction(float(res.minimum.hi))
     lo, hi = (Fraction(float(v)) for v in res.hull[0])
     assert lo <= minimiser <= hi
+
+
+# --- Krawczyk steps never lose a minimiser ----------------------------------------------------
+@model(inputs=["t"], params=["a", "b"])
+def valley(t, a, b):
+    return (a + b) * t
+
+
+def test_flat_valley_keeps_the_whole_line_of_minimisers():
+    """S depends on a + b only: every point of a segment is a global minimiser, the Hessian
+    is singular everywhere (Y = any matrix still gives a valid Krawczyk operator)."""
+    t = np.linspace(0.5, 2, 9)
+    y = 0.8 * t + np.random.default_rng(3).normal(0, 0.01, t.size)
+    res = global_lsq(valley, Data(inputs={"t": t}, y=y, error=0.1),
+                     {"a": (0, 1), "b": (0, 1)}, max_boxes=4000)
+    c = float(np.dot(t, y) / np.dot(t, t))            # the minimising a + b
+    for a in np.linspace(max(0.0, c - 1) + 1e-3, min(1.0, c) - 1e-3, 25):
+        assert near_a_box(res, np.array([a, c - a]), slack=1e-6), a
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_krawczyk_keeps_the_minimiser_of_boxes_around_it(seed):
+    from boundfit.estimate.global_lsq import _Objective, _krawczyk
+    theta = np.linspace(0, 2 * np.pi, 30, endpoint=False)
+    y = x_c(theta=theta, L1=2.0, L2=6.0) + np.random.default_rng(seed).normal(0, 0.01, 30)
+    data = Data(inputs={"theta": theta}, y=y, error=0.1)
+    best = global_lsq(x_c, data, {"L1": (0, 10), "L2": (0, 20)})
+    x = best.x
+    obj = _Objective(x_c, data)
+    rng = np.random.default_rng(seed)
+    for width in (1e-1, 1e-3, 1e-6):
+        lo = x - width * rng.random((20, 2))
+        hi = x + width * rng.random((20, 2))
+        n_lo, n_hi, alive, unique = _krawczyk(obj, lo, hi)
+        assert alive.all()
+        assert ((n_lo <= best.hull[:, 0]) & (best.hull[:, 1] <= n_hi)).all()
+        assert ((n_lo >= lo) & (n_hi <= hi)).all()
+        if width <= 1e-3:
+            assert unique.all()       # a tiny box around a nondegenerate minimum: unique
+
+
+def test_krawczyk_drops_boxes_without_stationary_points():
+    from boundfit.estimate.global_lsq import _Objective, _krawczyk
+    theta = np.linspace(0, 2 * np.pi, 30, endpoint=False)
+    y = x_c(theta=theta, L1=2.0, L2=6.0)
+    obj = _Objective(x_c, Data(inputs={"theta": theta}, y=y, error=0.1))
+    lo, hi = np.array([[2.5, 6.5]]), np.array([[2.501, 6.501]])
+    _, _, alive, _ = _krawczyk(obj, lo, hi)
+    assert not alive.any()

@@ -47,11 +47,19 @@ import numpy as np
 
 from .. import interval as iv
 from ..contract.hc4 import contract
+from ..contract.tape import compile_tape
 from ..expr import evaluate as ev
+from ..expr.evaluate import static_values
+from ..expr.hessian import hessian, supports, twice_differentiable
 from .box import parameter_box
 from .data import Data, _output_order
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
+
+CONTRACT_SWEEPS, CONTRACT_RATIO = 3, 0.1   # the residual contraction's fixpoint
+MV_FRACTION = 0.01          # boxes narrower than this (of the search box) get the mean value form
+NEWTON_WIDTH = 0.05         # boxes no wider than this (scaled) get Krawczyk steps
+NEWTON_STEPS = 4            # Krawczyk steps per box and iteration, at most
 
 
 @dataclass
@@ -198,6 +206,26 @@ class _Objective:
         self.y_iv = data.y_enclosure.reshape(1, -1)        # holds the exact measurements
         self.point_inputs = {k: (v.mid if isinstance(v, iv.IntervalArray) else np.asarray(v))
                              for k, v in data.inputs.items()}
+        self.data = data
+        leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, len(self.params)))), data.inputs)
+        self.tape = compile_tape(model, leaves, static_values(model.graph, leaves), self.N)
+        self.second_order = supports(model.graph)
+
+    def contract(self, lo: np.ndarray, hi: np.ndarray, best_ub: float, mv_width: np.ndarray):
+        """Boxes contracted against |y_k - f(t_k, p)| <= sqrt(best_ub) for every k (a
+        global minimiser has S(p) <= best_ub, so each of its residuals is that small): the
+        compiled contractor (HC4 and the mean value form to a fixpoint, as feasible_set's),
+        or the numpy HC4 sweeps where the model does not compile. Returns (lo, hi, alive)."""
+        radius = float(iv.sqrt(iv.interval(best_ub)).hi)
+        target = self.data.y_enclosure + iv.interval(-radius, radius)
+        if self.tape is None:
+            res = contract(self.model, iv.IntervalArray(lo, hi), self.inputs, target.lo,
+                           target.hi, max_iter=2)
+            return res.boxes.lo, res.boxes.hi, ~res.infeasible
+        c_lo, c_hi = self.tape.contract(lo, hi, target.lo.reshape(1, 1, -1),
+                                        target.hi.reshape(1, 1, -1), self.N, False,
+                                        CONTRACT_SWEEPS, CONTRACT_RATIO, mv_width)
+        return c_lo, c_hi, ~(c_lo > c_hi).any(axis=1)
 
     def boxes(self, lo: np.ndarray, hi: np.ndarray) -> dict:
         """For B boxes (lo, hi of shape (B, n)): lower bound of S (B,), an upper bound of S
@@ -282,19 +310,117 @@ def _local(obj: _Objective, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray):
 
 
 # --- the search -----------------------------------------------------------------------------
-def _residual_contraction(model, data: Data, lo, hi, lb, best_ub: float):
-    """Contract boxes with the first-order bound on the residuals.
+def _residual_contraction(obj: "_Objective", lo, hi, lb, best_ub: float, mv_width):
+    """Contract boxes with the first-order bound on the residuals (:meth:`_Objective.contract`).
 
     A global minimiser p has S(p) <= best_ub, so every residual |y_k - f(t_k, p)| is at most
-    sqrt(best_ub): a bounded-error constraint on f, which the forward-backward contractor
-    narrows boxes against. What it cuts holds no global minimiser; lb stays a lower bound.
+    sqrt(best_ub): a bounded-error constraint on f, which the contractor narrows boxes
+    against. What it cuts holds no global minimiser; lb stays a lower bound.
     """
-    radius = float(iv.sqrt(iv.interval(best_ub)).hi)
-    target = data.y_enclosure + iv.interval(-radius, radius)
-    res = contract(model, iv.IntervalArray(lo, hi), data.inputs, target.lo, target.hi,
-                   max_iter=2)
-    alive = ~res.infeasible
-    return res.boxes.lo[alive], res.boxes.hi[alive], lb[alive]
+    lo, hi, alive = obj.contract(lo, hi, best_ub, mv_width)
+    return lo[alive], hi[alive], lb[alive]
+
+
+def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
+    """One Krawczyk step on grad S = 0 over boxes strictly inside the search box.
+
+    With g(p) = grad S(p) / 2 = -sum_k r_k(p) grad f_k(p) (r_k = y_k - f_k), its Jacobian
+    H(X) = sum_k (grad f_k grad f_k^T - r_k hess f_k) enclosed over the box X (second-order
+    interval AD, expr/hessian.py), the centre c and Y ~ mid(H)^-1 (any float matrix):
+
+        K(X) = c - Y g(c) + (I - Y H(X)) (X - c)
+
+    holds every zero of g in X, so X & K(X) does too, and a box where it is empty holds no
+    stationary point, hence (inside the search box) no minimiser; K(X) inside the interior
+    of X proves that X holds exactly one. Every quantity is an interval computation (g(c)
+    with c as a point interval). Returns (lo, hi, alive, unique); boxes where S is not
+    proved twice differentiable or Y does not exist are returned as they are."""
+    B, n = lo.shape
+    keep = (lo.copy(), hi.copy(), np.ones(B, dtype=bool), np.zeros(B, dtype=bool))
+    box = iv.IntervalArray(lo, hi)
+    leaves = obj.model.box_leaves(box, obj.inputs)
+    with np.errstate(all="ignore"):
+        out = hessian(obj.graph, leaves, obj.params)
+        if out is None:
+            return keep
+        (f,), (grad,), (hess,) = out
+        values = ev.evaluate(obj.graph, leaves, interval=True)
+        ok = np.broadcast_to(twice_differentiable(obj.graph, values), (B, obj.N)).all(axis=1)
+        shape = (B, obj.N)
+        r = iv.sub(obj.y_iv, _full(f, shape))
+        d = [None if g is None else _full(g, shape) for g in grad]
+        H = [[None] * n for _ in range(n)]
+        for i in range(n):
+            for j in range(i, n):
+                term = None
+                if d[i] is not None and d[j] is not None:
+                    term = iv.mul(d[i], d[j])
+                h = hess.get((i, j))
+                if h is not None:
+                    rh = iv.mul(r, _full(h, shape))
+                    term = iv.neg(rh) if term is None else iv.sub(term, rh)
+                H[i][j] = H[j][i] = (_tree_sum(term) if term is not None
+                                     else iv.IntervalArray(np.zeros(B)))
+        c = np.clip(0.5 * (lo + hi), lo, hi)
+        c_leaves = obj.model.box_leaves(iv.IntervalArray(c, c), obj.inputs)
+        (fc,), (gc,) = ev.gradient(obj.graph, c_leaves, obj.params, interval=True)
+        rc = iv.sub(obj.y_iv, _full(fc, shape))
+        g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
+               iv.neg(_tree_sum(iv.mul(rc, _full(p, shape)))) for p in gc]
+        mid = np.stack([np.stack([0.5 * (H[i][j].lo + H[i][j].hi) for j in range(n)], axis=-1)
+                        for i in range(n)], axis=-2)                     # (B, n, n)
+        finite = np.isfinite(mid).all(axis=(1, 2))
+        mid = np.where(finite[:, None, None], mid, np.eye(n))
+        try:
+            Y = np.linalg.inv(mid)
+        except np.linalg.LinAlgError:
+            Y = np.stack([np.linalg.pinv(m) for m in mid])
+        ok &= finite & np.isfinite(Y).all(axis=(1, 2))
+        ok &= np.all([np.isfinite(g.lo) & np.isfinite(g.hi) for g in g_c], axis=0)
+        offset = [iv.IntervalArray(lo[:, j] - c[:, j], hi[:, j] - c[:, j]) for j in range(n)]
+        offset = [iv.sub(iv.IntervalArray(lo[:, j], hi[:, j]), iv.IntervalArray(c[:, j]))
+                  for j in range(n)]
+        k_lo, k_hi = np.empty((B, n)), np.empty((B, n))
+        for i in range(n):
+            total = iv.IntervalArray(c[:, i])
+            for l in range(n):
+                total = iv.sub(total, iv.mul(iv.IntervalArray(Y[:, i, l]), g_c[l]))
+            for j in range(n):
+                m_ij = iv.IntervalArray(np.full(B, 1.0 if i == j else 0.0))
+                for l in range(n):
+                    m_ij = iv.sub(m_ij, iv.mul(iv.IntervalArray(Y[:, i, l]), H[l][j]))
+                total = iv.add(total, iv.mul(m_ij, offset[j]))
+            k_lo[:, i], k_hi[:, i] = total.lo, total.hi
+        ok &= np.isfinite(k_lo).all(axis=1) & np.isfinite(k_hi).all(axis=1)
+    new_lo = np.where(ok[:, None], np.maximum(lo, k_lo), lo)
+    new_hi = np.where(ok[:, None], np.minimum(hi, k_hi), hi)
+    alive = ~(new_lo > new_hi).any(axis=1)
+    unique = ok & (k_lo > lo).all(axis=1) & (k_hi < hi).all(axis=1)
+    return new_lo, new_hi, alive, unique
+
+
+def _newton(obj: "_Objective", lo, hi, lb, lo0, hi0, scale):
+    """Krawczyk steps (:func:`_krawczyk`) on the narrow boxes strictly inside the search
+    box (a minimiser on its face need not be a stationary point), repeated while they
+    shrink; boxes proved free of stationary points are dropped."""
+    inside = (lo > lo0).all(axis=1) & (hi < hi0).all(axis=1)
+    narrow = ((hi * 0.5 - lo * 0.5) / scale).max(axis=1, initial=0.0) <= NEWTON_WIDTH
+    pick = np.flatnonzero(inside & narrow)
+    if not pick.size:
+        return lo, hi, lb
+    lo, hi = lo.copy(), hi.copy()
+    alive = np.ones(lo.shape[0], dtype=bool)
+    rows = pick
+    for _ in range(NEWTON_STEPS):
+        old_w = (hi[rows] - lo[rows]).max(axis=1)
+        n_lo, n_hi, ok, _ = _krawczyk(obj, lo[rows], hi[rows])
+        lo[rows], hi[rows] = n_lo, n_hi
+        alive[rows] &= ok
+        new_w = np.where(ok, (n_hi - n_lo).max(axis=1), 0.0)
+        rows = rows[ok & (new_w < 0.5 * old_w)]
+        if not rows.size:
+            break
+    return lo[alive], hi[alive], lb[alive]
 
 
 def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int = 200_000,
@@ -329,6 +455,7 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     lo0, hi0 = B0[:, 0], B0[:, 1]
     # half widths: hi - lo overflows for a box such as [-1e308, 1e308]
     scale = np.where(hi0 > lo0, hi0 * 0.5 - lo0 * 0.5, 1.0)
+    mv_width = MV_FRACTION * 2 * scale
 
     best_ub, best_x = math.inf, None
     local_ends: list = []
@@ -398,7 +525,9 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
         hi = np.where(dec_down, np.minimum(hi, np.maximum(lo_in, lo0)), hi)
         lo, hi, lb = lo[keep], hi[keep], lb[keep]
         if np.isfinite(best_ub) and lo.shape[0]:
-            lo, hi, lb = _residual_contraction(model, data, lo, hi, lb, best_ub)
+            lo, hi, lb = _residual_contraction(obj, lo, hi, lb, best_ub, mv_width)
+        if obj.second_order and lo.shape[0]:
+            lo, hi, lb = _newton(obj, lo, hi, lb, lo0, hi0, scale)
         # final boxes, and bisection of the others along the widest scaled dimension
         sw = (hi * 0.5 - lo * 0.5) / scale
         done = sw.max(axis=1, initial=0.0) <= tol
@@ -434,6 +563,15 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     all_lo = np.concatenate([f_lo, d_lo])
     all_hi = np.concatenate([f_hi, d_hi])
     all_lb = np.concatenate([f_lb, d_lb])
+    if 0 < all_lo.shape[0] <= batch:     # the bounds of the boxes as they are now (narrowed
+        final = obj.boxes(all_lo, all_hi)    # since they were evaluated), and S at their centres
+        n_boxes += all_lo.shape[0]
+        all_lb = np.maximum(all_lb, final["lb"])
+        ub_in = np.where(np.all((lo_in <= final["mid"]) & (final["mid"] <= hi_in), axis=1),
+                         final["ub"], np.inf)
+        i = int(np.argmin(ub_in))
+        if np.isfinite(ub_in[i]):
+            offer(final["mid"][i], ub_in[i])
     if all_lo.shape[0] == 0:
         minimum = iv.empty(())
         status = "empty"

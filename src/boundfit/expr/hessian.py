@@ -1,0 +1,175 @@
+"""Second derivatives of a traced model: forward-mode AD of second order, in interval
+arithmetic.
+
+Every node carries its value v, its gradient g (one partial per parameter, None where it is
+identically zero) and its Hessian h (the upper triangle, a dict (i, j) -> value for i <= j,
+missing where identically zero). The rules, with a' the gradient and a'' the Hessian of an
+argument:
+
+    a + b, a - b:   g = a' +- b',          h = a'' +- b''
+    a * b:          g = b a' + a b',       h = b a'' + a b'' + a'_i b'_j + b'_i a'_j
+    a / b:          a * (1/b)
+    phi(a):         g = phi'(a) a',        h = phi'(a) a'' + phi''(a) a'_i a'_j
+
+with phi' and phi'' of sqr, sqrt, exp, log, sin, cos, tan, atan, pown, abs (and 1/x for
+the quotient) evaluated in interval arithmetic over the box, so each entry encloses the
+exact second derivative at every point of the box where f is twice differentiable
+(:func:`twice_differentiable` says where that is proved). ``x ** y`` with a variable
+exponent is not covered (:func:`hessian` returns None for such a model).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from .. import interval as iv
+from . import functions as fn
+from .evaluate import _inside_domain, _sign, evaluate
+from .graph import Graph
+
+SUPPORTED = {"input", "param", "const", "add", "sub", "neg", "mul", "div", "sqr", "sqrt",
+             "exp", "log", "sin", "cos", "tan", "atan", "pown", "abs"}
+
+
+def supports(graph: Graph) -> bool:
+    """Whether :func:`hessian` covers every operation of the graph."""
+    return all(node.op in SUPPORTED for node in graph.nodes)
+
+
+def _add(a, b):
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return a + b
+
+
+def _mul(a, b):
+    return None if a is None or b is None else a * b
+
+
+def _phi(op: str, attr: Any, a, v):
+    """(phi'(a), phi''(a)) of a unary operation with value v = phi(a)."""
+    if op == "sqr":
+        return 2 * a, iv.IntervalArray(2.0)
+    if op == "sqrt":
+        d = 1 / (2 * v)
+        return d, -d / (2 * a)                       # -1 / (4 a^(3/2)) = -(1 / (2 v)) / (2 a)
+    if op == "exp":
+        return v, v
+    if op == "log":
+        return 1 / a, -1 / fn.sqr(a)
+    if op == "sin":
+        return fn.cos(a), -v
+    if op == "cos":
+        return -fn.sin(a), -v
+    if op == "tan":
+        d = 1 + fn.sqr(v)
+        return d, 2 * v * d
+    if op == "atan":
+        d = 1 / (1 + fn.sqr(a))
+        return d, -2 * a * fn.sqr(d)
+    if op == "pown":
+        n = attr
+        if n == 0:
+            return None, None
+        if n == 1:
+            return iv.IntervalArray(1.0), None
+        return n * fn.pown(a, n - 1), (n * (n - 1)) * fn.pown(a, n - 2)
+    if op == "abs":                                 # away from the kink (see twice_differentiable)
+        return _sign(a), None
+    if op == "recip":
+        return -1 / fn.sqr(a), 2 / (fn.sqr(a) * a)
+    raise KeyError(op)
+
+
+def _unary(op, attr, a, v, g, h, n):
+    d1, d2 = _phi(op, attr, a, v)
+    g2 = tuple(_mul(d1, x) for x in g)
+    h2 = {}
+    for i in range(n):
+        for j in range(i, n):
+            term = _add(_mul(d1, h.get((i, j))), _mul(d2, _mul(g[i], g[j])))
+            if term is not None:
+                h2[(i, j)] = term
+    return g2, h2
+
+
+def _product(a, b, ga, gb, ha, hb, n):
+    g = tuple(_add(_mul(b, x), _mul(a, y)) for x, y in zip(ga, gb))
+    h = {}
+    for i in range(n):
+        for j in range(i, n):
+            term = _add(_add(_mul(b, ha.get((i, j))), _mul(a, hb.get((i, j)))),
+                        _add(_mul(ga[i], gb[j]), _mul(gb[i], ga[j])))
+            if term is not None:
+                h[(i, j)] = term
+    return g, h
+
+
+def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]):
+    """(values, gradients, hessians) of the outputs over the interval leaves: per output
+    its value, a tuple of len(wrt) partials and a dict (i, j) -> second partial (i <= j),
+    all IntervalArrays (None / missing: identically zero); None where the model has an
+    operation this module does not cover."""
+    if not supports(graph):
+        return None
+    n = len(wrt)
+    leaves = {k: iv.as_interval(v) for k, v in leaves.items()}
+    values = [iv.as_interval(v) for v in evaluate(graph, leaves, interval=True)]
+    one = iv.IntervalArray(1.0)
+    grads: list = []
+    hess: list = []
+    with np.errstate(all="ignore"):
+        for i, node in enumerate(graph.nodes):
+            if node.op in ("input", "param"):
+                grads.append(tuple(one if node.attr == w else None for w in wrt))
+                hess.append({})
+                continue
+            if node.op == "const":
+                grads.append((None,) * n)
+                hess.append({})
+                continue
+            a = values[node.args[0]]
+            ga, ha = grads[node.args[0]], hess[node.args[0]]
+            if len(node.args) > 1:
+                b = values[node.args[1]]
+                gb, hb = grads[node.args[1]], hess[node.args[1]]
+            if node.op in ("add", "sub"):
+                sign = 1 if node.op == "add" else -1
+                g = tuple(_add(x, None if y is None else (y if sign > 0 else -y))
+                          for x, y in zip(ga, gb))
+                h = {k: v for k, v in ha.items()}
+                for k, v in hb.items():
+                    h[k] = _add(h.get(k), v if sign > 0 else -v)
+            elif node.op == "neg":
+                g = tuple(None if x is None else -x for x in ga)
+                h = {k: -v for k, v in ha.items()}
+            elif node.op == "mul":
+                g, h = _product(a, b, ga, gb, ha, hb, n)
+            elif node.op == "div":
+                r = 1 / b
+                gr, hr = _unary("recip", None, b, r, gb, hb, n)
+                g, h = _product(a, r, ga, gr, ha, hr, n)
+            else:
+                g, h = _unary(node.op, node.attr, a, values[i], ga, ha, n)
+            grads.append(g)
+            hess.append(h)
+    return ([values[k] for k in graph.outputs], [grads[k] for k in graph.outputs],
+            [hess[k] for k in graph.outputs])
+
+
+def twice_differentiable(graph: Graph, values: list) -> Any:
+    """Where every operation is proved twice differentiable on the box (from the natural
+    values of the nodes): the first-order conditions of :func:`_inside_domain` (sqrt away
+    from 0, abs away from its kink, no divisor or negative power containing 0, no pole),
+    and no empty value."""
+    ok: Any = True
+    for node, value in zip(graph.nodes, values):
+        if isinstance(value, iv.IntervalArray):
+            ok = ok & ~value.is_empty
+        if node.args:
+            ok = ok & _inside_domain(node.op, node.attr, [values[a] for a in node.args], True)
+    return ok
