@@ -38,12 +38,14 @@ from boundfit.reproduce.output import read_csv
 SEED = 3
 FIGURES = ["fig3a_mechanism.png", "fig3b_c2_path.png", "fig3c_slider_position.png",
            "fig4_c2_band.png", "fig_table1_feasible.png", "fig_table1_sensitivity.png",
-           "fig_calibration.png", "fig_initial_guess.png", "fig_mse.png"]
+           "fig_calibration.png", "fig_initial_guess.png", "fig_mse.png", "fig_c2_vs_xc.png",
+           "fig_arm_calibration.png"]
 TABLES = ["table1.csv", "table1.md", "table1_sensitivity.csv", "table1_sensitivity.md",
           "point_estimates.csv", "point_estimates.md", "calibration.csv", "calibration.md",
           "initial_guess.csv", "initial_guess.md", "initial_guess_summary.csv", "mse.csv",
           "mse.md", "mse_runs.csv", "data.csv", "fig4_enclosure.csv", "table1_seeds.csv",
-          "table1_seeds.md"]
+          "table1_seeds.md", "c2_vs_xc.csv", "c2_vs_xc.md", "c2_seeds.csv", "arm_calibration.csv",
+          "arm_calibration.md", "arm_prediction.csv", "arm_prediction.md", "arm_data.csv"]
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +70,7 @@ def test_quick_command_runs_fast_with_progress(quick):
     # a few seconds on an idle machine; generous here for loaded CI machines
     assert quick["seconds"] < 90, quick["seconds"]
     err = quick["proc"].stderr
-    assert "(1/7)" in err and "(7/7)" in err and "done in" in err
+    assert "(1/9)" in err and "(9/9)" in err and "done in" in err
     assert "Traceback" not in err and "Warning" not in err
     assert "report.md" in quick["proc"].stdout
 
@@ -77,11 +79,11 @@ def test_every_file_is_written_and_nothing_temporary_left(quick):
     out = quick["out"]
     names = {p.name for p in out.iterdir()}
     for name in FIGURES + TABLES + ["report.md", "summary.json", "feasible_interval_data.npz",
-                                    "feasible_point_data.npz"]:
+                                    "feasible_point_data.npz", "feasible_arm.npz"]:
         assert name in names, name
         assert (out / name).stat().st_size > 0, name
     assert not [n for n in names if n.endswith(".tmp") or n.startswith(".")]
-    assert set(quick["summary"]["files"]) <= names
+    assert set(quick["summary"]["files"]) == names
 
 
 def png_size(path: Path) -> tuple[int, int]:
@@ -313,6 +315,182 @@ def test_calibration_and_initial_guess_outputs(quick):
     for r in runs:
         if r["problem"] == "2 parameters" and r["class"] == "no_start":
             assert float(r["L2_0"]) < float(r["L1_0"])       # cannot assemble at theta = 90
+
+
+# --- C2 as data, against X_C ------------------------------------------------------------
+def _feasible_share(pts, theta, targets):
+    """Share of the points (L1, L2) whose model values lie in every target [y - 0.5, y]
+    (numpy, independent of boundfit): targets name -> (model values function, y)."""
+    ok = np.ones(len(pts), dtype=bool)
+    for f, y in targets:
+        v = f(pts[:, :1], pts[:, 1:], theta[None, :])
+        ok &= np.all((y - 0.5 <= v) & (v <= y), axis=1)
+    return ok.mean()
+
+
+def test_c2_and_xc_sets_contain_the_truth_and_their_areas_are_right(quick):
+    """Both sets contain the true lengths; the area of each, estimated by Monte Carlo over
+    its hull with numpy's own constraint test, lies between its inner and outer areas (so
+    the paving is not larger than needed), and the table's ratios follow from its areas."""
+    rows = {r["data"]: r for r in read_csv(quick["out"] / "c2_vs_xc.csv")}
+    data = read_csv(quick["out"] / "data.csv")
+    th = floats(data, "theta")
+    truth = quick["summary"]["truth"]
+    def xc(a, b, t):
+        return a * np.cos(t) + np.sqrt(b**2 - (a * np.sin(t))**2)
+    def x2(a, b, t):
+        return a * np.cos(t) + 0.5 * np.sqrt(b**2 - (a * np.sin(t))**2)
+    def y2(a, b, t):
+        return 0.5 * a * np.sin(t) + 0 * b
+    targets = {"x_c": [(xc, floats(data, "y_point"))],
+               "c2": [(x2, floats(data, "x_C2_point")), (y2, floats(data, "y_C2_point"))]}
+    rng = np.random.default_rng(7)
+    for key, r in rows.items():
+        assert r["truth_inside"] == "true" and r["status"] == "complete"
+        for p in ("L1", "L2"):
+            assert float(r[f"{p}_lo"]) <= truth[p] <= float(r[f"{p}_hi"])
+        lo = np.array([float(r["L1_lo"]), float(r["L2_lo"])])
+        hi = np.array([float(r["L1_hi"]), float(r["L2_hi"])])
+        pts = lo + (hi - lo) * rng.random((20_000, 2))
+        share = _feasible_share(pts, th, targets[key])
+        area = share * np.prod(hi - lo)
+        se = np.sqrt(share * (1 - share) / len(pts)) * np.prod(hi - lo)
+        inner, outer = float(r["inner_area"]), float(r["outer_area"])
+        assert inner - 4 * se <= area <= outer + 4 * se, (key, inner, area, outer)
+        assert (outer - inner) / outer < 0.15           # resolved: the boundary is thin
+        assert float(r["outer_area"]) == pytest.approx(
+            float(r["inner_area"]) + float(r["boundary_area"]), rel=1e-12)
+    ratio = float(rows["x_c"]["outer_area"]) / float(rows["c2"]["outer_area"])
+    assert float(rows["c2"]["outer_area_over_xc"]) == pytest.approx(1 / ratio)
+    summ = quick["summary"]["c2_vs_xc"]
+    assert summ["ratios"]["area_ratio"] == pytest.approx(ratio)
+    assert summ["truth_inside"] and summ["seeds"]["truth_inside_all"]
+    for p in ("L1", "L2"):
+        assert summ["ratios"][f"{p}_width_ratio"] == pytest.approx(
+            float(rows["x_c"][f"{p}_width"]) / float(rows["c2"][f"{p}_width"]))
+
+
+def test_c2_data_and_seed_table(quick):
+    data = read_csv(quick["out"] / "data.csv")
+    th = floats(data, "theta")
+    t = quick["summary"]["truth"]
+    a, b = t["L1"], t["L2"]
+    ex = floats(data, "x_C2_point") - (a * np.cos(th) + 0.5 * np.sqrt(b**2 - (a * np.sin(th))**2))
+    ey = floats(data, "y_C2_point") - 0.5 * a * np.sin(th)
+    assert np.allclose(ex, floats(data, "e_x_C2"), atol=1e-9)
+    assert np.allclose(ey, floats(data, "e_y_C2"), atol=1e-9)
+    for e in (ex, ey):
+        assert np.all((e >= -1e-9) & (e <= 0.5 + 1e-9))    # the noise model of X_C
+    seeds = read_csv(quick["out"] / "c2_seeds.csv")
+    assert [int(r["seed"]) for r in seeds] == list(range(SEED, SEED + 6))
+    assert all(r["x_c_truth_inside"] == "true" and r["c2_truth_inside"] == "true" for r in seeds)
+    first = seeds[0]
+    rows = {r["data"]: r for r in read_csv(quick["out"] / "c2_vs_xc.csv")}
+    assert float(first["area_ratio"]) == pytest.approx(
+        float(rows["x_c"]["outer_area"]) / float(rows["c2"]["outer_area"]))
+    med = np.median(floats(seeds, "area_ratio"))
+    assert quick["summary"]["c2_vs_xc"]["seeds"]["area_ratio_median"] == pytest.approx(med)
+
+
+# --- the 3R arm ---------------------------------------------------------------------------
+def _arm_xy(q, L, d):
+    """(M, 2) end effector of the 3R arm in numpy: a_i = cumsum(q)_i + cumsum(d)_i."""
+    a = np.cumsum(q, axis=-1) + np.cumsum(d, axis=-1)
+    return np.stack([(L * np.cos(a)).sum(-1), (L * np.sin(a)).sum(-1)], -1)
+
+
+def _arm_truth(quick):
+    rows = read_csv(quick["out"] / "arm_calibration.csv")
+    p = {r["parameter"]: float(r["truth"]) for r in rows}
+    return rows, np.array([p["L1"], p["L2"], p["L3"]]), np.array([p["d1"], p["d2"], p["d3"]])
+
+
+def test_arm_truth_inside_the_guaranteed_set(quick):
+    rows, L, d = _arm_truth(quick)
+    data = read_csv(quick["out"] / "arm_data.csv")
+    q = np.column_stack([floats(data, k) for k in ("q1", "q2", "q3")])
+    y = np.column_stack([floats(data, "x_measured"), floats(data, "y_measured")])
+    E = quick["summary"]["arm_calibration"]["setup"]["tracker_bound_mm"]
+    assert len(data) == 20 and E == 0.05
+    assert np.all(np.abs(y - _arm_xy(q, L, d)) <= E)         # the data honour the bound
+    assert all(r["sm_truth_inside"] == "true" for r in rows)
+    assert quick["summary"]["arm_calibration"]["truth_inside"]
+    from boundfit import FeasibleSet
+    fs = FeasibleSet.load(quick["out"] / "feasible_arm.npz")
+    assert fs.params == ("L1", "L2", "L3", "d1", "d2", "d3") and fs.status == "complete"
+    p = np.r_[L, d]
+    o = fs.outer
+    assert np.any(np.all((o[:, :, 0] <= p) & (p <= o[:, :, 1]), axis=1))
+    # the hull in the table is the paving's, and it is informative (well inside the prior)
+    h = fs.hull()
+    for r in rows:
+        assert float(r["sm_lo"]) == h[r["parameter"]][0]
+        assert float(r["sm_width"]) < 0.5 * (float(r["prior_hi"]) - float(r["prior_lo"]))
+
+
+def test_arm_prediction_band_holds_the_true_positions(quick):
+    _, L, d = _arm_truth(quick)
+    pred = read_csv(quick["out"] / "arm_prediction.csv")
+    assert len(pred) == 2 * 5
+    from boundfit import FeasibleSet
+    fs = FeasibleSet.load(quick["out"] / "feasible_arm.npz")
+    rng = np.random.default_rng(3)
+    o = fs.outer
+    pts = o[:, :, 0] + (o[:, :, 1] - o[:, :, 0]) * rng.random(o.shape[:2])   # one per box
+    for k in range(5):
+        rs = [r for r in pred if int(r["pose"]) == k]
+        q = np.radians([float(rs[0][f"q{i}_deg"]) for i in (1, 2, 3)])
+        true = _arm_xy(q[None, :], L, d)[0]
+        inside = _arm_xy(q[None, :], pts[:, :3], pts[:, 3:])    # a point of every box
+        for j, r in enumerate(rs):
+            lo, hi = float(r["sm_lo"]), float(r["sm_hi"])
+            assert r["output"] == "xy"[j] and float(r["truth"]) == pytest.approx(true[j], abs=1e-9)
+            assert lo <= true[j] <= hi and r["sm_truth_inside"] == "true"
+            assert np.all((lo <= inside[:, j]) & (inside[:, j] <= hi))
+            assert float(r["prior_lo"]) <= lo and hi <= float(r["prior_hi"])
+            assert float(r["lsq_lo"]) < float(r["lsq_hi"])
+    s = quick["summary"]["arm_calibration"]["prediction"]
+    assert s["sm_truth_inside"] == s["values"] == 10
+
+
+def test_arm_least_squares_recomputed(quick):
+    """OLS and its linearized 95 % intervals, recomputed with scipy's finite differences."""
+    from scipy import stats
+    rows, L, d = _arm_truth(quick)
+    data = read_csv(quick["out"] / "arm_data.csv")
+    q = np.column_stack([floats(data, k) for k in ("q1", "q2", "q3")])
+    y = np.column_stack([floats(data, "x_measured"), floats(data, "y_measured")])
+
+    def res(p):
+        return (_arm_xy(q, p[:3], p[3:]) - y).T.ravel()
+    r = least_squares(res, [300, 250, 150, 0, 0, 0], method="lm", xtol=1e-12, ftol=1e-12)
+    J = r.jac
+    dof = 2 * len(data) - 6
+    cov = (r.fun @ r.fun / dof) * np.linalg.inv(J.T @ J)
+    half = stats.t.ppf(0.975, dof) * np.sqrt(np.diag(cov))
+    for j, row in enumerate(rows):
+        assert float(row["lsq"]) == pytest.approx(r.x[j], abs=1e-6)
+        assert float(row["lsq_width"]) == pytest.approx(2 * half[j], rel=1e-3)
+        inside = abs(r.x[j] - float(row["truth"])) <= half[j]
+        assert row["lsq_truth_inside"] == ("true" if inside else "false")
+        assert float(row["width_ratio"]) == pytest.approx(
+            float(row["sm_width"]) / float(row["lsq_width"]))
+    delta = r.x - np.r_[L, d]
+    d2 = delta @ np.linalg.solve(cov, delta)
+    ls = quick["summary"]["arm_calibration"]["lsq"]
+    assert ls["truth_d2"] == pytest.approx(d2, rel=1e-3)
+    assert ls["truth_in_region"] == bool(d2 <= 6 * stats.f.ppf(0.95, 6, dof))
+
+
+def test_report_has_the_new_sections(quick):
+    text = (quick["out"] / "report.md").read_text()
+    assert "## L1, L2 from the rod centre C2" in text
+    assert "## Calibration of a 3R planar arm" in text
+    c2 = quick["summary"]["c2_vs_xc"]["ratios"]
+    assert f"the area ratio X_C / C2 is {c2['area_ratio']:.3g}" in text
+    arm = quick["summary"]["arm_calibration"]
+    assert "linearized" in text and "contains the true parameters" in text
+    assert f"{arm['prediction']['sm_mean_width']:.3f} mm wide on average" in text
 
 
 # --- the command line ---------------------------------------------------------------------

@@ -7,6 +7,7 @@ import numbers
 from dataclasses import dataclass, field, replace
 
 from ..models.slider_crank import Mechanism
+from .armcal import Arm
 from .scenario import Noise
 
 #: limits of the command-line values (beyond them a run is pointless or far too long)
@@ -40,6 +41,9 @@ class Config:
     claim_seeds: int = 50            # Table 1's claims rechecked for this many seeds
     calibration_e: float = 1.5       # slider offset of the calibration mechanism (mm)
     calibration_theta0_deg: float = 0.5  # its encoder zero offset (degrees)
+    c2_resolution: int = 64          # C2 vs X_C: second pass paved to 1/64 of the hull
+    c2_seeds: int = 20               # ... and the comparison repeated for this many seeds
+    arm: Arm = field(default_factory=Arm)                # the 3R arm calibration study
     jobs: int = 0                    # worker processes for the Monte Carlo study (0: auto)
     quick_preset: bool = False
 
@@ -52,7 +56,8 @@ class Config:
         """A few seconds: fewer angles, runs and guesses, coarser pavings."""
         return cls(n=24, runs=6, eps_table=0.1, eps_point=0.01, eps_mse=0.05,
                    eps_calibration=1.0, band_pieces=90, band_samples=6, grid2=9, grid4=7,
-                   dL_sweep=(0.1, 0.5, 1.0), claim_seeds=10, quick_preset=True)
+                   dL_sweep=(0.1, 0.5, 1.0), claim_seeds=10, c2_resolution=32, c2_seeds=6,
+                   arm=Arm.quick(), quick_preset=True)
 
     def with_options(self, seed=None, n=None, runs=None, noise=None, jobs=None) -> "Config":
         """A copy with command-line overrides (None: keep), validated."""

@@ -10,7 +10,8 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
+from matplotlib.collections import (LineCollection, PatchCollection,  # noqa: E402
+                                    PolyCollection)
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
@@ -184,15 +185,21 @@ def fig4(band: dict, mech, noise):
 
 
 # --- Table 1 and the feasible sets --------------------------------------------------------
+def _boxes(boxes, dims=(0, 1), scale=(1.0, 1.0), **kw):
+    """The (M, n, 2) boxes projected on dims as one PolyCollection of rectangles (built
+    with numpy: much faster to draw than one Rectangle patch per box)."""
+    a, b = dims
+    x0, x1 = boxes[:, a, 0] * scale[0], boxes[:, a, 1] * scale[0]
+    y0, y1 = boxes[:, b, 0] * scale[1], boxes[:, b, 1] * scale[1]
+    verts = np.stack([np.stack([x0, y0], -1), np.stack([x1, y0], -1),
+                      np.stack([x1, y1], -1), np.stack([x0, y1], -1)], axis=1)
+    return PolyCollection(verts, **kw)
+
+
 def _paving(ax, fs, dims=(0, 1), scale=(1.0, 1.0)):
     for boxes, color in ((fs.boundary, BOUNDARY), (fs.inner, INNER)):
-        if boxes.shape[0] == 0:
-            continue
-        a, b = dims
-        rects = [Rectangle((x[a, 0] * scale[0], x[b, 0] * scale[1]),
-                           (x[a, 1] - x[a, 0]) * scale[0], (x[b, 1] - x[b, 0]) * scale[1])
-                 for x in boxes]
-        ax.add_collection(PatchCollection(rects, facecolor=color, edgecolor="none"))
+        if boxes.shape[0]:
+            ax.add_collection(_boxes(boxes, dims, scale, facecolor=color, edgecolor="none"))
 
 
 def _rect(ax, lo, hi, **kw):
@@ -473,3 +480,202 @@ def fig_calibration(cal: dict, theta, noise):
     axes[1].set_title("(b) 4-parameter feasible set, projected on (L1, L2)", fontsize=9.5)
     axes[2].set_title("(c) ... and on (e, θ0)", fontsize=9.5)
     return fig
+
+
+# --- C2 as data ---------------------------------------------------------------------------
+C2_COLORS = {"x_c": ("#1f77b4", "#aec7e8"), "c2": ("#d62728", "#ff9896")}   # inner, boundary
+
+
+def _paving_in(ax, fs, colors, alpha=0.6, dims=(0, 1), scale=(1.0, 1.0)):
+    """A paving in two colours of its own (inner, boundary), translucent for overlays."""
+    for boxes, color in ((fs.boundary, colors[1]), (fs.inner, colors[0])):
+        if boxes.shape[0]:
+            ax.add_collection(_boxes(boxes, dims, scale, facecolor=color, edgecolor="none",
+                                     alpha=alpha))
+
+
+def fig_c2(c2: dict, truth, noise):
+    """(a) the feasible sets of X_C and of C2 overlaid; (b) their widths over the seeds."""
+    fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.0), layout="constrained",
+                             gridspec_kw={"width_ratios": [1.2, 1]})
+    ax = axes[0]
+    rows = {r["data"]: r for r in c2["rows"]}
+    pts = [truth]
+    handles = []
+    for key in ("x_c", "c2"):
+        fs, r = c2["sets"][key], rows[key]
+        _paving_in(ax, fs, C2_COLORS[key], alpha=0.55)
+        if not fs.is_empty:
+            lo = (r["L1_lo"], r["L2_lo"])
+            hi = (r["L1_hi"], r["L2_hi"])
+            _rect(ax, lo, hi, ec=C2_COLORS[key][0], ls="--", lw=1)
+            pts += [lo, hi]
+        handles.append(Patch(color=C2_COLORS[key][0], alpha=0.7,
+                             label=f"{r['label']}, {r['values']} values: area "
+                                   f"{r['outer_area']:.3g} mm² (inner {r['inner_area']:.3g})"))
+    ax.plot(*truth, "k*", ms=13, zorder=5)
+    pts = np.array(pts)
+    lo, hi = pts.min(0), pts.max(0)
+    pad = 0.1 * (hi - lo) + 1e-4
+    ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    ax.set_ylim(lo[1] - pad[1], hi[1] + 4 * pad[1])
+    ax.ticklabel_format(useOffset=False)
+    handles += [Line2D([], [], color="0.3", ls="--", label="hulls (dashed)"),
+                Line2D([], [], marker="*", color="k", ls="", ms=10, label="true lengths L*")]
+    ax.legend(handles=handles, loc="upper left", fontsize=7.5)
+    ax.set_xlabel("L1, crank (mm)")
+    ax.set_ylabel("L2, rod (mm)")
+    ax.set_title(f"(a) one mechanism, noise {noise.short} on every value: the feasible sets\n"
+                 "(dark: inner, proved; light: boundary)")
+    ax = axes[1]
+    seeds = c2["seeds"]
+    r1 = np.array([s["L1_width_ratio"] for s in seeds])
+    r2 = np.array([s["L2_width_ratio"] for s in seeds])
+    ra = np.array([s["area_ratio"] for s in seeds])
+    sc = ax.scatter(r1, r2, c=np.log10(ra), cmap="coolwarm", vmin=-2, vmax=2, s=28,
+                    edgecolor="k", lw=0.4)
+    ax.plot(r1[0], r2[0], "o", ms=12, mfc="none", mec="k", label=f"seed {seeds[0]['seed']} "
+            "(panel a)")
+    cb = fig.colorbar(sc, ax=ax, pad=0.02)
+    cb.set_label("log10 (area X_C / area C2)")
+    ax.axvline(1, color="k", lw=0.8)
+    ax.axhline(1, color="k", lw=0.8)
+    _log_ratio_axes(ax, np.r_[r1, r2])
+    s = c2["seed_summary"]
+    ax.set_xlabel("L1 width ratio, X_C / C2 (> 1: C2 pins L1 down better)")
+    ax.set_ylabel("L2 width ratio, X_C / C2 (> 1: C2 better)")
+    ax.set_title(f"(b) {s['seeds']} seeds: median area ratio X_C / C2 "
+                 f"{s['area_ratio_median']:.2g}\n(widths: L1 {s['L1_width_ratio_median']:.2g}"
+                 f", L2 {s['L2_width_ratio_median']:.2g} times)")
+    ax.legend(loc="lower right", fontsize=7.5)
+    fig.suptitle("L1, L2 from the rod centre C2 (both coordinates, Fig. 4's positions) against "
+                 "the slider position X_C alone", fontsize=11)
+    return fig
+
+
+def _log_ratio_axes(ax, values):
+    """Log axes with ticks 0.1, 0.2, 0.5, 1, 2, 5, ... over the range of ``values``."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v) & (v > 0)]
+    lo, hi = (min(v.min(), 0.8), max(v.max(), 1.25)) if v.size else (0.5, 2.0)
+    ticks = [m * 10.0**e for e in range(-4, 5) for m in (1, 2, 5)]
+    for axis, setter in ((ax.xaxis, ax.set_xscale), (ax.yaxis, ax.set_yscale)):
+        setter("log")
+        axis.set_major_locator(FixedLocator(ticks))
+        axis.set_minor_locator(NullLocator())
+        axis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    ax.set_xlim(lo / 1.3, hi * 1.3)
+    ax.set_ylim(lo / 1.3, hi * 1.3)
+
+
+# --- the 3R arm calibration ---------------------------------------------------------------
+def _ellipse(ax, centre, cov, crit, scale=(1.0, 1.0), **kw):
+    """The boundary of {p : (p - c)' cov^-1 (p - c) <= crit} in two dimensions (the shadow
+    of the joint region on these two parameters: the 2 x 2 block of cov, the same crit)."""
+    t = np.linspace(0, 2 * np.pi, 200)
+    L = np.linalg.cholesky(cov)
+    pts = centre[:, None] + math.sqrt(crit) * L @ np.vstack([np.cos(t), np.sin(t)])
+    ax.plot(pts[0] * scale[0], pts[1] * scale[1], **kw)
+
+
+def _draw_arm(ax, q, p, **kw):
+    a = np.cumsum(q) + np.cumsum(p[3:])
+    xs = np.r_[0, np.cumsum(p[:3] * np.cos(a))]
+    ys = np.r_[0, np.cumsum(p[:3] * np.sin(a))]
+    ax.plot(xs, ys, "-o", ms=3, **kw)
+    return xs[-1], ys[-1]
+
+
+def fig_arm(res: dict):
+    fig, axes = plt.subplots(2, 2, figsize=(12.0, 9.6), layout="constrained")
+    sim, fs, fit, arm = res["sim"], res["feasible"], res["lsq"], res["arm"]
+    truth = sim["truth"]
+    ax = axes[0, 0]
+    colors = plt.cm.viridis(np.linspace(0, 0.85, sim["q_new"].shape[0]))
+    for k, (q, c) in enumerate(zip(sim["q_new"], colors)):
+        x, y = _draw_arm(ax, q, truth, color=c, lw=1.6)
+        ax.annotate(str(k), (x, y), textcoords="offset points", xytext=(4, 4), color=c,
+                    fontsize=8)
+    ax.plot(*sim["y"].T, ".", color="0.35", ms=4, label=f"{arm.poses} measured positions "
+            f"(tracker ±{arm.tracker:g} mm)")
+    ax.plot(0, 0, "ks", ms=8)
+    reach = sum(arm.lengths)
+    ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", ec="0.5"))
+    ax.set_aspect("equal")
+    ax.set_xlim(-reach * 1.05, reach * 1.05)
+    ax.set_ylim(-reach * 1.05, reach * 1.3)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.legend(handles=[Line2D([], [], color=colors[0], marker="o", ms=3,
+                              label=f"the arm at the {sim['q_new'].shape[0]} new poses "
+                                    "(numbered)")] + ax.get_legend_handles_labels()[0],
+              loc="upper left", fontsize=7.5)
+    ax.set_title(f"(a) 3R arm {'/'.join(f'{v:g}' for v in arm.lengths)} mm: calibration "
+                 "poses and new poses", fontsize=9.5)
+    deg = 180 / math.pi
+    for ax, dims, scale, labels in ((axes[0, 1], (0, 1), (1.0, 1.0), ("L1 (mm)", "L2 (mm)")),
+                                    (axes[1, 0], (3, 4), (deg, deg), ("d1 (°)", "d2 (°)"))):
+        a, b = dims
+        _paving(ax, fs, dims, scale)
+        idx = np.array(dims)
+        _ellipse(ax, fit["x"][idx], fit["cov"][np.ix_(idx, idx)], fit["crit"], scale,
+                 color="#1f77b4", lw=1.4)
+        _rect(ax, (fit["lo"][a] * scale[0], fit["lo"][b] * scale[1]),
+              (fit["hi"][a] * scale[0], fit["hi"][b] * scale[1]), ec="#1f77b4", ls="--", lw=1)
+        ax.plot(fit["x"][a] * scale[0], fit["x"][b] * scale[1], "o", color="#1f77b4", ms=4)
+        ax.plot(truth[a] * scale[0], truth[b] * scale[1], "k*", ms=12)
+        h = fs.hull()
+        if h[fs.params[a]] is not None:
+            xa, xb = h[fs.params[a]], h[fs.params[b]]
+            w = (xa[1] - xa[0]) * scale[0], (xb[1] - xb[0]) * scale[1]
+            ax.set_xlim(xa[0] * scale[0] - 0.15 * w[0], xa[1] * scale[0] + 0.15 * w[0])
+            ax.set_ylim(xb[0] * scale[1] - 0.15 * w[1], xb[1] * scale[1] + 0.55 * w[1])
+        ax.ticklabel_format(useOffset=False)
+        ax.set_xlabel(labels[0])
+        ax.set_ylabel(labels[1])
+        ax.legend(handles=[Patch(color=BOUNDARY, label=f"feasible set, projected "
+                                                       f"({fs.n_boxes} boxes)"),
+                           Patch(color=INNER, label="inner boxes"),
+                           Line2D([], [], color="#1f77b4", lw=1.4,
+                                  label="OLS 95 % region (linearized), its shadow"),
+                           Line2D([], [], color="#1f77b4", ls="--",
+                                  label="OLS 95 % intervals"),
+                           Line2D([], [], marker="*", color="k", ls="", label="truth")],
+                  loc="upper left", fontsize=7, ncol=2)
+    axes[0, 1].set_title("(b) 6-parameter feasible set projected on (L1, L2)", fontsize=9.5)
+    axes[1, 0].set_title("(c) ... and on the zero offsets (d1, d2)", fontsize=9.5)
+    ax = axes[1, 1]
+    rows = res["prediction"]
+    xs = np.arange(len(rows) // 2)
+    for j, (out, off) in enumerate((("x", -0.18), ("y", 0.18))):
+        sel = [r for r in rows if r["output"] == out]
+        t = np.array([r["truth"] for r in sel])
+        if "sm_lo" in sel[0]:
+            lo, hi = np.array([r["sm_lo"] for r in sel]) - t, np.array([r["sm_hi"] for r in sel]) - t
+            ax.vlines(xs + off, lo, hi, color=INNER, lw=5, alpha=0.8,
+                      label="guaranteed band (outer) − truth" if j == 0 else None)
+        lo, hi = np.array([r["lsq_lo"] for r in sel]) - t, np.array([r["lsq_hi"] for r in sel]) - t
+        ax.vlines(xs + off, lo, hi, color="#1f77b4", lw=2,
+                  label="OLS 95 % interval − truth" if j == 0 else None)
+        for x in xs:
+            ax.annotate(out, (x + off, 0), textcoords="offset points", xytext=(-3, -14),
+                        fontsize=6.5, color="0.3")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xticks(xs)
+    ax.set_xlabel("new pose (x left, y right)")
+    ax.set_ylabel("position − true position (mm)")
+    p = summary_prediction(rows)
+    ax.set_title(f"(d) prediction at new poses: mean width {p[0]:.3f} mm guaranteed,\n"
+                 f"{p[1]:.3f} mm OLS 95 % (before calibration: {p[2]:.1f} mm)", fontsize=9.5)
+    ax.legend(loc="upper right", fontsize=7.5)
+    fig.suptitle(f"3R arm calibration: lengths and joint zero offsets from {arm.poses} tracked "
+                 f"positions; guaranteed set (yellow/green) against OLS (blue)", fontsize=11)
+    return fig
+
+
+def summary_prediction(rows):
+    """Mean widths of the guaranteed band, the OLS interval and the a-priori band."""
+    return (float(np.mean([r.get("sm_width", np.nan) for r in rows])),
+            float(np.mean([r["lsq_width"] for r in rows])),
+            float(np.mean([r["prior_width"] for r in rows])))

@@ -147,3 +147,35 @@ def contains(res, point) -> bool:
         return False
     p = np.asarray(point, dtype=float)
     return bool(np.any(np.all((outer[:, :, 0] <= p) & (p <= outer[:, :, 1]), axis=1)))
+
+
+def progressive_set(model: Model, data: Data, box: dict, eps, passes=(),
+                    max_boxes: int = 200_000, callback=None):
+    """A feasible set paved in passes: first over ``box`` to ``eps``, then, for each k of
+    ``passes``, over the hull of the previous pass to (hull width) / k per parameter.
+
+    Every pass is guaranteed: the hull H_i of an outer approximation contains the feasible
+    set S, so S = {p in H_i : f(t_k, p) in F_k for all k}, and the outer approximation of
+    the next pass, paved over H_i, covers S again (and its inner boxes are in S). The passes
+    only put the resolution where the set is: a set 1/1000 of the a-priori box wide is
+    resolved to 1/k of its own size without paving the whole box that finely. Returns
+    (FeasibleSet of the last pass, [per pass: eps, boxes, processed, seconds]); it stops
+    early when a set is empty or a budget is exhausted.
+    """
+    fs = feasible_set(model, data, box=box, eps=eps, max_boxes=max_boxes, callback=callback)
+    log = [_pass_info(fs)]
+    for k in passes:
+        if fs.is_empty or fs.status != "complete":
+            break
+        hull = fs.hull()
+        widths = {p: (b - a) / k if b > a else fs.eps[p] for p, (a, b) in hull.items()}
+        fs = feasible_set(model, data, box=hull, eps=widths, max_boxes=max_boxes,
+                          callback=callback)
+        log.append(_pass_info(fs))
+    return fs, log
+
+
+def _pass_info(fs) -> dict:
+    return {"eps": dict(fs.eps), "boxes": fs.n_boxes, "inner_boxes": int(fs.inner.shape[0]),
+            "processed": int(fs.meta.get("boxes_processed", 0)), "seconds": fs.time,
+            "status": fs.status}

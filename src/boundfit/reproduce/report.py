@@ -47,6 +47,133 @@ def claims_verdict(summary: dict) -> list[str]:
     return lines
 
 
+def c2_section(out: Path, s: dict, cfg) -> list[str]:
+    """## C2 as data: the lines of the report, from summary["c2_vs_xc"]."""
+    c = s["c2_vs_xc"]
+    x, y = c["rows"]
+    rt, ss = c["ratios"], c["seeds"]
+    e_lo, e_hi = s["config"]["noise_bounds"]
+    L = ["## L1, L2 from the rod centre C2 (both coordinates of Fig. 4's positions)\n",
+         "![C2 against X_C](fig_c2_vs_xc.png)\n"]
+    L.append(f"Fig. 4 follows the rod centre C2; here its positions are the data. The "
+             f"mechanism of the point estimates (L1* = {s['truth']['L1']:.4f}, L2* = "
+             f"{s['truth']['L2']:.4f} mm) is measured at the same N = {s['config']['n']} "
+             f"angles, x_C2 and y_C2 each with the error model of X_C ({cfg.noise.short}, "
+             f"bounds [{e_lo:.3g}, {e_hi:.3g}] mm; independent draws): {y['values']} values against X_C's {x['values']}. Both feasible sets "
+             f"are paved over the a-priori box, then over their own hull to 1/"
+             f"{cfg.c2_resolution} of it, so they are resolved alike and their areas compare "
+             "(for two parameters the outer volume is an area).\n")
+    if y["outer_area"] > 0 and x["outer_area"] > 0:
+        better = "C2" if rt["area_ratio"] > 1 else "X_C"
+        L.append(f"Area: C2's set {y['outer_area']:.3g} mm² (inner {y['inner_area']:.3g}), "
+                 f"X_C's {x['outer_area']:.3g} mm² (inner {x['inner_area']:.3g}): here "
+                 f"**{better}** pins the lengths down better, the area ratio X_C / C2 is "
+                 f"{rt['area_ratio']:.3g}. Hull widths: L1 {y['L1_width']:.4f} mm from C2 "
+                 f"against {x['L1_width']:.4f} mm from X_C (ratio {rt['L1_width_ratio']:.3g}),"
+                 f" L2 {y['L2_width']:.4f} against {x['L2_width']:.4f} mm (ratio "
+                 f"{rt['L2_width_ratio']:.3g}). Both sets "
+                 + ("contain the true lengths." if c["truth_inside"] else
+                    "do **not** both contain the true lengths (the noise left its bounds).")
+                 + "\n")
+    else:
+        L.append("One of the sets is empty (the noise left its bounds), so there is no area "
+                 "to compare for this seed.\n")
+    L.append(_read(out, "c2_vs_xc.md"))
+    r1, r2 = ss["L1_width_ratio_median"], ss["L2_width_ratio_median"]
+    L.append(f"One data set is one draw: a bounded-error set is as small as the few errors "
+             f"nearest their bounds make it, so the comparison is repeated for "
+             f"{ss['seeds']} seeds ({ss['first_seed']}-{ss['last_seed']}: new lengths and new "
+             f"errors). The area ratio X_C / C2 has median {ss['area_ratio_median']:.3g} "
+             f"(from {ss['area_ratio_min']:.3g} to {ss['area_ratio_max']:.3g}); C2 gives the "
+             f"smaller area in {100 * ss['area_ratio_c2_better_share']:.0f} % of the seeds, "
+             f"the narrower L1 in {100 * ss['L1_width_ratio_c2_better_share']:.0f} % (median "
+             f"ratio {r1:.3g}) and the narrower L2 in "
+             f"{100 * ss['L2_width_ratio_c2_better_share']:.0f} % (median {r2:.3g}); every "
+             + ("set contains its true lengths." if ss["truth_inside_all"] else
+                "set does not contain its true lengths (the noise bounds are not guaranteed).")
+             + "\n")
+    L.append("The sensitivities explain it: y_C2 = (L1/2) sin θ involves L1 alone and bounds "
+             "it whatever L2 is, while x_C2 = L1 cos θ + ½√(L2² − (L1 sin θ)²) has half of "
+             "X_C's sensitivity to L2 (∂x_C2/∂L2 = ½ ∂X_C/∂L2) under the same error bound"
+             + ("; so C2 gains more on L1 than on L2" if r1 > r2 else
+                "; here L2 gains as much as L1 nevertheless")
+             + (", and X_C stays the better measurement of L2." if r2 < 1 else ".") + "\n")
+    return L
+
+
+def arm_section(out: Path, s: dict) -> list[str]:
+    """## The 3R arm: the lines of the report, from summary["arm_calibration"]."""
+    a = s["arm_calibration"]
+    st, ls, pr = a["setup"], a["lsq"], a["prediction"]
+    deg = 180 / math.pi
+    L = ["## Calibration of a 3R planar arm: link lengths and joint zero offsets\n",
+         "![3R arm](fig_arm_calibration.png)\n",
+         "| quantity | value |\n|---|---|",
+         f"| links L1, L2, L3 (nominal) | {' / '.join(f'{v:g}' for v in st['lengths_mm'])} mm "
+         f"(reach {sum(st['lengths_mm']):g} mm) |",
+         f"| length tolerance | ±{st['dL_mm']:g} mm (ISO 2768-m, 120-400 mm) |",
+         f"| joint zero offsets d1, d2, d3 | unknown, within ±{st['offset_bound_deg']:g}° |",
+         f"| tracker error bound | ±{st['tracker_bound_mm']:g} mm per coordinate (x, y); errors "
+         "drawn uniformly within it |",
+         f"| poses | {st['poses']} random poses (q1 within ±{st['q1_limit_deg']:g}°, q2, q3 "
+         f"within ±{st['q_limit_deg']:g}°); {st['new_poses']} new poses for the prediction |",
+         "| true arm | " + ", ".join(
+             f"{p} = {v:.4f} mm" if p[0] == "L" else f"{p} = {v * deg:.4f}°"
+             for p, v in a["truth"].items()) + " (drawn uniformly in the a-priori box) |\n"]
+    w = a["widths"]
+    ratios = list(a["width_ratio"].values())
+    passes = ", ".join(f"1/{k}" for k in [st["first_fraction"]] + st["passes"])
+    L.append(f"The model is `planar_arm(3, offsets=True)`: a_i = (q1 + .. + qi) + (d1 + .. + "
+             "di), x = Σ L_i cos a_i, y = Σ L_i sin a_i. The guaranteed feasible set of the six "
+             f"parameters is paved from the a-priori box (the tolerances) in "
+             f"{len(st['passes']) + 1} passes, each over the hull of the one before, to "
+             f"{passes} of the box's widths ({a['boxes']} boxes, {a['inner_boxes']} of them "
+             f"proved inner, {a['seconds']:.1f} s, {a['status']}); it "
+             + ("**contains the true parameters**, as it must." if a["truth_inside"] else
+                "does **not** contain the true parameters.")
+             + f" Its hull is {w['L1']:.4f} / {w['L2']:.4f} / {w['L3']:.4f} mm wide for the "
+             f"lengths and {w['d1'] * deg:.4f} / {w['d2'] * deg:.4f} / {w['d3'] * deg:.4f}° for "
+             f"the offsets, against the tolerances' {2 * st['dL_mm']:g} mm and "
+             f"{2 * st['offset_bound_deg']:g}°. Those widths are upper bounds set partly by the "
+             "resolution: the last pass leaves boxes up to 1/"
+             f"{st['passes'][-1] if st['passes'] else st['first_fraction']} of the previous "
+             "pass's hull wide.\n")
+    L.append(f"Ordinary least squares (`scipy.optimize.least_squares`, Levenberg-Marquardt from "
+             f"the nominal values, exact Jacobian) gives s = {ls['s']:.4f} mm (errors uniform "
+             f"in ±E have σ = E/√3 = {st['tracker_bound_mm'] / math.sqrt(3):.4f} mm). Its 95 % "
+             "confidence region is the **linearized** one from the Jacobian J at the estimate "
+             "(cov = s²(JᵀJ)⁻¹; per parameter ± t s_j, jointly the ellipsoid "
+             f"Δᵀcov⁻¹Δ ≤ 6 F(0.95; 6, {ls['dof']})): the truth lies "
+             + ("inside" if ls["truth_in_region"] else "**outside**")
+             + f" the joint region (Δᵀcov⁻¹Δ = {ls['truth_d2']:.2f} against {ls['crit']:.2f}) "
+             f"and inside {ls['truth_in_intervals']} of the 6 per-parameter intervals. The "
+             f"guaranteed intervals are {min(ratios):.2g} to {max(ratios):.2g} times as wide as "
+             "OLS's. The two answer different questions: the OLS region covers the truth in 95 % "
+             "of repeated experiments if the errors are independent, zero-mean and of one "
+             "variance and the model is linear near the estimate; the feasible set covers it in "
+             "every experiment whose errors stay within ±E, whatever their distribution, bias "
+             "or correlation.\n")
+    L.append(_read(out, "arm_calibration.md"))
+    sm_vs = pr["sm_mean_width"] / pr["lsq_mean_width"]
+    L.append(f"**Prediction at {st['new_poses']} new poses** (`FeasibleSet.predict`: the hull "
+             "of the end-effector position over every box of the outer approximation, so "
+             "it holds the position of every arm consistent with the data): the guaranteed "
+             f"band holds the true position in {pr['sm_truth_inside']} of {pr['values']} "
+             f"coordinates, {pr['sm_mean_width']:.3f} mm wide on average (at most "
+             f"{pr['sm_max_width']:.3f} mm); the OLS 95 % interval (delta method, "
+             f"f(q; p̂) ± t√(gᵀ cov g)) holds it in {pr['lsq_truth_inside']} of {pr['values']}, "
+             f"{pr['lsq_mean_width']:.3f} mm wide, {sm_vs:.2g} times narrower. Before "
+             f"calibration (the a-priori box) the end effector was known within "
+             f"{pr['prior_mean_width']:.1f} mm: the calibration narrows the guaranteed band "
+             f"{pr['prior_mean_width'] / pr['sm_mean_width']:.0f} times. "
+             + ("No box was proved inner at this resolution, so the inner band is empty."
+                if pr["inner_values"] == 0 else
+                f"{pr['inner_values']} coordinates also have an inner band (positions some "
+                "consistent arm provably reaches).") + "\n")
+    L.append(_read(out, "arm_prediction.md"))
+    return L
+
+
 def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
     s = summary
     c = s["config"]
@@ -229,6 +356,7 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
       "interval is not an uncertainty interval for either length.\n")
     w(_read(out, "table1_sensitivity.md"))
 
+    L.extend(c2_section(out, s, cfg))
     w("## Calibration: slider offset e and encoder zero offset θ0\n")
     w("![calibration](fig_calibration.png)\n")
     rows = {r["parameter"]: r for r in cal["rows"]}
@@ -247,6 +375,7 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
       + (" and misses the true e." if not rows["e"]["ilsq_truth_inside"] else ".") + "\n")
     w(_read(out, "calibration.md"))
 
+    L.extend(arm_section(out, s))
     w("## The initial-guess study\n")
     w("![initial guess](fig_initial_guess.png)\n")
     ig2, ig4 = s["initial_guess"]

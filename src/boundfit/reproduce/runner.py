@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import __version__
 from ..files import OutputSet
+from . import armcal as A
 from . import figures as F
 from . import studies as S
 from .config import Config
@@ -24,7 +25,14 @@ TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper
                   "nominal_inside", "nominal_margin", "width_below_2dL", "width_excess"]
 MSE_COLUMNS = ["noise", "estimator", "parameter", "runs", "valid", "bias", "mse", "mse_se", "rmse",
                "std", "coverage", "coverage_se", "mean_width", "empty_sets", "runs_within_bounds", "label"]
-STEPS = 7
+C2_COLUMNS = ["data", "label", "values", "outer_area", "inner_area", "boundary_area",
+              "L1_lo", "L1_hi", "L1_width", "L2_lo", "L2_hi", "L2_width", "outer_area_over_xc",
+              "L1_width_over_xc", "L2_width_over_xc", "truth_inside", "boxes", "status"]
+ARM_PREDICTION_COLUMNS = ["pose", "q1_deg", "q2_deg", "q3_deg", "output", "truth", "prior_lo",
+                          "prior_hi", "prior_width", "sm_lo", "sm_hi", "sm_width", "sm_inner_lo",
+                          "sm_inner_hi", "sm_truth_inside", "lsq", "lsq_lo", "lsq_hi",
+                          "lsq_width", "lsq_truth_inside"]
+STEPS = 9
 
 
 def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True,
@@ -93,12 +101,15 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
         files["table1_seeds.csv"] = f"Table 1's claims over {cfg.claim_seeds} seeds"
         write_csv(out / "point_estimates.csv", point["rows"])
         files["point_estimates.csv"] = "estimates from the point data of one mechanism"
-        d, pd = t1["data"], point["data"]
+        d, pd, cd = t1["data"], point["data"], S.c2_data(sc)
         write_csv(out / "data.csv", [
             {"k": k, "theta": sc.theta[k], "xc_lo": d["x_lo"][k], "xc_hi": d["x_hi"][k],
              "r": d["r"][k], "lower_data": d["lo"][k], "upper_data": d["hi"][k],
-             "y_point": pd["y"][k], "e_point": pd["e"][k]} for k in range(sc.n)])
-        files["data.csv"] = "the simulated data (Table 1's lower/upper data, the point data)"
+             "y_point": pd["y"][k], "e_point": pd["e"][k], "x_C2_point": cd["x"][k],
+             "y_C2_point": cd["y"][k], "e_x_C2": cd["e_x"][k], "e_y_C2": cd["e_y"][k]}
+            for k in range(sc.n)])
+        files["data.csv"] = ("the simulated data (Table 1's lower/upper data, the point data "
+                             "of X_C and of C2)")
         for fs, name in ((t1["feasible"], "feasible_interval_data.npz"),
                          (point["feasible"], "feasible_point_data.npz")):
             fs.save(out / name)              # atomic
@@ -109,12 +120,34 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
         save(F.fig_sensitivity(sens, mech), "fig_table1_sensitivity.png",
              "Table 1's claims across tolerances")
 
+    with P.step("C2 as data: L1, L2 from both coordinates of the rod centre"):
+        c2 = S.c2_compare(cfg, sc, point)
+        write_csv(out / "c2_vs_xc.csv", c2["rows"], C2_COLUMNS)
+        files["c2_vs_xc.csv"] = "feasible sets from C2 (x, y) and from X_C: areas, hull widths"
+        write_csv(out / "c2_seeds.csv", c2["seeds"])
+        files["c2_seeds.csv"] = f"the C2 / X_C comparison for {cfg.c2_seeds} seeds"
+        save(F.fig_c2(c2, sc.truth, sc.noise), "fig_c2_vs_xc.png",
+             "the feasible sets from C2 and from X_C overlaid, and their ratios over seeds")
+
     with P.step("calibration: slider offset e and encoder zero θ0 (4 parameters)"):
         cal = S.calibration(cfg, sc, callback=paving_progress("4-d paving"))
         write_csv(out / "calibration.csv", cal["rows"])
         files["calibration.csv"] = "the 4-parameter calibration"
         save(F.fig_calibration(cal, sc.theta, sc.noise), "fig_calibration.png",
              "calibration: 2-parameter misfit, 4-parameter feasible set")
+
+    with P.step("3R arm calibration: lengths and joint zero offsets (6 parameters)"):
+        arm = A.calibrate(cfg.arm, sc.rng("arm"), callback=paving_progress("6-d paving"))
+        write_csv(out / "arm_calibration.csv", arm["rows"])
+        files["arm_calibration.csv"] = "the 3R arm: feasible-set hull and OLS per parameter"
+        write_csv(out / "arm_prediction.csv", arm["prediction"], ARM_PREDICTION_COLUMNS)
+        files["arm_prediction.csv"] = "the 3R arm: guaranteed and OLS predictions at new poses"
+        write_csv(out / "arm_data.csv", arm_data_rows(arm["sim"]))
+        files["arm_data.csv"] = "the 3R arm's simulated poses, measurements and errors"
+        arm["feasible"].save(out / "feasible_arm.npz")
+        files["feasible_arm.npz"] = "paving of the 3R arm's parameters (FeasibleSet.load)"
+        save(F.fig_arm(arm), "fig_arm_calibration.png",
+             "the 3R arm: poses, feasible set against OLS, predictions at new poses")
 
     with P.step("initial-guess study (Levenberg-Marquardt from a grid of guesses)"):
         ig = S.initial_guess(cfg, sc, point, cal,
@@ -138,7 +171,15 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
     with P.step("tables in Markdown, summary.json, report.md"):
         summary = build_summary(cfg, final, sc, band, t1, sens, point, cal, ig, mse, P, files)
         summary["table1_seeds"] = seeds
+        summary["c2_vs_xc"] = c2_summary(c2)
+        summary["arm_calibration"] = A.summary(arm)
         write_markdown_tables(out, t1, sens, point, cal, ig, mse, files)
+        atomic_write(out / "c2_vs_xc.md", c2_markdown(c2))
+        files["c2_vs_xc.md"] = "the C2 / X_C comparison, Markdown"
+        atomic_write(out / "arm_calibration.md", arm_markdown(arm))
+        files["arm_calibration.md"] = "the 3R arm's parameters, Markdown"
+        atomic_write(out / "arm_prediction.md", arm_prediction_markdown(arm))
+        files["arm_prediction.md"] = "the 3R arm's predictions at new poses, Markdown"
         atomic_write(out / "table1_seeds.md", seeds_markdown(seeds))
         files["table1_seeds.md"] = f"Table 1's claims over {cfg.claim_seeds} seeds, Markdown"
         summary["seconds"] = time.perf_counter() - start
@@ -173,7 +214,8 @@ def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -
                    "noise_bounds": list(sc.noise.bounds), "eps_table": cfg.eps_table,
                    "eps_point": cfg.eps_point, "eps_mse": cfg.eps_mse,
                    "eps_calibration": cfg.eps_calibration, "grid2": cfg.grid2,
-                   "grid4": cfg.grid4, "jobs": mse["jobs"]},
+                   "grid4": cfg.grid4, "jobs": mse["jobs"], "c2_resolution": cfg.c2_resolution,
+                   "c2_seeds": cfg.c2_seeds},
         "truth": {"L1": float(sc.truth[0]), "L2": float(sc.truth[1])},
         "fig4": {k: band[k] for k in ("inside_boxes", "inside_point", "guaranteed",
                                        "width_x_natural", "width_x_combined", "width_x_sampled",
@@ -200,6 +242,17 @@ def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -
         "initial_guess": ig["summary"],
         "mse": mse["rows"],
     }
+
+
+def arm_data_rows(sim: dict) -> list[dict]:
+    q, y, e = sim["q"], sim["y"], sim["e"]
+    return [{"k": k, "q1": q[k, 0], "q2": q[k, 1], "q3": q[k, 2], "x_measured": y[k, 0],
+             "y_measured": y[k, 1], "e_x": e[k, 0], "e_y": e[k, 1]} for k in range(q.shape[0])]
+
+
+def c2_summary(c2: dict) -> dict:
+    return {"rows": c2["rows"], "ratios": c2["ratios"], "seeds": c2["seed_summary"],
+            "truth_inside": all(r["truth_inside"] for r in c2["rows"])}
 
 
 def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
@@ -318,3 +371,69 @@ def mse_markdown(mse) -> str:
             ("rmse", "RMSE (mm)"), ("cov", "coverage ± s.e.", str), ("mean_width", "mean width (mm)"),
             ("valid", "estimates", str)]
     return md_table(rows, cols)
+
+
+def _g(v, d=3):
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}g}"
+
+
+def c2_markdown(c2) -> str:
+    rows = [dict(r, l1=f"[{r['L1_lo']:.4f}, {r['L1_hi']:.4f}]",
+                 l2=f"[{r['L2_lo']:.4f}, {r['L2_hi']:.4f}]") for r in c2["rows"]]
+    cols = [("label", "data", str), ("values", "values", str),
+            ("outer_area", "outer area (mm²)", _g), ("inner_area", "inner area (mm²)", _g),
+            ("l1", "L1 hull (mm)", str), ("L1_width", "L1 width (mm)", _g),
+            ("l2", "L2 hull (mm)", str), ("L2_width", "L2 width (mm)", _g),
+            ("outer_area_over_xc", "area / X_C's", _g), ("truth_inside", "truth inside?")]
+    s = c2["seed_summary"]
+    seeds = []
+    for key, what in (("area_ratio", "outer area"), ("L1_width_ratio", "L1 hull width"),
+                      ("L2_width_ratio", "L2 hull width")):
+        seeds.append({"what": what, "median": s[f"{key}_median"], "min": s[f"{key}_min"],
+                      "max": s[f"{key}_max"],
+                      "share": f"{100 * s[f'{key}_c2_better_share']:.0f} %"})
+    scols = [("what", "X_C's / C2's", str), ("median", "median", _g), ("min", "min", _g),
+             ("max", "max", _g), ("share", "seeds where C2 is smaller", str)]
+    return (md_table(rows, cols) + f"\nOver seeds {s['first_seed']}-{s['last_seed']} "
+            f"({s['seeds']} mechanisms and data sets):\n\n" + md_table(seeds, scols))
+
+
+def _arm_unit(r):
+    """(scale, unit) for a parameter row: lengths in mm, offsets shown in degrees."""
+    return (1.0, "mm") if r["unit"] == "mm" else (180 / math.pi, "°")
+
+
+def arm_markdown(arm) -> str:
+    rows = []
+    for r in arm["rows"]:
+        k, u = _arm_unit(r)
+        d = 3 if u == "mm" else 4
+        rows.append({"p": f"{r['parameter']} ({u})", "truth": f"{r['truth'] * k:.{d + 1}f}",
+                     "prior": f"[{r['prior_lo'] * k:.{d - 2}f}, {r['prior_hi'] * k:.{d - 2}f}]",
+                     "sm": f"[{r['sm_lo'] * k:.{d + 1}f}, {r['sm_hi'] * k:.{d + 1}f}]",
+                     "smw": f"{r['sm_width'] * k:.{d + 1}f}", "sm_in": r["sm_truth_inside"],
+                     "lsq": f"{r['lsq'] * k:.{d + 1}f}",
+                     "ci": f"[{r['lsq_lo'] * k:.{d + 1}f}, {r['lsq_hi'] * k:.{d + 1}f}]",
+                     "ciw": f"{r['lsq_width'] * k:.{d + 1}f}", "ci_in": r["lsq_truth_inside"],
+                     "ratio": f"{r['width_ratio']:.2f}"})
+    cols = [("p", "parameter", str), ("truth", "truth", str), ("prior", "a-priori box", str),
+            ("sm", "feasible-set hull", str), ("smw", "width", str),
+            ("sm_in", "truth inside?"), ("lsq", "OLS", str),
+            ("ci", "OLS 95 % interval (linearized)", str), ("ciw", "width", str),
+            ("ci_in", "truth inside?"), ("ratio", "width set / OLS", str)]
+    return md_table(rows, cols)
+
+
+def arm_prediction_markdown(arm) -> str:
+    rows = []
+    for r in arm["prediction"]:
+        rows.append(dict(r, q=f"({r['q1_deg']:.0f}, {r['q2_deg']:.0f}, {r['q3_deg']:.0f})",
+                         sm=(f"[{r['sm_lo']:.3f}, {r['sm_hi']:.3f}]" if "sm_lo" in r
+                             else "empty set"),
+                         ci=f"[{r['lsq_lo']:.3f}, {r['lsq_hi']:.3f}]"))
+    cols = [("pose", "pose", str), ("q", "q1, q2, q3 (°)", str), ("output", "", str),
+            ("truth", "true (mm)"), ("sm", "guaranteed band (mm)", str),
+            ("sm_width", "width"), ("sm_truth_inside", "truth inside?"),
+            ("ci", "OLS 95 % interval (mm)", str), ("lsq_width", "width"),
+            ("lsq_truth_inside", "truth inside?"), ("prior_width", "a-priori width")]
+    return md_table(rows, cols, digits=3)

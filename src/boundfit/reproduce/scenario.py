@@ -21,7 +21,8 @@ import numpy as np
 from .. import interval as iv
 from ..models.slider_crank import Mechanism, slider_position
 
-STREAMS = ("truth", "table1", "point", "fig4", "mse", "initial_guess", "calibration")
+STREAMS = ("truth", "table1", "point", "fig4", "mse", "initial_guess", "calibration", "c2",
+           "arm")          # new names go at the end: the others keep their draws
 
 
 @dataclass(frozen=True)

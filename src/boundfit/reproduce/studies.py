@@ -12,11 +12,12 @@ from dataclasses import replace
 import numpy as np
 
 from .. import interval as iv
+from ..estimate import Data
 from ..models.slider_crank import (Mechanism, rod_centre, slider_position,
                                    slider_position_offset)
 from .config import Config
 from .methods import (METHODS, confidence_interval, contains, fit, hull_arrays, interval_fit,
-                      measurement_bounds, set_membership)
+                      measurement_bounds, progressive_set, set_membership)
 from .scenario import STREAMS, Noise, Scenario
 
 PARAMS = ("L1", "L2")
@@ -406,6 +407,104 @@ def calibration(cfg: Config, sc: Scenario, callback=None) -> dict:
     return {"truth": truth4, "y": y, "targets": (t_lo, t_hi), "feasible2": fs2, "ols2": ols2,
             "resid2": resid2, "feasible4": fs4, "ols4": ols4, "ilsq4": il4, "rows": rows,
             "box4": box4, "truth_in_set": contains(fs4, truth4)}
+
+
+# --- C2 as data: both coordinates of the rod centre against X_C ------------------------
+C2_SOURCES = {"x_c": "X_C: slider position", "c2": "C2: rod centre (x_C2, y_C2)"}
+
+
+def c2_data(sc: Scenario) -> dict[str, np.ndarray]:
+    """The rod centre of the manufactured mechanism (lengths ``truth``) measured at the
+    angles theta_k, both coordinates with the noise of X_C, drawn independently:
+    x_k = x_C2(theta_k; L*) + e_k, y_k = y_C2(theta_k; L*) + e'_k, with
+
+        x_C2 = L1 cos theta + sqrt(L2^2 - (L1 sin theta)^2) / 2,   y_C2 = (L1 / 2) sin theta.
+    """
+    e = sc.noise.sample(sc.rng("c2"), (2, sc.n))
+    fx, fy = rod_centre(sc.theta, *sc.truth)
+    return {"x": fx + e[0], "y": fy + e[1], "e_x": e[0], "e_y": e[1]}
+
+
+def c2_sets(cfg: Config, sc: Scenario, y_xc: np.ndarray) -> dict:
+    """The feasible sets of (L1, L2) from the point data y_xc of X_C and from C2's two
+    coordinates (:func:`c2_data`), each paved over the a-priori box to eps_point and then
+    over its own hull to 1/c2_resolution of it (:func:`progressive_set`), so that both are
+    resolved alike and their areas compare."""
+    e = sc.noise.bounds
+    d = c2_data(sc)
+    data = {"x_c": Data({"theta": sc.theta}, y=y_xc, error=e),
+            "c2": Data({"theta": sc.theta}, y={"x_C2": d["x"], "y_C2": d["y"]}, error=e)}
+    models = {"x_c": slider_position, "c2": rod_centre}
+    sets = {k: progressive_set(models[k], data[k], sc.mechanism.search_box(), cfg.eps_point,
+                               (cfg.c2_resolution,))[0] for k in models}
+    return {"sets": sets, "data": d, "values": {"x_c": sc.n, "c2": 2 * sc.n}}
+
+
+def c2_row(key: str, fs, values: int, truth: np.ndarray) -> dict:
+    """One data source: areas (the volumes of a 2-parameter paving) and hull widths."""
+    v = fs.volume()
+    lo, hi, _ = hull_arrays(fs, 2)
+    row = {"data": key, "label": C2_SOURCES[key], "values": values, "outer_area": v["outer"],
+           "inner_area": v["inner"], "boundary_area": v["boundary"],
+           "boxes": fs.n_boxes, "status": fs.status, "truth_inside": contains(fs, truth)}
+    for j, p in enumerate(PARAMS):
+        row |= {f"{p}_lo": lo[j], f"{p}_hi": hi[j], f"{p}_width": hi[j] - lo[j]}
+    return row
+
+
+def _ratio(a: float, b: float) -> float:
+    """a / b; inf for b = 0 < a, NaN for 0 / 0 or NaN (an empty set has no width)."""
+    if math.isnan(a) or math.isnan(b) or (a == 0 and b == 0):
+        return math.nan
+    return a / b if b else math.inf
+
+
+def c2_ratios(rows: list[dict]) -> dict:
+    """X_C's area and widths over C2's: > 1 where C2 pins the lengths down better."""
+    a, b = rows
+    out = {"area_ratio": _ratio(a["outer_area"], b["outer_area"])}
+    for p in PARAMS:
+        out[f"{p}_width_ratio"] = _ratio(a[f"{p}_width"], b[f"{p}_width"])
+    return out
+
+
+def c2_compare(cfg: Config, sc: Scenario, point: dict) -> dict:
+    """Fig. 4's C2 positions as data, against X_C alone: the seed's sets (the X_C data are
+    those of the point estimates) and, for c2_seeds seeds, their area and width ratios."""
+    main = c2_sets(cfg, sc, point["data"]["y"])
+    rows = [c2_row(k, main["sets"][k], main["values"][k], sc.truth) for k in C2_SOURCES]
+    ratios = c2_ratios(rows)
+    base = rows[0]
+    for r in rows:
+        r["outer_area_over_xc"] = _ratio(r["outer_area"], base["outer_area"])
+        for p in PARAMS:
+            r[f"{p}_width_over_xc"] = _ratio(r[f"{p}_width"], base[f"{p}_width"])
+    seeds = []
+    for seed in range(cfg.seed, cfg.seed + cfg.c2_seeds):
+        s2 = Scenario(mechanism=cfg.mechanism, n=cfg.n, noise=cfg.noise, seed=seed)
+        got = c2_sets(cfg, s2, s2.point_data()["y"]) if seed != cfg.seed else main
+        rs = [c2_row(k, got["sets"][k], got["values"][k], s2.truth) for k in C2_SOURCES]
+        seeds.append({"seed": seed, "L1_true": s2.truth[0], "L2_true": s2.truth[1],
+                      **{f"{r['data']}_{c}": r[c] for r in rs
+                         for c in ("outer_area", "L1_width", "L2_width", "truth_inside")},
+                      **c2_ratios(rs)})
+    return {"rows": rows, "sets": main["sets"], "data": main["data"], "ratios": ratios,
+            "seeds": seeds, "seed_summary": c2_seed_summary(seeds)}
+
+
+def c2_seed_summary(seeds: list[dict]) -> dict:
+    """Medians and ranges of the ratios over the seeds, and how often C2 wins."""
+    out = {"seeds": len(seeds), "first_seed": seeds[0]["seed"], "last_seed": seeds[-1]["seed"],
+           "truth_inside_all": all(s["x_c_truth_inside"] and s["c2_truth_inside"]
+                                   for s in seeds)}
+    for key in ("area_ratio", "L1_width_ratio", "L2_width_ratio"):
+        v = np.array([s[key] for s in seeds])
+        ok = v[~np.isnan(v)]                         # NaN: both sets empty
+        out |= {f"{key}_median": float(np.median(ok)) if ok.size else math.nan,
+                f"{key}_min": float(ok.min()) if ok.size else math.nan,
+                f"{key}_max": float(ok.max()) if ok.size else math.nan,
+                f"{key}_c2_better_share": float(np.mean(v > 1))}
+    return out
 
 
 # --- the initial-guess study ------------------------------------------------------------
