@@ -206,7 +206,8 @@ def test_undefined_everywhere_is_empty():
     theta = np.linspace(0.5, 1.5, 5)
     data = Data(inputs={"theta": theta}, y=np.ones(5), error=0.1)
     res = global_lsq(x_c, data, {"L1": (5, 6), "L2": (0.1, 1)})
-    assert res.status == "empty" and res.minimizers == [] and bool(res.minimum.is_empty)
+    assert res.status == "empty" and res.minimizers.shape == (0, 2, 2)
+    assert bool(res.minimum.is_empty) and not res.success
 
 
 def test_bad_arguments():
@@ -333,3 +334,65 @@ def test_krawczyk_drops_boxes_without_stationary_points():
     lo, hi = np.array([[2.5, 6.5]]), np.array([[2.501, 6.501]])
     _, _, alive, _ = _krawczyk(obj, lo, hi)
     assert not alive.any()
+
+
+# --- the result object: OptimizeResult names, tolerances, files -------------------------------
+def test_result_reads_like_an_optimize_result(tmp_path):
+    data = data_wave()
+    res = global_lsq(wave, data, {"p": (0, 8)}, rtol=1e-10)
+    assert res.success and res.message.startswith("the global minimum")
+    assert res.fun == res.fx and res.nit == res.n_iter and res.nfev == res.n_boxes
+    assert res.minimizers.ndim == 3 and res.minimizers.shape[1:] == (1, 2)
+    lo, hi = float(res.minimum.lo), float(res.minimum.hi)
+    assert hi - lo <= 1e-10 * hi
+    res.save(tmp_path / "lsq.npz")
+    back = GlobalLSQResult.load(tmp_path / "lsq.npz")
+    np.testing.assert_array_equal(back.minimizers, res.minimizers)
+    np.testing.assert_array_equal(back.x, res.x)
+    assert (float(back.minimum.lo), float(back.minimum.hi)) == (lo, hi)
+    assert (back.status, back.fx, back.n_boxes, back.params) == (res.status, res.fx,
+                                                                 res.n_boxes, res.params)
+
+
+def test_absolute_tolerance_stops_earlier():
+    data = data_wave()
+    loose = global_lsq(wave, data, {"p": (0, 8)}, tol=1e-3, rtol=0.0, xtol=1e-3)
+    assert float(loose.minimum.hi) - float(loose.minimum.lo) <= 1e-3
+    tight = global_lsq(wave, data, {"p": (0, 8)}, tol=0.0, rtol=1e-12, xtol=1e-12)
+    assert float(tight.minimum.hi) - float(tight.minimum.lo) <= 1e-12 * float(tight.minimum.hi)
+    p, s = brute_force(wave, data, {"p": (0, 8)})
+    for res in (loose, tight):
+        assert float(res.minimum.lo) <= s <= float(res.minimum.hi) * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("kw", [dict(tol=-1), dict(rtol=float("nan")), dict(xtol=0),
+                                dict(tol=0, rtol=0), dict(tol=True)])
+def test_bad_tolerances(kw):
+    with pytest.raises(ValueError):
+        global_lsq(wave, data_wave(), {"p": (0, 8)}, **kw)
+
+
+@pytest.mark.parametrize("damage", ["empty", "not npz", "no x", "bad status", "outside"])
+def test_load_refuses_damaged_files(tmp_path, damage):
+    res = global_lsq(wave, data_wave(), {"p": (0, 8)})
+    path = tmp_path / "lsq.npz"
+    res.save(path)
+    if damage == "empty":
+        path.write_bytes(b"")
+    elif damage == "not npz":
+        path.write_text("hello")
+    else:
+        with np.load(path) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+        if damage == "no x":
+            del arrays["x"]
+        elif damage == "bad status":
+            import json
+            meta = json.loads(str(arrays["meta"]))
+            meta["status"] = "great"
+            arrays["meta"] = np.array(json.dumps(meta))
+        else:
+            arrays["minimizers"] = arrays["minimizers"] + 100.0
+        np.savez(path, **arrays)
+    with pytest.raises(ValueError, match="not a boundfit global_lsq file"):
+        GlobalLSQResult.load(path)

@@ -39,6 +39,8 @@ from __future__ import annotations
 
 import inspect
 import math
+import numbers
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -52,10 +54,18 @@ from ..expr import evaluate as ev
 from ..expr.evaluate import static_values
 from ..expr.hessian import hessian, supports, twice_differentiable
 from .box import parameter_box
+from ..paving.archive import finite_real, read_npz, write_npz
 from .data import Data, _output_order
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
 
+RESULT_FORMAT = "boundfit.global_lsq/1"
+MESSAGES = {"complete": "the global minimum and every minimiser are enclosed to the tolerance",
+            "budget_exhausted": "max_boxes was reached: the enclosures hold, but are wider "
+                                "than the tolerance",
+            "stopped": "the callback stopped the search: the enclosures hold, but are wider "
+                       "than the tolerance",
+            "empty": "the model is defined nowhere in the box"}
 CONTRACT_SWEEPS, CONTRACT_RATIO = 3, 0.1   # the residual contraction's fixpoint
 MV_FRACTION = 0.01          # boxes narrower than this (of the search box) get the mean value form
 NEWTON_WIDTH = 0.05         # boxes no wider than this (scaled) get Krawczyk steps
@@ -64,19 +74,21 @@ NEWTON_STEPS = 4            # Krawczyk steps per box and iteration, at most
 
 @dataclass
 class GlobalLSQResult:
-    """What :func:`global_lsq` proved.
+    """What :func:`global_lsq` proved, in the style of ``scipy.optimize.OptimizeResult``.
 
-    ``minimum``: 0-d IntervalArray enclosing min S over the box; ``minimizers``: list of
-    (n, 2) float arrays (rows: parameters in ``params`` order, columns lo, hi) whose union
-    encloses every global minimiser; ``x``: the best point found (S(x) <= ``fx``, an upper
-    end computed in interval arithmetic); ``status``: "complete" (tolerance reached),
-    "budget_exhausted" (``max_boxes`` reached: the enclosures still hold, only looser),
-    "stopped" (the callback asked to stop) or "empty" (the model is defined nowhere in the
-    box); ``n_boxes``: boxes evaluated; ``n_local``: local LM runs; ``time``: seconds.
+    ``minimum``: 0-d IntervalArray enclosing min S over the box; ``minimizers``: (M, n, 2)
+    float array of boxes (rows: parameters in ``params`` order, columns lo, hi) whose union
+    encloses every global minimiser; ``x``: the best point found, ``fun`` (= ``fx``): an
+    upper bound of S(x) computed in interval arithmetic (S(x) <= fun); ``status``:
+    "complete" (tolerance reached), "budget_exhausted" (``max_boxes`` reached: the
+    enclosures still hold, only looser), "stopped" (the callback asked to stop) or "empty"
+    (the model is defined nowhere in the box); ``success`` (status "complete"),
+    ``message``; ``nit`` (= ``n_iter``) iterations, ``nfev`` (= ``n_boxes``) box
+    evaluations, ``n_local`` local LM runs, ``time`` seconds. :meth:`save` / :meth:`load`.
     """
 
     minimum: iv.IntervalArray
-    minimizers: list
+    minimizers: np.ndarray
     x: np.ndarray | None
     fx: float
     status: str
@@ -87,18 +99,94 @@ class GlobalLSQResult:
     params: tuple = ()
     box: np.ndarray | None = field(default=None, repr=False)
 
+    def __post_init__(self):
+        n = len(self.params)
+        self.minimizers = np.asarray(self.minimizers, dtype=float).reshape(-1, n, 2)
+
+    fun = property(lambda self: self.fx, doc="An upper bound of S(x) (as fx).")
+    nit = property(lambda self: self.n_iter, doc="Iterations (as n_iter).")
+    nfev = property(lambda self: self.n_boxes, doc="Box evaluations (as n_boxes).")
+
+    @property
+    def success(self) -> bool:
+        return self.status == "complete"
+
+    @property
+    def message(self) -> str:
+        return MESSAGES[self.status]
+
     @property
     def hull(self) -> np.ndarray | None:
         """The hull of the minimiser boxes, (n, 2), or None when there are none."""
-        if not self.minimizers:
+        if not len(self.minimizers):
             return None
-        arr = np.stack(self.minimizers)
+        arr = self.minimizers
         return np.stack([arr[:, :, 0].min(axis=0), arr[:, :, 1].max(axis=0)], axis=1)
 
     def contains(self, p: Any) -> bool:
         """Whether the point p (in ``params`` order) lies in one of the minimiser boxes."""
         p = np.asarray(p, dtype=float)
         return any(bool(np.all((b[:, 0] <= p) & (p <= b[:, 1]))) for b in self.minimizers)
+
+    # --- persistence -------------------------------------------------------------------
+    def save(self, path: str | os.PathLike) -> None:
+        """Write an .npz (minimiser boxes, search box, best point) with JSON metadata;
+        atomically (a temporary file, then a rename)."""
+        meta = {"format": RESULT_FORMAT, "params": list(self.params), "status": self.status,
+                "minimum": [float(self.minimum.lo), float(self.minimum.hi)]
+                if not bool(self.minimum.is_empty) else None,
+                "fx": self.fx if math.isfinite(self.fx) else None, "n_boxes": self.n_boxes,
+                "n_iter": self.n_iter, "n_local": self.n_local, "time": self.time}
+        n = len(self.params)
+        write_npz(path, meta, minimizers=self.minimizers,
+                  box=np.asarray(self.box, dtype=float).reshape(n, 2),
+                  x=np.full(n, np.nan) if self.x is None else np.asarray(self.x, dtype=float))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "GlobalLSQResult":
+        """Read a file written by :meth:`save`, checking all of it: ``OSError`` when it
+        cannot be opened, ``ValueError`` naming the file and the problem for anything
+        :meth:`save` would not write."""
+        with open(path, "rb") as f:
+            try:
+                return cls._from(*read_npz(f, ("minimizers", "box", "x", "meta")))
+            except (ValueError, KeyError, TypeError) as exc:
+                raise ValueError(f"{os.fspath(path)}: not a boundfit global_lsq file: "
+                                 f"{exc}") from None
+
+    @classmethod
+    def _from(cls, meta: dict, arrays: dict) -> "GlobalLSQResult":
+        if meta.get("format") != RESULT_FORMAT:
+            raise ValueError(f"format {meta.get('format')!r}, not {RESULT_FORMAT!r}")
+        params = meta["params"]
+        if (not isinstance(params, list) or not params or len(set(params)) != len(params)
+                or not all(isinstance(p, str) and p for p in params)):
+            raise ValueError(f"params must be distinct names, got {params!r}")
+        n = len(params)
+        if meta["status"] not in MESSAGES:
+            raise ValueError(f"status {meta['status']!r} is not one of {list(MESSAGES)}")
+        box, mins, x = arrays["box"], arrays["minimizers"], arrays["x"]
+        for name, arr, shape in (("box", box, (n, 2)), ("x", x, (n,))):
+            if arr.dtype != np.float64 or arr.shape != shape:
+                raise ValueError(f"{name} must be float64 of shape {shape}")
+        if mins.dtype != np.float64 or mins.ndim != 3 or mins.shape[1:] != (n, 2):
+            raise ValueError(f"minimizers must be float64 of shape (M, {n}, 2)")
+        if not (np.isfinite(box).all() and np.isfinite(mins).all()):
+            raise ValueError("the boxes hold NaN or infinite bounds")
+        if (box[:, 0] > box[:, 1]).any() or (mins[..., 0] > mins[..., 1]).any():
+            raise ValueError("a box holds an inverted interval (lo > hi)")
+        if ((mins[..., 0] < box[:, 0]) | (mins[..., 1] > box[:, 1])).any():
+            raise ValueError("a minimiser box lies outside the search box")
+        if meta["minimum"] is None:
+            minimum = iv.empty(())
+        else:
+            lo = finite_real({"minimum": meta["minimum"][0]}, "minimum", 0.0, True)
+            hi = finite_real({"minimum": meta["minimum"][1]}, "minimum", lo, True)
+            minimum = iv.IntervalArray(np.float64(lo), np.float64(hi))
+        fx = math.inf if meta["fx"] is None else finite_real(meta, "fx", 0.0, True)
+        counts = [int(finite_real(meta, k, 0.0, True)) for k in ("n_boxes", "n_iter", "n_local")]
+        return cls(minimum, mins, None if np.isnan(x).all() else x, fx, meta["status"],
+                   *counts, finite_real(meta, "time", 0.0, True), tuple(params), box)
 
     def __repr__(self) -> str:
         lines = [f"GlobalLSQResult(status={self.status!r}, boxes evaluated={self.n_boxes}, "
@@ -423,7 +511,8 @@ def _newton(obj: "_Objective", lo, hi, lb, lo0, hi0, scale):
     return lo[alive], hi[alive], lb[alive]
 
 
-def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int = 200_000,
+def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-8,
+               xtol: float = 1e-8, max_boxes: int = 200_000,
                callback: Callable | None = None, batch: int = 2048,
                n_local: int = 3, max_local: int = 60) -> GlobalLSQResult:
     """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``.
@@ -431,8 +520,10 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     ``model``: a :class:`boundfit.Model` (for m outputs, S sums the squares of all N x m
     residuals: :func:`stack_outputs`); ``data``: :class:`boundfit.Data` with point
     measurements y; ``box``: parameter name -> (lo, hi), finite, one entry per parameter.
-    ``tol``: a box is final when its widths are below ``tol`` times the initial box's, and
-    the search stops when best upper bound - smallest lower bound <= tol * |best upper bound|.
+    The search stops (status "complete") when the enclosure of the minimum is narrow
+    enough, best upper bound - smallest lower bound <= max(``tol``, ``rtol`` * best upper
+    bound) (absolute and relative tolerances), or when every box left is final: no wider
+    than ``xtol`` times the initial box in every dimension (or unsplittable).
     ``max_boxes``: budget of box evaluations. ``callback(state)``: called once per iteration
     with a dict (iteration, n_boxes, n_live, lower, upper, x); a true return value stops the
     search. ``batch``: boxes evaluated per vectorized pass; ``n_local``: LM runs per
@@ -448,8 +539,14 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     B0, B_in = parameter_box(model, box)
     lo_in, hi_in = B_in[:, 0], B_in[:, 1]
     has_points = bool((lo_in <= hi_in).all())
-    if not tol > 0:
-        raise ValueError("tol must be positive")
+    for name, value in (("tol", tol), ("rtol", rtol), ("xtol", xtol)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
+                not 0 <= value < math.inf:
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    if not (tol > 0 or rtol > 0):
+        raise ValueError("give a positive tol or rtol")
+    if not xtol > 0:
+        raise ValueError("xtol must be positive")
     obj = _Objective(model, data)
     n = len(params)
     lo0, hi0 = B0[:, 0], B0[:, 1]
@@ -530,7 +627,7 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
             lo, hi, lb = _newton(obj, lo, hi, lb, lo0, hi0, scale)
         # final boxes, and bisection of the others along the widest scaled dimension
         sw = (hi * 0.5 - lo * 0.5) / scale
-        done = sw.max(axis=1, initial=0.0) <= tol
+        done = sw.max(axis=1, initial=0.0) <= xtol
         done |= (np.nextafter(lo, np.inf) >= hi).all(axis=1)     # no double to halve at
         d_lo = np.concatenate([d_lo, lo[done]])
         d_hi = np.concatenate([d_hi, hi[done]])
@@ -558,7 +655,7 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
                                               "x": best_x}):
             status = "stopped"
             break
-        if np.isfinite(best_ub) and best_ub - low <= tol * abs(best_ub):
+        if np.isfinite(best_ub) and best_ub - low <= max(tol, rtol * abs(best_ub)):
             break
     all_lo = np.concatenate([f_lo, d_lo])
     all_hi = np.concatenate([f_hi, d_hi])
@@ -578,7 +675,7 @@ def global_lsq(model, data: Data, box: dict, tol: float = 1e-8, max_boxes: int =
     else:
         minimum = iv.IntervalArray(np.float64(max(0.0, float(all_lb.min()))),
                                    np.float64(best_ub))
-    minimizers = [np.stack([a, b], axis=1) for a, b in zip(all_lo, all_hi)]
+    minimizers = np.stack([all_lo, all_hi], axis=-1)
     return GlobalLSQResult(minimum=minimum, minimizers=minimizers, x=best_x, fx=best_ub,
                            status=status, n_boxes=n_boxes, n_iter=n_iter, n_local=n_loc,
                            time=time.perf_counter() - t0, params=params, box=B0)

@@ -2,22 +2,18 @@
 
 from __future__ import annotations
 
-import json
 import numbers
 import os
-import zipfile
-import zlib
 from pathlib import Path
-from typing import Any, BinaryIO, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..files import atomic_file
 from ..interval.printing import format_bound
+from .archive import finite_real, read_npz, write_npz
 from .resolution import describe
-from ..interval.rounding import MAX
 
 FORMAT_VERSION = 1
 STATUSES = ("complete", "budget_exhausted", "eps_below_resolution")   # as sivia sets them
@@ -128,11 +124,7 @@ class FeasibleSet:
         path = Path(path)
         meta = dict(self.meta, params=list(self.params), status=self.status, eps=self.eps,
                     time=self.time, format_version=FORMAT_VERSION)
-        from .. import __version__
-        meta["boundfit_version"] = __version__
-        with atomic_file(path) as f:
-            np.savez_compressed(f, inner=self.inner, boundary=self.boundary, box=self.box,
-                                meta=np.array(json.dumps(meta)))
+        write_npz(path, meta, inner=self.inner, boundary=self.boundary, box=self.box)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "FeasibleSet":
@@ -147,7 +139,7 @@ class FeasibleSet:
         """
         with open(path, "rb") as f:                  # OSError: the file cannot be opened
             try:
-                meta, arrays = _read_npz(f)
+                meta, arrays = read_npz(f, MEMBERS)
                 params, status, seconds = _check_meta(meta)
                 _check_boxes(len(params), arrays)
                 eps = _eps(meta, params)
@@ -218,51 +210,6 @@ class FeasibleSet:
 
 
 # --- reading and checking a saved file ------------------------------------------------------
-_UNREADABLE = (EOFError, OSError, zlib.error, zipfile.BadZipFile, zipfile.LargeZipFile,
-               KeyError, TypeError, NotImplementedError, MemoryError)
-
-
-def _read_npz(f: BinaryIO) -> tuple[dict, dict[str, np.ndarray]]:
-    """The metadata and the box arrays of an open .npz file; ValueError if unreadable."""
-    head = f.read(6)
-    f.seek(0)
-    if not head:
-        raise ValueError("the file is empty")
-    if head.startswith(b"\x93NUMPY"):
-        raise ValueError("a single .npy array, not an .npz archive")
-    if not head.startswith(b"PK"):
-        raise ValueError("not an .npz (zip) archive")
-    try:
-        with np.load(f, allow_pickle=False) as npz:
-            names = set(npz.files)
-            arrays = {k: npz[k] for k in MEMBERS if k in names}
-    except (ValueError, *_UNREADABLE) as exc:
-        raise ValueError(f"unreadable ({type(exc).__name__}: {exc})") from None
-    missing, extra = sorted(set(MEMBERS) - names), sorted(names - set(MEMBERS))
-    if missing or extra:
-        raise ValueError(f"it holds the arrays {sorted(names)}: "
-                         + (f"{missing} missing" if missing else f"{extra} unexpected"))
-    raw = sorted(k for k, v in arrays.items() if not isinstance(v, np.ndarray))
-    if raw:                              # a member stored without .npy: bytes, not an array
-        raise ValueError(f"{raw[0]!r} is not a .npy array")
-    return _meta(arrays.pop("meta")), arrays
-
-
-def _meta(arr: np.ndarray) -> dict:
-    """The JSON object stored as a 0-d string array."""
-    if arr.dtype.kind != "U" or arr.shape != ():
-        raise ValueError(f"meta is a {arr.dtype} array of shape {arr.shape}, not a JSON text")
-    try:
-        meta = json.loads(str(arr))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"meta is not JSON ({exc})") from None
-    except RecursionError:
-        raise ValueError("meta is JSON nested too deeply") from None
-    if not isinstance(meta, dict):
-        raise ValueError("meta is not a JSON object")
-    return meta
-
-
 def _check_meta(meta: dict) -> tuple[list[str], str, float]:
     """(params, status, seconds) from checked metadata (eps: :func:`_eps`)."""
     missing = [k for k in META_KEYS if k not in meta]
@@ -279,7 +226,7 @@ def _check_meta(meta: dict) -> tuple[list[str], str, float]:
         raise ValueError(f"params has a repeated name: {params!r}")
     if meta["status"] not in STATUSES:
         raise ValueError(f"status {meta['status']!r} is not one of {list(STATUSES)}")
-    return params, meta["status"], _real(meta, "time", 0.0, True)
+    return params, meta["status"], finite_real(meta, "time", 0.0, True)
 
 
 def _eps(meta: dict, params: list[str]) -> dict[str, float]:
@@ -292,20 +239,10 @@ def checked_eps(eps: Any, params: Sequence[str]) -> dict[str, float]:
     parameter, or one finite number > 0 for all (as files written before eps per
     parameter hold it)."""
     if not isinstance(eps, dict):
-        return dict.fromkeys(params, _real({"eps": eps}, "eps", 0.0, False))
+        return dict.fromkeys(params, finite_real({"eps": eps}, "eps", 0.0, False))
     if set(eps) != set(params):
         raise ValueError(f"eps names {sorted(map(str, eps))}, not the params {list(params)}")
-    return {p: _real(eps, p, 0.0, True) for p in params}
-
-
-def _real(meta: dict, key: str, lo: float, lo_allowed: bool) -> float:
-    v = meta[key]
-    ok = (isinstance(v, numbers.Real) and not isinstance(v, bool)
-          and -MAX <= v <= MAX and (v >= lo if lo_allowed else v > lo))
-    if not ok:
-        raise ValueError(f"{key} must be a finite number {'>=' if lo_allowed else '>'} {lo:g}, "
-                         f"got {v!r}")
-    return float(v)
+    return {p: finite_real(eps, p, 0.0, True) for p in params}
 
 
 def _check_boxes(n: int, arrays: dict[str, np.ndarray]) -> None:
