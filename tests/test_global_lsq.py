@@ -9,6 +9,7 @@ from scipy.optimize import least_squares
 from boundfit import Data, cos, exp, model, sin, sqrt
 from boundfit import interval as iv
 from boundfit.estimate.global_lsq import GlobalLSQResult, global_lsq
+from paths import needs_tape
 
 
 @model(inputs=["t"], params=["p"])
@@ -396,3 +397,43 @@ def test_load_refuses_damaged_files(tmp_path, damage):
         np.savez(path, **arrays)
     with pytest.raises(ValueError, match="not a boundfit global_lsq file"):
         GlobalLSQResult.load(path)
+
+
+# --- the compiled bounds agree with the numpy ones -------------------------------------------
+@needs_tape
+@pytest.mark.parametrize("which", ["crank", "offset crank", "decay"])
+def test_compiled_bounds_equal_the_numpy_bounds(which):
+    from boundfit.estimate.global_lsq import _Objective
+    from boundfit.models.slider_crank import slider_position_offset
+    rng = np.random.default_rng(5)
+    theta = np.linspace(0, 2 * np.pi, 25, endpoint=False)
+    if which == "decay":
+        t = np.linspace(0, 3, 12)
+        m, inputs, box = decay, {"t": t}, np.array([[0.0, 0.0], [3.0, 2.0]])
+        y = 2.0 * np.exp(-0.7 * t) + rng.normal(0, 0.01, t.size)
+    elif which == "crank":
+        m, inputs, box = x_c, {"theta": theta}, np.array([[0.0, 0.0], [10.0, 20.0]])
+        y = x_c(theta=theta, L1=2.0, L2=6.0) + rng.normal(0, 0.01, theta.size)
+    else:
+        m, inputs = slider_position_offset, {"theta": theta}
+        box = np.array([[40.0, 140.0, -5.0, -0.2], [60.0, 160.0, 5.0, 0.2]])
+        y = slider_position_offset(theta=theta, L1=50.0, L2=150.0, e=1.5, theta0=0.01) \
+            + rng.uniform(0, 0.5, theta.size)
+    obj = _Objective(m, Data(inputs=inputs, y=y, error=0.5))
+    assert obj.tape is not None
+    n = box.shape[1]
+    lo = rng.uniform(box[0], box[1], (300, n))
+    hi = np.minimum(lo + rng.uniform(0, 1, (300, n)) * 0.05 * (box[1] - box[0]), box[1])
+    compiled = obj.boxes(lo, hi)
+    obj.use_tape = False
+    plain = obj.boxes(lo, hi)
+    for key in ("defined", "valid", "mid"):
+        np.testing.assert_array_equal(compiled[key], plain[key])
+    if which == "offset crank":      # sin/cos of a parameter: C's and numpy's may differ by
+        for key in ("lb", "g_lo"):   # an ulp; both are rigorous, so compare with slack
+            np.testing.assert_allclose(compiled[key], plain[key], rtol=1e-12, atol=1e-12)
+        for key in ("ub", "g_hi"):
+            np.testing.assert_allclose(compiled[key], plain[key], rtol=1e-12, atol=1e-12)
+    else:
+        for key in ("lb", "ub", "g_lo", "g_hi"):
+            np.testing.assert_array_equal(compiled[key], plain[key])

@@ -23,7 +23,7 @@
  * Files: tape_loops.h (element kernels and their loops; sin cos exp log in trig.h),
  * tape_eval.h (forward, backward, derivatives over a row), tape_contract.h (the passes,
  * settled measurements, groups of boxes, crews of threads, a box's fixpoint), this file
- * (the call: checks, scratch, threads).
+ * (the call: checks, scratch, threads); tape_lsq.h (global_lsq's bounds over boxes).
  *
  * What makes it fast, besides C: the forward evaluation over the box decides most
  * constraints outright (classify): where the enclosure of f misses the target the
@@ -426,6 +426,7 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
 }
 
 #include "tape_pave.h"
+#include "tape_lsq.h"
 
 /* kernel(name, out_lo, out_hi, a_lo, a_hi[, b_lo, b_hi[, c_lo, c_hi]]): one element
  * kernel of the tape over arrays of nonempty or empty intervals, for the tests (as the
@@ -503,6 +504,9 @@ static PyMethodDef methods[] = {
     {"pave", py_pave, METH_VARARGS,
      "pave(...): the SIVIA loop over the tape (see tape_pave.h): (inner_lo, inner_hi, "
      "boundary_lo, boundary_hi, steps, processed, unsplittable, limit)"},
+    {"lsq", py_lsq, METH_VARARGS,
+     "lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
+     "box_lo, box_hi, y_lo, y_hi, out): global_lsq's bounds over boxes (see tape_lsq.h)"},
     {"kernel", py_kernel, METH_VARARGS,
      "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs "
      "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev) over arrays, for "

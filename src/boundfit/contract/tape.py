@@ -155,6 +155,28 @@ class Tape:
                            *(() if thread_work is None else (float(thread_work),)))
         return lo, hi
 
+    def lsq_bounds(self, lo: np.ndarray, hi: np.ndarray, y_lo: np.ndarray,
+                   y_hi: np.ndarray) -> dict:
+        """global_lsq's bounds over the boxes (lo, hi), (B, n) each, for the measurements'
+        enclosures [y_lo_k, y_hi_k] (tape_lsq.h): "lb" a lower bound of S over each box
+        (inf where some f_k is empty), "ub" an upper bound of S at its centre (inf where not
+        proved), "defined", "valid" (the mean value theorem holds for every k), the
+        enclosure of dS/dp / (-2) as "g_lo", "g_hi" (B, n), and the centres "mid"."""
+        rnd.check_rounding_mode()
+        if self.n_outputs != 1:
+            raise ValueError("lsq_bounds needs a one-output tape")
+        lo = np.ascontiguousarray(lo, dtype=np.float64)
+        hi = np.ascontiguousarray(hi, dtype=np.float64)
+        n, B = self.n_params, lo.shape[0]
+        out = np.empty((B, 4 + 2 * n))
+        if B:
+            _tape.lsq(self.op, self.arg0, self.arg1, self.live, self.outputs,
+                      self.data_lo.shape[0], self.data_lo, self.data_hi, self.n_measurements,
+                      np.ones(n), n, lo, hi, np.ascontiguousarray(y_lo, dtype=np.float64),
+                      np.ascontiguousarray(y_hi, dtype=np.float64), out)
+        return {"lb": out[:, 0], "ub": out[:, 1], "defined": out[:, 2] > 0,
+                "valid": out[:, 3] > 0, "g_lo": out[:, 4:4 + n], "g_hi": out[:, 4 + n:]}
+
     def _targets(self, target_lo, target_hi) -> tuple[np.ndarray, np.ndarray]:
         """Targets as (T, m, N) C-contiguous doubles ((T, N) taken as m = 1)."""
         out = []

@@ -736,17 +736,23 @@ static void group_pass(Crew *crew, int mean_value, Slot *const *slots, int G)
 }
 
 /* The centre of a box (as IntervalArray.mid: in the box) and the box minus it */
-static void centre(const Tape *t, Slot *b)
+static void centre_of(int n, const double *pl, const double *ph, double *c, double *ol,
+                      double *oh)
 {
     int j;
-    for (j = 0; j < t->n_params; j++) {
-        double m = (b->pl[j] + b->ph[j]) * 0.5;
-        m = isfinite(m) ? m : b->pl[j] * 0.5 + b->ph[j] * 0.5;
-        if (b->pl[j] == -INFINITY) m = b->ph[j] == INFINITY ? 0.0 : -MAXF;
-        else if (b->ph[j] == INFINITY) m = MAXF;
-        b->c[j] = isfinite(m) ? m : 0.0;
-        k_sub(b->pl[j], b->ph[j], b->c[j], b->c[j], b->ol + j, b->oh + j);
+    for (j = 0; j < n; j++) {
+        double m = (pl[j] + ph[j]) * 0.5;
+        m = isfinite(m) ? m : pl[j] * 0.5 + ph[j] * 0.5;
+        if (pl[j] == -INFINITY) m = ph[j] == INFINITY ? 0.0 : -MAXF;
+        else if (ph[j] == INFINITY) m = MAXF;
+        c[j] = isfinite(m) ? m : 0.0;
+        k_sub(pl[j], ph[j], c[j], c[j], ol + j, oh + j);
     }
+}
+
+static void centre(const Tape *t, Slot *b)
+{
+    centre_of(t->n_params, b->pl, b->ph, b->c, b->ol, b->oh);
 }
 
 /* G boxes (pl[g], ph[g], settled bits st[g] or NULL) each to a fixpoint of the sweeps (as

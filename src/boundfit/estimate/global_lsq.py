@@ -297,6 +297,7 @@ class _Objective:
         self.data = data
         leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, len(self.params)))), data.inputs)
         self.tape = compile_tape(model, leaves, static_values(model.graph, leaves), self.N)
+        self.use_tape = True            # the bounds over boxes in C (tests compare both paths)
         self.second_order = supports(model.graph)
 
     def contract(self, lo: np.ndarray, hi: np.ndarray, best_ub: float, mv_width: np.ndarray):
@@ -320,6 +321,11 @@ class _Objective:
         at the midpoint (inf where not proven), the midpoints, the interval gradient of S
         as (lo, hi) (B, n) (None where the mean value theorem does not apply), and whether
         S is defined somewhere in each box."""
+        if self.tape is not None and self.use_tape:
+            res = self.tape.lsq_bounds(lo, hi, self.y_iv.lo.ravel(), self.y_iv.hi.ravel())
+            mid = iv.IntervalArray(lo, hi).mid
+            res["mid"] = np.where(np.isfinite(mid), mid, 0.0)
+            return res
         B, n = lo.shape
         shape = (B, self.N)
         leaves = self.model.box_leaves(iv.IntervalArray(lo, hi), self.inputs)

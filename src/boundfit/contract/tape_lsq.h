@@ -1,0 +1,154 @@
+/* Least-squares bounds over boxes for global_lsq (estimate/global_lsq.py, _Objective.boxes),
+ * over the tape of a one-output model: per box [p], with the centre c (as IntervalArray.mid),
+ *
+ *   r_k  = y_k - (F_k & (f_k(c) + sum_j J_kj ([p_j] - c_j)))    (the centred form where the
+ *                                                                 mean value theorem holds)
+ *   S   in sum_k sqr(r_k),         S(c) in sum_k sqr(y_k - f_k(c)),
+ *   dS/dp_j / (-2) in sum_k r_k J_kj,
+ *
+ * F_k the natural enclosure, J the interval Jacobian over the box, f(c) evaluated with c as
+ * point intervals, y_k the enclosures of the exact measurements; every sum a pairwise tree of
+ * outward-rounded additions in the order of global_lsq._tree_sum, so both paths compute the
+ * same bounds (up to the ulp of sin, cos, exp, log where C's and numpy's may differ). */
+#ifndef BOUNDFIT_TAPE_LSQ_H
+#define BOUNDFIT_TAPE_LSQ_H
+
+/* The pairwise sum of (lo, hi)[0..n) in place (as _tree_sum: an odd length is padded with
+ * [0, 0]); returns it in (*sl, *sh). */
+static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *sh)
+{
+    Py_ssize_t i;
+    if (n == 0) {
+        *sl = *sh = 0.0;
+        return;
+    }
+    while (n > 1) {
+        Py_ssize_t half = (n + 1) / 2;
+        for (i = 0; i < half; i++) {
+            double bl = 2 * i + 1 < n ? lo[2 * i + 1] : 0.0, bh = 2 * i + 1 < n ? hi[2 * i + 1] : 0.0;
+            k_add(lo[2 * i], hi[2 * i], bl, bh, lo + i, hi + i);
+        }
+        n = half;
+    }
+    *sl = lo[0];
+    *sh = hi[0];
+}
+
+/* One box: out = lb, ub, defined, valid, then g_lo[n], g_hi[n] (see the file's comment;
+ * lb = inf where some f_k is empty, ub = inf where S(c) is not proved, g = [-inf, inf]
+ * where the mean value theorem does not hold for every k). */
+static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y_lo,
+                    const double *y_hi, double *out)
+{
+    Py_ssize_t N = t->N, k;
+    int n = t->n_params, o = t->outs[0], j, dead = 0, valid = 1;
+    double c[64], ol[64], oh[64], sl, sh;
+    double *rl = t->xlo, *rh = t->xhi, *ql = t->ylo, *qh = t->yhi;
+    const double *fl, *fh, *cl, *ch;
+    forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
+    derivatives(t);
+    centre_of(n, pl, ph, c, ol, oh);
+    forward(t, c, c, t->clo, t->chi, NULL, NULL);
+    fl = row_lo(t, t->flo, o);
+    fh = row_hi(t, t->fhi, o);
+    cl = row_lo(t, t->clo, o);
+    ch = row_hi(t, t->chi, o);
+    for (k = 0; k < N; k++) {
+        double zl = fl[k], zh = fh[k], ul = cl[k], uh = ch[k];
+        if (t->valid[k]) {
+            for (j = 0; j < n; j++)
+                if (t->dep[o * n + j]) {
+                    double al, ah;
+                    k_mul(t->dlo[(o * n + j) * N + k], t->dhi[(o * n + j) * N + k], ol[j], oh[j],
+                          &al, &ah);
+                    k_add(ul, uh, al, ah, &ul, &uh);
+                }
+            k_intersect(zl, zh, ul, uh, &zl, &zh);
+        }
+        dead |= !(zl <= zh);
+        valid &= t->valid[k];
+        k_sub(y_lo[k], y_hi[k], zl, zh, rl + k, rh + k);     /* the residual enclosure */
+        k_sub(y_lo[k], y_hi[k], cl[k], ch[k], ql + k, qh + k);  /* the residual at c */
+    }
+    valid &= !dead;
+    for (j = 0; j < n; j++) {         /* the gradient: rows of wlo/whi before r is squared */
+        double *gl = t->wlo + (Py_ssize_t)j * N, *gh = t->whi + (Py_ssize_t)j * N;
+        if (!t->dep[o * n + j]) {
+            out[4 + j] = out[4 + n + j] = 0.0;
+            continue;
+        }
+        for (k = 0; k < N; k++)
+            k_mul(rl[k], rh[k], t->dlo[(o * n + j) * N + k], t->dhi[(o * n + j) * N + k],
+                  gl + k, gh + k);
+        tree_sum(gl, gh, N, &sl, &sh);
+        out[4 + j] = valid && sl <= sh ? sl : -INFINITY;
+        out[4 + n + j] = valid && sl <= sh ? sh : INFINITY;
+    }
+    for (k = 0; k < N; k++) {
+        k_sqr(rl[k], rh[k], rl + k, rh + k);
+        k_sqr(ql[k], qh[k], ql + k, qh + k);
+    }
+    tree_sum(rl, rh, N, &sl, &sh);
+    out[0] = dead || !(sl <= sh) ? INFINITY : sl;
+    out[2] = !dead && sl <= sh;
+    tree_sum(ql, qh, N, &sl, &sh);
+    out[1] = valid && sl <= sh && isfinite(sh) ? sh : INFINITY;
+    out[3] = valid;
+}
+
+/* lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, box_lo,
+ * box_hi, y_lo, y_hi, out): lsq_box for each of the B boxes (B x n_params, C order); out is
+ * B x (4 + 2 n_params) doubles. */
+static PyObject *py_lsq(PyObject *self, PyObject *args)
+{
+    PyObject *o[8], *o_bl, *o_bh, *o_yl, *o_yh, *o_out;
+    Py_buffer v[13];
+    int n_data, ok;
+    Py_ssize_t B = 0, b;
+    Tape t;
+    (void)self;
+    memset(&t, 0, sizeof t);
+    memset(v, 0, sizeof v);
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOOOO", &o[0], &o[1], &o[2], &o[3], &o[7], &n_data,
+                          &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_bl, &o_bh, &o_yl, &o_yh,
+                          &o_out))
+        return NULL;
+    t.block = t.N;
+    ok = !parse_model(&t, v, o, n_data) &&
+         !get(o_yl, &v[8], 0, "y_lo", 8, t.N) && !get(o_yh, &v[9], 0, "y_hi", 8, t.N) &&
+         !get(o_bl, &v[10], 0, "box_lo", 8, -1) && !get(o_bh, &v[11], 0, "box_hi", 8, v[10].len / 8);
+    if (ok && t.n_out != 1) {
+        PyErr_SetString(PyExc_ValueError, "_tape.lsq: one output");
+        ok = 0;
+    }
+    if (ok && (v[10].len / 8) % t.n_params) {
+        PyErr_SetString(PyExc_ValueError, "_tape.lsq: box size is not a multiple of n_params");
+        ok = 0;
+    }
+    B = ok ? v[10].len / 8 / t.n_params : 0;
+    ok = ok && !get(o_out, &v[12], 1, "out", 8, B * (4 + 2 * t.n_params));
+    if (ok) {
+        t.T = 1;
+        t.required = (int)(t.N < INT_MAX ? t.N : INT_MAX);
+        t.pieces = 1;
+        t.K_all = t.N;
+        t.tgt_lo = v[8].buf;
+        t.tgt_hi = v[9].buf;
+        ok = !check_tape(&t, n_data) && !setup(&t);
+    }
+    if (ok) {
+        const double *bl = v[10].buf, *bh = v[11].buf;
+        double *out = v[12].buf;
+        Py_BEGIN_ALLOW_THREADS
+        for (b = 0; b < B; b++)
+            lsq_box(&t, bl + b * t.n_params, bh + b * t.n_params, v[8].buf, v[9].buf,
+                    out + b * (4 + 2 * t.n_params));
+        Py_END_ALLOW_THREADS
+    }
+    teardown(&t);
+    release(v, 13);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
+#endif
