@@ -532,12 +532,12 @@ def fig_c2(c2: dict, truth, noise):
     r1 = np.array([s["L1_width_ratio"] for s in seeds])
     r2 = np.array([s["L2_width_ratio"] for s in seeds])
     ra = np.array([s["area_ratio"] for s in seeds])
-    sc = ax.scatter(r1, r2, c=np.log10(ra), cmap="coolwarm", vmin=-2, vmax=2, s=28,
-                    edgecolor="k", lw=0.4)
+    for win, color, label in ((ra > 1, C2_COLORS["c2"][0], "C2's area is the smaller"),
+                              (~(ra > 1), C2_COLORS["x_c"][0], "X_C's area is the smaller")):
+        ax.scatter(r1[win], r2[win], color=color, s=28, edgecolor="k", lw=0.4,
+                   label=f"{label} ({int(win.sum())} seeds)")
     ax.plot(r1[0], r2[0], "o", ms=12, mfc="none", mec="k", label=f"seed {seeds[0]['seed']} "
             "(panel a)")
-    cb = fig.colorbar(sc, ax=ax, pad=0.02)
-    cb.set_label("log10 (area X_C / area C2)")
     ax.axvline(1, color="k", lw=0.8)
     ax.axhline(1, color="k", lw=0.8)
     _log_ratio_axes(ax, np.r_[r1, r2])
@@ -648,27 +648,25 @@ def fig_arm(res: dict):
     ax = axes[1, 1]
     rows = res["prediction"]
     xs = np.arange(len(rows) // 2)
-    for j, (out, off) in enumerate((("x", -0.18), ("y", 0.18))):
+    for out, off, band, ols in (("x", -0.18, INNER, "#1f77b4"), ("y", 0.18, "#98df8a",
+                                                                 "#6baed6")):
         sel = [r for r in rows if r["output"] == out]
         t = np.array([r["truth"] for r in sel])
         if "sm_lo" in sel[0]:
             lo, hi = np.array([r["sm_lo"] for r in sel]) - t, np.array([r["sm_hi"] for r in sel]) - t
-            ax.vlines(xs + off, lo, hi, color=INNER, lw=5, alpha=0.8,
-                      label="guaranteed band (outer) − truth" if j == 0 else None)
+            ax.vlines(xs + off, lo, hi, color=band, lw=5, label=f"{out}: guaranteed band − truth")
         lo, hi = np.array([r["lsq_lo"] for r in sel]) - t, np.array([r["lsq_hi"] for r in sel]) - t
-        ax.vlines(xs + off, lo, hi, color="#1f77b4", lw=2,
-                  label="OLS 95 % interval − truth" if j == 0 else None)
-        for x in xs:
-            ax.annotate(out, (x + off, 0), textcoords="offset points", xytext=(-3, -14),
-                        fontsize=6.5, color="0.3")
+        ax.vlines(xs + off, lo, hi, color=ols, lw=2, label=f"{out}: OLS 95 % interval − truth")
     ax.axhline(0, color="k", lw=0.8)
+    y0, y1 = ax.get_ylim()
+    ax.set_ylim(y0, y1 + 0.45 * (y1 - y0))          # room for the legend
     ax.set_xticks(xs)
     ax.set_xlabel("new pose (x left, y right)")
     ax.set_ylabel("position − true position (mm)")
     p = summary_prediction(rows)
     ax.set_title(f"(d) prediction at new poses: mean width {p[0]:.3f} mm guaranteed,\n"
                  f"{p[1]:.3f} mm OLS 95 % (before calibration: {p[2]:.1f} mm)", fontsize=9.5)
-    ax.legend(loc="upper right", fontsize=7.5)
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
     fig.suptitle(f"3R arm calibration: lengths and joint zero offsets from {arm.poses} tracked "
                  f"positions; guaranteed set (yellow/green) against OLS (blue)", fontsize=11)
     return fig

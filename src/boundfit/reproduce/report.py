@@ -65,10 +65,10 @@ def c2_section(out: Path, s: dict, cfg) -> list[str]:
              "(for two parameters the outer volume is an area).\n")
     if y["outer_area"] > 0 and x["outer_area"] > 0:
         better = "C2" if rt["area_ratio"] > 1 else "X_C"
-        L.append(f"Area: C2's set {y['outer_area']:.3g} mm² (inner {y['inner_area']:.3g}), "
-                 f"X_C's {x['outer_area']:.3g} mm² (inner {x['inner_area']:.3g}): here "
-                 f"**{better}** pins the lengths down better, the area ratio X_C / C2 is "
-                 f"{rt['area_ratio']:.3g}. Hull widths: L1 {y['L1_width']:.4f} mm from C2 "
+        L.append(f"For seed {s['seed']}: C2's set has the area {y['outer_area']:.3g} mm² "
+                 f"(inner {y['inner_area']:.3g}), X_C's {x['outer_area']:.3g} mm² (inner "
+                 f"{x['inner_area']:.3g}): the area ratio X_C / C2 is {rt['area_ratio']:.3g}, "
+                 f"{better}'s set is the smaller one. Hull widths: L1 {y['L1_width']:.4f} mm from C2 "
                  f"against {x['L1_width']:.4f} mm from X_C (ratio {rt['L1_width_ratio']:.3g}),"
                  f" L2 {y['L2_width']:.4f} against {x['L2_width']:.4f} mm (ratio "
                  f"{rt['L2_width_ratio']:.3g}). Both sets "
@@ -80,6 +80,10 @@ def c2_section(out: Path, s: dict, cfg) -> list[str]:
                  "to compare for this seed.\n")
     L.append(_read(out, "c2_vs_xc.md"))
     r1, r2 = ss["L1_width_ratio_median"], ss["L2_width_ratio_median"]
+    ra = ss["area_ratio_median"]
+    overall = ("**C2** pins (L1, L2) down better, by a median factor of "
+               f"{ra:.2g} in area" if ra > 1 else
+               f"**X_C** pins (L1, L2) down better, by a median factor of {1 / ra:.2g} in area")
     L.append(f"One data set is one draw: a bounded-error set is as small as the few errors "
              f"nearest their bounds make it, so the comparison is repeated for "
              f"{ss['seeds']} seeds ({ss['first_seed']}-{ss['last_seed']}: new lengths and new "
@@ -91,7 +95,9 @@ def c2_section(out: Path, s: dict, cfg) -> list[str]:
              f"{100 * ss['L2_width_ratio_c2_better_share']:.0f} % (median {r2:.3g}); every "
              + ("set contains its true lengths." if ss["truth_inside_all"] else
                 "set does not contain its true lengths (the noise bounds are not guaranteed).")
-             + "\n")
+             + f" Over the seeds, {overall}; C2 is the better measurement of L1 "
+             + ("(median width ratio above 1)" if r1 > 1 else "only in a minority of seeds")
+             + ", " + ("and of L2 too." if r2 > 1 else "X_C the better one of L2.") + "\n")
     L.append("The sensitivities explain it: y_C2 = (L1/2) sin θ involves L1 alone and bounds "
              "it whatever L2 is, while x_C2 = L1 cos θ + ½√(L2² − (L1 sin θ)²) has half of "
              "X_C's sensitivity to L2 (∂x_C2/∂L2 = ½ ∂X_C/∂L2) under the same error bound"
@@ -122,12 +128,14 @@ def arm_section(out: Path, s: dict) -> list[str]:
              for p, v in a["truth"].items()) + " (drawn uniformly in the a-priori box) |\n"]
     w = a["widths"]
     ratios = list(a["width_ratio"].values())
-    passes = ", ".join(f"1/{k}" for k in [st["first_fraction"]] + st["passes"])
+    passes = (f"1/{st['first_fraction']} of the a-priori box's widths"
+              + (", then over the previous pass's hull to " + ", ".join(
+                  f"1/{k}" for k in st["passes"]) + " of its widths" if st["passes"] else ""))
     L.append(f"The model is `planar_arm(3, offsets=True)`: a_i = (q1 + .. + qi) + (d1 + .. + "
              "di), x = Σ L_i cos a_i, y = Σ L_i sin a_i. The guaranteed feasible set of the six "
              f"parameters is paved from the a-priori box (the tolerances) in "
-             f"{len(st['passes']) + 1} passes, each over the hull of the one before, to "
-             f"{passes} of the box's widths ({a['boxes']} boxes, {a['inner_boxes']} of them "
+             f"{len(st['passes']) + 1} pass{'es' if st['passes'] else ''}: to "
+             f"{passes} ({a['boxes']} boxes, {a['inner_boxes']} of them "
              f"proved inner, {a['seconds']:.1f} s, {a['status']}); it "
              + ("**contains the true parameters**, as it must." if a["truth_inside"] else
                 "does **not** contain the true parameters.")
