@@ -4,7 +4,8 @@
 >>> summary = run(Config.quick(), "results-quick")          # doctest: +SKIP
 
 writes Figs. 3a-c and 4, Table 1 with the paper's claims checked, the guaranteed feasible
-sets, the calibration, initial-guess and MSE studies, and report.md. See docs/reproduce.md.
+sets, the lengths from the rod centre C2 against X_C, the calibration, 3R-arm,
+initial-guess and MSE studies, and report.md. See docs/reproduce.md.
 """
 
 from .config import Config

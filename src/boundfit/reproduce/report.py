@@ -92,9 +92,10 @@ def c2_section(out: Path, s: dict, cfg) -> list[str]:
              f"smaller area in {100 * ss['area_ratio_c2_better_share']:.0f} % of the seeds, "
              f"the narrower L1 in {100 * ss['L1_width_ratio_c2_better_share']:.0f} % (median "
              f"ratio {r1:.3g}) and the narrower L2 in "
-             f"{100 * ss['L2_width_ratio_c2_better_share']:.0f} % (median {r2:.3g}); every "
-             + ("set contains its true lengths." if ss["truth_inside_all"] else
-                "set does not contain its true lengths (the noise bounds are not guaranteed).")
+             f"{100 * ss['L2_width_ratio_c2_better_share']:.0f} % (median {r2:.3g}); "
+             + ("every set contains its true lengths." if ss["truth_inside_all"] else
+                "not every set contains its true lengths (the noise bounds are not "
+                "guaranteed).")
              + f" Over the seeds, {overall}; C2 is the better measurement of L1 "
              + ("(median width ratio above 1)" if r1 > 1 else "only in a minority of seeds")
              + ", " + ("and of L2 too." if r2 > 1 else "X_C the better one of L2.") + "\n")
