@@ -70,7 +70,9 @@ def test_quick_command_runs_fast_with_progress(quick):
     # a few seconds on an idle machine; generous here for loaded CI machines
     assert quick["seconds"] < 90, quick["seconds"]
     err = quick["proc"].stderr
-    assert "(1/9)" in err and "(9/9)" in err and "done in" in err
+    assert "(1/7)" in err and "(7/7)" in err and "done in" in err
+    assert "(6/7) MSE study" in err            # tests/test_faults.py waits for this line
+    assert "C2 against X_C" in err and "3R arm" in err
     assert "Traceback" not in err and "Warning" not in err
     assert "report.md" in quick["proc"].stdout
 

@@ -456,5 +456,7 @@ def write_report(out: Path, cfg, summary: dict, files: dict) -> Path:
     w("| step | seconds |\n|---|---|")
     for k, v in s["timings"].items():
         w(f"| {k} | {v:.1f} |")
+    for k, v in s.get("sub_timings", {}).items():
+        w(f"| … of which {k} | {v:.1f} |")
     w(f"| **total** | {s['seconds']:.1f} |\n")
     return atomic_write(Path(out) / "report.md", "\n".join(L) + "\n")

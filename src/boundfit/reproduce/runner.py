@@ -32,7 +32,7 @@ ARM_PREDICTION_COLUMNS = ["pose", "q1_deg", "q2_deg", "q3_deg", "output", "truth
                           "prior_hi", "prior_width", "sm_lo", "sm_hi", "sm_width", "sm_inner_lo",
                           "sm_inner_hi", "sm_truth_inside", "lsq", "lsq_lo", "lsq_hi",
                           "lsq_width", "lsq_truth_inside"]
-STEPS = 9
+STEPS = 7
 
 
 def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True,
@@ -87,7 +87,7 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
                                                bx.hi, by.lo, by.hi)])
         files["fig4_enclosure.csv"] = "the boxes of Fig. 4 (θ-interval, x, y), in rad and mm"
 
-    with P.step("Table 1: interval least squares (lm, trf) and the feasible set"):
+    with P.step("Table 1: interval least squares (lm, trf), the feasible sets, C2 against X_C"):
         t1 = S.table1(cfg, sc, callback=paving_progress("paving"))
         sens = S.sensitivity(cfg, sc)
         seeds = S.claims_over_seeds(cfg, list(range(cfg.seed, cfg.seed + cfg.claim_seeds)))
@@ -119,35 +119,19 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
              "the feasible sets with the least-squares intervals overlaid")
         save(F.fig_sensitivity(sens, mech), "fig_table1_sensitivity.png",
              "Table 1's claims across tolerances")
+        c2 = write_c2(out, cfg, sc, point, files, save)
+        P.note(f"C2 against X_C ({cfg.c2_seeds} seeds): {c2['seconds']:.1f} s")
 
-    with P.step("C2 as data: L1, L2 from both coordinates of the rod centre"):
-        c2 = S.c2_compare(cfg, sc, point)
-        write_csv(out / "c2_vs_xc.csv", c2["rows"], C2_COLUMNS)
-        files["c2_vs_xc.csv"] = "feasible sets from C2 (x, y) and from X_C: areas, hull widths"
-        write_csv(out / "c2_seeds.csv", c2["seeds"])
-        files["c2_seeds.csv"] = f"the C2 / X_C comparison for {cfg.c2_seeds} seeds"
-        save(F.fig_c2(c2, sc.truth, sc.noise), "fig_c2_vs_xc.png",
-             "the feasible sets from C2 and from X_C overlaid, and their ratios over seeds")
-
-    with P.step("calibration: slider offset e and encoder zero θ0 (4 parameters)"):
+    with P.step("calibration: slider offset e and θ0 (4 parameters); 3R arm (6 parameters)"):
         cal = S.calibration(cfg, sc, callback=paving_progress("4-d paving"))
         write_csv(out / "calibration.csv", cal["rows"])
         files["calibration.csv"] = "the 4-parameter calibration"
         save(F.fig_calibration(cal, sc.theta, sc.noise), "fig_calibration.png",
              "calibration: 2-parameter misfit, 4-parameter feasible set")
-
-    with P.step("3R arm calibration: lengths and joint zero offsets (6 parameters)"):
-        arm = A.calibrate(cfg.arm, sc.rng("arm"), callback=paving_progress("6-d paving"))
-        write_csv(out / "arm_calibration.csv", arm["rows"])
-        files["arm_calibration.csv"] = "the 3R arm: feasible-set hull and OLS per parameter"
-        write_csv(out / "arm_prediction.csv", arm["prediction"], ARM_PREDICTION_COLUMNS)
-        files["arm_prediction.csv"] = "the 3R arm: guaranteed and OLS predictions at new poses"
-        write_csv(out / "arm_data.csv", arm_data_rows(arm["sim"]))
-        files["arm_data.csv"] = "the 3R arm's simulated poses, measurements and errors"
-        arm["feasible"].save(out / "feasible_arm.npz")
-        files["feasible_arm.npz"] = "paving of the 3R arm's parameters (FeasibleSet.load)"
-        save(F.fig_arm(arm), "fig_arm_calibration.png",
-             "the 3R arm: poses, feasible set against OLS, predictions at new poses")
+        t0 = time.perf_counter()
+        arm = write_arm(out, cfg, sc, files, save, paving_progress("6-d paving"))
+        arm_seconds = time.perf_counter() - t0
+        P.note(f"3R arm: {arm['seconds']:.1f} s paving, {arm_seconds:.1f} s in all")
 
     with P.step("initial-guess study (Levenberg-Marquardt from a grid of guesses)"):
         ig = S.initial_guess(cfg, sc, point, cal,
@@ -184,6 +168,8 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
         files["table1_seeds.md"] = f"Table 1's claims over {cfg.claim_seeds} seeds, Markdown"
         summary["seconds"] = time.perf_counter() - start
         summary["timings"] = dict(P.timings)
+        summary["sub_timings"] = {"C2 against X_C (in the Table 1 step)": c2["seconds"],
+                                  "3R arm (in the calibration step)": arm_seconds}
         write_report(out, cfg, summary, files)
         files["report.md"] = "this report"
         files["summary.json"] = "the key numbers, machine-readable"
@@ -244,6 +230,37 @@ def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -
     }
 
 
+def write_c2(out: Path, cfg: Config, sc, point: dict, files: dict, save) -> dict:
+    """C2 against X_C: compute, write the CSVs and the figure; the results (with the
+    seconds taken)."""
+    t0 = time.perf_counter()
+    c2 = S.c2_compare(cfg, sc, point)
+    write_csv(out / "c2_vs_xc.csv", c2["rows"], C2_COLUMNS)
+    files["c2_vs_xc.csv"] = "feasible sets from C2 (x, y) and from X_C: areas, hull widths"
+    write_csv(out / "c2_seeds.csv", c2["seeds"])
+    files["c2_seeds.csv"] = f"the C2 / X_C comparison for {cfg.c2_seeds} seeds"
+    save(F.fig_c2(c2, sc.truth, sc.noise), "fig_c2_vs_xc.png",
+         "the feasible sets from C2 and from X_C overlaid, and their ratios over seeds")
+    c2["seconds"] = time.perf_counter() - t0
+    return c2
+
+
+def write_arm(out: Path, cfg: Config, sc, files: dict, save, callback=None) -> dict:
+    """The 3R arm: compute, write the CSVs, the paving and the figure; the results."""
+    arm = A.calibrate(cfg.arm, sc.rng("arm"), callback=callback)
+    write_csv(out / "arm_calibration.csv", arm["rows"])
+    files["arm_calibration.csv"] = "the 3R arm: feasible-set hull and OLS per parameter"
+    write_csv(out / "arm_prediction.csv", arm["prediction"], ARM_PREDICTION_COLUMNS)
+    files["arm_prediction.csv"] = "the 3R arm: guaranteed and OLS predictions at new poses"
+    write_csv(out / "arm_data.csv", arm_data_rows(arm["sim"]))
+    files["arm_data.csv"] = "the 3R arm's simulated poses, measurements and errors"
+    arm["feasible"].save(out / "feasible_arm.npz")
+    files["feasible_arm.npz"] = "paving of the 3R arm's parameters (FeasibleSet.load)"
+    save(F.fig_arm(arm), "fig_arm_calibration.png",
+         "the 3R arm: poses, feasible set against OLS, predictions at new poses")
+    return arm
+
+
 def arm_data_rows(sim: dict) -> list[dict]:
     q, y, e = sim["q"], sim["y"], sim["e"]
     return [{"k": k, "q1": q[k, 0], "q2": q[k, 1], "q3": q[k, 2], "x_measured": y[k, 0],
@@ -252,7 +269,8 @@ def arm_data_rows(sim: dict) -> list[dict]:
 
 def c2_summary(c2: dict) -> dict:
     return {"rows": c2["rows"], "ratios": c2["ratios"], "seeds": c2["seed_summary"],
-            "truth_inside": all(r["truth_inside"] for r in c2["rows"])}
+            "truth_inside": all(r["truth_inside"] for r in c2["rows"]),
+            "seconds": c2["seconds"]}
 
 
 def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
