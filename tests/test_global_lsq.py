@@ -401,13 +401,22 @@ def test_load_refuses_damaged_files(tmp_path, damage):
 
 # --- the compiled bounds agree with the numpy ones -------------------------------------------
 @needs_tape
-@pytest.mark.parametrize("which", ["crank", "offset crank", "decay"])
+@model(inputs=["t"], params=["p"])
+def nowhere(t, p):
+    return sqrt(-1 - p * p) * t
+
+
+@pytest.mark.parametrize("which", ["crank", "offset crank", "decay", "nowhere"])
 def test_compiled_bounds_equal_the_numpy_bounds(which):
     from boundfit.estimate.global_lsq import _Objective
     from boundfit.models.slider_crank import slider_position_offset
     rng = np.random.default_rng(5)
     theta = np.linspace(0, 2 * np.pi, 25, endpoint=False)
-    if which == "decay":
+    if which == "nowhere":           # undefined on every box: empty bounds on both paths
+        t = np.linspace(1, 2, 5)
+        m, inputs, box = nowhere, {"t": t}, np.array([[0.0], [2.0]])
+        y = t.copy()
+    elif which == "decay":
         t = np.linspace(0, 3, 12)
         m, inputs, box = decay, {"t": t}, np.array([[0.0, 0.0], [3.0, 2.0]])
         y = 2.0 * np.exp(-0.7 * t) + rng.normal(0, 0.01, t.size)

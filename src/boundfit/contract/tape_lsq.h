@@ -65,7 +65,7 @@ static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y
                 }
             k_intersect(zl, zh, ul, uh, &zl, &zh);
         }
-        dead |= !(zl <= zh);
+        dead |= t->dead_f[k] || !(zl <= zh);   /* the kernels do not carry emptiness on */
         valid &= t->valid[k];
         k_sub(y_lo[k], y_hi[k], zl, zh, rl + k, rh + k);     /* the residual enclosure */
         k_sub(y_lo[k], y_hi[k], cl[k], ch[k], ql + k, qh + k);  /* the residual at c */

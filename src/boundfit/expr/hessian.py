@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import interval as iv
 from . import functions as fn
-from .evaluate import _inside_domain, _sign, evaluate
+from .evaluate import _inside_domain, _plus as _add, _sign, evaluate
 from .graph import Graph
 
 SUPPORTED = {"input", "param", "const", "add", "sub", "neg", "mul", "div", "sqr", "sqrt",
@@ -36,14 +36,6 @@ SUPPORTED = {"input", "param", "const", "add", "sub", "neg", "mul", "div", "sqr"
 def supports(graph: Graph) -> bool:
     """Whether :func:`hessian` covers every operation of the graph."""
     return all(node.op in SUPPORTED for node in graph.nodes)
-
-
-def _add(a, b):
-    if a is None:
-        return b
-    if b is None:
-        return a
-    return a + b
 
 
 def _mul(a, b):
