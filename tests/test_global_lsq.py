@@ -400,12 +400,12 @@ def test_load_refuses_damaged_files(tmp_path, damage):
 
 
 # --- the compiled bounds agree with the numpy ones -------------------------------------------
-@needs_tape
 @model(inputs=["t"], params=["p"])
 def nowhere(t, p):
     return sqrt(-1 - p * p) * t
 
 
+@needs_tape
 @pytest.mark.parametrize("which", ["crank", "offset crank", "decay", "nowhere"])
 def test_compiled_bounds_equal_the_numpy_bounds(which):
     from boundfit.estimate.global_lsq import _Objective
