@@ -35,20 +35,20 @@ static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *s
 }
 
 /* One box: out = lb, ub, defined, valid, then g_lo[n], g_hi[n] (see the file's comment;
- * lb = inf where some f_k is empty, ub = inf where S(c) is not proved, g = [-inf, inf]
- * where the mean value theorem does not hold for every k). */
+ * lb = inf where some f_k is empty, ub = inf where f is not proved defined at c for every
+ * k, g = [-inf, inf] where the mean value theorem does not hold for every k). */
 static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y_lo,
                     const double *y_hi, double *out)
 {
     Py_ssize_t N = t->N, k;
-    int n = t->n_params, o = t->outs[0], j, dead = 0, valid = 1;
+    int n = t->n_params, o = t->outs[0], j, dead = 0, valid = 1, at_c = 1;
     double c[64], ol[64], oh[64], sl, sh;
     double *rl = t->xlo, *rh = t->xhi, *ql = t->ylo, *qh = t->yhi;
     const double *fl, *fh, *cl, *ch;
     forward(t, pl, ph, t->flo, t->fhi, t->dead_f, t->defined);
     derivatives(t);
     centre_of(n, pl, ph, c, ol, oh);
-    forward(t, c, c, t->clo, t->chi, NULL, NULL);
+    forward(t, c, c, t->clo, t->chi, t->dead_w, t->defined);   /* f defined at c? */
     fl = row_lo(t, t->flo, o);
     fh = row_hi(t, t->fhi, o);
     cl = row_lo(t, t->clo, o);
@@ -67,6 +67,7 @@ static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y
         }
         dead |= t->dead_f[k] || !(zl <= zh);   /* the kernels do not carry emptiness on */
         valid &= t->valid[k];
+        at_c &= !t->dead_w[k] && t->defined[k];
         k_sub(y_lo[k], y_hi[k], zl, zh, rl + k, rh + k);     /* the residual enclosure */
         k_sub(y_lo[k], y_hi[k], cl[k], ch[k], ql + k, qh + k);  /* the residual at c */
     }
@@ -92,7 +93,7 @@ static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y
     out[0] = dead || !(sl <= sh) ? INFINITY : sl;
     out[2] = !dead && sl <= sh;
     tree_sum(ql, qh, N, &sl, &sh);
-    out[1] = valid && sl <= sh && isfinite(sh) ? sh : INFINITY;
+    out[1] = at_c && sl <= sh && isfinite(sh) ? sh : INFINITY;
     out[3] = valid;
 }
 

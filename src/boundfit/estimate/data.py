@@ -251,18 +251,27 @@ def _vector_columns(y, error, y_lo, y_hi) -> tuple[tuple[str, ...] | None, list[
     """(output names or None, (label, keyword arguments) of each output's column) for
     vector data; (None, None) for one value per measurement."""
     main = y if y is not None else y_lo
+    if _width(main) is None and not isinstance(main, dict):
+        return None, None                    # one value per measurement: Data's own checks
+    if y is not None and (y_lo is not None or y_hi is not None):
+        raise ValueError("give either y with error, or y_lo and y_hi, not both")
+    if y is None and error is not None:
+        raise ValueError("error applies to y; interval data y_lo, y_hi carry their own")
     if isinstance(main, dict):
-        names = tuple(str(k) for k in main)
+        if not all(isinstance(k, str) and k for k in main):
+            raise ValueError(f"the outputs of a dict y must be named by non-empty strings, "
+                             f"got {list(main)}")
+        names = tuple(main)
         if not names:
             raise ValueError("y has no outputs (an empty dict)")
         if y_hi is not None and y is None and (not isinstance(y_hi, dict)
-                                               or set(map(str, y_hi)) != set(names)):
+                                               or set(y_hi) != set(names)):
             raise ValueError(f"y_lo and y_hi must name the same outputs ({list(names)})")
         m = len(names)
     else:
         m = _width(main)
-        if m is None:
-            return None, None
+        if m == 0:
+            raise ValueError("y has no outputs (an array with 0 columns)")
         names = None
     labels = names or tuple(f"output {j}" for j in range(m))
     columns = []
@@ -281,6 +290,8 @@ def _column_data(inputs, label: str, kwargs: dict) -> "Data":
     try:
         return Data(inputs, **kwargs)
     except (ValueError, TypeError) as exc:
+        if str(exc).startswith("input "):        # about the inputs, not this output
+            raise
         where = label if label.startswith("output ") else f"output {label!r}"
         raise type(exc)(f"{where}: {exc}") from None
 
@@ -298,9 +309,15 @@ def _width(value) -> int | None:
 def _column(value, j: int, label: str, m: int, names, what: str):
     """Output j's (N,) values of an (N, m) array or a dict."""
     if isinstance(value, dict):
-        if names is None or set(map(str, value)) != set(names):
+        if names is None or set(value) != set(names):
             raise ValueError(f"{what} must name the outputs {list(names or ())}")
-        return {str(k): v for k, v in value.items()}[names[j]]
+        col = value[names[j]]
+        shape = col.shape if isinstance(col, iv.IntervalArray) else np.shape(
+            np.asarray(col, dtype=object))
+        if len(shape) != 1:
+            raise ValueError(f"{what}[{names[j]!r}] must be 1-d (one value per measurement), "
+                             f"got shape {shape}")
+        return col
     if names is not None:
         raise ValueError(f"{what} is an array but the outputs are named: give a dict")
     if isinstance(value, iv.IntervalArray):

@@ -132,8 +132,9 @@ class GlobalLSQResult:
     def save(self, path: str | os.PathLike) -> None:
         """Write an .npz (minimiser boxes, search box, best point) with JSON metadata;
         atomically (a temporary file, then a rename)."""
+        hi = float(self.minimum.hi)
         meta = {"format": RESULT_FORMAT, "params": list(self.params), "status": self.status,
-                "minimum": [float(self.minimum.lo), float(self.minimum.hi)]
+                "minimum": [float(self.minimum.lo), hi if math.isfinite(hi) else None]
                 if not bool(self.minimum.is_empty) else None,
                 "fx": self.fx if math.isfinite(self.fx) else None, "n_boxes": self.n_boxes,
                 "n_iter": self.n_iter, "n_local": self.n_local, "time": self.time}
@@ -150,7 +151,10 @@ class GlobalLSQResult:
         with open(path, "rb") as f:
             try:
                 return cls._from(*read_npz(f, ("minimizers", "box", "x", "meta")))
-            except (ValueError, KeyError, TypeError) as exc:
+            except KeyError as exc:
+                raise ValueError(f"{os.fspath(path)}: not a boundfit global_lsq file: meta "
+                                 f"has no {exc}") from None
+            except (ValueError, TypeError) as exc:
                 raise ValueError(f"{os.fspath(path)}: not a boundfit global_lsq file: "
                                  f"{exc}") from None
 
@@ -177,15 +181,31 @@ class GlobalLSQResult:
             raise ValueError("a box holds an inverted interval (lo > hi)")
         if ((mins[..., 0] < box[:, 0]) | (mins[..., 1] > box[:, 1])).any():
             raise ValueError("a minimiser box lies outside the search box")
-        if meta["minimum"] is None:
+        empty = meta["status"] == "empty"
+        if (meta["minimum"] is None) != empty or (empty and len(mins)):
+            raise ValueError("an empty result has no minimum and no minimiser boxes, and only "
+                             "an empty one")
+        fx = math.inf if meta["fx"] is None else finite_real(meta, "fx", 0.0, True)
+        if empty:
             minimum = iv.empty(())
         else:
-            lo = finite_real({"minimum": meta["minimum"][0]}, "minimum", 0.0, True)
-            hi = finite_real({"minimum": meta["minimum"][1]}, "minimum", lo, True)
+            bounds = meta["minimum"]
+            if not isinstance(bounds, list) or len(bounds) != 2:
+                raise ValueError(f"minimum must be [lo, hi], got {bounds!r}")
+            lo = finite_real({"minimum": bounds[0]}, "minimum", 0.0, True)
+            hi = math.inf if bounds[1] is None else \
+                finite_real({"minimum": bounds[1]}, "minimum", lo, True)
+            if hi != fx:
+                raise ValueError(f"fx {fx!r} is not the minimum's upper bound {hi!r}")
             minimum = iv.IntervalArray(np.float64(lo), np.float64(hi))
-        fx = math.inf if meta["fx"] is None else finite_real(meta, "fx", 0.0, True)
-        counts = [int(finite_real(meta, k, 0.0, True)) for k in ("n_boxes", "n_iter", "n_local")]
-        return cls(minimum, mins, None if np.isnan(x).all() else x, fx, meta["status"],
+        nan = np.isnan(x)
+        if nan.any() and not nan.all():
+            raise ValueError("x is partly NaN")
+        if not nan.any() and not (np.isfinite(x).all() and (box[:, 0] <= x).all()
+                                  and (x <= box[:, 1]).all()):
+            raise ValueError("x is not a point of the search box")
+        counts = [_count(meta, k) for k in ("n_boxes", "n_iter", "n_local")]
+        return cls(minimum, mins, None if nan.all() else x, fx, meta["status"],
                    *counts, finite_real(meta, "time", 0.0, True), tuple(params), box)
 
     def __repr__(self) -> str:
@@ -203,6 +223,14 @@ class GlobalLSQResult:
                          f"{n} in [{lo:.12g}, {hi:.12g}]"
                          for n, (lo, hi) in zip(self.params, hull))))
         return "\n".join(lines)
+
+
+def _count(meta: dict, key: str) -> int:
+    """meta[key], checked: a whole number of boxes or runs (0 to 2**63)."""
+    v = meta[key]
+    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < 2**63:
+        raise ValueError(f"{key} must be a whole number >= 0, got {v!r}")
+    return v
 
 
 # --- rigorous pieces ----------------------------------------------------------------------
@@ -348,10 +376,15 @@ class _Objective:
             defined = ~np.any(natural.is_empty, axis=1) & ~s_box.is_empty
             lb = np.where(defined, s_box.lo, np.inf)
             all_valid = valid.all(axis=1) & defined
-            # S at the midpoints: f_c is a rigorous point-interval evaluation at mids
+            # S at the midpoints: f_c is a rigorous point-interval evaluation at mids, an
+            # upper bound where f is proved defined there (the mean value theorem need not
+            # hold: sqrt(a t) at t = 0)
+            at_c = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mv.mids.items()})
+            defined_c = np.broadcast_to(ev.defined_on(
+                self.graph, ev.evaluate(self.graph, at_c, interval=True)), shape).all(axis=1)
             r_c = iv.sub(self.y_iv, _full(mv.f_c[0], shape))
             s_c = _tree_sum(iv.sqr(r_c))
-            ok_c = all_valid & ~s_c.is_empty & np.isfinite(s_c.hi)
+            ok_c = defined_c & ~s_c.is_empty & np.isfinite(s_c.hi)
             ub = np.where(ok_c, s_c.hi, np.inf)
             # interval gradient of S / (-2): sum_k r_k J_kj
             g_lo = np.full((B, n), -np.inf)
@@ -553,6 +586,12 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
         raise ValueError("give a positive tol or rtol")
     if not xtol > 0:
         raise ValueError("xtol must be positive")
+    for name, value, low in (("max_boxes", max_boxes, 1), ("batch", batch, 1),
+                             ("n_local", n_local, 0), ("max_local", max_local, 0)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    if callback is not None and not callable(callback):
+        raise TypeError(f"callback must be a function or None, got {type(callback).__name__}")
     obj = _Objective(model, data)
     n = len(params)
     lo0, hi0 = B0[:, 0], B0[:, 1]
@@ -666,8 +705,10 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     all_lo = np.concatenate([f_lo, d_lo])
     all_hi = np.concatenate([f_hi, d_hi])
     all_lb = np.concatenate([f_lb, d_lb])
-    if 0 < all_lo.shape[0] <= batch:     # the bounds of the boxes as they are now (narrowed
-        final = obj.boxes(all_lo, all_hi)    # since they were evaluated), and S at their centres
+    # the bounds of the boxes left as they are now (narrowed since they were evaluated), and
+    # S at their centres, where the budget leaves room
+    if 0 < all_lo.shape[0] <= min(batch, max_boxes - n_boxes):
+        final = obj.boxes(all_lo, all_hi)
         n_boxes += all_lo.shape[0]
         all_lb = np.maximum(all_lb, final["lb"])
         ub_in = np.where(np.all((lo_in <= final["mid"]) & (final["mid"] <= hi_in), axis=1),

@@ -12,7 +12,9 @@ For new inputs t_1 .. t_M and a feasible set with outer boxes O and inner boxes 
   b are the corners of B that the gradient at its centre points down and up (any points are
   rigorous; these make the interval wide). The intervals of all inner boxes that overlap
   chain into one; the widest chain is the band, NaN where there are no inner boxes (and
-  where an input is an interval: the value reached then depends on the unknown input).
+  where an input is an interval: the value reached then depends on the unknown input). f is
+  continuous on B at t_k only where it is proved defined on the whole of B there
+  (``defined_on``: no pole, no gap of a domain): a box where it is not gives no interval.
 
 Tolerance analysis of a calibrated arm: the outer band is where the end effector may be, the
 inner band where it provably can be.
@@ -26,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .. import interval as iv
+from ..expr import evaluate as ev
 from ..expr.model import Model
 
 CHUNK_ELEMENTS = 1 << 17        # boxes x rows evaluated at a time
@@ -69,6 +72,8 @@ def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
     if len(sizes) > 1:
         raise ValueError(f"predict's inputs have different numbers of rows: {sorted(sizes)}")
     M = sizes.pop() if sizes else 1
+    if M == 0:
+        raise ValueError("predict needs at least one row of inputs")
     rows = Data(inputs, y=np.zeros(M), error=0.0).inputs        # checked as data are
     outer = np.concatenate([inner, boundary])
     if not outer.shape[0]:
@@ -101,26 +106,40 @@ def _outputs(result) -> list:
 
 def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict):
     """(m, B, M) inner intervals of f_j(t_k, B) for each box B and row k (NaN where the
-    two ends give none)."""
+    two ends give none, or where f is not proved defined, hence continuous, on the whole
+    box at t_k: a pole or a gap of the domain between the two ends would make the values
+    between them unreached)."""
     leaves = {k: v.reshape(1, -1) if isinstance(v, iv.IntervalArray) else np.asarray(v)[None, :]
               for k, v in inputs.items()}
+    B, M = boxes.shape[0], _width(inputs)
+    box_leaves = dict(leaves, **{p: iv.IntervalArray(boxes[:, j:j + 1, 0], boxes[:, j:j + 1, 1])
+                                 for j, p in enumerate(model.params)})
     centre = 0.5 * (boxes[..., 0] + boxes[..., 1])                     # (B, n)
     with np.errstate(all="ignore"):
+        values = ev.evaluate(model.graph, box_leaves, interval=True)
+        continuous = np.broadcast_to(ev.defined_on(model.graph, values), (B, M))
         _, jac = model.gradient(**leaves, **{p: centre[:, j:j + 1]
                                              for j, p in enumerate(model.params)})
     lo, hi = [], []
     for j, g in enumerate(_outputs(jac) if model.is_vector else [jac]):
-        g = np.nan_to_num(np.asarray(g, dtype=float))                  # (B, M, n)
+        g = np.broadcast_to(np.nan_to_num(np.asarray(g, dtype=float)), (B, M, len(model.params)))
         up = np.where(g >= 0, boxes[:, None, :, 1], boxes[:, None, :, 0])
         down = np.where(g >= 0, boxes[:, None, :, 0], boxes[:, None, :, 1])
         a, b = (_outputs(model(**leaves, **{p: iv.IntervalArray(c[..., i])
                                             for i, p in enumerate(model.params)}))[j]
                 for c in (down, up))
-        l, h = np.minimum(a.hi, b.hi), np.maximum(a.lo, b.lo)
-        ok = l <= h
+        l = np.broadcast_to(np.minimum(a.hi, b.hi), (B, M))
+        h = np.broadcast_to(np.maximum(a.lo, b.lo), (B, M))
+        ok = continuous & (l <= h)
         lo.append(np.where(ok, l, np.nan))
         hi.append(np.where(ok, h, np.nan))
     return np.stack(lo), np.stack(hi)
+
+
+def _width(inputs: dict) -> int:
+    """The rows of the inputs (1 where there are none)."""
+    return max([np.size(v.lo) if isinstance(v, iv.IntervalArray) else np.size(v)
+                for v in inputs.values()], default=1)
 
 
 def _widest_chain(lo: np.ndarray, hi: np.ndarray):

@@ -460,6 +460,8 @@ def split_outputs(text: str) -> list[tuple[int, str]]:
     [(0, text)] for one expression. Commas inside calls are the calls' own."""
     src = text.strip()
     lead = len(text) - len(text.lstrip())
+    if "\n" in src or "\r" in text:
+        return [(0, text)]                   # parse() refuses it: one line only
     try:
         toks = [t for t in _tokens(src) if t.type == tokenize.OP and t.string in "(),"]
     except _Unexpected:

@@ -603,10 +603,12 @@ def load_data(prob: Problem, model: Model) -> Data:
         elif len(prob.output) == 1:
             data = Data(inputs, y=_column(table, prob.output[0]),
                         error=_error(table, prob.error, prob.error_column))
-        else:                   # the columns in the order of the model's outputs
+        else:                   # the columns of the model's outputs: by name, else in order
             named = lambda d: d.get(col) if isinstance(d, dict) else None  # noqa: E731
             y, error = {}, {}
-            for out, col in zip(model.outputs, prob.output):
+            columns = (model.outputs if set(prob.output) == set(model.outputs)
+                       else prob.output)
+            for out, col in zip(model.outputs, columns):
                 y[out] = _column(table, col)
                 error[out] = _error(table, named(prob.error), named(prob.error_column))
             data = Data(inputs, y=y, error=error)
