@@ -446,3 +446,11 @@ def test_compiled_bounds_equal_the_numpy_bounds(which):
     else:
         for key in ("lb", "ub", "g_lo", "g_hi"):
             np.testing.assert_array_equal(compiled[key], plain[key])
+
+
+def test_a_search_ended_on_xtol_says_that_its_enclosure_is_wider():
+    tight = global_lsq(wave, data_wave(), {"p": (0, 8)}, rtol=1e-30, xtol=1e-6)
+    assert tight.status == "complete" and not tight.tol_reached
+    assert "wider than tol/rtol" in tight.message
+    normal = global_lsq(wave, data_wave(), {"p": (0, 8)})
+    assert normal.tol_reached and normal.message.startswith("the global minimum")

@@ -79,11 +79,14 @@ class GlobalLSQResult:
     ``minimum``: 0-d IntervalArray enclosing min S over the box; ``minimizers``: (M, n, 2)
     float array of boxes (rows: parameters in ``params`` order, columns lo, hi) whose union
     encloses every global minimiser; ``x``: the best point found, ``fun`` (= ``fx``): an
-    upper bound of S(x) computed in interval arithmetic (S(x) <= fun); ``status``:
+    upper bound of S(x) computed in interval arithmetic (S(x) <= fun; x is where the
+    best upper bound was proved, and need not lie in a minimiser box); ``status``:
     "complete" (tolerance reached), "budget_exhausted" (``max_boxes`` reached: the
     enclosures still hold, only looser), "stopped" (the callback asked to stop) or "empty"
     (the model is defined nowhere in the box); ``success`` (status "complete"),
-    ``message``; ``nit`` (= ``n_iter``) iterations, ``nfev`` (= ``n_boxes``) box
+    ``message`` (for a complete search whose boxes all reached ``xtol`` before the
+    minimum's enclosure reached ``tol``/``rtol``, it says so: ``tol_reached``); ``nit``
+    (= ``n_iter``) iterations, ``nfev`` (= ``n_boxes``) box
     evaluations, ``n_local`` local LM runs, ``time`` seconds. :meth:`save` / :meth:`load`.
     """
 
@@ -98,6 +101,8 @@ class GlobalLSQResult:
     time: float
     params: tuple = ()
     box: np.ndarray | None = field(default=None, repr=False)
+    tol: float = 0.0
+    rtol: float = 0.0
 
     def __post_init__(self):
         n = len(self.params)
@@ -112,8 +117,22 @@ class GlobalLSQResult:
         return self.status == "complete"
 
     @property
+    def tol_reached(self) -> bool:
+        """Whether the enclosure of the minimum is as narrow as tol and rtol asked (a
+        complete search can also end with every box left narrower than xtol and a wider
+        enclosure)."""
+        lo, hi = float(self.minimum.lo), float(self.minimum.hi)
+        return bool(hi - lo <= max(self.tol, self.rtol * abs(hi)))
+
+    @property
     def message(self) -> str:
-        return MESSAGES[self.status]
+        if self.status != "complete" or bool(self.minimum.is_empty) or self.tol_reached:
+            return MESSAGES[self.status]
+        lo, hi = float(self.minimum.lo), float(self.minimum.hi)
+        return (f"every box left is narrower than xtol; the enclosure of the minimum, "
+                f"[{lo:.17g}, {hi:.17g}] (relative width {(hi - lo) / abs(hi):.2g}), is "
+                f"wider than tol/rtol asked: the lower bound is first order in the box "
+                f"width")
 
     @property
     def hull(self) -> np.ndarray | None:
@@ -137,7 +156,8 @@ class GlobalLSQResult:
                 "minimum": [float(self.minimum.lo), hi if math.isfinite(hi) else None]
                 if not bool(self.minimum.is_empty) else None,
                 "fx": self.fx if math.isfinite(self.fx) else None, "n_boxes": self.n_boxes,
-                "n_iter": self.n_iter, "n_local": self.n_local, "time": self.time}
+                "n_iter": self.n_iter, "n_local": self.n_local, "time": self.time,
+                "tol": self.tol, "rtol": self.rtol}
         n = len(self.params)
         write_npz(path, meta, minimizers=self.minimizers,
                   box=np.asarray(self.box, dtype=float).reshape(n, 2),
@@ -206,7 +226,8 @@ class GlobalLSQResult:
             raise ValueError("x is not a point of the search box")
         counts = [_count(meta, k) for k in ("n_boxes", "n_iter", "n_local")]
         return cls(minimum, mins, None if nan.all() else x, fx, meta["status"],
-                   *counts, finite_real(meta, "time", 0.0, True), tuple(params), box)
+                   *counts, finite_real(meta, "time", 0.0, True), tuple(params), box,
+                   finite_real(meta, "tol", 0.0, True), finite_real(meta, "rtol", 0.0, True))
 
     def __repr__(self) -> str:
         lines = [f"GlobalLSQResult(status={self.status!r}, boxes evaluated={self.n_boxes}, "
@@ -725,4 +746,5 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     minimizers = np.stack([all_lo, all_hi], axis=-1)
     return GlobalLSQResult(minimum=minimum, minimizers=minimizers, x=best_x, fx=best_ub,
                            status=status, n_boxes=n_boxes, n_iter=n_iter, n_local=n_loc,
-                           time=time.perf_counter() - t0, params=params, box=B0)
+                           time=time.perf_counter() - t0, params=params, box=B0,
+                           tol=float(tol), rtol=float(rtol))
