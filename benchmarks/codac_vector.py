@@ -42,9 +42,10 @@ from __future__ import annotations
 import json
 import os
 import sys
-import time
 
 import numpy as np
+
+from codac_suite import PaveWorker, serve     # numpy only: codac is imported by Worker
 
 
 def read_job(path: str) -> dict:
@@ -61,7 +62,7 @@ def read_job(path: str) -> dict:
             "check_points": [[float(v) for v in p] for p in job.get("check_points", [])]}
 
 
-class Worker:
+class Worker(PaveWorker):
     def __init__(self, job: dict, outdir: str):
         import codac                      # only now: from here on the process rounds upward
         self.codac, self.job, self.outdir = codac, job, outdir
@@ -122,47 +123,12 @@ class Worker:
                     lo[i, j, k], hi[i, j, k] = r[j].lb(), r[j].ub()
         np.savez(os.path.join(self.outdir, "check.npz"), lo=lo, hi=hi)
 
-    def pave(self, i: int, first: bool) -> tuple[float, float, float]:
-        t0 = time.process_time()
-        sep, keep = self.build()
-        t1 = time.process_time()
-        paving = self.codac.pave(self.codac.IntervalVector(self.job["box"]), sep,
-                                 self.job["eps"][i])
-        t2 = time.process_time()
-        if first:
-            self.save(paving, os.path.join(self.outdir, f"pave_{i}.npz"))
-        del keep
-        return t0, t1, t2
-
-    def save(self, paving, path: str) -> None:
-        c, n = self.codac, len(self.job["params"])
-
-        def boxes(which):
-            out = [[[x[j].lb(), x[j].ub()] for j in range(x.size())]
-                   for x in paving.boxes(which) if not x.is_empty()]
-            return np.array(out, dtype=float).reshape(-1, n, 2)
-        np.savez(path, inner=boxes(c.PavingInOut.inner), bound=boxes(c.PavingInOut.bound),
-                 version=np.array(getattr(c, "__version__", "unknown")))
-
 
 def main(argv: list[str]) -> int:
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
         return 2
-    job = read_job(argv[1])
-    worker = Worker(job, argv[2])
-    worker.check()
-    print("ready", flush=True)
-    for line in sys.stdin:
-        words = line.split()
-        if not words or words[0] == "quit":
-            break
-        if words[0] != "pave" or len(words) != 3:
-            print(f"error: unknown command {line.strip()!r}", flush=True)
-            return 2
-        t0, t1, t2 = worker.pave(int(words[1]), int(words[2]) == 0)
-        print(f"done {t0!r} {t1!r} {t2!r}", flush=True)
-    return 0
+    return serve(Worker(read_job(argv[1]), argv[2]))
 
 
 if __name__ == "__main__":
