@@ -47,11 +47,12 @@ class Prediction:
 
     def __repr__(self) -> str:
         rows = self.lo.shape[0]
-        lines = [f"Prediction({rows} rows, outputs {', '.join(self.outputs)}; outer band, "
-                 f"inner band)"]
+        lines = [f"Prediction({rows} rows, outputs {', '.join(self.outputs)}: outer band "
+                 f"⊇ inner band, where there is one)"]
         for k in range(min(rows, 5)):
-            cells = [f"{o} in [{self.lo[k, j]:.10g}, {self.hi[k, j]:.10g}] ⊇ "
-                     f"[{self.inner_lo[k, j]:.10g}, {self.inner_hi[k, j]:.10g}]"
+            cells = [f"{o} in [{self.lo[k, j]:.10g}, {self.hi[k, j]:.10g}]"
+                     + ("" if np.isnan(self.inner_lo[k, j]) else
+                        f" ⊇ [{self.inner_lo[k, j]:.10g}, {self.inner_hi[k, j]:.10g}]")
                      for j, o in enumerate(self.outputs)]
             lines.append(f"  row {k}: " + "; ".join(cells))
         if rows > 5:
