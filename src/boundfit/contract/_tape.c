@@ -124,6 +124,7 @@ static int setup(Tape *t)
     int relaxed = combine_mode(t) == RELAXED;
     t->group = G;
     t->param_node = malloc(sizeof(int) * (size_t)n);
+    t->partner = malloc(sizeof(int) * (size_t)t->n_nodes);
     t->dep = calloc((size_t)t->n_nodes * (size_t)n, 1);
     t->flo = malloc(d * (size_t)(rows * 6 + gathered * 2 + block * 2 + grouped * 2));
     t->dlo = malloc(d * (size_t)rows * (size_t)n * 2);
@@ -133,7 +134,7 @@ static int setup(Tape *t)
     t->rlo = relaxed ? malloc(d * (size_t)G * (size_t)(t->K_all * n) * 2) : NULL;
     t->slots = malloc(sizeof(Slot) * (size_t)G);
     t->empty_rows = malloc(sizeof(int) * (size_t)(t->n_data + 1));
-    if (!t->param_node || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->dead_f || !t->idx ||
+    if (!t->param_node || !t->partner || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->dead_f || !t->idx ||
         !t->slots || !t->empty_rows || (relaxed && !t->rlo)) {
         PyErr_NoMemory();
         return -1;
@@ -169,6 +170,17 @@ static int setup(Tape *t)
             if (t->data_lo[i * t->N + k] > t->data_hi[i * t->N + k]) break;
         if (k < t->N) t->empty_rows[t->n_empty_rows++] = i;
     }
+    for (i = 0; i < t->n_nodes; i++) {            /* sin and cos of the same live node */
+        int k;
+        t->partner[i] = -1;
+        if ((t->op[i] != OP_SIN && t->op[i] != OP_COS) || !t->live[i]) continue;
+        for (k = 0; k < t->n_nodes; k++)
+            if (k != i && t->live[k] && t->arg0[k] == t->arg0[i] &&
+                t->op[k] == (t->op[i] == OP_SIN ? OP_COS : OP_SIN)) {
+                t->partner[i] = k;
+                break;
+            }
+    }
     for (j = 0; j < n; j++) t->param_node[j] = -1;
     for (i = 0; i < t->n_nodes; i++) {
         if (t->op[i] == OP_PARAM) {
@@ -186,6 +198,7 @@ static int setup(Tape *t)
 static void teardown(Tape *t)
 {
     free(t->param_node);
+    free(t->partner);
     free(t->dep);
     free(t->flo);
     free(t->dlo);

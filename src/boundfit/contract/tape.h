@@ -30,6 +30,8 @@ typedef struct {
                                         per element (a view over several boxes) */
     const double *mv_width;          /* per parameter */
     int *param_node;                 /* per parameter: its node, or -1 */
+    int *partner;                    /* per node: for sin (cos) of a live node, the cos (sin)
+                                        of the same node, or -1: computed together */
     unsigned char *dep;              /* n_nodes * n_params: node depends on parameter j */
     int group;                       /* boxes contracted together, at most (see setup) */
     int *empty_rows, n_empty_rows;   /* the data rows that are empty somewhere (f is

@@ -79,8 +79,17 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
             if (defined)
                 for (k = 0; k < N; k++) defined[k] &= al[k] >= 0;
             break;
-        case OP_SIN: loop_sincos(N, 1, al, ah, vl, vh); break;
-        case OP_COS: loop_sincos(N, 0, al, ah, vl, vh); break;
+        case OP_SIN:
+        case OP_COS:
+            if (t->partner[i] > i) {         /* with its partner, later in the tape */
+                int s_row = t->op[i] == OP_SIN ? i : t->partner[i];
+                int c_row = t->op[i] == OP_SIN ? t->partner[i] : i;
+                loop_sincos_both(N, al, ah, lo + (Py_ssize_t)s_row * N, hi + (Py_ssize_t)s_row * N,
+                                 lo + (Py_ssize_t)c_row * N, hi + (Py_ssize_t)c_row * N);
+            } else if (t->partner[i] < 0) {
+                loop_sincos(N, t->op[i] == OP_SIN, al, ah, vl, vh);
+            }                                /* else: computed with its partner already */
+            break;
         case OP_EXP: loop_explog(N, 1, al, ah, vl, vh); break;
         case OP_LOG:
             loop_explog(N, 0, al, ah, vl, vh);
@@ -209,11 +218,15 @@ static void derivatives(const Tape *t)
                 k_mul(2.0, 2.0, vl[k], vh[k], &two_l, &two_h);
                 k_div(1.0, 1.0, two_l, two_h, ul + k, uh + k);
             }
-        } else if (op == OP_SIN) {
-            loop_sincos(N, 0, al, ah, ul, uh);
-        } else if (op == OP_COS) {
-            loop_sincos(N, 1, al, ah, ul, uh);
-            loop_neg(N, ul, uh, ul, uh);
+        } else if (op == OP_SIN || op == OP_COS) {    /* the partner's values, if any */
+            int p = t->partner[i];
+            if (p >= 0) {
+                memcpy(ul, row_lo(t, t->flo, p), (size_t)N * sizeof(double));
+                memcpy(uh, row_hi(t, t->fhi, p), (size_t)N * sizeof(double));
+            } else {
+                loop_sincos(N, op == OP_COS, al, ah, ul, uh);
+            }
+            if (op == OP_COS) loop_neg(N, ul, uh, ul, uh);
         } else if (op == OP_EXP) {
             memcpy(ul, vl, (size_t)N * sizeof(double));
             memcpy(uh, vh, (size_t)N * sizeof(double));

@@ -147,6 +147,14 @@ static void loop_sincos(Py_ssize_t n, int is_sin, const double *al, const double
     for (k = 0; k < n; k++) k_sincos(is_sin, al[k], ah[k], lo + k, hi + k);
 }
 
+/* sin and cos of the same row at once (one argument reduction per element) */
+static void loop_sincos_both(Py_ssize_t n, const double *al, const double *ah, double *sl,
+                             double *sh, double *cl, double *ch)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) k_sincos_both(al[k], ah[k], sl + k, sh + k, cl + k, ch + k);
+}
+
 /* exp, log over nonempty intervals; empty stays empty */
 static void loop_explog(Py_ssize_t n, int is_exp, const double *al, const double *ah,
                         double *lo, double *hi)

@@ -272,29 +272,56 @@ static inline void sincos_endpoint(double x, const Reduced *red, int shift, doub
     }
 }
 
-/* sin (is_sin) or cos of [lo, hi], nonempty */
-static void k_sincos(int is_sin, double lo, double hi, double *rl, double *rh)
-{
+/* [lo, hi] reduced for sin and cos alike: both ends, and the indices between them */
+typedef struct {
     Reduced a, b;
-    double n_lo, n_hi, ll, lh, hl, hh, low, high;
+    double n_lo, n_hi;
+    int small, full;
+} TrigArg;
+
+static inline void trig_reduce(double lo, double hi, TrigArg *g)
+{
+    g->a.q = reduce_half_pi(lo, &g->a.r, &g->a.d_lo, &g->a.d_hi);
+    g->b.q = reduce_half_pi(hi, &g->b.r, &g->b.d_lo, &g->b.d_hi);
+    indices(lo, hi, &g->a, &g->b, &g->n_lo, &g->n_hi, &g->small, &g->full);
+}
+
+/* sin (is_sin) or cos of [lo, hi], nonempty, from its reduction */
+static inline void trig_finish(int is_sin, double lo, double hi, const TrigArg *g,
+                               double *rl, double *rh)
+{
+    double ll, lh, hl, hh, low, high;
     double top = is_sin ? 1.0 : 0.0, bottom = is_sin ? 3.0 : 2.0;
-    int small, full, shift = is_sin ? 0 : 1;
-    a.q = reduce_half_pi(lo, &a.r, &a.d_lo, &a.d_hi);
-    b.q = reduce_half_pi(hi, &b.r, &b.d_lo, &b.d_hi);
-    indices(lo, hi, &a, &b, &n_lo, &n_hi, &small, &full);
-    sincos_endpoint(lo, &a, shift, &ll, &lh);
-    sincos_endpoint(hi, &b, shift, &hl, &hh);
+    int shift = is_sin ? 0 : 1, full = g->full || g->n_hi - g->n_lo >= 4.0;
+    sincos_endpoint(lo, &g->a, shift, &ll, &lh);
+    sincos_endpoint(hi, &g->b, shift, &hl, &hh);
     low = ll < hl ? ll : hl;
     high = lh > hh ? lh : hh;
-    full = full || n_hi - n_lo >= 4.0;
-    if (full || between(n_lo, n_hi, top)) high = 1.0;
-    if (full || between(n_lo, n_hi, bottom)) low = -1.0;
-    if (is_sin && !full && small) { /* sin >= 0 on [0, pi], <= 0 on [-pi, 0] */
-        if (lo >= 0 && n_hi <= 1) low = fmax(low, 0.0);
-        if (hi <= 0 && n_lo >= -2) high = fmin(high, 0.0);
+    if (full || between(g->n_lo, g->n_hi, top)) high = 1.0;
+    if (full || between(g->n_lo, g->n_hi, bottom)) low = -1.0;
+    if (is_sin && !full && g->small) { /* sin >= 0 on [0, pi], <= 0 on [-pi, 0] */
+        if (lo >= 0 && g->n_hi <= 1) low = fmax(low, 0.0);
+        if (hi <= 0 && g->n_lo >= -2) high = fmin(high, 0.0);
     }
     *rl = fmax(low, -1.0);
     *rh = fmin(high, 1.0);
+}
+
+/* sin (is_sin) or cos of [lo, hi], nonempty */
+static void k_sincos(int is_sin, double lo, double hi, double *rl, double *rh)
+{
+    TrigArg g;
+    trig_reduce(lo, hi, &g);
+    trig_finish(is_sin, lo, hi, &g, rl, rh);
+}
+
+/* sin and cos of [lo, hi] with one reduction: the same bounds as two k_sincos calls */
+static void k_sincos_both(double lo, double hi, double *sl, double *sh, double *cl, double *ch)
+{
+    TrigArg g;
+    trig_reduce(lo, hi, &g);
+    trig_finish(1, lo, hi, &g, sl, sh);
+    trig_finish(0, lo, hi, &g, cl, ch);
 }
 
 /* asin(v) = N pi/2 + T, |T| <= pi/4, v in [-1, 1]: N and a bound of T (upper when up) */
