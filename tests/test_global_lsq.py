@@ -1,5 +1,6 @@
 """global_lsq: guaranteed global least squares by interval branch and bound."""
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -319,7 +320,7 @@ def test_krawczyk_keeps_the_minimiser_of_boxes_around_it(seed):
     for width in (1e-1, 1e-3, 1e-6):
         lo = x - width * rng.random((20, 2))
         hi = x + width * rng.random((20, 2))
-        n_lo, n_hi, alive, unique = _krawczyk(obj, lo, hi)
+        n_lo, n_hi, alive, unique, _ = _krawczyk(obj, lo, hi)
         assert alive.all()
         assert ((n_lo <= best.hull[:, 0]) & (best.hull[:, 1] <= n_hi)).all()
         assert ((n_lo >= lo) & (n_hi <= hi)).all()
@@ -333,7 +334,7 @@ def test_krawczyk_drops_boxes_without_stationary_points():
     y = x_c(theta=theta, L1=2.0, L2=6.0)
     obj = _Objective(x_c, Data(inputs={"theta": theta}, y=y, error=0.1))
     lo, hi = np.array([[2.5, 6.5]]), np.array([[2.501, 6.501]])
-    _, _, alive, _ = _krawczyk(obj, lo, hi)
+    _, _, alive, _, _ = _krawczyk(obj, lo, hi)
     assert not alive.any()
 
 
@@ -454,3 +455,27 @@ def test_a_search_ended_on_xtol_says_that_its_enclosure_is_wider():
     assert "wider than tol/rtol" in tight.message
     normal = global_lsq(wave, data_wave(), {"p": (0, 8)})
     assert normal.tol_reached and normal.message.startswith("the global minimum")
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_second_order_bound_is_below_s_everywhere_in_the_box(seed):
+    """The Taylor lower bound of _krawczyk (S(c) + 2 g.d + d^T H d over the box) never
+    exceeds S at a point of the box: checked at corners and random points, with S there
+    summed in Fractions from float exponentials, and a margin for their rounding."""
+    from boundfit.estimate.global_lsq import _Objective, _krawczyk
+    t = np.linspace(0.1, 2.0, 12)
+    y = 2.0 * np.exp(-0.7 * t) + np.random.default_rng(seed).normal(0, 0.05, t.size)
+    data = Data(inputs={"t": t}, y=y, error=0.1)
+    obj = _Objective(decay, data)
+    rng = np.random.default_rng(seed)
+    centre = np.array([2.0, 0.7])
+    for width in (0.3, 1e-2, 1e-5):
+        lo = centre - width * rng.random((10, 2))
+        hi = centre + width * rng.random((10, 2))
+        _, _, alive, _, t_lb = _krawczyk(obj, lo, hi)
+        for b in range(10):
+            pts = [lo[b], hi[b], np.array([lo[b, 0], hi[b, 1]]), rng.uniform(lo[b], hi[b])]
+            for a, k in pts:
+                f = [Fraction(a) * Fraction(math.exp(-k * tk)) for tk in t]
+                s_float = float(sum((Fraction(yk) - fk) ** 2 for yk, fk in zip(y, f)))
+                assert t_lb[b] <= s_float * (1 + 1e-9) + 1e-12, (width, b, a, k)

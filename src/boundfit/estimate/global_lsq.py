@@ -484,7 +484,8 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
     with c as a point interval). Returns (lo, hi, alive, unique); boxes where S is not
     proved twice differentiable or Y does not exist are returned as they are."""
     B, n = lo.shape
-    keep = (lo.copy(), hi.copy(), np.ones(B, dtype=bool), np.zeros(B, dtype=bool))
+    keep = (lo.copy(), hi.copy(), np.ones(B, dtype=bool), np.zeros(B, dtype=bool),
+            np.full(B, -np.inf))
     box = iv.IntervalArray(lo, hi)
     leaves = obj.model.box_leaves(box, obj.inputs)
     with np.errstate(all="ignore"):
@@ -544,7 +545,32 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
     new_hi = np.where(ok[:, None], np.minimum(hi, k_hi), hi)
     alive = ~(new_lo > new_hi).any(axis=1)
     unique = ok & (k_lo > lo).all(axis=1) & (k_hi < hi).all(axis=1)
-    return new_lo, new_hi, alive, unique
+    with np.errstate(all="ignore"):
+        lb = _taylor_lower_bound(_tree_sum(iv.sqr(rc)), g_c, H, c,
+                                 np.where(alive[:, None], new_lo, lo),
+                                 np.where(alive[:, None], new_hi, hi))
+    lb = np.where(ok & alive, lb, -np.inf)
+    return new_lo, new_hi, alive, unique, lb
+
+
+def _taylor_lower_bound(s_c, g_c, H, c, lo, hi) -> np.ndarray:
+    """A lower bound of S over the boxes [lo, hi] (inside the boxes H was enclosed over)
+    from the second-order Taylor form about c, with g = grad S / 2 and H = hess S / 2:
+    S(p) = S(c) + 2 g(c).d + d^T H(xi) d, d = p - c, xi in the box, so
+    S([p]) is in S(c) + 2 sum_i g_i d_i + sum_i H_ii d_i^2 + 2 sum_{i<j} H_ij d_i d_j, every
+    term an interval (d_i^2 with sqr, so it is >= 0). Second order in the box width: it
+    beats the first-order bound of the residual enclosures on small boxes near a minimum."""
+    n = lo.shape[1]
+    d = [iv.sub(iv.IntervalArray(lo[:, j], hi[:, j]), iv.IntervalArray(c[:, j]))
+         for j in range(n)]
+    total = s_c
+    for i in range(n):
+        total = iv.add(total, iv.mul(iv.IntervalArray(2.0), iv.mul(g_c[i], d[i])))
+        total = iv.add(total, iv.mul(H[i][i], iv.sqr(d[i])))
+        for j in range(i + 1, n):
+            total = iv.add(total, iv.mul(iv.IntervalArray(2.0), iv.mul(H[i][j],
+                                                                      iv.mul(d[i], d[j]))))
+    return np.where(total.is_empty | ~np.isfinite(total.lo), -np.inf, total.lo)
 
 
 def _newton(obj: "_Objective", lo, hi, lb, lo0, hi0, scale):
@@ -559,10 +585,12 @@ def _newton(obj: "_Objective", lo, hi, lb, lo0, hi0, scale):
     lo, hi = lo.copy(), hi.copy()
     alive = np.ones(lo.shape[0], dtype=bool)
     rows = pick
+    lb = lb.copy()
     for _ in range(NEWTON_STEPS):
         old_w = (hi[rows] - lo[rows]).max(axis=1)
-        n_lo, n_hi, ok, _ = _krawczyk(obj, lo[rows], hi[rows])
+        n_lo, n_hi, ok, _, t_lb = _krawczyk(obj, lo[rows], hi[rows])
         lo[rows], hi[rows] = n_lo, n_hi
+        lb[rows] = np.maximum(lb[rows], t_lb)     # the second-order bound, where it holds
         alive[rows] &= ok
         new_w = np.where(ok, (n_hi - n_lo).max(axis=1), 0.0)
         rows = rows[ok & (new_w < 0.5 * old_w)]
