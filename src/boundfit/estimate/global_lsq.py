@@ -284,13 +284,9 @@ def stack_outputs(model, data: Data):
     says so for every output of the row, which changes nothing: S is undefined there."""
     from ..expr.model import Model
     m = model.n_outputs
-    data_m = data.n_outputs
-    if data_m != m:
-        raise ValueError(f"the model has {m} outputs ({', '.join(model.outputs)}) but the data "
-                         f"have {data_m} value(s) per measurement")
+    order = _output_order(data.outputs, model.outputs, data.n_outputs)
     if data.y is None:
         raise ValueError("global_lsq needs point measurements: Data(inputs, y=..., error=...)")
-    order = _output_order(data.outputs, model.outputs, m)
     select = [f"_output_{j}" for j in range(m)]
     while set(select) & set(model.names):
         select = ["_" + s for s in select]
@@ -526,7 +522,6 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
             Y = np.stack([np.linalg.pinv(m) for m in mid])
         ok &= finite & np.isfinite(Y).all(axis=(1, 2))
         ok &= np.all([np.isfinite(g.lo) & np.isfinite(g.hi) for g in g_c], axis=0)
-        offset = [iv.IntervalArray(lo[:, j] - c[:, j], hi[:, j] - c[:, j]) for j in range(n)]
         offset = [iv.sub(iv.IntervalArray(lo[:, j], hi[:, j]), iv.IntervalArray(c[:, j]))
                   for j in range(n)]
         k_lo, k_hi = np.empty((B, n)), np.empty((B, n))

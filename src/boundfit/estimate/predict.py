@@ -64,18 +64,17 @@ def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
             inputs: dict[str, Any]) -> Prediction:
     """The outer and inner bands of every output at each row of ``inputs`` (name -> (M,)
     values, as for :class:`~boundfit.Data`), over the boxes (inner, boundary: (B, n, 2))."""
-    from .data import Data
+    from .data import _input
     if not isinstance(inputs, dict) or set(inputs) != set(model.inputs):
         raise ValueError(f"predict needs a dict of the model's inputs {list(model.inputs)}, "
                          f"got {sorted(inputs) if isinstance(inputs, dict) else inputs!r}")
-    sizes = {np.size(v.lo) if isinstance(v, iv.IntervalArray) else np.size(np.asarray(v, dtype=object))
-             for v in inputs.values()}
+    rows = {name: _input(name, v) for name, v in inputs.items()}    # checked as Data's are
+    sizes = {v.shape[0] for v in rows.values()}
     if len(sizes) > 1:
         raise ValueError(f"predict's inputs have different numbers of rows: {sorted(sizes)}")
     M = sizes.pop() if sizes else 1
     if M == 0:
         raise ValueError("predict needs at least one row of inputs")
-    rows = Data(inputs, y=np.zeros(M), error=0.0).inputs        # checked as data are
     outer = np.concatenate([inner, boundary])
     if not outer.shape[0]:
         raise ValueError("the feasible set is empty: there is nothing to predict")
@@ -91,7 +90,8 @@ def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
                 lo[sl, j] = np.minimum(lo[sl, j], v.lo.min(axis=0))
                 hi[sl, j] = np.maximum(hi[sl, j], v.hi.max(axis=0))
         if inner.shape[0] and not any(isinstance(v, iv.IntervalArray) for v in cols.values()):
-            in_lo[sl], in_hi[sl] = _widest_chain(*_inner_of_boxes(model, inner, cols))
+            in_lo[sl], in_hi[sl] = _widest_chain(*_inner_of_boxes(model, inner, cols,
+                                                                  sl.stop - sl.start))
     return Prediction(model.outputs, lo, hi, in_lo, in_hi)
 
 
@@ -105,14 +105,15 @@ def _outputs(result) -> list:
     return list(result) if isinstance(result, tuple) else [result]
 
 
-def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict):
-    """(m, B, M) inner intervals of f_j(t_k, B) for each box B and row k (NaN where the
+def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict, M: int):
+    """(m, B, M) inner intervals of f_j(t_k, B) for each box B and row k of the M rows of
+    ``inputs`` (NaN where the
     two ends give none, or where f is not proved defined, hence continuous, on the whole
     box at t_k: a pole or a gap of the domain between the two ends would make the values
     between them unreached)."""
     leaves = {k: v.reshape(1, -1) if isinstance(v, iv.IntervalArray) else np.asarray(v)[None, :]
               for k, v in inputs.items()}
-    B, M = boxes.shape[0], _width(inputs)
+    B = boxes.shape[0]
     box_leaves = dict(leaves, **{p: iv.IntervalArray(boxes[:, j:j + 1, 0], boxes[:, j:j + 1, 1])
                                  for j, p in enumerate(model.params)})
     centre = 0.5 * (boxes[..., 0] + boxes[..., 1])                     # (B, n)
@@ -135,12 +136,6 @@ def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict):
         lo.append(np.where(ok, l, np.nan))
         hi.append(np.where(ok, h, np.nan))
     return np.stack(lo), np.stack(hi)
-
-
-def _width(inputs: dict) -> int:
-    """The rows of the inputs (1 where there are none)."""
-    return max([np.size(v.lo) if isinstance(v, iv.IntervalArray) else np.size(v)
-                for v in inputs.values()], default=1)
 
 
 def _widest_chain(lo: np.ndarray, hi: np.ndarray):
