@@ -172,8 +172,13 @@ def run_boundfit(case: Case, threads: int | None = None):
 
 
 def check_points(case: Case, n: int = 3) -> np.ndarray:
-    """n points of the box (fixed: at 1/4, 1/2, 3/4 of each side, shifted per parameter)."""
-    box = np.array(case.prob.box)
+    """n points of the problem's box (box_points)."""
+    return box_points(np.array(case.prob.box), n)
+
+
+def box_points(box: np.ndarray, n: int = 3) -> np.ndarray:
+    """n points of the (d, 2) box (fixed: at 1/4, 1/2, 3/4 of each side, shifted per
+    parameter), where codac's and boundfit's formulas are compared."""
     fr = np.array([[(0.25 + 0.5 * ((i + j) % n) / max(n - 1, 1)) for j in range(len(box))]
                    for i in range(n)])
     return box[:, 0] + fr * (box[:, 1] - box[:, 0])
@@ -244,12 +249,18 @@ class Result:
 
 def check_formulas(res: Result, worker: CodacWorker, points: np.ndarray) -> None:
     """codac's and boundfit's enclosures of every f_k at the check points must meet."""
-    c_lo, c_hi = worker.check_values()
-    b_lo, b_hi = boundfit_values(res.case, points)
-    meet = (np.maximum(c_lo, b_lo) <= np.minimum(c_hi, b_hi))
+    formulas_meet(res, worker.check_values(), boundfit_values(res.case, points),
+                  res.case.prob.name)
+
+
+def formulas_meet(res, codac: tuple, boundfit: tuple, label: str) -> None:
+    """codac's and boundfit's enclosures ((lo, hi) arrays of the same shape) must meet
+    everywhere; res.check = "yes" where they do."""
+    (c_lo, c_hi), (b_lo, b_hi) = codac, boundfit
+    meet = np.maximum(c_lo, b_lo) <= np.minimum(c_hi, b_hi)
     if not meet.all():
-        raise RuntimeError(f"{res.case.prob.name}: codac and boundfit evaluate the formula "
-                           f"differently at {int((~meet).sum())} of {meet.size} points")
+        raise RuntimeError(f"{label}: codac and boundfit evaluate the formula "
+                           f"differently at {int((~meet).sum())} of {meet.size} values")
     res.check = "yes"
 
 

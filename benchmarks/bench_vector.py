@@ -84,7 +84,8 @@ from boundfit import interval as iv
 from boundfit.models import planar_arm
 import benchlib
 from benchlib import fmt_mm, fmt_ratio, fmt_v, machine
-from bench_suite import codac_version, hull_excess, same_boxes, summary
+from bench_suite import (box_points, boxes_cell, codac_version, formulas_meet,
+                         hull_excess, ratio, same_boxes, summary)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CODAC_SCRIPT = os.path.join(HERE, "codac_vector.py")
@@ -184,11 +185,8 @@ def run_boundfit(mdl, data, box, eps, threads=None):
 
 
 def check_points(case: Case, n: int = 3) -> np.ndarray:
-    """n fixed points of the box (at 1/4, 1/2, 3/4 of each side, shifted per parameter)."""
-    box = np.array([case.arm.box()[p] for p in case.model.params])
-    fr = np.array([[(0.25 + 0.5 * ((i + j) % n) / max(n - 1, 1)) for j in range(len(box))]
-                   for i in range(n)])
-    return box[:, 0] + fr * (box[:, 1] - box[:, 0])
+    """n points of the arm's box (bench_suite.box_points)."""
+    return box_points(np.array([case.arm.box()[p] for p in case.model.params]), n)
 
 
 def boundfit_values(case: Case, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -282,13 +280,9 @@ class Result:
 
 
 def check_formulas(res: Result, worker: CodacWorker, points: np.ndarray) -> None:
-    c_lo, c_hi = worker.check_values()
-    b_lo, b_hi = boundfit_values(res.case, points)
-    meet = np.maximum(c_lo, b_lo) <= np.minimum(c_hi, b_hi)
-    if not meet.all():
-        raise RuntimeError(f"{res.case.label}: codac and boundfit evaluate the arm "
-                           f"differently at {int((~meet).sum())} of {meet.size} values")
-    res.check = "yes"
+    """codac's and boundfit's enclosures of x and y at the check points must meet."""
+    formulas_meet(res, worker.check_values(), boundfit_values(res.case, points),
+                  res.case.label)
 
 
 TIMED_OUT: dict = {}      # (arm, N) -> (eps, CPU s at the kill) of codac runs killed
@@ -400,10 +394,6 @@ def run_rows(case: Case, args) -> RowResult:
 
 # --- tables -------------------------------------------------------------------------------
 
-def ratio(cd: list, bf: list, how) -> float | None:
-    return how(cd) / how(bf) if cd and bf else None
-
-
 def ratio_bound(res: Result, i: int) -> float | None:
     """A lower bound on codac / boundfit (median) for a codac setting that timed out:
     the CPU codac had spent when killed, less its separator build (the largest measured at
@@ -450,10 +440,6 @@ SET_HEADERS = ["arm", "n", "N", "eps", "bf status", "boxes in / bd: bf",
                "boxes: codac eps", "boxes: codac eps_c", "bf boxes processed",
                "widest / eps: bf, codac eps, codac eps_c", "bd vol bf", "bd vol codac eps",
                "bd vol codac eps_c", "formula check", "bf paving same every call"]
-
-
-def boxes_cell(s: dict | None) -> str:
-    return "n/a" if s is None else f"{s['n_inner']} / {s['n_boundary']}"
 
 
 def set_row(res: Result) -> list[str]:
