@@ -157,15 +157,21 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
         summary["table1_seeds"] = seeds
         summary["c2_vs_xc"] = c2_summary(c2)
         summary["arm_calibration"] = A.summary(arm)
-        write_markdown_tables(out, t1, sens, point, cal, ig, mse, files)
-        atomic_write(out / "c2_vs_xc.md", c2_markdown(c2))
-        files["c2_vs_xc.md"] = "the C2 / X_C comparison, Markdown"
-        atomic_write(out / "arm_calibration.md", arm_markdown(arm))
-        files["arm_calibration.md"] = "the 3R arm's parameters, Markdown"
-        atomic_write(out / "arm_prediction.md", arm_prediction_markdown(arm))
-        files["arm_prediction.md"] = "the 3R arm's predictions at new poses, Markdown"
-        atomic_write(out / "table1_seeds.md", seeds_markdown(seeds))
-        files["table1_seeds.md"] = f"Table 1's claims over {cfg.claim_seeds} seeds, Markdown"
+        write_markdown_tables(out, files, [
+            ("table1.md", table1_markdown(t1), "Table 1 in Markdown"),
+            ("table1_sensitivity.md", sensitivity_markdown(sens),
+             "Table 1's claims across tolerances, Markdown"),
+            ("point_estimates.md", point_markdown(point),
+             "estimates from one mechanism's point data, Markdown"),
+            ("calibration.md", calibration_markdown(cal), "the 4-parameter calibration, Markdown"),
+            ("initial_guess.md", initial_guess_markdown(ig), "the initial-guess study, Markdown"),
+            ("mse.md", mse_markdown(mse), "the MSE table, Markdown"),
+            ("c2_vs_xc.md", c2_markdown(c2), "the C2 / X_C comparison, Markdown"),
+            ("arm_calibration.md", arm_markdown(arm), "the 3R arm's parameters, Markdown"),
+            ("arm_prediction.md", arm_prediction_markdown(arm),
+             "the 3R arm's predictions at new poses, Markdown"),
+            ("table1_seeds.md", seeds_markdown(seeds),
+             f"Table 1's claims over {cfg.claim_seeds} seeds, Markdown")])
         summary["seconds"] = time.perf_counter() - start
         summary["timings"] = dict(P.timings)
         summary["sub_timings"] = {"C2 against X_C (in the Table 1 step)": c2["seconds"],
@@ -273,19 +279,11 @@ def c2_summary(c2: dict) -> dict:
             "seconds": c2["seconds"]}
 
 
-def write_markdown_tables(out, t1, sens, point, cal, ig, mse, files) -> None:
-    atomic_write(out / "table1.md", table1_markdown(t1))
-    files["table1.md"] = "Table 1 in Markdown"
-    atomic_write(out / "table1_sensitivity.md", sensitivity_markdown(sens))
-    files["table1_sensitivity.md"] = "Table 1's claims across tolerances, Markdown"
-    atomic_write(out / "point_estimates.md", point_markdown(point))
-    files["point_estimates.md"] = "estimates from one mechanism's point data, Markdown"
-    atomic_write(out / "calibration.md", calibration_markdown(cal))
-    files["calibration.md"] = "the 4-parameter calibration, Markdown"
-    atomic_write(out / "initial_guess.md", initial_guess_markdown(ig))
-    files["initial_guess.md"] = "the initial-guess study, Markdown"
-    atomic_write(out / "mse.md", mse_markdown(mse))
-    files["mse.md"] = "the MSE table, Markdown"
+def write_markdown_tables(out, files: dict, tables: list) -> None:
+    """Each (name, text, what) as a Markdown file in out, listed in files."""
+    for name, text, what in tables:
+        atomic_write(out / name, text)
+        files[name] = what
 
 
 def table1_markdown(t1) -> str:
