@@ -152,11 +152,16 @@ class Worker(PaveWorker):
                 lo[i, k], hi[i, k] = r.lb(), r.ub()
         np.savez(os.path.join(self.outdir, "check.npz"), lo=lo, hi=hi)
 
-def main(argv: list[str]) -> int:
+def worker_main(argv: list[str], worker_class, read, usage: str) -> int:
+    """A codac worker's command line: JOB.json OUTDIR, then the protocol (serve)."""
     if len(argv) != 3:
-        print(__doc__, file=sys.stderr)
+        print(usage, file=sys.stderr)
         return 2
-    return serve(Worker(read_job(argv[1]), argv[2]))
+    return serve(worker_class(read(argv[1]), argv[2]))
+
+
+def main(argv: list[str]) -> int:
+    return worker_main(argv, Worker, read_job, __doc__)
 
 
 if __name__ == "__main__":

@@ -45,7 +45,7 @@ import sys
 
 import numpy as np
 
-from codac_suite import PaveWorker, serve     # numpy only: codac is imported by Worker
+from codac_suite import PaveWorker, worker_main   # numpy only: codac is imported by Worker
 
 
 def read_job(path: str) -> dict:
@@ -125,10 +125,7 @@ class Worker(PaveWorker):
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) != 3:
-        print(__doc__, file=sys.stderr)
-        return 2
-    return serve(Worker(read_job(argv[1]), argv[2]))
+    return worker_main(argv, Worker, read_job, __doc__)
 
 
 if __name__ == "__main__":
