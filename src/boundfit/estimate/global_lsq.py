@@ -396,9 +396,8 @@ class _Objective:
             # S at the midpoints: f_c is a rigorous point-interval evaluation at mids, an
             # upper bound where f is proved defined there (the mean value theorem need not
             # hold: sqrt(a t) at t = 0)
-            at_c = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mv.mids.items()})
-            defined_c = np.broadcast_to(ev.defined_on(
-                self.graph, ev.evaluate(self.graph, at_c, interval=True)), shape).all(axis=1)
+            defined_c = np.broadcast_to(ev.defined_on(self.graph, mv.centre_values),
+                                        shape).all(axis=1)
             r_c = iv.sub(self.y_iv, _full(mv.f_c[0], shape))
             s_c = _tree_sum(iv.sqr(r_c))
             ok_c = defined_c & ~s_c.is_empty & np.isfinite(s_c.hi)

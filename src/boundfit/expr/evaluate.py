@@ -274,7 +274,8 @@ def defined_on(graph: Graph, values: list, differentiable: bool = False) -> Any:
 @dataclass
 class MeanValue:
     """The pieces of the mean value form over a box: f(c), the interval Jacobian J over
-    the box, the midpoints c, the boxes, and where the theorem applies (``valid``)."""
+    the box, the midpoints c, the boxes, and where the theorem applies (``valid``);
+    ``centre_values``: every node's value at c (f(c) are the outputs')."""
 
     boxes: dict
     mids: dict
@@ -282,6 +283,7 @@ class MeanValue:
     jac: list
     valid: Any
     box_values: list
+    centre_values: list
 
 
 def mean_value(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
@@ -300,9 +302,10 @@ def mean_value(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     valid = defined_on(graph, box_values, differentiable=True)
     mids = {w: np.where(np.isfinite(b.mid), b.mid, 0.0) for w, b in boxes.items()}
     at_centre = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mids.items()})
-    f_c = [evaluate(graph, at_centre, interval=True)[k] for k in graph.outputs]
+    centre_values = evaluate(graph, at_centre, interval=True)
+    f_c = [centre_values[k] for k in graph.outputs]
     _, jac = gradient(graph, over_box, wrt, interval=True, values=box_values)
-    return MeanValue(boxes, mids, f_c, jac, valid, box_values)
+    return MeanValue(boxes, mids, f_c, jac, valid, box_values, centre_values)
 
 
 def centred(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
