@@ -104,7 +104,7 @@ def main() -> None:
                        plt.Line2D([], [], marker="*", color="w", mec="k", ms=12, ls="",
                                   label="global_lsq, no guess")], loc="upper right",
               fontsize=8)
-    hull = res.hull
+    hull = np.array([res.hull()[p] for p in res.params])
     bx.set_title("global_lsq: proven minimiser boxes (zoom)")
     for b in res.minimizers:
         bx.add_patch(plt.Rectangle((b[0, 0], b[1, 0]), b[0, 1] - b[0, 0], b[1, 1] - b[1, 0],

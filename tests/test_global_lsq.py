@@ -13,6 +13,12 @@ from boundfit.estimate.global_lsq import GlobalLSQResult, global_lsq
 from paths import needs_tape
 
 
+def hull_array(res) -> np.ndarray:
+    """The (n, 2) array of res.hull(), rows in res.params order."""
+    h = res.hull()
+    return np.array([h[p] for p in res.params], dtype=float)
+
+
 @model(inputs=["t"], params=["p"])
 def wave(t, p):
     return sin(p * t)
@@ -173,7 +179,7 @@ def test_slider_crank_from_no_guess():
     data = Data(inputs={"theta": theta}, y=y, error=0.1)
     res = global_lsq(x_c, data, {"L1": (0, 10), "L2": (0, 20)}, tol=1e-8)
     assert res.status == "complete"
-    hull = res.hull
+    hull = hull_array(res)
     assert np.all(np.abs(hull - np.array([[2.0], [6.0]])) < 0.01)
     assert np.all(hull[:, 1] - hull[:, 0] < 1e-6)
     lo, hi = float(res.minimum.lo), float(res.minimum.hi)
@@ -264,7 +270,7 @@ def test_decimal_measurements_enclose_the_exact_minimiser():
 
     data = Data(inputs={"t": [1.0, 2.0]}, y=iv.enclose(["0.1", "0.2"]), error=0.1)
     res = global_lsq(line, data, box={"p": (-1, 1)})
-    lo, hi = (Fraction(float(v)) for v in res.hull[0])
+    lo, hi = (Fraction(float(v)) for v in hull_array(res)[0])
     assert lo <= Fraction(1, 10) <= hi
     assert float(res.minimum.lo) == 0.0
 
@@ -285,7 +291,7 @@ def test_an_exact_search_range_encloses_the_exact_minimum(a_range, minimum, mini
     res = global_lsq(line, data, box={"a": a_range})
     assert Fraction(float(res.minimum.lo)) <= minimum
     assert float(res.minimum.hi) == np.inf or minimum <= Fraction(float(res.minimum.hi))
-    lo, hi = (Fraction(float(v)) for v in res.hull[0])
+    lo, hi = (Fraction(float(v)) for v in hull_array(res)[0])
     assert lo <= minimiser <= hi
 
 
@@ -322,7 +328,8 @@ def test_krawczyk_keeps_the_minimiser_of_boxes_around_it(seed):
         hi = x + width * rng.random((20, 2))
         n_lo, n_hi, alive, unique, _ = _krawczyk(obj, lo, hi)
         assert alive.all()
-        assert ((n_lo <= best.hull[:, 0]) & (best.hull[:, 1] <= n_hi)).all()
+        h = hull_array(best)
+        assert ((n_lo <= h[:, 0]) & (h[:, 1] <= n_hi)).all()
         assert ((n_lo >= lo) & (n_hi <= hi)).all()
         if width <= 1e-3:
             assert unique.all()       # a tiny box around a nondegenerate minimum: unique

@@ -252,7 +252,7 @@ def test_relative_eps_is_a_fraction_of_each_range():
     np.testing.assert_array_equal(res.boundary, absolute.boundary)
     mixed = feasible_set(crank, data, CRANK_BOX, eps={"L1": 0.01, "L2": rel(1e-3)})
     np.testing.assert_array_equal(mixed.boundary, absolute.boundary)
-    assert "eps=L1=0.01, L2=0.02" in repr(res)
+    assert "eps: L1=0.01, L2=0.02" in repr(res)
 
 
 def test_a_point_range_gets_eps_zero_from_rel_and_is_never_split():

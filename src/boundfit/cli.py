@@ -237,12 +237,12 @@ def _print_estimate(args: argparse.Namespace, summary: dict, out: Path) -> None:
 
 def _global_lsq_summary(res) -> dict:
     """The global least-squares result for summary.json."""
-    hull = res.hull                      # (n, 2), or None when nothing was found
+    hull = res.hull()                    # None per parameter when nothing was found
     return {"status": res.status,
             "minimum": [float(res.minimum.lo), float(res.minimum.hi)],
             "x": {p: float(v) for p, v in zip(res.params, res.x)} if res.x is not None else {},
-            "minimizers_hull": ({p: [float(lo), float(hi)] for p, (lo, hi) in
-                                 zip(res.params, hull)} if hull is not None else None),
+            "minimizers_hull": ({p: list(b) for p, b in hull.items()}
+                                if len(res.minimizers) else None),
             "n_minimizer_boxes": len(res.minimizers), "n_boxes": res.n_boxes,
             "time_s": res.time}
 

@@ -55,6 +55,7 @@ from ..expr.evaluate import static_values
 from ..expr.hessian import hessian, supports, twice_differentiable
 from .box import parameter_box
 from ..paving.archive import finite_real, read_npz, write_npz
+from ..paving.result_repr import attribute_repr, in_boxes, point_in_params
 from .data import Data, _output_order
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
@@ -134,18 +135,20 @@ class GlobalLSQResult:
                 f"wider than tol/rtol asked: the lower bound is first order in the box "
                 f"width")
 
-    @property
-    def hull(self) -> np.ndarray | None:
-        """The hull of the minimiser boxes, (n, 2), or None when there are none."""
+    def hull(self) -> dict[str, tuple[float, float] | None]:
+        """The hull of the minimiser boxes per parameter, as :meth:`FeasibleSet.hull
+        <boundfit.paving.result.FeasibleSet.hull>` gives it (None for every parameter when
+        there are none)."""
         if not len(self.minimizers):
-            return None
+            return {p: None for p in self.params}
         arr = self.minimizers
-        return np.stack([arr[:, :, 0].min(axis=0), arr[:, :, 1].max(axis=0)], axis=1)
+        return {p: (float(lo), float(hi)) for p, lo, hi in
+                zip(self.params, arr[:, :, 0].min(axis=0), arr[:, :, 1].max(axis=0))}
 
-    def contains(self, p: Any) -> bool:
-        """Whether the point p (in ``params`` order) lies in one of the minimiser boxes."""
-        p = np.asarray(p, dtype=float)
-        return any(bool(np.all((b[:, 0] <= p) & (p <= b[:, 1]))) for b in self.minimizers)
+    def contains(self, point: Any) -> bool:
+        """Whether ``point`` (a dict parameter -> value, or a sequence in ``params`` order)
+        lies in one of the minimiser boxes: False proves it is not a global minimiser."""
+        return in_boxes(point_in_params(point, self.params), self.minimizers)
 
     # --- persistence -------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:
@@ -230,20 +233,21 @@ class GlobalLSQResult:
                    finite_real(meta, "tol", 0.0, True), finite_real(meta, "rtol", 0.0, True))
 
     def __repr__(self) -> str:
-        lines = [f"GlobalLSQResult(status={self.status!r}, boxes evaluated={self.n_boxes}, "
-                 f"iterations={self.n_iter}, local runs={self.n_local}, "
-                 f"time={self.time:.3f} s)"]
         m = self.minimum
-        lines.append(f"  min S in [{float(m.lo):.17g}, {float(m.hi):.17g}]")
-        if self.x is not None:
-            lines.append("  best x: " + ", ".join(f"{n}={v:.12g}"
-                                                  for n, v in zip(self.params, self.x)))
-        hull = self.hull
-        lines.append(f"  {len(self.minimizers)} minimiser box(es)"
-                     + ("" if hull is None else ", hull: " + ", ".join(
-                         f"{n} in [{lo:.12g}, {hi:.12g}]"
-                         for n, (lo, hi) in zip(self.params, hull))))
-        return "\n".join(lines)
+        hull = self.hull()
+        fields = [("message", self.message), ("success", repr(self.success)),
+                  ("status", repr(self.status)),
+                  ("minimum", "empty" if bool(m.is_empty) else
+                   f"[{float(m.lo):.17g}, {float(m.hi):.17g}]"),
+                  ("fun", f"{self.fun:.17g}"),
+                  ("x", "none" if self.x is None else
+                   ", ".join(f"{p}={v:.12g}" for p, v in zip(self.params, self.x))),
+                  ("minimizers", f"{len(self.minimizers)} box(es)"),
+                  ("hull", "none" if hull[self.params[0]] is None else "\n".join(
+                      f"{p} in [{lo:.12g}, {hi:.12g}]" for p, (lo, hi) in hull.items())),
+                  ("nit", str(self.nit)), ("nfev", str(self.nfev)),
+                  ("n_local", str(self.n_local)), ("time", f"{self.time:.3f} s")]
+        return attribute_repr("GlobalLSQResult", fields)
 
 
 def _count(meta: dict, key: str) -> int:

@@ -14,6 +14,7 @@ from scipy.sparse.csgraph import connected_components
 from ..interval.printing import format_bound
 from .archive import finite_real, read_npz, write_npz
 from .resolution import describe
+from .result_repr import attribute_repr, in_boxes, point_in_params
 
 FORMAT_VERSION = 1
 STATUSES = ("complete", "budget_exhausted", "eps_below_resolution")   # as sivia sets them
@@ -61,6 +62,36 @@ class FeasibleSet:
     @property
     def n_boxes(self) -> int:
         return self.inner.shape[0] + self.boundary.shape[0]
+
+    @property
+    def success(self) -> bool:
+        """True when the paving reached eps everywhere (status "complete"); an empty set
+        proved so is a success too."""
+        return self.status == "complete"
+
+    @property
+    def message(self) -> str:
+        """What the status means for this result, in words."""
+        if self.status == "complete":
+            return ("the data contradict the model on the whole box (proved)" if self.is_empty
+                    else "every box is proved inside (inner) or no wider than eps (boundary)")
+        if self.status == "budget_exhausted":
+            limit = self.meta.get("limit") or "the budget"
+            return (f"{limit} was reached: the outer approximation still holds, but its "
+                    f"boundary boxes are wider than eps")
+        return ("some boxes wider than eps could not be halved (eps is below the spacing of "
+                "the doubles there): they are boundary, and the outer approximation still "
+                "holds")
+
+    def contains(self, point: Any) -> bool:
+        """Whether ``point`` (a dict parameter -> value, or a sequence in ``params`` order)
+        lies in the outer approximation: False proves it inconsistent with the data; True
+        means it is not excluded (it is proved consistent where :meth:`inner_contains`)."""
+        return in_boxes(point_in_params(point, self.params), self.outer)
+
+    def inner_contains(self, point: Any) -> bool:
+        """Whether ``point`` lies in an inner box: proved consistent with the data."""
+        return in_boxes(point_in_params(point, self.params), self.inner)
 
     def hull(self) -> dict[str, tuple[float, float] | None]:
         """Guaranteed interval of each parameter: the hull of the outer approximation
@@ -196,17 +227,18 @@ class FeasibleSet:
         return ax
 
     def __repr__(self) -> str:
-        lines = [f"FeasibleSet({self.status}, {self.inner.shape[0]} inner + "
-                 f"{self.boundary.shape[0]} boundary boxes, eps={describe(self.eps)}, "
-                 f"{self.time:.3g} s)"]
         if self.is_empty:
-            lines.append("  empty: the data contradict the model on the whole box (proved)")
+            hull = "empty"
         else:
-            v = self.volume()
-            for p, (lo, hi) in self.hull().items():
-                lines.append(f"  {p:>8s} in [{format_bound(lo)}, {format_bound(hi)}]")
-            lines.append(f"  volume: inner {v['inner']:.4g}, outer {v['outer']:.4g}")
-        return "\n".join(lines)
+            hull = "\n".join(f"{p} in [{format_bound(lo)}, {format_bound(hi)}]"
+                              for p, (lo, hi) in self.hull().items())
+        v = self.volume()
+        return attribute_repr("FeasibleSet", [
+            ("message", self.message), ("success", repr(self.success)),
+            ("status", repr(self.status)), ("hull", hull),
+            ("volume", f"inner {v['inner']:.4g}, outer {v['outer']:.4g}"),
+            ("boxes", f"{self.inner.shape[0]} inner + {self.boundary.shape[0]} boundary"),
+            ("eps", describe(self.eps)), ("time", f"{self.time:.3g} s")])
 
 
 # --- reading and checking a saved file ------------------------------------------------------
