@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import numbers
 from typing import Any, Callable
 
+from .. import checks
 from .. import interval as iv
 from ..expr.model import Model
 from ..paving.resolution import eps_widths, rel
@@ -57,27 +57,19 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
     times in the model (None: INPUT_PIECES where some input is an interval, else 1; 1:
     not cut). Both approximations stay guaranteed for any value (docs/feasible.md).
     """
-    if not isinstance(model, Model):
-        raise TypeError("model must be a boundfit Model (decorate the function with @model)")
-    if not isinstance(data, Data):
-        raise TypeError("data must be a boundfit.Data")
+    checks.model_and_data(model, data)
     box0, box_in = parameter_box(model, box)
     widths = eps_widths(eps, model.params, box0)
     pieces = _input_pieces(input_pieces, data)
-    if threads is not None and (isinstance(threads, bool)
-                                or not isinstance(threads, numbers.Integral) or threads < 1):
-        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
-    if isinstance(outliers, bool) or not isinstance(outliers, numbers.Integral) or outliers < 0:
-        raise ValueError(f"outliers must be an integer >= 0, got {outliers!r}")
+    if threads is not None:
+        checks.whole_number("threads", threads, 1)
+    outliers = checks.whole_number("outliers", outliers, 0)
     if outliers >= data.n:
         raise ValueError(f"outliers={outliers} must be less than the number of measurements "
                          f"({data.n})")
-    if isinstance(max_boxes, bool) or not isinstance(max_boxes, numbers.Integral) or max_boxes < 1:
-        raise ValueError(f"max_boxes must be a positive integer, got {max_boxes!r}")
+    max_boxes = checks.whole_number("max_boxes", max_boxes, 1)
+    checks.callback_or_none(callback)
     memory = _memory_limit(max_memory)
-    if set(data.inputs) != set(model.inputs):
-        raise ValueError(f"the data's inputs {sorted(data.inputs)} differ from the model's "
-                         f"{sorted(model.inputs)}")
     y_lo, y_hi, inner_lo, inner_hi = data.output_targets(model.outputs)
     targets = [iv.IntervalArray(lo.reshape(1, -1), hi.reshape(1, -1)) for lo, hi in zip(y_lo, y_hi)]
     run = sivia(model, data.inputs, targets, box0, widths, int(outliers), int(max_boxes),
@@ -105,16 +97,15 @@ def _input_pieces(value: Any, data: Data) -> int:
         interval = any(isinstance(v, iv.IntervalArray) and bool((v.hi > v.lo).any())
                        for v in data.inputs.values())
         return INPUT_PIECES if interval else 1
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise ValueError(f"input_pieces must be a positive integer or None, got {value!r}")
-    return int(value)
+    return checks.whole_number("input_pieces", value, 1)
 
 
 def _memory_limit(value: Any) -> int | None:
     """max_memory checked: a positive number of bytes, or None/0 for sivia's default."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+    try:
+        return checks.whole_number("max_memory", value, 0) or None
+    except ValueError:
         raise ValueError(f"max_memory must be a number of bytes (a positive integer, or "
-                         f"None/0 for the default), got {value!r}")
-    return int(value) or None
+                         f"None/0 for the default), got {value!r}") from None

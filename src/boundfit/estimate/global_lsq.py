@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import numbers
 import os
 import time
 from dataclasses import dataclass, field
@@ -47,6 +46,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .. import checks
 from .. import interval as iv
 from ..contract.hc4 import contract
 from ..contract.tape import compile_tape
@@ -617,6 +617,7 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     earlier LM end point); ``max_local``: LM runs in all.
     """
     t0 = time.perf_counter()
+    checks.model_and_data(model, data)
     params = model.params
     if model.is_vector:
         model, data = stack_outputs(model, data)
@@ -625,20 +626,15 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     B0, B_in = parameter_box(model, box)
     lo_in, hi_in = B_in[:, 0], B_in[:, 1]
     has_points = bool((lo_in <= hi_in).all())
-    for name, value in (("tol", tol), ("rtol", rtol), ("xtol", xtol)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
-                not 0 <= value < math.inf:
-            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    tol, rtol = checks.real_number("tol", tol), checks.real_number("rtol", rtol)
+    xtol = checks.real_number("xtol", xtol, strict=True)
     if not (tol > 0 or rtol > 0):
         raise ValueError("give a positive tol or rtol")
-    if not xtol > 0:
-        raise ValueError("xtol must be positive")
-    for name, value, low in (("max_boxes", max_boxes, 1), ("batch", batch, 1),
-                             ("n_local", n_local, 0), ("max_local", max_local, 0)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    if callback is not None and not callable(callback):
-        raise TypeError(f"callback must be a function or None, got {type(callback).__name__}")
+    max_boxes = checks.whole_number("max_boxes", max_boxes, 1)
+    batch = checks.whole_number("batch", batch, 1)
+    n_local = checks.whole_number("n_local", n_local, 0)
+    max_local = checks.whole_number("max_local", max_local, 0)
+    checks.callback_or_none(callback)
     obj = _Objective(model, data)
     n = len(params)
     lo0, hi0 = B0[:, 0], B0[:, 1]

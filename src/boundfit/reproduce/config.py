@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field, replace
 
+from .. import checks
 from ..models.slider_crank import Mechanism
 from .armcal import Arm
 from .scenario import Noise
@@ -63,17 +63,17 @@ class Config:
         """A copy with command-line overrides (None: keep), validated."""
         out = self
         if seed is not None:
-            out = replace(out, seed=_integer("seed", seed, *SEED_RANGE))
+            out = replace(out, seed=checks.whole_number("seed", seed, *SEED_RANGE))
         if n is not None:
-            out = replace(out, n=_integer("n", n, *N_RANGE))
+            out = replace(out, n=checks.whole_number("n", n, *N_RANGE))
         if runs is not None:
-            out = replace(out, runs=_integer("runs", runs, *RUNS_RANGE))
+            out = replace(out, runs=checks.whole_number("runs", runs, *RUNS_RANGE))
         if noise is not None:
             if noise not in ("uniform", "gaussian"):
                 raise ValueError(f"noise must be 'uniform' or 'gaussian', got {noise!r}")
             out = replace(out, noise=Noise(noise, sigma=out.gaussian_sigma, k=out.gaussian_k))
         if jobs is not None:
-            out = replace(out, jobs=_integer("jobs", jobs, 0, 256))
+            out = replace(out, jobs=checks.whole_number("jobs", jobs, 0, 256))
         return out
 
     def command(self, out: str) -> str:
@@ -85,14 +85,6 @@ class Config:
         if self.noise.kind != "uniform":
             parts += ["--noise", self.noise.kind]
         return " ".join(parts)
-
-
-def _integer(name: str, value, lo: int, hi: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if not lo <= value <= hi:
-        raise ValueError(f"{name} must be between {lo} and {hi}, got {value}")
-    return int(value)
 
 
 def _quote(s: str) -> str:
