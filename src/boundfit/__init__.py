@@ -1,13 +1,17 @@
 """boundfit: guaranteed parameter estimation from bounded-error data with interval analysis.
 
-The public names are imported on first use (PEP 562), so that ``import boundfit.cli`` stays
-light: the command line installs its Ctrl-C and SIGTERM handling before numpy loads.
+The public names are imported on first use (PEP 562), so that ``import boundfit`` and
+``import boundfit.cli`` stay light: neither loads numpy, and the command line installs its
+Ctrl-C and SIGTERM handling before numpy loads. ``__version__`` is read from the installed
+package's metadata (``pyproject.toml`` is the one place that states it).
 """
 
+import os
+import sys
 from importlib import import_module
+from importlib.machinery import EXTENSION_SUFFIXES
+from pathlib import Path
 from typing import Any
-
-__version__ = "0.1.0"
 
 _PUBLIC = {
     "interval": (".interval", None),
@@ -21,18 +25,64 @@ _PUBLIC = {
 
 __all__ = ["interval", "Data", "feasible_set", "rel", "FeasibleSet", "global_lsq", "GlobalLSQResult",
            "model", "Model", "TracingError", "sqrt", "exp", "log", "sin", "cos",
-           "tan", "atan", "sqr", "pown"]
+           "tan", "atan", "sqr", "pown", "c_kernels"]
+
+#: The C extensions, by module name (built at install where a C compiler exists).
+_C_EXTENSIONS = ("boundfit.interval._accel", "boundfit.contract._tape")
 
 
 def __getattr__(name: str) -> Any:
-    if name not in _PUBLIC:
+    if name == "__version__":
+        value: Any = _installed_version()
+    elif name in _PUBLIC:
+        module, attr = _PUBLIC[name]
+        value = import_module(module, __name__)
+        value = value if attr is None else getattr(value, attr)
+    else:
         raise AttributeError(f"module 'boundfit' has no attribute {name!r}")
-    module, attr = _PUBLIC[name]
-    value = import_module(module, __name__)
-    value = value if attr is None else getattr(value, attr)
     globals()[name] = value
     return value
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    return sorted(set(globals()) | set(__all__) | {"__version__"})
+
+
+def _installed_version() -> str:
+    """The version in the installed distribution's metadata; ``0+unknown`` when boundfit runs
+    from a source tree that was never installed."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("boundfit")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+
+def c_kernels() -> str:
+    """Whether boundfit computes with its C kernels: ``"in use"`` (both extensions are built
+    and load), ``"off: BOUNDFIT_PURE_NUMPY=1"``, or ``"not built: _accel, _tape"`` naming the
+    extensions that are missing. Without them the numpy kernels run (same guarantees). Loads
+    the extensions without numpy (they do not use it)."""
+    if os.environ.get("BOUNDFIT_PURE_NUMPY", "0") not in ("", "0"):
+        return "off: BOUNDFIT_PURE_NUMPY=1"
+    missing = [name.rsplit(".", 1)[1] for name in _C_EXTENSIONS if not _extension_loads(name)]
+    return f"not built: {', '.join(missing)}" if missing else "in use"
+
+
+def _extension_loads(name: str) -> bool:
+    """Whether the extension module ``name`` (``boundfit.<sub>._<ext>``) is built and loads,
+    found beside its source and loaded without importing its subpackage (which needs numpy)."""
+    if name in sys.modules:
+        return True
+    from importlib.util import module_from_spec, spec_from_file_location
+    folder = Path(__file__).parent.joinpath(*name.split(".")[1:-1])
+    for suffix in EXTENSION_SUFFIXES:
+        path = folder / (name.rsplit(".", 1)[1] + suffix)
+        spec = spec_from_file_location(name, path) if path.is_file() else None
+        if spec is not None and spec.loader is not None:
+            try:
+                spec.loader.exec_module(module_from_spec(spec))
+                return True
+            except ImportError:
+                continue
+    return False

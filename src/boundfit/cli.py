@@ -13,8 +13,6 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-from . import __version__
-
 REPRODUCE_EPILOG = """\
 examples:
   boundfit reproduce --out results              the full reproduction (under a minute)
@@ -60,7 +58,19 @@ SIGTERM, 1 internal error. See docs/cli.md.
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors: 'boundfit: error: ...' on stderr, exit status 2."""
+    """argparse with one-line errors: 'boundfit: error: ...' on stderr, exit status 2.
+    ``arguments``: a function that adds this parser's arguments when it first parses (the
+    reproduce presets import the reproduction code, which other commands do not need)."""
+
+    def __init__(self, *args, arguments=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._arguments = arguments
+
+    def parse_known_args(self, args=None, namespace=None):
+        if self._arguments is not None:
+            add, self._arguments = self._arguments, None
+            add(self)
+        return super().parse_known_args(args, namespace)
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -300,9 +310,18 @@ def _byte_size(text: str) -> int:
     return size
 
 
+class _Version(argparse.Action):
+    """--version: the version and which kernels run, looked up only when asked."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from . import __version__, c_kernels
+        parser.exit(0, f"boundfit {__version__} (C kernels: {c_kernels()})\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    from .reproduce.config import N_RANGE, RUNS_RANGE, SEED_RANGE, Config
-    full, quick = Config.default(), Config.quick()
     parser = _Parser(
         prog="boundfit",
         description="Guaranteed parameter estimation from bounded-error data.",
@@ -312,7 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
                "  boundfit estimate --config problem.toml",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--version", action="version", version=f"boundfit {__version__}")
+    parser.add_argument("--version", action=_Version,
+                        help="show the version and whether the C kernels are in use, and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     demo = sub.add_parser("demo", help="a short tour of rigorous interval arithmetic",
                           description="Print a short tour of boundfit's interval arithmetic.")
@@ -322,7 +342,16 @@ def build_parser() -> argparse.ArgumentParser:
         description="Reproduce the paper end to end (the planar slider-crank): Figs. 3-4, "
                     "Table 1 with its claims checked, the guaranteed feasible sets, the "
                     "calibration, initial-guess and Monte Carlo MSE studies, and report.md.",
-        epilog=REPRODUCE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=REPRODUCE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+        arguments=_reproduce_arguments)
+    rep.set_defaults(func=_reproduce)
+    _estimate_parser(sub)
+    return parser
+
+
+def _reproduce_arguments(rep: argparse.ArgumentParser) -> None:
+    from .reproduce.config import N_RANGE, RUNS_RANGE, SEED_RANGE, Config
+    full, quick = Config.default(), Config.quick()
     rep.add_argument("--out", required=True, metavar="DIR",
                      help="output folder (created if missing; replaced as a whole when the "
                           "run ends well, untouched otherwise)")
@@ -348,9 +377,6 @@ def build_parser() -> argparse.ArgumentParser:
                      help="write into a folder that holds files boundfit did not write "
                           "(they are kept)")
     rep.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
-    rep.set_defaults(func=_reproduce)
-    _estimate_parser(sub)
-    return parser
 
 
 def _estimate_parser(sub) -> None:
