@@ -208,8 +208,9 @@ class Side:
 class Paved:
     """What :func:`pave` returns: inner and boundary boxes ((M, n) lo and hi each), the
     steps, the boxes processed and those that could not be halved, the budget that stopped
-    the loop (None, "max_boxes" or "max_memory"), and the boxes the hull refinement
-    separated (0 when it did not run)."""
+    the loop (None, "max_boxes" or "max_memory"), the boxes the hull refinement
+    separated (0 when it did not run), and where the work budget (``stop``) ended the loop
+    (``stopped``), the frontier it left (empty otherwise)."""
 
     inner_lo: np.ndarray
     inner_hi: np.ndarray
@@ -220,21 +221,33 @@ class Paved:
     unsplittable: int
     limit: str | None
     hull_separated: int
+    frontier_lo: np.ndarray | None = None
+    frontier_hi: np.ndarray | None = None
+    stopped: bool = False
 
 
 def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: np.ndarray,
           scale: np.ndarray, mv_width: np.ndarray, sweeps: int, ratio: float, chunk: int,
           budget: tuple[int, int, int, int], threads: int,
           progress: Callable[[int, int, int, int, int], None] | None,
-          hull: tuple[np.ndarray, int, int]) -> Paved:
+          hull: tuple[np.ndarray, int, int],
+          preset: tuple[np.ndarray, np.ndarray] | None = None,
+          stop: tuple[int, float] = (0, 0.0)) -> Paved:
     """The SIVIA loop of paving/sivia.py run in C (tape_pave.h): the same boxes in the same
-    order. ``budget``: max_boxes, max_memory, bytes_per_box, step_bytes (see
-    sivia._Budget); ``progress(step, inner, boundary, frontier, processed)`` after every
-    step. Signals (Ctrl-C) and the progress function's exceptions stop it and propagate.
-    ``hull``: (tiny, max_boxes, rounds) of the hull refinement that follows (as
-    sivia._sharpen_hull), unless a budget stopped the loop."""
+    order. ``box0``: the initial box ((n, 2)), or a first frontier ((F, n, 2), F >= 0,
+    processed in that order, its boxes without settled bits). ``budget``: max_boxes,
+    max_memory, bytes_per_box, step_bytes (see sivia._Budget); ``progress(step, inner,
+    boundary, frontier, processed)`` after every step. Signals (Ctrl-C) and the progress
+    function's exceptions stop it and propagate. ``hull``: (tiny, max_boxes, rounds) of the
+    hull refinement that follows (as sivia._sharpen_hull), unless a budget or ``stop``
+    ended the loop (rounds 0: none). ``preset``: (inner, boundary) boxes ((M, n, 2)) the
+    run starts with (with an empty frontier: the hull refinement of boxes paved
+    elsewhere). ``stop``: (boxes, seconds), a work budget (0: none): before each step after
+    the first, the loop stops once it has processed that many boxes or run that long, and
+    hands back its frontier (``Paved.frontier_lo``/``frontier_hi``, ``stopped``)."""
     rnd.check_rounding_mode()
     n = tape.n_params
+    first = np.asarray(box0, dtype=np.float64).reshape(-1, n, 2)
 
     def sides(s: Side):
         lo, hi = tape._targets(s.target_lo, s.target_hi)
@@ -243,7 +256,10 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
     f_lo, f_hi, f_t, f_req = sides(feasible)
     c_lo, c_hi, c_t, c_req = sides(complement)
     vec = [np.ascontiguousarray(v, dtype=np.float64)
-           for v in (box0[:, 0], box0[:, 1], eps, scale, mv_width)]
+           for v in (first[:, :, 0], first[:, :, 1], eps, scale, mv_width)]
+    given = None if preset is None else tuple(
+        np.ascontiguousarray(np.asarray(b, dtype=np.float64).reshape(-1, n, 2)[:, :, k])
+        for b in preset for k in (0, 1))
     out = _tape.pave(tape.op, tape.arg0, tape.arg1, tape.live, tape.outputs,
                      tape.data_lo.shape[0],
                      tape.data_lo, tape.data_hi, tape.n_measurements, vec[4], n,
@@ -253,10 +269,10 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
                      *(_budget_float(b) for b in budget), thread_count(threads),
                      progress if progress is not None else None,
                      np.ascontiguousarray(hull[0], dtype=np.float64), _budget_float(hull[1]),
-                     int(hull[2]))
-    boxes = [np.frombuffer(b, dtype=np.float64).reshape(-1, n) for b in out[:4]]
-    return Paved(*boxes, out[4], out[5], out[6], (None, "max_boxes", "max_memory")[out[7]],
-                 out[8])
+                     int(hull[2]), given, _budget_float(stop[0]), float(stop[1]))
+    boxes = [np.frombuffer(b, dtype=np.float64).reshape(-1, n) for b in out[:4] + out[9:11]]
+    return Paved(*boxes[:4], out[4], out[5], out[6], (None, "max_boxes", "max_memory")[out[7]],
+                 out[8], boxes[4], boxes[5], bool(out[11]))
 
 
 def _budget_float(value: int) -> float:

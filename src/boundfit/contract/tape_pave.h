@@ -4,9 +4,14 @@
  * outside; what is left, against the complement, what is cut away is inside), the boxes no
  * wider than eps halved once more and separated to a fixpoint (boundary), the others
  * bisected back into the frontier; budgets checked before every step. Python keeps the
- * set-up, the hull refinement and the results. */
+ * set-up and the results. The loop can start from many boxes and stop early (a work budget,
+ * `Stop`), handing back what is left of its frontier: the tasks of the distributed paving
+ * (paving/distributed.py); every box's boxes depend on that box alone, so the union of
+ * the tasks' boxes is the serial run's. */
 #ifndef BOUNDFIT_TAPE_PAVE_H
 #define BOUNDFIT_TAPE_PAVE_H
+
+#include <time.h>
 
 /* A growable list of boxes: lo, hi (n doubles each) and each side's settled bits
  * (bf, bc bytes a box); `head`: the first box still in a FIFO. Allocated with
@@ -299,15 +304,40 @@ static int pave_step(Pave *pv, Py_ssize_t *pending, Py_ssize_t *unsplittable)
     return 0;
 }
 
+/* A work budget: the loop stops before a step once it has processed max_boxes boxes or
+ * run max_seconds (0: no limit), after one step at least, leaving the rest of the frontier
+ * in pv->frontier (stopped set to 1). */
+typedef struct {
+    double max_boxes, max_seconds;
+    int stopped;
+} Stop;
+
+static double seconds_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int stop_now(Stop *st, Py_ssize_t processed, double start)
+{
+    if (!processed) return 0;
+    if (st->max_boxes > 0 && (double)processed >= st->max_boxes) st->stopped = 1;
+    if (st->max_seconds > 0 && seconds_now() - start >= st->max_seconds) st->stopped = 1;
+    return st->stopped;
+}
+
 /* The loop: returns 0, or -1 with a Python exception set (memory, a signal, the
  * callback's). limit: the budget that stopped it (0: none). */
 static int pave_loop(Pave *pv, const Budget *bg, Py_ssize_t chunk, PyObject *callback,
                      Py_ssize_t *steps, Py_ssize_t *processed, Py_ssize_t *unsplittable,
-                     int *limit)
+                     int *limit, Stop *st)
 {
     Py_ssize_t pending = pv->frontier.len - pv->frontier.head, i;
+    double start = seconds_now();
     while (pending) {
         Py_ssize_t k;
+        if (stop_now(st, *processed, start)) return 0;
         *limit = exceeded(bg, pv->inner.len + pv->boundary.len, pending);
         if (*limit) {                   /* the frontier becomes boundary */
             if (boxes_reserve(&pv->boundary, pending)) return PyErr_NoMemory(), -1;
@@ -342,6 +372,21 @@ static inline double end_of(const Boxes *x, Py_ssize_t i, int b)
 {
     int n = x->n;
     return b < n ? x->lo[i * n + b] : -x->hi[i * n + b - n];
+}
+
+/* Whether box i of x comes before box k in the canonical order (lexicographic on the lows,
+ * then the highs): the hull refinement's tie-break, so that its result depends on the set
+ * of boxes it is given and not on their order (a distributed paving gathers them in any
+ * order). */
+static int box_before(const Boxes *x, Py_ssize_t i, Py_ssize_t k)
+{
+    int j, n = x->n;
+    for (j = 0; j < 2 * n; j++) {
+        double a = j < n ? x->lo[i * n + j] : x->hi[i * n + j - n];
+        double b = j < n ? x->lo[k * n + j] : x->hi[k * n + j - n];
+        if (a != b) return a < b;
+    }
+    return 0;
 }
 
 /* The pool of boxes near the bounds (see sivia._hull_pool): the boxes of src within
@@ -406,7 +451,8 @@ static Py_ssize_t sharpen_hull(Pave *pv, const double *tiny, double max_boxes, i
                 break;
             }
         /* per open bound, the widest box attaining it that is wider than tiny and can be
-           halved (the first of the widest); a bound with none is settled */
+           halved (of the widest, the first in the canonical order, box_before); a bound
+           with none is settled */
         {
             double top[128];
             for (b = 0; b < 2 * n; b++) {
@@ -424,7 +470,8 @@ static Py_ssize_t sharpen_hull(Pave *pv, const double *tiny, double max_boxes, i
                 for (b = 0; b < 2 * n; b++) attains |= wide && end_of(pool, i, b) == best[b];
                 if (!attains || split_axis(pv, lo, hi, NULL, &mid) < 0) continue;
                 for (b = 0; b < 2 * n; b++)
-                    if (end_of(pool, i, b) == best[b] && width > top[b]) {
+                    if (end_of(pool, i, b) == best[b] &&
+                        (width > top[b] || (width == top[b] && box_before(pool, i, pick[b])))) {
                         top[b] = width;
                         pick[b] = i;
                     }
@@ -475,6 +522,24 @@ static Py_ssize_t sharpen_hull(Pave *pv, const double *tiny, double max_boxes, i
     return separated;
 }
 
+/* The preset inner and boundary boxes (buffers v[0..3]: inner lo, hi, boundary lo, hi) into
+ * the paving, without settled bits; nothing when preset is None. -1 without memory. */
+static int preset_boxes(Pave *pv, const Py_buffer *v, PyObject *preset)
+{
+    Boxes *to[2] = {&pv->inner, &pv->boundary};
+    Py_ssize_t i, k;
+    int n = pv->n, s;
+    if (preset == Py_None) return 0;
+    for (s = 0; s < 2; s++) {
+        k = v[2 * s].len / 8 / n;
+        if (boxes_reserve(to[s], k)) return -1;
+        for (i = 0; i < k; i++)
+            boxes_put(to[s], (const double *)v[2 * s].buf + i * n,
+                      (const double *)v[2 * s + 1].buf + i * n, NULL, 0);
+    }
+    return 0;
+}
+
 /* The boxes of b as bytes: lo, then hi */
 static PyObject *boxes_bytes(const Boxes *b, int hi)
 {
@@ -487,21 +552,28 @@ static PyObject *boxes_bytes(const Boxes *b, int hi)
  *      c_target_lo, c_target_hi, c_T, c_required, c_settled,
  *      box_lo, box_hi, eps, scale, sweeps, ratio, chunk,
  *      max_boxes, max_memory, bytes_per_box, step_bytes, threads, callback,
- *      tiny, hull_max_boxes, hull_rounds[, block, thread_work])
+ *      tiny, hull_max_boxes, hull_rounds, preset, stop_boxes, stop_seconds
+ *      [, block, thread_work])
  * -> (inner_lo, inner_hi, boundary_lo, boundary_hi, steps, processed, unsplittable, limit,
- *     hull_separated): boxes as bytes of n_params doubles per box. f_settled, c_settled:
- * whether each side keeps settled bits. Unless a budget stopped the loop, the boundary
- * boxes carrying the hull's bounds are then refined to tiny (sharpen_hull). */
+ *     hull_separated, frontier_lo, frontier_hi, stopped): boxes as bytes of n_params
+ * doubles per box. box_lo, box_hi: the first frontier, F boxes (F >= 0; no settled bits).
+ * f_settled, c_settled: whether each side keeps settled bits. preset: None, or
+ * (inner_lo, inner_hi, boundary_lo, boundary_hi) boxes the run starts with. stop_boxes,
+ * stop_seconds: the work budget (Stop; 0: none): a loop it stopped hands back its
+ * frontier. Unless a budget or the work budget stopped the loop, or hull_rounds is 0, the
+ * boundary boxes carrying the hull's bounds are then refined to tiny (sharpen_hull). */
 static PyObject *py_pave(PyObject *self, PyObject *args)
 {
     PyObject *o[8], *o_ftl, *o_fth, *o_ctl, *o_cth, *o_bl, *o_bh, *o_eps, *o_scale, *callback;
-    PyObject *o_tiny, *result = NULL;
-    Py_buffer v[17];
+    PyObject *o_tiny, *o_preset, *result = NULL;
+    Py_buffer v[21];
     int n_data, f_T, f_req, f_pieces, f_st, c_T, c_req, c_st, threads, ok, limit = 0;
     int hull_rounds;
+    Py_ssize_t i;
     double thread_work = THREAD_WORK, hull_max_boxes;
-    Py_ssize_t chunk, steps = 0, processed = 0, unsplittable = 0, separated = 0;
+    Py_ssize_t chunk, steps = 0, processed = 0, unsplittable = 0, separated = 0, n_boxes = 0;
     Budget bg;
+    Stop st = {0.0, 0.0, 0};
     Tape t, tf, tc;
     Pave pv;
     (void)self;
@@ -509,13 +581,13 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     memset(v, 0, sizeof v);
     memset(&pv, 0, sizeof pv);
     t.block = BLOCK;
-    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdi|nd", &o[0], &o[1],
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdiOdd|nd", &o[0], &o[1],
                           &o[2], &o[3], &o[7], &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_ftl,
                           &o_fth, &f_T, &f_req, &f_pieces, &f_st, &o_ctl, &o_cth, &c_T, &c_req,
                           &c_st, &o_bl, &o_bh, &o_eps, &o_scale, &t.sweeps, &t.ratio, &chunk,
                           &bg.max_boxes, &bg.max_memory, &bg.bytes_per_box, &bg.step_bytes,
                           &threads, &callback, &o_tiny, &hull_max_boxes, &hull_rounds,
-                          &t.block, &thread_work))
+                          &o_preset, &st.max_boxes, &st.max_seconds, &t.block, &thread_work))
         return NULL;
     pv.feasible = calloc(1, sizeof(Side));
     pv.complement = calloc(1, sizeof(Side));
@@ -529,17 +601,32 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     tf = tc = t;
     ok = ok && !parse_side(&tf, v + 8, o_ftl, o_fth, f_T, f_req, f_pieces, 0) &&
          !parse_side(&tc, v + 10, o_ctl, o_cth, c_T, c_req, f_pieces, 1) &&
-         !get(o_bl, &v[12], 0, "box_lo", 8, t.n_params) &&
-         !get(o_bh, &v[13], 0, "box_hi", 8, t.n_params) &&
+         !get(o_bl, &v[12], 0, "box_lo", 8, -1) &&
+         !get(o_bh, &v[13], 0, "box_hi", 8, v[12].len / 8) &&
          !get(o_eps, &v[14], 0, "eps", 8, t.n_params) &&
          !get(o_scale, &v[15], 0, "scale", 8, t.n_params) &&
          !get(o_tiny, &v[16], 0, "tiny", 8, t.n_params);
+    if (ok && (v[12].len / 8) % t.n_params) {
+        PyErr_SetString(PyExc_ValueError, "_tape.pave: box_lo is not a whole number of boxes");
+        ok = 0;
+    }
+    if (ok && o_preset != Py_None) {
+        if (!PyTuple_Check(o_preset) || PyTuple_GET_SIZE(o_preset) != 4) {
+            PyErr_SetString(PyExc_ValueError, "_tape.pave: preset must be None or a 4-tuple");
+            ok = 0;
+        }
+        for (i = 0; ok && i < 4; i++)
+            ok = !get(PyTuple_GET_ITEM(o_preset, i), &v[17 + i], 0, "preset", 8, -1) &&
+                 (v[17 + i].len / 8) % t.n_params == 0 && v[17 + i].len == v[17 + (i & 2)].len;
+        if (!ok && !PyErr_Occurred())
+            PyErr_SetString(PyExc_ValueError, "_tape.pave: preset boxes of the wrong size");
+    }
     ok = ok && !side_setup(pv.feasible, &tf, threads, thread_work) &&
          !side_setup(pv.complement, &tc, threads, thread_work);
     if (ok) {
         Boxes *lists[] = {&pv.frontier, &pv.inner, &pv.boundary, &pv.batch, &pv.work,
                           &pv.halves, &pv.stuck};
-        int i, bytes = (int)((t.N + 7) / 8);
+        int bytes = (int)((t.N + 7) / 8);
         for (i = 0; i < 7; i++) {
             lists[i]->n = t.n_params;
             lists[i]->bf = f_st ? bytes : 0;
@@ -550,12 +637,16 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
         pv.ratio = t.ratio;
         pv.eps = v[14].buf;
         pv.scale = v[15].buf;
-        ok = !boxes_reserve(&pv.frontier, 1);
+        n_boxes = v[12].len / 8 / t.n_params;
+        ok = !boxes_reserve(&pv.frontier, n_boxes) && !preset_boxes(&pv, v + 17, o_preset);
         if (!ok) PyErr_NoMemory();
-        else boxes_put(&pv.frontier, v[12].buf, v[13].buf, NULL, 0);
+        for (i = 0; ok && i < n_boxes; i++)
+            boxes_put(&pv.frontier, (double *)v[12].buf + i * t.n_params,
+                      (double *)v[13].buf + i * t.n_params, NULL, 0);
     }
-    ok = ok && !pave_loop(&pv, &bg, chunk, callback, &steps, &processed, &unsplittable, &limit);
-    if (ok && !limit && pv.boundary.len) {
+    ok = ok && !pave_loop(&pv, &bg, chunk, callback, &steps, &processed, &unsplittable, &limit,
+                          &st);
+    if (ok && !limit && !st.stopped && hull_rounds > 0 && pv.boundary.len) {
         separated = sharpen_hull(&pv, v[16].buf, hull_max_boxes, hull_rounds);
         if (separated < 0) {
             PyErr_NoMemory();
@@ -563,9 +654,11 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
         }
     }
     if (ok)
-        result = Py_BuildValue("(NNNNnnnin)", boxes_bytes(&pv.inner, 0), boxes_bytes(&pv.inner, 1),
+        result = Py_BuildValue("(NNNNnnninNNi)", boxes_bytes(&pv.inner, 0), boxes_bytes(&pv.inner, 1),
                                boxes_bytes(&pv.boundary, 0), boxes_bytes(&pv.boundary, 1), steps,
-                               processed, unsplittable, limit, separated);
+                               processed, unsplittable, limit, separated,
+                               boxes_bytes(&pv.frontier, 0), boxes_bytes(&pv.frontier, 1),
+                               st.stopped);
     if (pv.feasible) side_teardown(pv.feasible);
     if (pv.complement) side_teardown(pv.complement);
     free(pv.feasible);
@@ -579,7 +672,7 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     boxes_free(&pv.stuck);
     PyMem_RawFree(pv.in_lo);
     PyMem_RawFree(pv.in_hi);
-    release(v, 17);
+    release(v, 21);
     return result;
 }
 

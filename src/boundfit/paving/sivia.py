@@ -683,7 +683,8 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
     The hull of inner and boundary is the guaranteed interval estimate of each parameter;
     boundary boxes up to eps wide leave each of its bounds loose by about the square of
     their width. Each round, for each bound (p_j low or high), the widest box attaining it
-    is bisected across its widest dimension and both halves are separated (what is cut
+    is bisected across its widest dimension (of several, the first in the canonical
+    order: :func:`_first_widest`) and both halves are separated (what is cut
     away is outside or inside, as in the main loop): a branch and bound for min and max
     p_j over the outer set, all bounds at once. A bound is settled once the boxes attaining
     it are no wider than ``tiny`` (per dimension), or an inner box attains it (then it is a
@@ -722,7 +723,7 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
             settled |= reach <= best            # an inner box reaches as far
         score = np.where(attaining & ~settled, width[:, None], -1.0)
         chosen = np.zeros(pool.shape[0], dtype=bool)
-        chosen[score.argmax(axis=0)[~settled]] = True       # the widest per open bound
+        chosen[_first_widest(pool, score)[~settled]] = True   # the widest per open bound
         held = inner.shape[0] + pool.shape[0] + rest.shape[0]
         if not chosen.any() or held + chosen.sum() > max_boxes:
             break
@@ -735,6 +736,19 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
             reach = found if reach is None else np.minimum(reach, found)
         pool = np.concatenate([pool[~chosen], _boxes(left.lo, left.hi)])
     return inner, np.concatenate([pool, rest]), separated
+
+
+def _first_widest(pool: np.ndarray, score: np.ndarray) -> np.ndarray:
+    """Per column of ``score`` ((M, 2n)), the row of the highest score, of several the
+    first in the canonical order (lexicographic on the lows, then the highs: contract/
+    tape_pave.h's box_before), so that the hull refinement's result depends on the set of
+    boxes and not on their order."""
+    n = pool.shape[1]
+    rank = np.empty(pool.shape[0], dtype=np.int64)
+    keys = [pool[:, j, 1] for j in reversed(range(n))] + [pool[:, j, 0] for j in reversed(range(n))]
+    rank[np.lexsort(keys)] = np.arange(pool.shape[0])
+    top = score == score.max(axis=0, initial=-np.inf)
+    return np.where(top, rank[:, None], pool.shape[0]).argmin(axis=0)
 
 
 def _ends(boxes: np.ndarray) -> np.ndarray:
