@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any, Callable
 
 from .. import checks
@@ -18,7 +19,7 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
                  eps: float | rel | dict = 1e-3, outliers: int = 0, max_boxes: int = 10**6,
                  callback: Callable[[dict], None] | None = None,
                  max_memory: int | None = None, threads: int | None = None,
-                 input_pieces: int | None = None) -> FeasibleSet:
+                 input_pieces: int | None = None, client: Any = None) -> FeasibleSet:
     """Inner and outer approximations of S = {p in box : f(t_k, p) in F_k for all k}.
 
     A vector model (m outputs) takes vector data (:class:`Data` with ``y`` an (N, m) array
@@ -56,6 +57,12 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
     comes closer to the set and inner boxes can be proved where an input occurs several
     times in the model (None: INPUT_PIECES where some input is an interval, else 1; 1:
     not cut). Both approximations stay guaranteed for any value (docs/feasible.md).
+
+    ``client``: a ``dask.distributed.Client``, or a scheduler address ("tcp://host:8786"),
+    runs the paving on that cluster (docs/distributed.md; needs ``pip install
+    'boundfit[dask]'``): the same inner and boundary boxes as in process (in another
+    order), the same status and counters but ``steps``; ``meta["distributed"]`` says how it
+    ran (``tasks`` 0: it was small enough to stay in process). None: in process.
     """
     checks.model_and_data(model, data)
     box0, box_in = parameter_box(model, box)
@@ -72,20 +79,32 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
     memory = _memory_limit(max_memory)
     y_lo, y_hi, inner_lo, inner_hi = data.output_targets(model.outputs)
     targets = [iv.IntervalArray(lo.reshape(1, -1), hi.reshape(1, -1)) for lo, hi in zip(y_lo, y_hi)]
-    run = sivia(model, data.inputs, targets, box0, widths, int(outliers), int(max_boxes),
-                callback=callback, inner_targets=(inner_lo, inner_hi),
-                max_memory=memory, threads=threads, input_pieces=pieces)
+    with _cluster_client(client) as dask_client:
+        run = sivia(model, data.inputs, targets, box0, widths, int(outliers), int(max_boxes),
+                    callback=callback, inner_targets=(inner_lo, inner_hi),
+                    max_memory=memory, threads=threads, input_pieces=pieces,
+                    client=dask_client)
     meta = {"model": model.text, "inputs": list(model.inputs), "outputs": list(model.outputs),
             "n_measurements": data.n,
             "outliers": int(outliers), "max_boxes": int(max_boxes), "steps": run.steps,
             "boxes_processed": run.boxes_processed, "max_memory": run.max_memory,
             "bytes_per_box": run.bytes_per_box, "step_bytes": run.step_bytes,
             "limit": run.limit, "unsplittable": run.unsplittable, "input_pieces": pieces}
+    if run.distributed is not None:
+        meta["distributed"] = run.distributed
     inner, boundary = restrict_inner(run.inner, run.boundary, box_in)
     result = FeasibleSet(model.params, inner, boundary, run.status, box0,
                          dict(zip(model.params, widths.tolist())), run.seconds, meta)
     result.model = model
     return result
+
+
+def _cluster_client(client: Any):
+    """A context giving the connected Client for ``client`` (None: a null context)."""
+    if client is None:
+        return contextlib.nullcontext(None)
+    from ..distributed import client_for
+    return client_for(client)
 
 
 INPUT_PIECES = 8        # pieces per measurement of interval inputs, by default

@@ -69,6 +69,7 @@ class PavingRun:
     max_memory: int = 0             # the memory limit it ran under, bytes
     bytes_per_box: int = 0          # the memory model's cost of a box
     step_bytes: int = 0             # ... and of one step
+    distributed: dict | None = None  # how a run on a cluster went (distributed.paving.Stats)
 
 
 def relaxed_hull(x: iv.IntervalArray, q: int, axis: int = 1) -> iv.IntervalArray:
@@ -405,7 +406,7 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
           ratio: float = 0.1, mv_fraction: float = 0.01,
           callback: Callable[[dict], None] | None = None, *,
           inner_targets: tuple[np.ndarray, np.ndarray], max_memory: int | None = None,
-          threads: int | None = None, input_pieces: int = 1) -> PavingRun:
+          threads: int | None = None, input_pieces: int = 1, client: Any = None) -> PavingRun:
     """Pave ``box0`` ((n, 2) floats) into inner and boundary boxes of the feasible set.
 
     ``targets``: one (1, N) IntervalArray per model output, the outer targets (rounded
@@ -436,10 +437,16 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     depend on it, but the memory model charges each thread's scratch (:class:`MemoryModel`),
     so a ``max_memory`` budget can be reached sooner with more threads. ``input_pieces``: interval inputs are cut into about this many pieces
     per measurement (:func:`split_inputs`; 1: not cut).
+
+    ``client``: a connected ``dask.distributed.Client`` to run the loop on its cluster
+    (boundfit.distributed.paving: the same boxes; a problem that ends within its first
+    LOCAL_SECONDS stays in process), or None. A model that does not compile to the tape
+    (the numpy path) always runs in process (``PavingRun.distributed`` says so).
     """
     start = time.perf_counter()
     n = box0.shape[0]
     eps = np.broadcast_to(np.asarray(eps, dtype=float), (n,))
+    task_threads = None if threads is None else max(1, int(threads))   # a cluster's tasks'
     threads = default_threads() if threads is None else max(1, int(threads))
     inputs, pieces = split_inputs(inputs, input_pieces)
     targets = [_repeat(t, pieces) for t in targets]
@@ -462,9 +469,18 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
 
     tiny = eps / 2**HULL_DEPTH
     loop = _loop_tape if feasible.tape is not None else _loop_numpy
-    inner, boundary, steps, processed, unsplittable, limit, extra = loop(
-        feasible, infeasible, box0, eps, scale, sweeps, ratio, chunk, budget, threads, progress,
-        tiny)
+    stats = None
+    if client is not None and feasible.tape is not None:
+        inner, boundary, steps, processed, unsplittable, limit, extra, stats = _loop_cluster(
+            client, feasible, infeasible, box0, eps, scale, sweeps, ratio, chunk, budget,
+            threads, progress, tiny, task_threads)
+        stats = stats.as_dict()
+    else:
+        if client is not None:
+            stats = {"tasks": 0, "in_process": "the model does not compile to the tape"}
+        inner, boundary, steps, processed, unsplittable, limit, extra = loop(
+            feasible, infeasible, box0, eps, scale, sweeps, ratio, chunk, budget, threads,
+            progress, tiny)
     status = "budget_exhausted" if limit else "complete"
     if status == "complete" and unsplittable:
         status = "eps_below_resolution"
@@ -474,7 +490,7 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
         progress(steps, inner.shape[0], boundary.shape[0], 0, processed)
     return PavingRun(inner, boundary, status, steps, processed, time.perf_counter() - start,
                      unsplittable, limit, budget.max_memory, budget.memory.bytes_per_box,
-                     budget.memory.step_bytes)
+                     budget.memory.step_bytes, stats)
 
 
 def _loop_numpy(feasible: _Constraints, infeasible: _Constraints, box0, eps, scale,
@@ -545,6 +561,23 @@ def _loop_tape(feasible: _Constraints, infeasible: _Constraints, box0, eps, scal
                threads, progress, (tiny, budget.box_limit(), HULL_ROUNDS))
     return (_boxes(run.inner_lo, run.inner_hi), _boxes(run.boundary_lo, run.boundary_hi),
             run.steps, run.processed, run.unsplittable, run.limit, run.hull_separated)
+
+
+def _loop_cluster(client, feasible: _Constraints, infeasible: _Constraints, box0, eps, scale,
+                  sweeps: int, ratio: float, chunk: int, budget: "_Budget", threads: int,
+                  progress: Callable, tiny: np.ndarray, task_threads: int | None):
+    """The tape loop on a Dask cluster (boundfit.distributed.paving): as :func:`_loop_tape`,
+    the same boxes (in another order), plus the run's Stats. ``task_threads``: the C
+    loop's threads in each task (None: each worker machine's cores shared among the task
+    threads of the workers on it)."""
+    from ..distributed.paving import PaveJob, distributed_loop
+    sides = [Side(side.sets_lo, side.sets_hi, side.required, side.pieces,
+                  settled=bool(side.settled_bytes)) for side in (feasible, infeasible)]
+    memory = budget.memory
+    job = PaveJob(feasible.tape, sides[0], sides[1], eps, scale, feasible.mv_width, sweeps,
+                  ratio, chunk, task_threads, (budget.max_memory, memory.bytes_per_box,
+                                       memory.step_bytes), tiny)
+    return distributed_loop(client, job, box0, budget, threads, progress, HULL_ROUNDS)
 
 
 def _scale(box0: np.ndarray) -> np.ndarray:

@@ -1,0 +1,116 @@
+"""Running pavings and global least squares on a Dask cluster (docs/distributed.md).
+
+``feasible_set(..., client=...)`` and ``global_lsq(..., client=...)`` take a
+``dask.distributed.Client`` or a scheduler address ("tcp://host:8786"); :func:`cluster` is
+the context manager the command line uses for ``--scheduler`` and ``--local-workers``.
+dask.distributed is optional (``pip install boundfit[dask]``): without it, asking for a
+cluster raises an ImportError that says so.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import numbers
+from typing import Any, Iterator
+
+__all__ = ["SchedulerUnreachable", "cluster", "connect", "require_distributed"]
+
+INSTALL_HINT = "pip install 'boundfit[dask]'"
+CONNECT_TIMEOUT = 10.0          # seconds to reach a scheduler, by default
+
+
+class SchedulerUnreachable(ValueError):
+    """The scheduler at an address could not be reached within the timeout."""
+
+    def __init__(self, address: str, timeout: float, reason: str = ""):
+        self.address, self.timeout = address, timeout
+        tail = f" ({reason})" if reason else ""
+        super().__init__(f"cannot reach the Dask scheduler at {address} within {timeout:g} s"
+                         f"{tail}; start one with 'dask scheduler' and workers with "
+                         f"'dask worker {address}', or check the address")
+
+
+def require_distributed():
+    """The dask.distributed module, or an ImportError saying what to install."""
+    try:
+        import distributed
+    except ImportError as exc:
+        raise ImportError(f"running on a Dask cluster needs dask.distributed: "
+                          f"{INSTALL_HINT}") from exc
+    return distributed
+
+
+def connect(client: Any, timeout: float = CONNECT_TIMEOUT):
+    """(Client, owned) for ``client``: a ``distributed.Client`` as it is (owned False), or a
+    scheduler address (a str such as "tcp://host:8786"), connected within ``timeout``
+    seconds (owned True: the caller closes it); :class:`SchedulerUnreachable` when it
+    cannot be reached, TypeError for anything else."""
+    distributed = require_distributed()
+    if isinstance(client, distributed.Client):
+        return client, False
+    if not isinstance(client, str) or not client.strip():
+        raise TypeError(f"client must be a dask.distributed.Client, a scheduler address "
+                        f"such as 'tcp://host:8786', or None, got {client!r}")
+    timeout = _seconds(timeout)
+    try:
+        return distributed.Client(client.strip(), timeout=timeout), True
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerUnreachable(client.strip(), timeout, type(exc).__name__) from None
+
+
+@contextlib.contextmanager
+def cluster(scheduler: str | None = None, local_workers: int | None = None,
+            timeout: float = CONNECT_TIMEOUT, threads_per_worker: int = 1) -> Iterator[Any]:
+    """The Client for a command-line run, or None (in process) when neither is given.
+
+    ``scheduler``: the address of a running scheduler (``dask scheduler`` prints it);
+    ``local_workers``: start a ``LocalCluster`` of that many worker processes, each with
+    ``threads_per_worker`` threads, for the call (to try it on one machine). Not both.
+    Raises :class:`SchedulerUnreachable` (a ValueError, naming the address and the timeout)
+    when the scheduler does not answer within ``timeout`` seconds; the client (and a local
+    cluster) are closed on leaving."""
+    if scheduler is not None and local_workers is not None:
+        raise ValueError("give a scheduler address or a number of local workers, not both")
+    if scheduler is None and local_workers is None:
+        yield None
+        return
+    distributed = require_distributed()
+    if scheduler is not None:
+        client, _ = connect(scheduler, timeout)
+        with client:
+            yield client
+        return
+    if (isinstance(local_workers, bool) or not isinstance(local_workers, numbers.Integral)
+            or local_workers < 1):
+        raise ValueError(f"local_workers must be a positive integer, got {local_workers!r}")
+    with distributed.LocalCluster(n_workers=int(local_workers), processes=True,
+                                  threads_per_worker=threads_per_worker,
+                                  dashboard_address=None) as local, \
+            distributed.Client(local, timeout=_seconds(timeout)) as client:
+        yield client
+
+
+@contextlib.contextmanager
+def client_for(client: Any, timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
+    """:func:`connect` as a context manager: a client made from an address is closed on
+    leaving, a given one is left open."""
+    resolved, owned = connect(client, timeout)
+    try:
+        yield resolved
+    finally:
+        if owned:
+            resolved.close()
+
+
+def worker_count(client: Any) -> int:
+    """The threads of the cluster's workers (at least 1): the tasks it runs at once."""
+    workers = client.scheduler_info(n_workers=-1).get("workers", {})
+    return max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
+
+
+def _seconds(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
+            not (0 < value < math.inf):
+        raise ValueError(f"timeout must be a positive number of seconds, got {value!r}")
+    return float(value)
