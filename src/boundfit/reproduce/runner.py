@@ -49,115 +49,150 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True,
 def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
               progress: bool) -> dict:
     """The whole reproduction, written into the folder ``out`` (which becomes ``final``)."""
-    P = Progress(STEPS, stream if stream is not None else sys.stderr, enabled=progress)
-    start = time.perf_counter()
-    files: dict[str, str] = {}
+    run = _Run(cfg, out, Progress(STEPS, stream if stream is not None else sys.stderr,
+                                  enabled=progress))
+    with run.P.step("Fig. 3: the mechanism, the path of C2, X_C(θ)"):
+        run.fig3()
+    with run.P.step("Fig. 4: band of C2 paths and its interval enclosure"):
+        band = run.fig4()
+    with run.P.step("Table 1: interval least squares (lm, trf), the feasible sets, C2 against X_C"):
+        t1, sens, seeds, point, c2 = run.table1()
+    with run.P.step("calibration: slider offset e and θ0 (4 parameters); 3R arm (6 parameters)"):
+        cal, arm, arm_seconds = run.calibration()
+    with run.P.step("initial-guess study (Levenberg-Marquardt from a grid of guesses)"):
+        ig = run.initial_guess(point, cal)
+    with run.P.step(f"MSE study ({cfg.runs} Monte Carlo runs x 2 noises)"):
+        mse = run.mse()
+    with run.P.step("tables in Markdown, summary.json, report.md"):
+        summary = build_summary(cfg, final, run.sc, band, t1, sens, point, cal, ig, mse,
+                                run.P, run.files)
+        summary["table1_seeds"] = seeds
+        summary["c2_vs_xc"] = c2_summary(c2)
+        summary["arm_calibration"] = A.summary(arm)
+        run.markdown_tables(t1, sens, seeds, point, cal, ig, mse, c2, arm)
+        run.report(summary, {"C2 against X_C (in the Table 1 step)": c2["seconds"],
+                             "3R arm (in the calibration step)": arm_seconds})
+    summary["seconds"] = time.perf_counter() - run.start
+    run.P.note(f"wrote {len(run.files)} files to {final} in {summary['seconds']:.1f} s")
+    return summary
 
-    def save(fig, name, what):
-        save_figure(fig, out / name)
-        files[name] = what
 
-    def paving_progress(what):
+class _Run:
+    """One reproduction's state: the configuration, the scenario, the staging folder, the
+    files written so far (name -> what it holds) and the progress reporter; one method per
+    step, each computing its study and writing its figures and tables."""
+
+    def __init__(self, cfg: Config, out: Path, P: Progress):
+        self.cfg, self.out, self.P = cfg, out, P
+        self.start = time.perf_counter()
+        self.files: dict[str, str] = {}
+        self.sc = S.scenario(cfg)
+
+    def save(self, fig, name: str, what: str) -> None:
+        save_figure(fig, self.out / name)
+        self.files[name] = what
+
+    def csv(self, name: str, rows, what: str, columns=None) -> None:
+        write_csv(self.out / name, rows, columns)
+        self.files[name] = what
+
+    def paving_progress(self, what: str):
+        """A feasible_set callback noting the paving's counters every 2 s."""
         last = [0.0]
 
         def cb(info):
             now = info["seconds"]
             if now - last[0] >= 2.0:
                 last[0] = now
-                P.note(f"{what}: {info['processed']} boxes processed, {info['inner']} inner, "
-                       f"{info['boundary']} boundary, {info['frontier']} pending")
+                self.P.note(f"{what}: {info['processed']} boxes processed, {info['inner']} "
+                            f"inner, {info['boundary']} boundary, {info['frontier']} pending")
         return cb
 
-    sc = S.scenario(cfg)
-    mech = sc.mechanism
+    def fig3(self) -> None:
+        mech = self.sc.mechanism
+        self.save(F.fig3a(mech), "fig3a_mechanism.png",
+                  "Fig. 3a: the mechanism at a few crank angles")
+        self.save(F.fig3b(mech), "fig3b_c2_path.png", "Fig. 3b: closed path of the rod centre C2")
+        self.save(F.fig3c(mech), "fig3c_slider_position.png", "Fig. 3c: slider position X_C(θ)")
 
-    with P.step("Fig. 3: the mechanism, the path of C2, X_C(θ)"):
-        save(F.fig3a(mech), "fig3a_mechanism.png", "Fig. 3a: the mechanism at a few crank angles")
-        save(F.fig3b(mech), "fig3b_c2_path.png", "Fig. 3b: closed path of the rod centre C2")
-        save(F.fig3c(mech), "fig3c_slider_position.png", "Fig. 3c: slider position X_C(θ)")
-
-    with P.step("Fig. 4: band of C2 paths and its interval enclosure"):
-        band = S.c2_band(cfg, sc)
-        save(F.fig4(band, mech, sc.noise), "fig4_c2_band.png",
-             "Fig. 4: C2 paths under tolerance and noise, interval enclosure, sample paths")
+    def fig4(self) -> dict:
+        band = S.c2_band(self.cfg, self.sc)
+        self.save(F.fig4(band, self.sc.mechanism, self.sc.noise), "fig4_c2_band.png",
+                  "Fig. 4: C2 paths under tolerance and noise, interval enclosure, sample paths")
         bx, by = band["box_x"], band["box_y"]
-        write_csv(out / "fig4_enclosure.csv",
-                  [{"theta_lo": a, "theta_hi": b, "x_lo": c, "x_hi": d, "y_lo": e, "y_hi": f}
-                   for a, b, c, d, e, f in zip(band["edges"][:-1], band["edges"][1:], bx.lo,
-                                               bx.hi, by.lo, by.hi)])
-        files["fig4_enclosure.csv"] = "the boxes of Fig. 4 (θ-interval, x, y), in rad and mm"
+        self.csv("fig4_enclosure.csv",
+                 [{"theta_lo": a, "theta_hi": b, "x_lo": c, "x_hi": d, "y_lo": e, "y_hi": f}
+                  for a, b, c, d, e, f in zip(band["edges"][:-1], band["edges"][1:], bx.lo,
+                                              bx.hi, by.lo, by.hi)],
+                 "the boxes of Fig. 4 (θ-interval, x, y), in rad and mm")
+        return band
 
-    with P.step("Table 1: interval least squares (lm, trf), the feasible sets, C2 against X_C"):
-        t1 = S.table1(cfg, sc, callback=paving_progress("paving"))
+    def table1(self):
+        cfg, sc = self.cfg, self.sc
+        t1 = S.table1(cfg, sc, callback=self.paving_progress("paving"))
         sens = S.sensitivity(cfg, sc)
         seeds = S.claims_over_seeds(cfg, list(range(cfg.seed, cfg.seed + cfg.claim_seeds)))
-        point = S.point_estimation(cfg, sc, callback=paving_progress("paving"))
-        write_csv(out / "table1.csv", t1["rows"] + t1["sm_rows"], TABLE1_COLUMNS +
-                  ["tolerance_inside"])
-        files["table1.csv"] = "Table 1 (full precision) and the feasible set's hull"
-        write_csv(out / "table1_sensitivity.csv", sens, ["dL", "noise"] + TABLE1_COLUMNS)
-        files["table1_sensitivity.csv"] = "Table 1's claims across tolerances ΔL"
-        write_csv(out / "table1_seeds.csv", seeds)
-        files["table1_seeds.csv"] = f"Table 1's claims over {cfg.claim_seeds} seeds"
-        write_csv(out / "point_estimates.csv", point["rows"])
-        files["point_estimates.csv"] = "estimates from the point data of one mechanism"
-        d, pd, cd = t1["data"], point["data"], S.c2_data(sc)
-        write_csv(out / "data.csv", [
-            {"k": k, "theta": sc.theta[k], "xc_lo": d["x_lo"][k], "xc_hi": d["x_hi"][k],
-             "r": d["r"][k], "lower_data": d["lo"][k], "upper_data": d["hi"][k],
-             "y_point": pd["y"][k], "e_point": pd["e"][k], "x_C2_point": cd["x"][k],
-             "y_C2_point": cd["y"][k], "e_x_C2": cd["e_x"][k], "e_y_C2": cd["e_y"][k]}
-            for k in range(sc.n)])
-        files["data.csv"] = ("the simulated data (Table 1's lower/upper data, the point data "
-                             "of X_C and of C2)")
-        for fs, name in ((t1["feasible"], "feasible_interval_data.npz"),
-                         (point["feasible"], "feasible_point_data.npz")):
-            fs.save(out / name)              # atomic
-        files["feasible_interval_data.npz"] = "paving of the interval data (FeasibleSet.load)"
-        files["feasible_point_data.npz"] = "paving of the point data (FeasibleSet.load)"
-        save(F.fig_table1(t1, point, mech, sc.truth, sc.noise), "fig_table1_feasible.png",
-             "the feasible sets with the least-squares intervals overlaid")
-        save(F.fig_sensitivity(sens, mech), "fig_table1_sensitivity.png",
-             "Table 1's claims across tolerances")
-        c2 = write_c2(out, cfg, sc, point, files, save)
-        P.note(f"C2 against X_C ({cfg.c2_seeds} seeds): {c2['seconds']:.1f} s")
+        point = S.point_estimation(cfg, sc, callback=self.paving_progress("paving"))
+        self.csv("table1.csv", t1["rows"] + t1["sm_rows"],
+                 "Table 1 (full precision) and the feasible set's hull",
+                 TABLE1_COLUMNS + ["tolerance_inside"])
+        self.csv("table1_sensitivity.csv", sens, "Table 1's claims across tolerances ΔL",
+                 ["dL", "noise"] + TABLE1_COLUMNS)
+        self.csv("table1_seeds.csv", seeds, f"Table 1's claims over {cfg.claim_seeds} seeds")
+        self.csv("point_estimates.csv", point["rows"],
+                 "estimates from the point data of one mechanism")
+        self.csv("data.csv", _data_rows(sc, t1["data"], point["data"], S.c2_data(sc)),
+                 "the simulated data (Table 1's lower/upper data, the point data of X_C and "
+                 "of C2)")
+        for fs, name, what in ((t1["feasible"], "feasible_interval_data.npz",
+                                "paving of the interval data (FeasibleSet.load)"),
+                               (point["feasible"], "feasible_point_data.npz",
+                                "paving of the point data (FeasibleSet.load)")):
+            fs.save(self.out / name)              # atomic
+            self.files[name] = what
+        self.save(F.fig_table1(t1, point, sc.mechanism, sc.truth, sc.noise),
+                  "fig_table1_feasible.png",
+                  "the feasible sets with the least-squares intervals overlaid")
+        self.save(F.fig_sensitivity(sens, sc.mechanism), "fig_table1_sensitivity.png",
+                  "Table 1's claims across tolerances")
+        c2 = write_c2(self.out, cfg, sc, point, self.files, self.save)
+        self.P.note(f"C2 against X_C ({cfg.c2_seeds} seeds): {c2['seconds']:.1f} s")
+        return t1, sens, seeds, point, c2
 
-    with P.step("calibration: slider offset e and θ0 (4 parameters); 3R arm (6 parameters)"):
-        cal = S.calibration(cfg, sc, callback=paving_progress("4-d paving"))
-        write_csv(out / "calibration.csv", cal["rows"])
-        files["calibration.csv"] = "the 4-parameter calibration"
-        save(F.fig_calibration(cal, sc.theta, sc.noise), "fig_calibration.png",
-             "calibration: 2-parameter misfit, 4-parameter feasible set")
+    def calibration(self):
+        cal = S.calibration(self.cfg, self.sc, callback=self.paving_progress("4-d paving"))
+        self.csv("calibration.csv", cal["rows"], "the 4-parameter calibration")
+        self.save(F.fig_calibration(cal, self.sc.theta, self.sc.noise), "fig_calibration.png",
+                  "calibration: 2-parameter misfit, 4-parameter feasible set")
         t0 = time.perf_counter()
-        arm = write_arm(out, cfg, sc, files, save, paving_progress("6-d paving"))
+        arm = write_arm(self.out, self.cfg, self.sc, self.files, self.save,
+                        self.paving_progress("6-d paving"))
         arm_seconds = time.perf_counter() - t0
-        P.note(f"3R arm: {arm['seconds']:.1f} s paving, {arm_seconds:.1f} s in all")
+        self.P.note(f"3R arm: {arm['seconds']:.1f} s paving, {arm_seconds:.1f} s in all")
+        return cal, arm, arm_seconds
 
-    with P.step("initial-guess study (Levenberg-Marquardt from a grid of guesses)"):
-        ig = S.initial_guess(cfg, sc, point, cal,
-                             progress=lambda k, n: P.counter(k, n, "LM runs"))
-        write_csv(out / "initial_guess.csv", ig["rows"])
-        write_csv(out / "initial_guess_summary.csv", ig["summary"])
-        files["initial_guess.csv"] = "every LM run of the initial-guess study"
-        files["initial_guess_summary.csv"] = "where LM converges, counted"
-        save(F.fig_initial_guess(ig, point, cal, mech, sc.truth), "fig_initial_guess.png",
-             "map of LM convergence against the initial guess, and the set-membership result")
+    def initial_guess(self, point: dict, cal: dict) -> dict:
+        ig = S.initial_guess(self.cfg, self.sc, point, cal,
+                             progress=lambda k, n: self.P.counter(k, n, "LM runs"))
+        self.csv("initial_guess.csv", ig["rows"], "every LM run of the initial-guess study")
+        self.csv("initial_guess_summary.csv", ig["summary"], "where LM converges, counted")
+        self.save(F.fig_initial_guess(ig, point, cal, self.sc.mechanism, self.sc.truth),
+                  "fig_initial_guess.png",
+                  "map of LM convergence against the initial guess, and the set-membership "
+                  "result")
+        return ig
 
-    with P.step(f"MSE study ({cfg.runs} Monte Carlo runs x 2 noises)"):
-        mse = S.mse_study(cfg, progress=lambda k, n: P.counter(k, n, "runs"))
-        P.note(f"{mse['jobs']} worker process(es)")
-        write_csv(out / "mse.csv", mse["rows"], MSE_COLUMNS)
-        write_csv(out / "mse_runs.csv", mse["raw"])
-        files["mse.csv"] = "the MSE table (bias, MSE, coverage, mean width)"
-        files["mse_runs.csv"] = "every Monte Carlo run"
-        save(F.fig_mse(mse, mse["noises"], cfg.n), "fig_mse.png", "the MSE study")
+    def mse(self) -> dict:
+        mse = S.mse_study(self.cfg, progress=lambda k, n: self.P.counter(k, n, "runs"))
+        self.P.note(f"{mse['jobs']} worker process(es)")
+        self.csv("mse.csv", mse["rows"], "the MSE table (bias, MSE, coverage, mean width)",
+                 MSE_COLUMNS)
+        self.csv("mse_runs.csv", mse["raw"], "every Monte Carlo run")
+        self.save(F.fig_mse(mse, mse["noises"], self.cfg.n), "fig_mse.png", "the MSE study")
+        return mse
 
-    with P.step("tables in Markdown, summary.json, report.md"):
-        summary = build_summary(cfg, final, sc, band, t1, sens, point, cal, ig, mse, P, files)
-        summary["table1_seeds"] = seeds
-        summary["c2_vs_xc"] = c2_summary(c2)
-        summary["arm_calibration"] = A.summary(arm)
-        write_markdown_tables(out, files, [
+    def markdown_tables(self, t1, sens, seeds, point, cal, ig, mse, c2, arm) -> None:
+        write_markdown_tables(self.out, self.files, [
             ("table1.md", table1_markdown(t1), "Table 1 in Markdown"),
             ("table1_sensitivity.md", sensitivity_markdown(sens),
              "Table 1's claims across tolerances, Markdown"),
@@ -171,19 +206,27 @@ def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
             ("arm_prediction.md", arm_prediction_markdown(arm),
              "the 3R arm's predictions at new poses, Markdown"),
             ("table1_seeds.md", seeds_markdown(seeds),
-             f"Table 1's claims over {cfg.claim_seeds} seeds, Markdown")])
-        summary["seconds"] = time.perf_counter() - start
-        summary["timings"] = dict(P.timings)
-        summary["sub_timings"] = {"C2 against X_C (in the Table 1 step)": c2["seconds"],
-                                  "3R arm (in the calibration step)": arm_seconds}
-        write_report(out, cfg, summary, files)
-        files["report.md"] = "this report"
-        files["summary.json"] = "the key numbers, machine-readable"
-        summary["files"] = dict(files)
-        write_json(out / "summary.json", summary)
-    summary["seconds"] = time.perf_counter() - start
-    P.note(f"wrote {len(files)} files to {final} in {summary['seconds']:.1f} s")
-    return summary
+             f"Table 1's claims over {self.cfg.claim_seeds} seeds, Markdown")])
+
+    def report(self, summary: dict, sub_timings: dict) -> None:
+        """report.md and summary.json (the summary lists every file, both included)."""
+        summary["seconds"] = time.perf_counter() - self.start
+        summary["timings"] = dict(self.P.timings)
+        summary["sub_timings"] = sub_timings
+        write_report(self.out, self.cfg, summary, self.files)
+        self.files["report.md"] = "this report"
+        self.files["summary.json"] = "the key numbers, machine-readable"
+        summary["files"] = dict(self.files)
+        write_json(self.out / "summary.json", summary)
+
+
+def _data_rows(sc, d: dict, pd: dict, cd: dict) -> list[dict]:
+    """data.csv: per angle, Table 1's interval data, the point data of X_C and of C2."""
+    return [{"k": k, "theta": sc.theta[k], "xc_lo": d["x_lo"][k], "xc_hi": d["x_hi"][k],
+             "r": d["r"][k], "lower_data": d["lo"][k], "upper_data": d["hi"][k],
+             "y_point": pd["y"][k], "e_point": pd["e"][k], "x_C2_point": cd["x"][k],
+             "y_C2_point": cd["y"][k], "e_x_C2": cd["e_x"][k], "e_y_C2": cd["e_y"][k]}
+            for k in range(sc.n)]
 
 
 def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -> dict:
