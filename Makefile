@@ -1,24 +1,37 @@
-# The two commands of the README. Each creates .venv and installs what it needs.
+# The two commands of the README (and make docs). Each creates .venv and installs what it needs.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-test
+DOCS := build/docs
 
-.PHONY: demo test bench clean
+.PHONY: demo test lint docs bench clean
 
-# Reinstalled when the project or the C kernels change (the old build is removed first).
-$(STAMP): pyproject.toml $(wildcard src/boundfit/*/*.c src/boundfit/*/*.h)
+# Reinstalled when the project or the C kernels change (the old build is removed first):
+# boundfit with matplotlib (plot), the test tools (test) and Sphinx (docs).
+$(STAMP): pyproject.toml setup.py $(wildcard src/boundfit/*/*.c src/boundfit/*/*.h)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	rm -f src/boundfit/*/_*.so
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[plot,test,docs]'
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(VENV)/bin/boundfit reproduce --out results
 
-test: $(STAMP)
+# Static checks and the API reference first (seconds), then the whole suite on the C kernels,
+# then its fast part on the numpy kernels: the fallback of every user without a C compiler.
+test: $(STAMP) lint docs
 	$(PY) -m pytest -q
+	BOUNDFIT_PURE_NUMPY=1 $(PY) -m pytest -q -m "not slow"
+
+lint: $(STAMP)
+	$(PY) -m ruff check
+	$(PY) -m mypy
+
+# The API reference from the docstrings (docs/api), warnings as errors.
+docs: $(STAMP)
+	$(PY) -m sphinx -W --keep-going -q -b html -d $(DOCS)/doctrees docs/api $(DOCS)/html
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]'
@@ -28,4 +41,4 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_global.py
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis .mypy_cache .ruff_cache

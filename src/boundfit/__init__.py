@@ -23,9 +23,9 @@ _PUBLIC = {
                                           "sin", "cos", "tan", "atan", "sqr", "pown")},
 }
 
-__all__ = ["interval", "Data", "feasible_set", "rel", "FeasibleSet", "global_lsq", "GlobalLSQResult",
-           "model", "Model", "TracingError", "sqrt", "exp", "log", "sin", "cos",
-           "tan", "atan", "sqr", "pown", "c_kernels"]
+__all__ = ["interval", "Data", "feasible_set", "rel", "FeasibleSet", "global_lsq",
+           "GlobalLSQResult", "model", "Model", "TracingError", "sqrt", "exp", "log", "sin",
+           "cos", "tan", "atan", "sqr", "pown", "c_kernels"]
 
 #: The C extensions, by module name (built at install where a C compiler exists).
 _C_EXTENSIONS = ("boundfit.interval._accel", "boundfit.contract._tape")
