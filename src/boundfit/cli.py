@@ -318,7 +318,8 @@ class _Version(argparse.Action):
 
     def __call__(self, parser, namespace, values, option_string=None):
         from . import __version__, c_kernels
-        parser.exit(0, f"boundfit {__version__} (C kernels: {c_kernels()})\n")
+        sys.stdout.write(f"boundfit {__version__} (C kernels: {c_kernels()})\n")
+        parser.exit(0)
 
 
 def build_parser() -> argparse.ArgumentParser:
