@@ -479,30 +479,6 @@ def test_reproduce_refuses_a_folder_with_foreign_files(tmp_path, capsys):
     assert os.listdir(out) == ["thesis.tex"]
 
 
-# -- bounded memory: the residual band in chunks -----------------------------------------
-
-def test_the_band_does_not_depend_on_its_chunks(monkeypatch):
-    import boundfit as bf
-    from boundfit.io import output as io_out
-
-    @bf.model(inputs=["theta"], params=["L1", "L2"])
-    def crank(theta, L1, L2):
-        return L1 * bf.cos(theta) + bf.sqrt(L2 ** 2 - (L1 * bf.sin(theta)) ** 2)
-
-    theta = np.linspace(0.0, 2 * np.pi, 301)
-    y = 2 * np.cos(theta) + np.sqrt(36 - (2 * np.sin(theta)) ** 2)
-    data = bf.Data({"theta": theta}, y, error=0.1)
-    res = bf.feasible_set(crank, data, {"L1": (0, 10), "L2": (0, 20)}, eps=0.05)
-    assert res.outer.shape[0] > 3
-    whole = crank.eval_boxes(res.outer, data.inputs, form="natural")
-    lo, hi = io_out.band(crank, data, res)
-    assert np.array_equal(lo, whole.lo.min(axis=0)) and np.array_equal(hi, whole.hi.max(axis=0))
-    cells = 16 * (len(crank.graph.nodes) + 2) * 7            # 7 values a call: 1 box x 7 rows
-    monkeypatch.setattr(io_out, "BAND_CHUNK_BYTES", cells)
-    small = io_out.band(crank, data, res)
-    assert np.array_equal(small[0], lo) and np.array_equal(small[1], hi)
-
-
 @pytest.mark.parametrize("size", ["abc", "4X", "-1", "0", "", "1e9", "9" * 400, "1e30T"])
 def test_a_bad_max_memory_is_refused(data, tmp_path, capsys, size):
     with pytest.raises(SystemExit) as exc:

@@ -9,7 +9,7 @@ import signal
 import sys
 import threading
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Iterator
 
@@ -52,8 +52,9 @@ predictions.csv: the guaranteed band of each output at each row of that file) in
 all at once: after
 Ctrl-C, SIGTERM, kill -9 or a full disk --out holds the previous run's complete set, never
 a mixture; nothing on bad input; an input is never replaced. Exit status: 0 success (also
-a proved-empty set), 2 bad input (or an --out that cannot be used), 130 Ctrl-C, 143
-SIGTERM, 1 internal error. See docs/cli.md.
+a proved-empty set, which gets a line on stderr too; 3 with --fail-if-empty), 2 bad input
+(or an --out that cannot be used), 130 Ctrl-C, 143 SIGTERM, 1 internal error. See
+docs/cli.md.
 """
 
 
@@ -122,10 +123,13 @@ def _estimate(args: argparse.Namespace) -> int:
         rows = None if args.predict is None else pb.load_inputs(args.predict, prob)
     except (InputError, ValueError, TypeError) as exc:
         return _bad("estimate", str(exc))
+    if prob.out is None and rows is not None:
+        return _bad("estimate", "--predict writes predictions.csv: give the output folder "
+                    "--out DIR")
     try:
-        with OutputSet(prob.out, files=io_out.FILES + (io_out.PREDICTIONS,),
-                   inputs=_estimate_inputs(args, prob),
-                       force=args.force) as staging:
+        with (nullcontext() if prob.out is None else
+              OutputSet(prob.out, files=io_out.FILES + (io_out.PREDICTIONS,),
+                        inputs=_estimate_inputs(args, prob), force=args.force)) as staging:
             summary = _estimate_into(args, prob, model, data, rows, staging, t0)
     except (OutputError, InputError) as exc:
         return _bad("estimate", str(exc))
@@ -138,6 +142,10 @@ def _estimate(args: argparse.Namespace) -> int:
                          "(rerun with --debug for the traceback)\n")
         return 1
     _print_estimate(args, summary, prob.out)
+    if not summary["consistent"]:
+        sys.stderr.write("boundfit estimate: the feasible set is EMPTY: no parameter in the "
+                         "given ranges is consistent with the data (proved)\n")
+        return 3 if args.fail_if_empty else 0
     return 0
 
 
@@ -146,13 +154,30 @@ def _estimate_problem(args: argparse.Namespace):
     TypeError with a message for the user otherwise)."""
     from .io import problem as pb
     from .io.tables import InputError
+    values = _problem_values(args, {"eps": args.eps, "outliers": args.outliers,
+                                    "max_boxes": args.max_boxes})
+    if args.global_lsq:
+        values["global_lsq"] = True
+    prob = pb.build_problem(values, need_out=not args.json)
+    model, data = _model_and_data(prob)
+    if prob.global_lsq and data.y is None:
+        raise InputError("--global-lsq needs point measurements (--output), not interval "
+                         "data (--lo-column/--hi-column)")
+    return prob, model, data
+
+
+def _problem_values(args: argparse.Namespace, solver: dict) -> dict:
+    """The problem's option values: the --config file's, overridden by the command
+    line's (``solver``: the command's own options among them)."""
+    from .io import problem as pb
     values: dict = {}
     if args.config is not None:
         values.update(pb.load_config(args.config))
     cli = {"model": args.model, "model_file": args.model_file, "data": args.data,
            "output": args.output, "error": args.error, "error_column": args.error_column,
-           "lo_column": args.lo_column, "hi_column": args.hi_column, "eps": args.eps,
-           "outliers": args.outliers, "max_boxes": args.max_boxes, "out": args.out}
+           "lo_column": args.lo_column, "hi_column": args.hi_column, "out": args.out,
+           "where": args.where, "delimiter": args.delimiter, "decimal": args.decimal,
+           **solver}
     values.update({k: v for k, v in cli.items() if v is not None})
     if args.model is not None:
         values.pop("model_file", None)
@@ -162,24 +187,32 @@ def _estimate_problem(args: argparse.Namespace):
         values["inputs"] = args.input
     if args.input_error:
         values["input_error"] = args.input_error
+    if args.const:
+        values["const"] = pb.const_value(args.const)
     if args.param:
         values["params"] = pb.params_from_options(args.param)
-    if args.global_lsq:
-        values["global_lsq"] = True
-    prob = pb.build_problem(values)
+    return values
+
+
+def _model_and_data(prob):
+    """The model and the data of a problem; a parameter the model does not use is an
+    error here, before any work."""
+    from .estimate.box import parameter_box
+    from .io import problem as pb
+    from .io.tables import InputError
     model = pb.load_model(prob)
-    data = pb.load_data(prob, model)
-    if prob.global_lsq and data.y is None:
-        raise InputError("--global-lsq needs point measurements (--output with an error "
-                         "bound), not interval data (--lo-column/--hi-column)")
-    return prob, model, data
+    try:
+        parameter_box(model, prob.params)
+    except ValueError as exc:
+        raise InputError(f"--param: {exc}") from None
+    return model, pb.load_data(prob, model)
 
 
 def _estimate_inputs(args: argparse.Namespace, prob) -> list[str]:
     """The files a run reads: none of them may be among its outputs."""
     from .io import problem as pb
     inputs = [str(prob.data)]
-    if args.predict is not None:
+    if getattr(args, "predict", None) is not None:         # lsq has no --predict
         inputs.append(args.predict)
     if args.config is not None:
         inputs.append(args.config)
@@ -188,45 +221,59 @@ def _estimate_inputs(args: argparse.Namespace, prob) -> list[str]:
     return inputs
 
 
-def _estimate_into(args: argparse.Namespace, prob, model, data, rows, staging: Path,
-                   t0: float) -> dict:
-    """Solve, and write every output into the folder ``staging`` (with ``rows``, the inputs
-    of --predict, predictions.csv); the summary."""
-    from .estimate import feasible_set
-    from .files import atomic_write
+def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
+                   staging: Path | None, t0: float) -> dict:
+    """Solve, then write every output into the folder ``staging`` (None: --json alone,
+    nothing written), the solve's result paving.npz first (with ``rows``, the inputs of
+    --predict, predictions.csv; with --no-plots no PNG); the summary."""
+    from .estimate import feasible_set, global_lsq
     from .io import output as io_out
+    from .io.json_text import to_json
+    from .io.progress import Progress
     from .io.tables import InputError
-    progress = _Progress(enabled=sys.stderr.isatty() and not args.quiet)
+    progress = Progress("estimate", enabled=sys.stderr.isatty() and not args.quiet, live=True)
     try:
-        res = feasible_set(model, data, prob.params, eps=prob.eps, outliers=prob.outliers,
-                           max_boxes=prob.max_boxes, max_memory=args.max_memory,
-                           callback=progress)
-    except (ValueError, TypeError) as exc:
-        raise InputError(str(exc)) from exc
+        try:
+            res = feasible_set(model, data, prob.params, eps=prob.eps, outliers=prob.outliers,
+                               max_boxes=prob.max_boxes, max_memory=args.max_memory,
+                               callback=progress.paving())
+        except (ValueError, TypeError) as exc:
+            raise InputError(str(exc)) from exc
+        if prob.global_lsq:
+            progress.show("global least squares")
+            lsq = global_lsq(model, data, prob.params)
+        predicting = rows is not None and not res.is_empty
+        names = [] if staging is None else (
+            ["paving.npz"] + [io_out.PREDICTIONS] * predicting
+            + list(io_out.PLOTS) * (not args.no_plots) + ["summary.json"])
+        out = io_out.Writer(staging, names, progress)
+        if staging is not None:
+            out.write("paving.npz", save=res.save)
+        progress.show("the prediction band at the data rows")
+        band = io_out.row_band(res, data)
+        summary = io_out.summary(res, prob.echo(), data, band, data.lines,
+                                 ["boundfit", "estimate"] + list(args.argv or []), names)
+        if rows is not None:
+            summary["predictions"] = "none: the feasible set is empty" if not predicting else {
+                "file": io_out.PREDICTIONS, "rows": len(rows.table.lines),
+                "source": str(Path(args.predict).resolve())}
+        if predicting:
+            out.write(io_out.PREDICTIONS,
+                      lambda: io_out.predictions_csv(res.predict(rows.inputs), rows))
+        best = None
+        if prob.global_lsq:
+            summary["global_lsq"] = _global_lsq_summary(lsq)
+            best = summary["global_lsq"]["x"] or None
+        if "paving.png" in names:
+            labels = tuple(prob.output) or (f"[{prob.lo_column}, {prob.hi_column}]",)
+            out.write("paving.png", lambda: io_out.paving_png(res))
+            out.write("residuals.png", lambda: io_out.residuals_png(res, data, band, labels,
+                                                                     best))
+        summary["timing"]["total_s"] = time.perf_counter() - t0
+        if staging is not None:
+            out.write("summary.json", lambda: to_json(summary))
     finally:
         progress.done()
-    res.save(staging / "paving.npz")
-    band = io_out.band(model, data, res)
-    atomic_write(staging / "paving.png", io_out.paving_png(res))
-    labels = tuple(prob.output) or (f"[{prob.lo_column}, {prob.hi_column}]",)
-    atomic_write(staging / "residuals.png",
-                 io_out.residuals_png(data, band, model.inputs, labels))
-    summary = io_out.summary(res, prob.echo(), data, 0.0, band,
-                             ["boundfit", "estimate"] + list(args.argv or []))
-    if rows is not None and res.is_empty:
-        summary["predictions"] = "none: the feasible set is empty"
-    elif rows is not None:
-        atomic_write(staging / io_out.PREDICTIONS,
-                     io_out.predictions_csv(res.predict(rows.inputs), rows))
-        summary["files"].append(io_out.PREDICTIONS)
-        summary["predictions"] = {"file": io_out.PREDICTIONS, "rows": len(rows.table.lines),
-                                  "source": str(Path(args.predict).resolve())}
-    if prob.global_lsq:
-        from .estimate import global_lsq
-        summary["global_lsq"] = _global_lsq_summary(global_lsq(model, data, prob.params))
-    summary["timing"]["total_s"] = time.perf_counter() - t0
-    from .io.json_text import to_json
-    atomic_write(staging / "summary.json", to_json(summary))
     return summary
 
 
@@ -242,7 +289,8 @@ def _print_estimate(args: argparse.Namespace, summary: dict, out: Path) -> None:
         print(f"global least squares ({g['status']}): min sum of squares in "
               f"[{g['minimum'][0]:.10g}, {g['minimum'][1]:.10g}] at "
               + ", ".join(f"{k} = {v:.10g}" for k, v in g["x"].items()))
-    print(f"wrote {len(summary['files'])} files to {out}")
+    if out is not None:
+        print(f"wrote {len(summary['files'])} files to {out}")
 
 
 def _global_lsq_summary(res) -> dict:
@@ -255,28 +303,6 @@ def _global_lsq_summary(res) -> dict:
                                 if len(res.minimizers) else None),
             "n_minimizer_boxes": len(res.minimizers), "n_boxes": res.n_boxes,
             "time_s": res.time}
-
-
-class _Progress:
-    """A one-line progress counter on stderr (only on a terminal)."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self.shown = False
-
-    def __call__(self, info: dict) -> None:
-        if self.enabled:
-            sys.stderr.write(f"\r  paving: {info['processed']} boxes processed, "
-                             f"{info['inner']} inner, {info['boundary']} boundary, "
-                             f"{info['frontier']} to do  ({info['seconds']:.1f} s) ")
-            sys.stderr.flush()
-            self.shown = True
-
-    def done(self) -> None:
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-            self.shown = False
 
 
 def _int(name: str, lo: int, hi: int):
@@ -347,6 +373,7 @@ def build_parser() -> argparse.ArgumentParser:
         arguments=_reproduce_arguments)
     rep.set_defaults(func=_reproduce)
     _estimate_parser(sub)
+    _lsq_parser(sub)
     return parser
 
 
@@ -380,14 +407,8 @@ def _reproduce_arguments(rep: argparse.ArgumentParser) -> None:
     rep.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
 
-def _estimate_parser(sub) -> None:
-    est = sub.add_parser(
-        "estimate", help="guaranteed estimate from your own data (CSV/TSV) and model",
-        description="The guaranteed set of parameters consistent with bounded-error "
-                    "measurements: a CSV/TSV table, a model (safe expression text or a "
-                    "Python file) and a range per parameter.",
-        epilog=ESTIMATE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    g = est.add_argument_group("problem")
+def _problem_arguments(g) -> None:
+    """The options that say what the problem is (estimate and lsq)."""
     g.add_argument("--config", metavar="FILE.toml",
                    help="read the problem from a TOML file (options given here override it)")
     g.add_argument("--model", metavar="EXPR", help="the model as an expression of the inputs "
@@ -395,15 +416,28 @@ def _estimate_parser(sub) -> None:
     g.add_argument("--model-file", metavar="FILE.py:FUNC",
                    help="import FUNC from a Python file (a @model or a plain function); "
                         "runs that file's code")
-    g.add_argument("--data", metavar="FILE", help="CSV or TSV table with a header row")
-    g.add_argument("--input", action="append", metavar="COLUMN",
-                   help="a model input column (repeat, or comma-separated)")
-    g.add_argument("--output", action="append", metavar="COLUMN",
+    g.add_argument("--const", action="append", metavar="NAME=VALUE",
+                   help="a named constant of the --model text, its exact decimal value "
+                        "(repeat it), e.g. g=9.81")
+    g.add_argument("--data", metavar="FILE", help="a table with a header row: comma, "
+                   "semicolon, tab or whitespace separated (sniffed), # comments skipped")
+    g.add_argument("--delimiter", metavar="D", help="the data's delimiter instead of the "
+                   "sniffed one: , ; | tab whitespace")
+    g.add_argument("--decimal", metavar="MARK", help="the cells' decimal mark: . (default) "
+                   "or , (with a delimiter other than the comma)")
+    g.add_argument("--where", metavar="FILTER", help="only the rows where FILTER holds: "
+                   "COLUMN OP VALUE (OP: == != < <= > >=; a number or a word), joined by "
+                   "and/or, e.g. \"state == treated\"")
+    g.add_argument("--input", action="append", metavar="NAME|NAME=COLUMN",
+                   help="a model input (repeat, or comma-separated); NAME=COLUMN for a "
+                        "column headed otherwise, e.g. t=\"t (h)\"")
+    g.add_argument("--output", action="append", metavar="NAME|NAME=COLUMN",
                    help="the measured column y; for a tuple model one per output, in "
-                        "order (repeat, or comma-separated)")
-    g.add_argument("--error", action="append", metavar="E|LO:HI|OUTPUT=E",
-                   help="error bound: |e| <= E, or e in [LO, HI] (y = f + e); OUTPUT=... "
-                        "for one output (repeat it)")
+                        "order (repeat, or comma-separated); NAME=COLUMN as for --input")
+    g.add_argument("--error", action="append", metavar="E|LO:HI|P%%|E+P%%|OUTPUT=...",
+                   help="error bound: |e| <= E, e in [LO, HI] (y = f + e), |e_k| <= "
+                        "P%% of |y_k|, or E + P%% of |y_k|; OUTPUT=... for one output "
+                        "(repeat it)")
     g.add_argument("--error-column", action="append", metavar="COLUMN|OUTPUT=COLUMN",
                    help="per-row bound |e_k| <= COLUMN (OUTPUT=COLUMN for one output)")
     g.add_argument("--lo-column", metavar="COLUMN", help="interval data: lower bounds")
@@ -412,6 +446,16 @@ def _estimate_parser(sub) -> None:
                    help="inputs known within +-D (all inputs, or NAME=D per input)")
     g.add_argument("--param", action="append", metavar="NAME=LO:HI",
                    help="a parameter and its search range (one per parameter)")
+
+
+def _estimate_parser(sub) -> None:
+    est = sub.add_parser(
+        "estimate", help="guaranteed estimate from your own data (CSV/TSV) and model",
+        description="The guaranteed set of parameters consistent with bounded-error "
+                    "measurements: a CSV/TSV table, a model (safe expression text or a "
+                    "Python file) and a range per parameter.",
+        epilog=ESTIMATE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _problem_arguments(est.add_argument_group("problem"))
     s = est.add_argument_group("solver")
     s.add_argument("--eps", action="append", metavar="EPS|P%%|NAME=EPS",
                    help="boxes narrower than this stay undecided: a width, P%% of each "
@@ -434,10 +478,187 @@ def _estimate_parser(sub) -> None:
                    "files boundfit did not write (they are kept)")
     o.add_argument("--predict", metavar="FILE", help="a CSV/TSV table of inputs: write "
                    "predictions.csv, each output's guaranteed band at each of its rows")
-    o.add_argument("--json", action="store_true", help="print summary.json on stdout")
-    o.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    o.add_argument("--json", action="store_true", help="print summary.json on stdout "
+                   "(without --out: only that, no file written)")
+    o.add_argument("--no-plots", action="store_true",
+                   help="no paving.png, residuals.png (the other files as usual)")
+    o.add_argument("--fail-if-empty", action="store_true",
+                   help="exit status 3 when the feasible set is proved empty (default 0)")
+    o.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress on stderr (shown only on a terminal)")
     o.add_argument("--debug", action="store_true", help="tracebacks for internal errors")
     est.set_defaults(func=_estimate)
+
+
+LSQ_EPILOG = """\
+examples:
+  boundfit lsq --model "a*exp(-b*t)" --data d.csv --input t --output y \\
+      --param a=0:10 --param b=0:5                     print the guaranteed minimum
+  boundfit lsq --config problem.toml --rtol 1e-10 --out fit   also write fit/summary.json
+
+The guaranteed global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over the ranges (interval
+branch and bound, no initial guess): an enclosure of min S, the best point found and the
+hull of the boxes that hold every global minimiser. Least squares needs no error bound
+(--error, if given, is not used). Writes summary.json and lsq.npz in --out, all at once, as
+estimate does; without --out nothing is written. See docs/cli.md.
+"""
+
+
+def _lsq_parser(sub) -> None:
+    lsq = sub.add_parser(
+        "lsq", help="guaranteed global least squares (no error bound needed)",
+        description="The guaranteed global minimum of the sum of squared residuals and "
+                    "the boxes holding its minimisers, from a table, a model and a range "
+                    "per parameter.",
+        epilog=LSQ_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _problem_arguments(lsq.add_argument_group("problem"))
+    s = lsq.add_argument_group("solver")
+    s.add_argument("--tol", type=_real(">= 0", 0.0), default=0.0, metavar="T",
+                   help="stop when the enclosure of the minimum is at most T wide "
+                        "(default 0: only --rtol)")
+    s.add_argument("--rtol", type=_real(">= 0", 0.0), default=1e-8, metavar="R",
+                   help="... or at most R times the minimum (default 1e-8)")
+    s.add_argument("--max-boxes", type=_int("--max-boxes", 1, 10**12), default=200_000,
+                   metavar="M", help="budget of box evaluations (default 200000)")
+    o = lsq.add_argument_group("output")
+    o.add_argument("--out", metavar="DIR", help="write summary.json and lsq.npz here "
+                   "(replaced as a whole when the run ends well); nothing written without")
+    o.add_argument("--force", action="store_true", help="write into a folder that holds "
+                   "files boundfit did not write (they are kept)")
+    o.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    o.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    o.add_argument("--debug", action="store_true", help="tracebacks for internal errors")
+    lsq.set_defaults(func=_lsq)
+
+
+def _real(what: str, lo: float):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+        if not lo <= v < float("inf"):
+            raise argparse.ArgumentTypeError(f"must be a finite number {what}, got {text!r}")
+        return v
+    return parse
+
+
+LSQ_FILES = ("summary.json", "lsq.npz")
+
+
+def _lsq(args: argparse.Namespace) -> int:
+    """boundfit lsq: solve, write --out (if given), print."""
+    from .files import OutputError, OutputSet
+    from .io import problem as pb
+    from .io.tables import InputError
+    t0 = time.perf_counter()
+    try:
+        prob = pb.build_problem(_problem_values(args, {}), need_bounds=False, need_out=False)
+        model, data = _model_and_data(prob)
+        if data.y is None:
+            raise InputError("boundfit lsq needs point measurements (--output), not "
+                             "interval data (--lo-column/--hi-column)")
+    except (InputError, ValueError, TypeError) as exc:
+        return _bad("lsq", str(exc))
+    try:
+        with (nullcontext() if prob.out is None else
+              OutputSet(prob.out, files=LSQ_FILES, inputs=_estimate_inputs(args, prob),
+                        force=args.force)) as staging:
+            summary = _lsq_into(args, prob, model, data, staging, t0)
+    except (OutputError, InputError) as exc:
+        return _bad("lsq", str(exc))
+    except OSError as exc:                              # a full disk, a vanished folder
+        return _bad("lsq", f"cannot write to --out {prob.out}: {exc.strerror or exc}")
+    except Exception as exc:                            # noqa: BLE001
+        if args.debug:
+            raise
+        sys.stderr.write(f"boundfit lsq: internal error: {type(exc).__name__}: {exc} "
+                         "(rerun with --debug for the traceback)\n")
+        return 1
+    _print_lsq(args, summary, prob.out)
+    return 0
+
+
+def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
+              t0: float) -> dict:
+    """Solve; write lsq.npz and summary.json into ``staging`` (None: nothing); the
+    summary."""
+    from . import __version__
+    from .estimate import global_lsq
+    from .files import atomic_write
+    from .io.json_text import to_json
+    from .io.tables import InputError
+    progress = _LsqProgress(sys.stderr.isatty() and not args.quiet)
+    try:
+        res = global_lsq(model, data, prob.params, tol=args.tol, rtol=args.rtol,
+                         max_boxes=args.max_boxes, callback=progress)
+    except (ValueError, TypeError) as exc:
+        raise InputError(str(exc)) from exc
+    finally:
+        progress.done()
+    summary = {"command": ["boundfit"] + list(args.argv or []),
+               "boundfit": __version__, "n_measurements": data.n,
+               "message": res.message, "tol": args.tol, "rtol": args.rtol,
+               "max_boxes": args.max_boxes, **_global_lsq_summary(res),
+               "problem": prob.echo(), "files": list(LSQ_FILES) if staging else [],
+               "total_s": 0.0}
+    if staging is not None:
+        res.save(staging / "lsq.npz")
+        summary["total_s"] = time.perf_counter() - t0
+        atomic_write(staging / "summary.json", to_json(summary))
+    else:
+        summary["total_s"] = time.perf_counter() - t0
+    return summary
+
+
+def _print_lsq(args: argparse.Namespace, summary: dict, out: Path | None) -> None:
+    from .io.json_text import to_json
+    if args.json:
+        sys.stdout.write(to_json(summary))
+        return
+    lo, hi = summary["minimum"]
+    n = len(summary["problem"]["params"])
+    print(f"boundfit lsq: {summary['n_measurements']} measurements, {n} parameter"
+          f"{'s' * (n > 1)}\nstatus: {summary['status']} in {summary['time_s']:.2f} s "
+          f"({summary['n_boxes']} boxes): {summary['message']}")
+    print(f"minimum sum of squares in [{_number(lo)}, {_number(hi)}]")
+    hull = summary["minimizers_hull"] or {}
+    w = max(9, *(len(p) for p in summary["problem"]["params"]))
+    print(f"{'parameter':<{w}}  {'best point':>22}  {'minimisers: lower':>22}  "
+          f"{'upper':>22}")
+    for p in summary["problem"]["params"]:
+        best = summary["x"].get(p)
+        h = hull.get(p) or (None, None)
+        print(f"{p:<{w}}  {_number(best):>22}  {_number(h[0]):>22}  {_number(h[1]):>22}")
+    if out is not None:
+        print(f"wrote {len(summary['files'])} files to {out}")
+
+
+def _number(x: float | None) -> str:
+    """A float as the shortest text that names it; '-' for none."""
+    from .interval.printing import format_bound
+    return "-" if x is None else format_bound(x)
+
+
+class _LsqProgress:
+    """One line on stderr per iteration of global_lsq (only on a terminal)."""
+
+    def __init__(self, enabled: bool):
+        self.enabled, self.shown = enabled, False
+
+    def __call__(self, state: dict) -> None:
+        if self.enabled:
+            sys.stderr.write(f"\r  global least squares: {state['n_boxes']} boxes, "
+                             f"{state['n_live']} live, minimum in [{state['lower']:.6g}, "
+                             f"{state['upper']:.6g}] ")
+            sys.stderr.flush()
+            self.shown = True
+
+    def done(self) -> None:
+        if self.shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+            self.shown = False
 
 
 _NUMBER = re.compile(r"^-[0-9.]")
@@ -513,7 +734,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0
 
 
-_COMMANDS = ("demo", "reproduce", "estimate")
+_COMMANDS = ("demo", "reproduce", "estimate", "lsq")
 
 
 if __name__ == "__main__":

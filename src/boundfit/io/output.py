@@ -1,121 +1,258 @@
-"""The results of ``boundfit estimate``: summary.json, paving.npz, paving.png,
-residuals.png (written by the command into one output set, see :class:`files.OutputSet`);
-every post-solve computation works in chunks of bounded size."""
+"""The results of ``boundfit estimate``: paving.npz, summary.json, paving.png,
+residuals.png and predictions.csv, written by the command into one output set (see
+:class:`boundfit.files.OutputSet`).
+
+Whatever the number of boxes, the work after the solve is bounded: the prediction bands
+that summary.json and residuals.png show are computed over a *covering* of the outer
+approximation by at most a fixed number of boxes (:func:`covering`: hulls of runs of
+neighbouring boxes, so they hold every feasible parameter; the bands stay guaranteed, a
+little wider than over every box), and paving.png draws the boxes as one collection plus
+a raster at the figure's resolution (:meth:`FeasibleSet.plot`). matplotlib is imported
+only to draw, on :class:`matplotlib.figure.Figure` objects (the caller's backend and
+pyplot state are left alone).
+"""
 
 from __future__ import annotations
 
 import io
+import os
 import platform
+import time
+from contextlib import contextmanager
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
 from .. import interval as iv
 from ..estimate.data import Data
+from ..estimate.predict import Prediction, predict
 from ..expr.model import Model
+from ..files import atomic_write
 from ..interval.printing import format_bound
 from ..paving.resolution import describe
 from ..paving.result import BOUNDARY_COLOR, INNER_COLOR, FeasibleSet
+from .json_text import to_json
+from .progress import Progress
 
-FILES = ("summary.json", "paving.npz", "paving.png", "residuals.png")
+PLOTS = ("paving.png", "residuals.png")
+FILES = ("summary.json", "paving.npz") + PLOTS
 PREDICTIONS = "predictions.csv"      # written with --predict
-BAND_CHUNK_BYTES = 64 << 20      # working memory of one eval_boxes call in the residual band
+ROW_BAND_CELLS = 1 << 21        # boxes x data rows of the band at the data rows (outer only)
+CURVE_CELLS = 1 << 19           # boxes x points of the dense band of residuals.png
+CURVE_POINTS = 240              # points of the dense band along an input
+PAIRS_MAX_RECTANGLES = 20_000   # rectangles per panel of a pairs plot (the rest a raster)
+DPI = 110
+WRITE_DELAY_ENV = "BOUNDFIT_TEST_WRITE_DELAY"   # tests only: seconds to wait before each file
+STYLE = {"axes.formatter.useoffset": False, "font.size": 9, "axes.titlesize": 10,
+         "legend.fontsize": 8}
+OUTLIER_COLOR, LSQ_COLOR, DATA_COLOR = "#d62728", "#1f77b4", "k"
+
+MEANINGS = {
+    "prediction_band": (
+        "per data row (line: its line in the data file; index: 0-based), lo and hi bound "
+        "the model's output(s) over the outer approximation: every parameter consistent "
+        "with the data gives a value in [lo, hi] (guaranteed; computed over a covering of "
+        "the outer boxes by at most a fixed number of boxes, so it may be a little wider "
+        "than the exact band)"),
+    "inconsistent_measurements": (
+        "the data rows (0-based indices; inconsistent_lines: their lines in the data file) "
+        "whose measurement interval the prediction band misses: no parameter of the outer "
+        "approximation fits them, so they are proved to be among the tolerated outliers "
+        "(--outliers); other rows may be outliers too"),
+    "touches_prior": (
+        "the parameters whose hull reaches a side (lo, hi) of the search box: there the "
+        "range given, not the data, bounds the parameter, and consistent values may lie "
+        "beyond it"),
+}
 
 
+# --- what the summary says -----------------------------------------------------------------
 def versions() -> dict[str, str]:
-    import matplotlib
-    import scipy
-    from .. import __version__
-    return {"boundfit": __version__, "python": platform.python_version(),
-            "numpy": np.__version__, "scipy": scipy.__version__,
-            "matplotlib": matplotlib.__version__}
+    """The versions of boundfit and of what it runs on (from the installed metadata)."""
+    def installed(name: str) -> str | None:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return None
+    return {"boundfit": installed("boundfit"), "python": platform.python_version(),
+            "numpy": np.__version__, "scipy": installed("scipy"),
+            "matplotlib": installed("matplotlib")}
 
 
-def band(model: Model, data: Data, res: FeasibleSet) -> tuple[np.ndarray, np.ndarray] | None:
-    """Per measurement, the hull of the model outputs over the outer boxes ((N,) lo and hi,
-    (N, m) for m outputs; None if empty); in chunks of boxes and rows of about
-    BAND_CHUNK_BYTES working memory each."""
+def covering(boxes: np.ndarray, k: int) -> np.ndarray:
+    """At most about ``k`` boxes whose union holds every box of ``boxes`` ((M, n, 2)):
+    ``boxes`` itself when M <= k, else the hulls of runs of ceil(M / k) boxes consecutive
+    in the Z order (Morton order) of their centres, so that each hull gathers neighbours.
+    The hulls are exact (min and max of the bounds), so anything that holds over the
+    covering holds over the boxes."""
+    m, n = boxes.shape[:2]
+    if m <= k:
+        return boxes
+    group = -(-m // max(1, k))
+    order = np.argsort(_z_order(0.5 * (boxes[:, :, 0] + boxes[:, :, 1])), kind="stable")
+    starts = np.arange(0, m, group)
+    lo = np.minimum.reduceat(boxes[order, :, 0], starts, axis=0)
+    hi = np.maximum.reduceat(boxes[order, :, 1], starts, axis=0)
+    return np.stack([lo, hi], axis=2)
+
+
+def _z_order(points: np.ndarray) -> np.ndarray:
+    """Morton codes of (M, n) points: their cells of a 2^b grid per axis over their hull
+    (b bits, enough to tell M points apart), the bits of the n cell indices interleaved."""
+    m, n = points.shape
+    bits = max(1, min(63 // n, int(np.ceil(np.log2(max(m, 2)) / n)) + 2))
+    lo, span = points.min(axis=0), np.ptp(points, axis=0)
+    scale = np.where(span > 0, (2**bits - 1) / np.where(span > 0, span, 1.0), 0.0)
+    cells = ((points - lo) * scale).astype(np.uint64)
+    code = np.zeros(m, dtype=np.uint64)
+    for b in range(bits):
+        for d in range(n):
+            code |= ((cells[:, d] >> np.uint64(b)) & np.uint64(1)) << np.uint64(b * n + d)
+    return code
+
+
+def _largest(boxes: np.ndarray, k: int) -> np.ndarray:
+    """The (at most) k boxes of largest volume."""
+    if boxes.shape[0] <= k:
+        return boxes
+    volume = np.prod(boxes[:, :, 1] - boxes[:, :, 0], axis=1)
+    return boxes[np.argpartition(volume, boxes.shape[0] - k)[boxes.shape[0] - k:]]
+
+
+def band_set(res: FeasibleSet, cells: int, rows: int, inner: bool) -> FeasibleSet:
+    """A feasible set to predict over, for about ``cells`` boxes x ``rows`` evaluations:
+    as boundary, a :func:`covering` of res's outer boxes; as inner, with ``inner``, res's
+    largest inner boxes (a third as many: they cost three times as much; any of res's
+    inner boxes are proved inside). Its outer band holds res's outer band, its inner band
+    only values that res's inner points reach."""
+    k = max(1, cells // max(rows, 1))
+    outer = covering(np.concatenate([res.inner, res.boundary]), k)
+    kept = _largest(res.inner, k // 3) if inner else res.inner[:0]
+    sub = FeasibleSet(res.params, kept, outer, res.status, res.box, res.eps, res.time)
+    sub.model = res.model
+    return sub
+
+
+def row_band(res: FeasibleSet, data: Data) -> Prediction | None:
+    """The guaranteed band of the outputs at the data rows (outer only; None if the set is
+    empty), over a covering of at most ROW_BAND_CELLS / N boxes."""
     if res.is_empty:
         return None
-    shape = (data.n,) if model.n_outputs == 1 else (data.n, model.n_outputs)
-    lo = np.full(shape, np.inf)
-    hi = np.full(shape, -np.inf)
-    cells = _band_cells(model)
-    n_rows = min(data.n, cells)
-    n_boxes = max(1, cells // n_rows)
-    for r0 in range(0, data.n, n_rows):
-        rows = slice(r0, r0 + n_rows)
-        inputs = {name: v[rows] for name, v in data.inputs.items()}
-        for boxes in (res.inner, res.boundary):      # not res.outer: no copy of them all
-            for b0 in range(0, boxes.shape[0], n_boxes):
-                y = model.eval_boxes(boxes[b0:b0 + n_boxes], inputs, form="natural")
-                for j, yj in enumerate(y if model.is_vector else [y]):
-                    _widen(lo[rows].reshape(-1, model.n_outputs)[:, j],
-                           hi[rows].reshape(-1, model.n_outputs)[:, j], yj)
-    return lo, hi
+    return band_set(res, ROW_BAND_CELLS, data.n, inner=False).predict(data.inputs)
 
 
-def _widen(lo: np.ndarray, hi: np.ndarray, y) -> None:
-    """lo, hi (views of some rows) widened in place to the hull of y ((boxes, rows)
-    enclosures) over the boxes, NaN bounds skipped."""
-    with np.errstate(invalid="ignore"):
-        np.fmin(lo, np.min(np.where(np.isnan(y.lo), np.inf, y.lo), axis=0), out=lo)
-        np.fmax(hi, np.max(np.where(np.isnan(y.hi), -np.inf, y.hi), axis=0), out=hi)
+def _measured(data: Data) -> tuple[np.ndarray, np.ndarray]:
+    """The (N, m) outer bounds of the measurements."""
+    return data.y_lo.reshape(data.n, -1), data.y_hi.reshape(data.n, -1)
 
 
-def _band_cells(model: Model) -> int:
-    """Values (box x row) per eval_boxes call for about BAND_CHUNK_BYTES of working memory:
-    at most one (boxes, rows) interval array (16 bytes a value) per node of the model, and
-    two temporaries (measured: about 100 bytes a value for the 12-node slider-crank)."""
-    return max(1, BAND_CHUNK_BYTES // (16 * (len(model.graph.nodes) + 2)))
+def inconsistent_rows(data: Data, band: Prediction | None) -> np.ndarray | None:
+    """The 0-based rows whose measurement interval the band misses (any of its outputs)."""
+    if band is None:
+        return None
+    y_lo, y_hi = _measured(data)
+    return np.flatnonzero(((band.hi < y_lo) | (band.lo > y_hi)).any(axis=1))
 
 
-def summary(res: FeasibleSet, problem: dict, data: Data, seconds: float,
-            band_lohi: tuple[np.ndarray, np.ndarray] | None, argv: list[str]) -> dict:
-    hull = res.hull()
-    vol = res.volume()
-    box_vol = float(np.prod(res.box[:, 1] - res.box[:, 0]))
+def _message(res: FeasibleSet) -> str:
     if res.is_empty:
-        message = ("EMPTY: no parameter in the given ranges is consistent with the data "
-                   "(proved); check the model, the error bounds and the ranges, or allow "
-                   "outliers (--outliers)")
-    elif res.status == "budget_exhausted":
+        return ("EMPTY: no parameter in the given ranges is consistent with the data "
+                "(proved); check the model, the error bounds and the ranges, or allow "
+                "outliers (--outliers)")
+    if res.status == "budget_exhausted":
         budget = ("memory budget (--max-memory)" if res.meta.get("limit") == "max_memory"
                   else "box budget (--max-boxes)")
-        message = (f"the {budget} was reached: the hull and the outer approximation are "
-                   "still guaranteed, but coarser than eps")
-    elif res.status == "eps_below_resolution":
-        message = (f"eps is below the spacing of the doubles in {res.meta.get('unsplittable')} "
-                   "box(es), which cannot be halved: they are boundary, wider than eps; the "
-                   "hull and the outer approximation are still guaranteed")
-    else:
-        message = "complete: every box is proved inside, or undecided and no wider than eps"
-    out = {
-        "status": res.status, "empty": bool(res.is_empty), "message": message,
+        return (f"the {budget} was reached: the hull and the outer approximation are "
+                "still guaranteed, but coarser than eps")
+    if res.status == "eps_below_resolution":
+        return (f"eps is below the spacing of the doubles in {res.meta.get('unsplittable')} "
+                "box(es), which cannot be halved: they are boundary, wider than eps; the "
+                "hull and the outer approximation are still guaranteed")
+    return "complete: every box is proved inside, or undecided and no wider than eps"
+
+
+def summary(res: FeasibleSet, problem: dict, data: Data, band: Prediction | None,
+            lines: Sequence[int], argv: list[str], files: Sequence[str]) -> dict:
+    """summary.json (``lines``: the data file's line of each data row; ``files``: what
+    the run writes)."""
+    from ..estimate.box import touches_prior
+    hull = res.hull()
+    miss = inconsistent_rows(data, band)
+    return {
+        "status": res.status, "empty": bool(res.is_empty), "consistent": not res.is_empty,
+        "message": _message(res),
         "params": list(res.params),
         "eps": dict(res.eps),
         "hull": {p: (None if h is None else [h[0], h[1]]) for p, h in hull.items()},
-        "volume": dict(vol, box=box_vol),
+        "touches_prior": touches_prior(hull, {p: tuple(b) for p, b in
+                                              zip(res.params, res.box.tolist())}),
+        "volume": dict(res.volume(), box=float(np.prod(res.box[:, 1] - res.box[:, 0]))),
         "boxes": {"inner": int(res.inner.shape[0]), "boundary": int(res.boundary.shape[0]),
                   "outer": int(res.n_boxes)},
         "n_measurements": int(data.n),
         "outputs": res.meta.get("outputs", ["y"]),
-        "inconsistent_measurements": None,
-        "timing": {"paving_s": res.time, "total_s": seconds},
+        "inconsistent_measurements": None if miss is None else [int(k) for k in miss],
+        "inconsistent_lines": None if miss is None else [int(lines[k]) for k in miss],
+        "prediction_band": _band_rows(band, lines),
+        "meanings": MEANINGS,
+        "timing": {"paving_s": res.time, "total_s": None},
         "versions": versions(),
         "problem": problem,
         "model_text": res.meta.get("model"),
         "command": argv,
-        "files": list(FILES),
+        "files": list(files),
     }
-    if band_lohi is not None:
-        lo, hi = band_lohi
-        miss = (hi < data.y_lo) | (lo > data.y_hi)
-        miss = miss if miss.ndim == 1 else miss.any(axis=1)      # a row: any of its outputs
-        out["inconsistent_measurements"] = [int(k) for k in np.flatnonzero(miss)]
-    return out
 
 
-def predictions_csv(pred, rows) -> bytes:
+def _band_rows(band: Prediction | None, lines: Sequence[int]) -> list[dict] | None:
+    """Per data row: its file line, its 0-based index, lo and hi (lists for m outputs)."""
+    if band is None:
+        return None
+    vector = band.lo.shape[1] > 1
+    return [{"line": int(line), "index": k,
+             "lo": band.lo[k].tolist() if vector else float(band.lo[k, 0]),
+             "hi": band.hi[k].tolist() if vector else float(band.hi[k, 0])}
+            for k, line in enumerate(lines)]
+
+
+def table(s: dict) -> str:
+    """The human-readable result for stdout."""
+    p = s["problem"]
+    lines = [f"boundfit estimate: {s['n_measurements']} measurements, "
+             f"{len(s['params'])} parameter{'s' if len(s['params']) != 1 else ''}, "
+             f"eps {describe(s['eps'])}, outliers {p['outliers']}"]
+    lines.append(f"status: {s['status']} in {s['timing']['paving_s']:.2f} s "
+                 f"({s['boxes']['inner']} inner + {s['boxes']['boundary']} boundary boxes)")
+    if s["empty"]:
+        lines.append(s["message"])
+        return "\n".join(lines)
+    w = max(9, *(len(n) for n in s["params"]))
+    lines.append(f"{'parameter':<{w}}  {'lower bound':>22}  {'upper bound':>22}  "
+                 f"{'width':>10}")
+    touched = s["touches_prior"]
+    for name in s["params"]:
+        lo, hi = s["hull"][name]
+        mark = f"  reaches the search range's {' and '.join(touched[name])} end" \
+            if name in touched else ""
+        lines.append(f"{name:<{w}}  {format_bound(lo):>22}  {format_bound(hi):>22}  "
+                     f"{hi - lo:>10.3g}{mark}")
+    v = s["volume"]
+    lines.append(f"volume: inner {v['inner']:.4g}, outer {v['outer']:.4g} "
+                 f"(of the search box {v['box']:.4g})")
+    if touched:
+        lines.append(f"note: the range given, not the data, bounds {', '.join(touched)} "
+                     "where the hull reaches it: consistent values may lie beyond")
+    if s["inconsistent_lines"]:
+        lines.append("rows no feasible parameter fits (proved outliers), at data lines "
+                     + ", ".join(map(str, s["inconsistent_lines"])))
+    if s["status"] != "complete":
+        lines.append("note: " + s["message"])
+    return "\n".join(lines)
+
+
+def predictions_csv(pred: Prediction, rows) -> bytes:
     """predictions.csv: each row of the --predict table (its input cells as written), then
     per output its outer band (OUTPUT_lo, OUTPUT_hi: every parameter of the outer
     approximation gives a value inside) and inner band (OUTPUT_inner_lo, OUTPUT_inner_hi:
@@ -133,83 +270,131 @@ def predictions_csv(pred, rows) -> bytes:
     return ("\n".join(lines) + "\n").encode()
 
 
-def table(s: dict) -> str:
-    """The human-readable result for stdout."""
-    p = s["problem"]
-    lines = [f"boundfit estimate: {s['n_measurements']} measurements, "
-             f"{len(s['params'])} parameter{'s' if len(s['params']) != 1 else ''}, "
-             f"eps {describe(s['eps'])}, outliers {p['outliers']}"]
-    lines.append(f"status: {s['status']} in {s['timing']['paving_s']:.2f} s "
-                 f"({s['boxes']['inner']} inner + {s['boxes']['boundary']} boundary boxes)")
-    if s["empty"]:
-        lines.append(s["message"])
-        return "\n".join(lines)
-    w = max(9, *(len(n) for n in s["params"]))
-    lines.append(f"{'parameter':<{w}}  {'lower bound':>22}  {'upper bound':>22}  "
-                 f"{'width':>10}")
-    for name in s["params"]:
-        lo, hi = s["hull"][name]
-        lines.append(f"{name:<{w}}  {format_bound(lo):>22}  {format_bound(hi):>22}  "
-                     f"{hi - lo:>10.3g}")
-    v = s["volume"]
-    lines.append(f"volume: inner {v['inner']:.4g}, outer {v['outer']:.4g} "
-                 f"(of the search box {v['box']:.4g})")
-    if s["status"] != "complete":
-        lines.append("note: " + s["message"])
-    return "\n".join(lines)
+# --- writing the files -------------------------------------------------------------------
+class Writer:
+    """Writes a run's files into ``folder`` one by one, in the order given, each
+    atomically, with a progress line ('writing NAME (k/n)'); ``names``: all it will write
+    (for the count)."""
+
+    def __init__(self, folder: Path, names: Sequence[str], progress: Progress):
+        self.folder = folder
+        self.names = list(names)
+        self.progress = progress
+        self.written: list[str] = []
+        self.delay = _test_delay()
+
+    def write(self, name: str, make: Callable[[], bytes | str] | None = None,
+              save: Callable[[Path], Any] | None = None) -> None:
+        """Write ``name``: the bytes (or text) ``make()`` returns, or whatever
+        ``save(path)`` writes (atomically) at the path."""
+        self.progress.show(f"writing {name} ({self.names.index(name) + 1}/{len(self.names)})")
+        if self.delay:
+            time.sleep(self.delay)
+        path = self.folder / name
+        if save is not None:
+            save(path)
+        else:
+            atomic_write(path, make())
+        self.written.append(name)
+
+
+def _test_delay() -> float:
+    """Seconds to wait before each file (environment BOUNDFIT_TEST_WRITE_DELAY; tests use
+    it to interrupt a run while it writes; nothing else changes)."""
+    try:
+        return max(0.0, float(os.environ.get(WRITE_DELAY_ENV, "0")))
+    except ValueError:
+        return 0.0
+
+
+# --- drawing --------------------------------------------------------------------------
+@contextmanager
+def _style() -> Iterator[None]:
+    """The look of the figures (no offset tick labels), for the drawing inside only."""
+    import matplotlib
+    with matplotlib.rc_context(STYLE):
+        yield
+
+
+def _figure(rows: int, cols: int, size: tuple[float, float], **kw):
+    """A Figure (not pyplot's: no backend chosen, no global state) and its axes grid."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.subplots(rows, cols, squeeze=False, **kw)
 
 
 def _png(fig) -> bytes:
-    import matplotlib.pyplot as plt
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    fig.savefig(buf, format="png", dpi=DPI)
     return buf.getvalue()
 
 
+def _legend_below(fig, handles: list, ncols: int = 2) -> None:
+    """One legend for the figure, under the axes: it never covers what they show."""
+    fig.legend(handles=handles, loc="outside lower center", ncols=min(ncols, len(handles)),
+               frameon=False)
+
+
+def _swatch(color: str, label: str, alpha: float = 1.0):
+    from matplotlib.patches import Patch
+    return Patch(facecolor=color, alpha=alpha, label=label)
+
+
 def paving_png(res: FeasibleSet) -> bytes:
-    """The paving: one panel for n = 2, a line for n = 1, a pairs plot for n > 2."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """The paving: a line for n = 1, one panel for n = 2, every pair of parameters for
+    n > 2 (the 2-D projections), inner green and boundary yellow; the legend below."""
+    with _style():
+        return _png(_paving_figure(res))
+
+
+def _paving_figure(res: FeasibleSet):
     n = len(res.params)
     if res.is_empty:
-        fig, ax = plt.subplots(figsize=(5, 3))
-        ax.text(0.5, 0.5, "feasible set: EMPTY (proved)", ha="center", va="center")
-        ax.set_axis_off()
-        return _png(fig)
+        fig, axes = _figure(1, 1, (5, 3))
+        axes[0, 0].text(0.5, 0.5, "feasible set: EMPTY (proved)", ha="center", va="center")
+        axes[0, 0].set_axis_off()
+        return fig
     if n == 1:
-        fig, ax = plt.subplots(figsize=(7, 2.2))
-        for boxes, color in ((res.boundary, BOUNDARY_COLOR), (res.inner, INNER_COLOR)):
-            spans = _merged(boxes[:, 0, 0], boxes[:, 0, 1])
-            ax.broken_barh(list(zip(spans[0], spans[1] - spans[0])), (0, 1), color=color,
-                           lw=0)
-        ax.set_xlabel(res.params[0])
-        ax.set_ylim(0, 1)
-        ax.set_yticks([])
-        lo, hi = res.hull()[res.params[0]]
-        pad = 0.1 * (hi - lo) or 1e-9
-        ax.set_xlim(lo - pad, hi + pad)
-        ax.set_title("feasible set: inner (green), boundary (yellow)")
-        return _png(fig)
-    if n == 2:
-        fig, ax = plt.subplots(figsize=(6, 5))
-        res.plot(ax)
-        ax.set_title("feasible set")
-        return _png(fig)
-    fig, axes = plt.subplots(n - 1, n - 1, figsize=(3.2 * (n - 1), 3.0 * (n - 1)),
-                             squeeze=False)
+        fig, axes = _figure(1, 1, (7, 2.4))
+        _draw_line(axes[0, 0], res)
+    elif n == 2:
+        fig, axes = _figure(1, 1, (6, 5.4))
+        res.plot(axes[0, 0])
+        axes[0, 0].get_legend().remove()
+    else:
+        fig, axes = _figure(n - 1, n - 1, (3.2 * (n - 1), 3.0 * (n - 1) + 0.4))
+        _draw_pairs(axes, res)
+    fig.suptitle("feasible set" if n <= 2 else "feasible set: 2-D projections")
+    _legend_below(fig, [_swatch(INNER_COLOR, "inner: proved consistent"),
+                        _swatch(BOUNDARY_COLOR, "boundary: undecided, no wider than eps")])
+    return fig
+
+
+def _draw_line(ax, res: FeasibleSet) -> None:
+    """A 1-parameter paving as the union of its intervals (one bar per piece)."""
+    for boxes, color in ((res.boundary, BOUNDARY_COLOR), (res.inner, INNER_COLOR)):
+        spans = _merged(boxes[:, 0, 0], boxes[:, 0, 1])
+        ax.broken_barh(list(zip(spans[0], spans[1] - spans[0])), (0, 1), color=color, lw=0)
+    ax.set_xlabel(res.params[0])
+    ax.set_ylim(0, 1)
+    ax.set_yticks([])
+    lo, hi = res.hull()[res.params[0]]
+    pad = 0.1 * (hi - lo) or 1e-9
+    ax.set_xlim(lo - pad, hi + pad)
+
+
+def _draw_pairs(axes, res: FeasibleSet) -> None:
+    """Panel (i, j), j < i: the projection on (params[j], params[i])."""
+    n = len(res.params)
     for i in range(1, n):
         for j in range(n - 1):
             ax = axes[i - 1, j]
             if j >= i:
                 ax.set_axis_off()
                 continue
-            res.plot(ax, dims=(res.params[j], res.params[i]))
-            if ax.get_legend() is not None and not (i == 1 and j == 0):
-                ax.get_legend().remove()
-    fig.suptitle("feasible set: 2-D projections")
-    return _png(fig)
+            res.plot(ax, dims=(res.params[j], res.params[i]),
+                     max_rectangles=PAIRS_MAX_RECTANGLES)
+            ax.get_legend().remove()
 
 
 def _merged(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -224,49 +409,144 @@ def _merged(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lo[starts], hi[ends]
 
 
-def residuals_png(data: Data, band_lohi, inputs: tuple[str, ...],
-                  labels: tuple[str, ...] = ("output",)) -> bytes:
-    """The measurement intervals and the band of model outputs over the feasible set: one
-    panel per output (``labels``: their names)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    if len(inputs) == 1:
-        x = data.inputs[inputs[0]]
-        x = x.mid if isinstance(x, iv.IntervalArray) else np.asarray(x)
-        xlabel = inputs[0]
-    else:
-        x = np.arange(data.n)
-        xlabel = "measurement"
-    order = np.argsort(x, kind="stable")
-    by_row = len(inputs) != 1          # no axis to draw a band along: residuals per row
+def residuals_png(res: FeasibleSet, data: Data, band: Prediction | None,
+                  labels: Sequence[str], lsq: dict[str, float] | None = None) -> bytes:
+    """The data and what the feasible set says about them, per output (``labels``: their
+    names): the measurements as points with their error bars (input error bars too), the
+    rows no feasible parameter fits marked, the guaranteed band of the model over the
+    feasible set (outer: every feasible parameter's value lies in it; inner, darker:
+    values some proved-consistent parameter reaches) and the least-squares fit ``lsq``
+    (parameter -> value) where computed.
+
+    One input: the band evaluated densely along it, in two panels: the values, and the
+    residuals (everything less the centre of the band, at the scale of the errors).
+    Several inputs (the others vary from row to row, so there is no curve): the
+    residuals at the data rows, one panel per input. An empty set: the data alone."""
+    with _style():
+        return _png(_residuals_figure(res, data, band, labels, lsq))
+
+
+def _residuals_figure(res, data, band, labels, lsq):
+    names = list(data.inputs) or ["row"]
+    dense = len(data.inputs) == 1 and band is not None
     m = len(labels)
-    fig, axes = plt.subplots(m, 1, figsize=(7, 4 if m == 1 else 2.8 * m), squeeze=False,
-                             sharex=True)
-    y_lo, y_hi = data.y_lo.reshape(data.n, -1), data.y_hi.reshape(data.n, -1)
-    for j, (ax, label) in enumerate(zip(axes[:, 0], labels)):
-        lo_j, hi_j = y_lo[:, j], y_hi[:, j]
-        lo = hi = None
-        if band_lohi is not None:
-            lo, hi = (b.reshape(data.n, -1)[:, j] for b in band_lohi)
-        centre = 0.5 * (lo + hi) if by_row and lo is not None else np.zeros(data.n)
-        mid = 0.5 * (lo_j + hi_j)
-        ax.errorbar(x[order], (mid - centre)[order],
-                    yerr=[(mid - lo_j)[order], (hi_j - mid)[order]],
-                    fmt="none", ecolor="k", elinewidth=1, capsize=2, label="measurement bounds")
-        if lo is not None and by_row:
-            ax.errorbar(x, np.zeros(data.n), yerr=[centre - lo, hi - centre], fmt="none",
-                        ecolor="#2ca02c", elinewidth=5, alpha=0.5,
-                        label="model over the feasible set")
-        elif lo is not None:
-            ax.fill_between(x[order], lo[order], hi[order], color="#2ca02c", alpha=0.35,
-                            step=None, label="model over the feasible set")
-        ax.set_ylabel(f"{label} - model (centre of its band)" if by_row and lo is not None
-                      else label)
-        if j == 0:
-            ax.set_title("data and the band of model outputs over the feasible set"
-                         if band_lohi is not None else
-                         "data (the feasible set is empty: no band)")
-            ax.legend(loc="best")
-    axes[-1, 0].set_xlabel(xlabel)
-    return _png(fig)
+    panels = 2 if dense else 1
+    cols = 1 if dense else len(names)
+    fig, axes = _figure(m * panels, cols, (6.5 * min(cols, 2), 2.9 * m * panels + 0.7))
+    miss = inconsistent_rows(data, band)
+    handles: dict[str, Any] = {}
+    for c, name in enumerate(names):
+        x_lo, x_hi = _input_bounds(data, name)
+        view = (_dense_view(res, name, x_lo, x_hi, lsq) if dense else
+                _row_view(res, data, band, x_lo, x_hi, lsq))
+        for j, label in enumerate(labels):
+            centre = None if view is None else 0.5 * (view["lo"][:, j] + view["hi"][:, j])
+            if dense:
+                _panel(axes[2 * j, c], data, view, j, x_lo, x_hi, miss, handles, None)
+                axes[2 * j, c].set_ylabel(label)
+            ax = axes[panels * j + panels - 1, c]
+            _panel(ax, data, view, j, x_lo, x_hi, miss, handles, centre)
+            ax.set_ylabel(label if view is None else f"{label} − centre of the band")
+            ax.set_xlabel(name if name in data.inputs else "data row")
+    fig.suptitle(_residuals_title(res, data, band))
+    _legend_below(fig, list(handles.values()))
+    return fig
+
+
+def _residuals_title(res: FeasibleSet, data: Data, band) -> str:
+    if band is None:
+        return "the data (the feasible set is empty: no band)"
+    if len(data.inputs) == 1:
+        return "the data and the guaranteed band of the model over the feasible set"
+    return ("residuals at the data rows: the data and the guaranteed band of the model, "
+            "less the band's centre")
+
+
+def _input_bounds(data: Data, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(N,) lower and upper bounds of an input (the row index for 'row')."""
+    if name not in data.inputs:
+        k = np.arange(data.n, dtype=float)
+        return k, k
+    v = data.inputs[name]
+    if isinstance(v, iv.IntervalArray):
+        return np.broadcast_to(v.lo, (data.n,)), np.broadcast_to(v.hi, (data.n,))
+    v = np.broadcast_to(np.asarray(v, dtype=float), (data.n,))
+    return v, v
+
+
+def _dense_view(res: FeasibleSet, name: str, x_lo: np.ndarray, x_hi: np.ndarray,
+                lsq: dict[str, float] | None) -> dict:
+    """The bands (and the least-squares fit) at CURVE_POINTS points spanning the data."""
+    lo, hi = float(np.min(x_lo)), float(np.max(x_hi))
+    pad = 0.02 * (hi - lo)
+    t = np.linspace(lo - pad, hi + pad, CURVE_POINTS) if hi > lo else np.array([lo])
+    pred = band_set(res, CURVE_CELLS, t.size, inner=True).predict({name: t})
+    return _view(t, pred, _fit(res, lsq, {name: t}), dense=True)
+
+
+def _row_view(res: FeasibleSet, data: Data, band: Prediction | None, x_lo, x_hi,
+              lsq: dict[str, float] | None) -> dict | None:
+    """The band (and the least-squares fit) at the data rows."""
+    if band is None:
+        return None
+    return _view(0.5 * (x_lo + x_hi), band, _fit(res, lsq, data.inputs), dense=False)
+
+
+def _view(t: np.ndarray, pred: Prediction, fit: np.ndarray | None, dense: bool) -> dict:
+    return {"t": t, "lo": pred.lo, "hi": pred.hi, "inner_lo": pred.inner_lo,
+            "inner_hi": pred.inner_hi, "fit": fit, "dense": dense}
+
+
+def _fit(res: FeasibleSet, lsq: dict[str, float] | None, inputs: dict) -> np.ndarray | None:
+    """The model at the least-squares parameters (the midpoints of its enclosures)."""
+    if not lsq:
+        return None
+    point = np.array([[[lsq[p], lsq[p]] for p in res.params]])
+    pred = predict(res.model, point[:0], point, inputs)
+    return 0.5 * (pred.lo + pred.hi)
+
+
+def _panel(ax, data: Data, view: dict | None, j: int, x_lo, x_hi, miss, handles: dict,
+           centre: np.ndarray | None) -> None:
+    """One panel for output j: the band and the fit of ``view`` and the data, less
+    ``centre`` (the band's centre at view's points; None: the values themselves)."""
+    x = 0.5 * (x_lo + x_hi)
+    shift = np.zeros(data.n)
+    if view is not None:
+        c = np.zeros(view["t"].size) if centre is None else centre
+        _draw_band(ax, view, j, c, handles)
+        if centre is not None:
+            shift = np.interp(x, view["t"], centre) if view["dense"] else centre
+    _draw_data(ax, data, x, x_lo, x_hi, j, shift, miss, handles)
+
+
+def _draw_band(ax, view: dict, j: int, c: np.ndarray, handles: dict) -> None:
+    t, lo, hi = view["t"], view["lo"][:, j] - c, view["hi"][:, j] - c
+    inner_lo, inner_hi = view["inner_lo"][:, j] - c, view["inner_hi"][:, j] - c
+    handles.setdefault("outer", _swatch(INNER_COLOR, "the model over the feasible set "
+                                        "(guaranteed)", 0.3 if view["dense"] else 0.45))
+    if view["dense"]:
+        ax.fill_between(t, lo, hi, color=INNER_COLOR, alpha=0.3, lw=0)
+        if not np.isnan(inner_lo).all():
+            ax.fill_between(t, inner_lo, inner_hi, color=INNER_COLOR, alpha=0.7, lw=0)
+            handles["inner"] = _swatch(INNER_COLOR, "reached by proved-consistent "
+                                       "parameters", 0.7)
+    else:
+        ax.vlines(t, lo, hi, color=INNER_COLOR, alpha=0.45, lw=5)
+    if view["fit"] is not None:
+        (handles["lsq"],) = ax.plot(t, view["fit"][:, j] - c, "-" if view["dense"] else "o",
+                                    lw=1.2, ms=3, color=LSQ_COLOR,
+                                    label="least-squares fit (--global-lsq)")
+
+
+def _draw_data(ax, data: Data, x, x_lo, x_hi, j: int, shift, miss, handles: dict) -> None:
+    y_lo, y_hi = (b[:, j] - shift for b in _measured(data))
+    y = 0.5 * (y_lo + y_hi)
+    xerr = None if np.array_equal(x_lo, x_hi) else [x - x_lo, x_hi - x]
+    handles["data"] = ax.errorbar(x, y, yerr=[y - y_lo, y_hi - y], xerr=xerr, fmt="o", ms=2.5,
+                                  color=DATA_COLOR, ecolor=DATA_COLOR, elinewidth=0.8,
+                                  capsize=1.5, label="measurements and their error bounds")
+    if miss is not None and miss.size:
+        (handles["miss"],) = ax.plot(x[miss], y[miss], "x", ms=7, mew=1.5,
+                                     color=OUTLIER_COLOR,
+                                     label="rows no feasible parameter fits (outliers)")
