@@ -132,8 +132,6 @@ def test_unsupported_ufunc(ufunc):
 def test_unsupported_ufunc_methods_and_keywords():
     with pytest.raises(TypeError, match=r"numpy.add.reduce is not supported"):
         np.add.reduce(X)
-    with pytest.raises(TypeError, match="numpy.add.reduce"):
-        np.sum(X)
     with pytest.raises(TypeError, match=r"numpy.multiply.outer"):
         np.multiply.outer(X, X)
     with pytest.raises(TypeError, match="keyword arguments.*out"):

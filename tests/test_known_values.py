@@ -184,11 +184,11 @@ def test_width_and_radius(shape):
     assert np.all(np.isnan(iv.empty(shape).wid)) and np.all(np.isnan(iv.empty(shape).rad))
 
 
-def test_repr():
-    assert repr(I(1, 2)) == "[1, 2]"
-    assert repr(I(0.1, 2.5)) == "[0.1, 2.5]"
-    assert repr(iv.empty()) == "[empty]"
-    assert repr(iv.entire()) == "[-inf, inf]"
+def test_str():      # the readable text (repr is evaluable: tests/test_array_protocol.py)
+    assert str(I(1, 2)) == "[1, 2]"
+    assert str(I(0.1, 2.5)) == "[0.1, 2.5]"
+    assert str(iv.empty()) == "[empty]"
+    assert str(iv.entire()) == "[-inf, inf]"
 
 
 UNARY_AND_POWERS = {**UNARY, "pown3": lambda x: iv.pown(x, 3), "pown-2": lambda x: x ** -2,

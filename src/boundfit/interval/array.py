@@ -17,43 +17,53 @@ from .convert import bounds as _bounds
 from .convert import outward as _outward
 
 INF = rnd.INF
+NO_FLOAT_VALUE = ("an IntervalArray has no single float value per element; "
+                  "use .lo, .hi or .mid for float arrays")
 
 
 class IntervalArray:
     """An array of intervals [lo, hi] with numpy broadcasting and rigorous arithmetic.
 
     ``IntervalArray(lo, hi)`` broadcasts ``lo`` and ``hi`` together; ``IntervalArray(x)``
-    gives point intervals. Raises ValueError for NaN, lo > hi, lo = +inf or hi = -inf;
-    TypeError for non-numeric data. Use :func:`empty` for empty sets.
+    gives point intervals. ``empty`` (booleans, broadcast with the bounds) marks the
+    elements that are the empty set; the bounds given there are not read. Raises ValueError
+    for NaN, lo > hi, lo = +inf or hi = -inf elsewhere; TypeError for non-numeric data. Use
+    :func:`empty` for arrays of empty sets.
+
+    It takes part in numpy's protocols: the ufuncs of :mod:`.ufuncs` (``np.sin(x)``,
+    ``np.add(x, 1)``) and the functions of :mod:`.protocol` (``np.sum``, ``np.dot``,
+    ``np.concatenate``, ``np.stack``, ``np.where``, ``np.shape``, ...) return
+    IntervalArrays; any other numpy function raises a TypeError that names it.
+    ``repr`` is Python text that evaluates back to an equal array (docs/interval_array.md).
     """
 
     __slots__ = ("_lo", "_hi", "_may_be_empty")
     __array_priority__ = 100
 
-    def __init__(self, lo: Any, hi: Any = None):
+    def __init__(self, lo: Any, hi: Any = None, *, empty: Any = None):
         if hi is None:                   # one conversion of each exact value, both sides
             lo_f, hi_f = _outward(lo, "lo")
         else:
             lo_f, hi_f = _bounds(lo, "lo", -1), _bounds(hi, "hi", +1)
+        mask = None if empty is None else _empty_mask(empty)
+        arrays = [lo_f, hi_f] + ([] if mask is None else [mask])
         try:
-            lo_f, hi_f = np.broadcast_arrays(lo_f, hi_f)
+            broadcast = np.broadcast_arrays(*arrays)
         except ValueError:
-            raise ValueError(
-                f"lo and hi have shapes {np.shape(lo_f)} and {np.shape(hi_f)}, "
-                "which do not broadcast together"
-            ) from None
-        if np.isnan(lo_f).any() or np.isnan(hi_f).any():
-            raise ValueError("interval bounds must not be NaN")
-        bad = lo_f > hi_f
-        if bad.any():
-            i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
-            raise ValueError(
-                f"lo > hi at index {tuple(int(k) for k in i)}: "
-                f"[{lo_f[i]!r}, {hi_f[i]!r}] is not an interval (use iv.empty() for the empty set)"
-            )
-        if (lo_f == INF).any() or (hi_f == -INF).any():
-            raise ValueError("an interval's lower bound must be < +inf and its upper bound > -inf")
-        self._init(np.array(lo_f, dtype=np.float64), np.array(hi_f, dtype=np.float64), False)
+            shapes = " and ".join(str(np.shape(a)) for a in arrays)
+            names = "lo and hi" if mask is None else "lo, hi and empty"
+            raise ValueError(f"{names} have shapes {shapes}, which do not broadcast "
+                             "together") from None
+        lo_f, hi_f = broadcast[0], broadcast[1]
+        if mask is not None:
+            mask = broadcast[2] if broadcast[2].any() else None
+        if mask is not None:                 # the bounds of empty elements are not read
+            lo_f, hi_f = np.where(mask, 0.0, lo_f), np.where(mask, 0.0, hi_f)
+        _check_bounds(lo_f, hi_f)
+        if mask is not None:
+            lo_f, hi_f = np.where(mask, INF, lo_f), np.where(mask, -INF, hi_f)
+        self._init(np.array(lo_f, dtype=np.float64), np.array(hi_f, dtype=np.float64),
+                   mask is not None)
 
     def _init(self, lo: np.ndarray, hi: np.ndarray, may_be_empty: bool) -> None:
         lo.flags.writeable = False
@@ -83,6 +93,11 @@ class IntervalArray:
     @property
     def shape(self) -> tuple[int, ...]:
         return self._lo.shape
+
+    @property
+    def dtype(self) -> np.dtype:
+        """The dtype of the bounds (float64); each element is an interval of such numbers."""
+        return self._lo.dtype
 
     @property
     def ndim(self) -> int:
@@ -122,11 +137,13 @@ class IntervalArray:
     def copy(self) -> "IntervalArray":
         return IntervalArray._make(self._lo.copy(), self._hi.copy(), self._may_be_empty)
 
+    def sum(self, axis: Any = None, keepdims: bool = False) -> "IntervalArray":
+        """The rigorous sum over ``axis`` (all axes by default), as :func:`.summation.sum`."""
+        from .summation import sum as interval_sum
+        return interval_sum(self, axis=axis, keepdims=keepdims)
+
     def __array__(self, *args: Any, **kwargs: Any):
-        raise TypeError(
-            "an IntervalArray has no single float value per element; "
-            "use .lo, .hi or .mid for float arrays"
-        )
+        raise TypeError(NO_FLOAT_VALUE)
 
     # --- numeric properties (IEEE 1788 inf, sup, mid, wid, rad, mag, mig) -------------
     @property
@@ -229,6 +246,10 @@ class IntervalArray:
             return NotImplemented
         return dispatch_ufunc(ufunc, method, inputs, kwargs)
 
+    def __array_function__(self, func, types, args, kwargs):
+        from .protocol import dispatch_function
+        return dispatch_function(func, types, args, kwargs)
+
     # --- pickling and copies: the bounds stay read-only, the empty flag is kept ----------
     def __reduce__(self):
         return (_restore, (self._lo, self._hi, self._may_be_empty))
@@ -241,10 +262,41 @@ class IntervalArray:
 
     # --- printing --------------------------------------------------------------------
     def __repr__(self) -> str:
+        """Text that evaluates back to this array: ``interval(1, 2)``, ``IntervalArray([0,
+        1], [1, 2])``, ``empty()`` (names from :mod:`boundfit.interval`)."""
+        from .printing import repr_interval
+        return repr_interval(self)
+
+    def __str__(self) -> str:
+        """Readable text: ``[1, 2]``, an aligned listing of [lo, hi] for arrays."""
         from .printing import format_array
         return format_array(self)
 
-    __str__ = __repr__
+
+def _empty_mask(empty: Any) -> np.ndarray:
+    """The ``empty`` argument as a boolean array."""
+    mask = np.asarray(empty)
+    if mask.dtype != bool:
+        raise TypeError(f"empty must be booleans (True where the element is the empty set), "
+                        f"got dtype {mask.dtype}")
+    return mask
+
+
+def _check_bounds(lo: np.ndarray, hi: np.ndarray) -> None:
+    """Raise ValueError unless every (lo, hi) is a nonempty interval."""
+    if np.isnan(lo).any() or np.isnan(hi).any():
+        raise ValueError("interval bounds must not be NaN")
+    bad = lo > hi
+    if bad.any():
+        from .printing import format_bound
+        i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
+        raise ValueError(
+            f"lo > hi at index {tuple(int(k) for k in i)}: "
+            f"[{format_bound(lo[i])}, {format_bound(hi[i])}] is not an interval "
+            "(use iv.empty() or empty= for the empty set)"
+        )
+    if (lo == INF).any() or (hi == -INF).any():
+        raise ValueError("an interval's lower bound must be < +inf and its upper bound > -inf")
 
 
 def defers_to(other: Any) -> bool:
@@ -295,20 +347,6 @@ def empty(shape: Any = ()) -> IntervalArray:
 def entire(shape: Any = ()) -> IntervalArray:
     """An array of [-inf, inf]."""
     return IntervalArray._make(np.full(shape, -INF), np.full(shape, INF), False)
-
-
-def stack(arrays: list, axis: int = 0) -> IntervalArray:
-    items = [as_interval(a) for a in arrays]
-    return IntervalArray._make(np.stack([a.lo for a in items], axis=axis),
-                               np.stack([a.hi for a in items], axis=axis),
-                               any(a._may_be_empty for a in items))
-
-
-def concatenate(arrays: list, axis: int = 0) -> IntervalArray:
-    items = [as_interval(a) for a in arrays]
-    return IntervalArray._make(np.concatenate([a.lo for a in items], axis=axis),
-                               np.concatenate([a.hi for a in items], axis=axis),
-                               any(a._may_be_empty for a in items))
 
 
 from . import arithmetic as _arith  # noqa: E402  (operators dispatch to these modules)

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .printing import plain_repr
 from .rounding import INF, MAX
 
 
@@ -96,11 +97,11 @@ def exact_to_float(v: Any, direction: int, text: bool = False) -> float:
     """A float below (direction -1) or above (+1) the exact value of a number or (with
     ``text``) of decimal text; floats are returned as they are."""
     if isinstance(v, (bool, np.bool_)):
-        raise TypeError(f"{type(v).__name__} {v!r}")
+        raise TypeError(f"{type(v).__name__} {plain_repr(v)}")
     if isinstance(v, (float, np.float64, np.float32, np.float16)):
         return float(v)
     if isinstance(v, str) and not text:
-        raise TypeError(f"str {v!r}")
+        raise TypeError(f"str {plain_repr(v)}")
     if isinstance(v, (str, Decimal)):
         return _decimal_to_float(_decimal(v), direction)
     try:
@@ -159,7 +160,7 @@ def _exact(v: Any) -> Fraction | None:
     if isinstance(v, np.integer):
         return Fraction(int(v))
     if not isinstance(v, numbers.Real):
-        raise TypeError(f"{type(v).__name__} {v!r}")
+        raise TypeError(f"{type(v).__name__} {plain_repr(v)}")
     return Fraction(v)
 
 
@@ -261,7 +262,7 @@ def _pair(v: Any, text: bool = False) -> tuple[float, float]:
     """(down, up) of one exact value; decimal text and Decimals with one float() and one
     exact comparison (as :func:`_decimal_to_float`, for both sides at once)."""
     if isinstance(v, str) and not text:
-        raise TypeError(f"str {v!r}")
+        raise TypeError(f"str {plain_repr(v)}")
     if not isinstance(v, (str, Decimal)):
         return exact_to_float(v, -1), exact_to_float(v, +1)
     d = _decimal(v)

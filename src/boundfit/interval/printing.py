@@ -1,9 +1,16 @@
-"""Readable text for intervals: [1, 2] for one interval, an aligned listing for arrays."""
+"""Text for intervals and for the values that error messages show.
+
+``str`` of an interval is readable, [1, 2] (an aligned listing for arrays); ``repr`` is
+Python text that evaluates back to an equal interval, bound for bound (``interval(1, 2)``,
+``IntervalArray([0, 1], [1, float('inf')])``). :func:`plain_repr` shows numpy scalars as
+the numbers they are (NumPy 2 writes ``np.float64(2.0)`` where 2.0 is meant).
+"""
 
 from __future__ import annotations
 
 from decimal import Decimal, localcontext
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 
@@ -48,6 +55,7 @@ def format_interval(lo: float, hi: float) -> str:
 
 
 def format_array(x) -> str:
+    """The readable listing of an array (``str``): one [lo, hi] per element."""
     if x.ndim == 0:
         return format_interval(x.lo, x.hi)
     flat_lo, flat_hi = x.lo.ravel(), x.hi.ravel()
@@ -61,3 +69,64 @@ def format_array(x) -> str:
     body = np.array2string(cells.reshape(x.shape), separator=", ", threshold=200,
                            formatter={"all": str}, prefix="IntervalArray(")
     return f"IntervalArray({body})"
+
+
+# --- evaluable text (repr) ------------------------------------------------------------------
+
+def exact_literal(x: float) -> str:
+    """Python text that evaluates to exactly the double x: its shortest round-trip repr
+    (1.0 as 1, which converts exactly), -0.0 kept as -0.0, infinities as float('inf')."""
+    x = float(x)
+    if np.isinf(x):
+        return "float('inf')" if x > 0 else "float('-inf')"
+    if x == 0.0 and np.signbit(x):
+        return "-0.0"
+    return format_bound(x)
+
+
+_CALL = "IntervalArray("
+
+
+def repr_interval(x) -> str:
+    """``interval(lo, hi)`` or ``empty()`` for a 0-d IntervalArray; an ``IntervalArray(lo,
+    hi)`` call for arrays, with ``empty=[...]`` where some element is empty (there lo is
+    +inf, hi is -inf, as stored). Arrays above numpy's print threshold are summarized with
+    ``...`` as numpy's repr does, and are then not evaluable."""
+    if x.ndim == 0:
+        if x.lo > x.hi:
+            return "empty()"
+        return f"interval({exact_literal(x.lo)}, {exact_literal(x.hi)})"
+    parts = [_literal_array(x.lo, _CALL), _literal_array(x.hi, _CALL)]
+    if x.is_empty.any():
+        parts.append("empty=" + np.array2string(x.is_empty, separator=", ",
+                                                formatter={"bool": str},
+                                                prefix=_CALL + "empty="))
+    separator = ", " if not any("\n" in p for p in parts) else ",\n" + " " * len(_CALL)
+    text = _CALL + separator.join(parts) + ")"
+    if x.size == 0 and x.ndim > 1:             # [] alone would read back as shape (0,)
+        text += f".reshape{x.shape}"
+    return text
+
+
+def _literal_array(bounds: np.ndarray, prefix: str) -> str:
+    """Nested-list text of a float array, each element by :func:`exact_literal`, aligned
+    (continuation lines indented by ``len(prefix)``)."""
+    shown_all = bounds.size <= np.get_printoptions()["threshold"]
+    width = max((len(exact_literal(v)) for v in bounds.flat), default=0) if shown_all else 0
+    formatter: Any = {"float_kind": lambda v: exact_literal(v).rjust(width)}
+    return np.array2string(bounds, separator=", ", prefix=prefix, formatter=formatter)
+
+
+def plain_repr(value: Any) -> str:
+    """repr of a value for a message, with numpy scalars written as the numbers they are
+    (``2.0``, not NumPy 2's ``np.float64(2.0)``), also inside tuples and lists (shapes)."""
+    if isinstance(value, tuple):
+        inner = ", ".join(plain_repr(v) for v in value)
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    if isinstance(value, list):
+        return "[" + ", ".join(plain_repr(v) for v in value) + "]"
+    if isinstance(value, (np.str_, np.bytes_)):
+        return repr(value.item())
+    if isinstance(value, np.generic):
+        return str(value)
+    return repr(value)

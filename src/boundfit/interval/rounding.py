@@ -160,7 +160,8 @@ def two_prod(a, b):
     Dekker's product with Veltkamp's splitting is exact when TINY <= |p| <= PRODUCT_MAX
     (then the exponents of a and b add up to at least e_min + 53, which Boldo (2006) shows
     suffices, subnormal operands included, and no partial product overflows) and no operand
-    exceeds HUGE (beyond it the split overflows and e comes out NaN); an exact zero product (an operand is 0) has e = 0.
+    exceeds HUGE (beyond it the split overflows and e comes out NaN); an exact zero product
+    (an operand is 0) has e = 0.
     """
     p = a * b
     ah, al = _split(a)

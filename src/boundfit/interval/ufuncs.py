@@ -1,4 +1,9 @@
-"""numpy ufunc protocol: np.sin(X), np.add(X, 1.0), ... dispatch to the interval functions."""
+"""numpy ufunc protocol: np.sin(X), np.add(X, 1.0), ... dispatch to the interval functions.
+
+Only the plain call of the ufuncs in the table is supported (no ``out=``, ``where=``, no
+``reduce``/``accumulate``/``outer`` methods: ``np.sum`` is the rigorous sum, see
+:mod:`.protocol`); anything else raises a TypeError naming it.
+"""
 
 from __future__ import annotations
 
@@ -27,9 +32,12 @@ def dispatch_ufunc(ufunc, method, inputs, kwargs):
         _TABLE = _table()
     func = _TABLE.get(ufunc)
     if func is None or method != "__call__":
+        hint = " (numpy.sum is: the rigorous sum)" if (ufunc, method) == (np.add, "reduce") else ""
         raise TypeError(f"numpy.{ufunc.__name__}"
                         + (f".{method}" if method != "__call__" else "")
-                        + " is not supported on IntervalArray")
+                        + f" is not supported on IntervalArray{hint}; the supported ufuncs "
+                        "(called elementwise, without keywords) are "
+                        + ", ".join(sorted(f"numpy.{u.__name__}" for u in _TABLE)))
     if kwargs:
         raise TypeError(f"numpy.{ufunc.__name__} on IntervalArray takes no keyword "
                         f"arguments (got {', '.join(kwargs)})")

@@ -1,0 +1,91 @@
+"""Rigorous sums of intervals over axes, with numpy's ``axis`` and ``keepdims`` rules.
+
+The sum of intervals is the interval of the sums of their bounds,
+
+    [a_1, b_1] + ... + [a_n, b_n] = [a_1 + ... + a_n, b_1 + ... + b_n],
+
+and boundfit computes it pairwise: a balanced tree of interval additions (the first half
+of the terms added to the second half, log2(n) rounds of vectorized :func:`.arithmetic.add`),
+each lower bound rounded down and each upper bound rounded up. Every partial sum therefore
+encloses the exact partial sums of any reals chosen in the terms, and so does the total;
+its width exceeds the exact one by at most about ceil(log2 n) roundings of the partial
+sums (a left-to-right loop: n - 1).
+
+Special values follow from interval addition: a sum with an empty term is empty; a sum of
+no terms is [0, 0]; [-inf, x] + [y, inf] is entire; a bound that overflows becomes +-inf
+(outward) or +-MAX (inward), as in every addition.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import arithmetic   # a module: array.py imports this one while arithmetic loads
+from .array import IntervalArray, as_interval
+
+
+def sum(x: Any, axis: Any = None, keepdims: bool = False) -> IntervalArray:
+    """The rigorous sum of the intervals of ``x`` over ``axis``.
+
+    ``axis`` is None (every axis), an int or a tuple of ints (negative counting from the
+    end), as for ``np.sum``; ``keepdims`` keeps the summed axes with length 1. Numbers and
+    float arrays are point intervals (exact values enclosed outward first). The result
+    contains sum_i x_i for every choice of reals x_i in the terms.
+    """
+    x = as_interval(x)
+    axes = normalize_axes(axis, x.ndim)
+    kept = [k for k in range(x.ndim) if k not in axes]
+    order = kept + list(axes)
+    lo, hi = x.lo.transpose(order), x.hi.transpose(order)
+    rest = tuple(x.shape[k] for k in kept)
+    count = math.prod(x.shape[k] for k in axes)
+    terms = IntervalArray._make(lo.reshape(rest + (count,)), hi.reshape(rest + (count,)),
+                                x._may_be_empty)
+    total = pairwise_sum(terms)
+    if keepdims:
+        return total.reshape(tuple(1 if k in axes else n for k, n in enumerate(x.shape)))
+    return total
+
+
+def pairwise_sum(terms: IntervalArray) -> IntervalArray:
+    """The rigorous sum over the last axis: while more than one term is left, the first
+    half is added to the second half (an odd last term waits for the next round)."""
+    if terms.shape[-1] == 0:
+        zeros = np.zeros(terms.shape[:-1])
+        return IntervalArray._make(zeros, zeros.copy(), False)
+    while terms.shape[-1] > 1:
+        n = terms.shape[-1]
+        half = n // 2
+        pairs = arithmetic.add(terms[..., :half], terms[..., half:2 * half])
+        terms = pairs if n % 2 == 0 else _append(pairs, terms[..., n - 1:])
+    return terms[..., 0]
+
+
+def _append(front: IntervalArray, last: IntervalArray) -> IntervalArray:
+    return IntervalArray._make(np.concatenate([front.lo, last.lo], axis=-1),
+                               np.concatenate([front.hi, last.hi], axis=-1),
+                               front._may_be_empty or last._may_be_empty)
+
+
+def normalize_axes(axis: Any, ndim: int) -> tuple[int, ...]:
+    """``axis`` (None, an int or a tuple of ints) as sorted nonnegative axes of an
+    ``ndim``-dimensional array; numpy's AxisError when one is out of range, ValueError
+    when one repeats, TypeError when one is not an integer."""
+    if axis is None:
+        return tuple(range(ndim))
+    items = axis if isinstance(axis, tuple) else (axis,)
+    axes = []
+    for a in items:
+        if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)):
+            raise TypeError(f"axis must be None, an integer or a tuple of integers, "
+                            f"got {type(a).__name__}")
+        a = int(a)
+        if not -ndim <= a < ndim:
+            raise np.exceptions.AxisError(a, ndim)
+        axes.append(a % ndim)
+    if len(set(axes)) != len(axes):
+        raise ValueError(f"axis {tuple(int(a) for a in items)} repeats an axis")
+    return tuple(sorted(axes))
