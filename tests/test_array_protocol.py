@@ -349,11 +349,11 @@ def test_repr_text():
     assert repr(iv.empty()) == "empty()"
     assert repr(iv.entire()) == "interval(float('-inf'), float('inf'))"
     assert repr(interval(-0.0, 0.0)) == "interval(-0.0, 0)"
-    assert repr(IntervalArray([0.0, 1.5], [1.0, INF])) == \
-        "IntervalArray([  0, 1.5], [           1, float('inf')])"
+    assert repr(IntervalArray([0.0, 1.5], [1.0, 2.0])) == "IntervalArray([  0, 1.5], [  1,   2])"
     assert repr(iv.concatenate([interval(1, 2).reshape(1), iv.empty(1)])) == (
-        "IntervalArray([           1, float('inf')], [            2, float('-inf')], "
-        "empty=[False, True])")
+        "IntervalArray([            1,  float('inf')],\n"
+        "              [            2, float('-inf')],\n"
+        "              empty=[False, True])")
     assert repr(IntervalArray(np.ones((2, 2)))) == (
         "IntervalArray([[1, 1],\n"
         "               [1, 1]],\n"

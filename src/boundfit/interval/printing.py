@@ -96,25 +96,26 @@ def repr_interval(x) -> str:
         if x.lo > x.hi:
             return "empty()"
         return f"interval({exact_literal(x.lo)}, {exact_literal(x.hi)})"
-    parts = [_literal_array(x.lo, _CALL), _literal_array(x.hi, _CALL)]
+    shown = (*x.lo.flat, *x.hi.flat) if x.size <= np.get_printoptions()["threshold"] else ()
+    width = max((len(exact_literal(v)) for v in shown), default=0)     # one column width
+    parts = [_literal_array(x.lo, width), _literal_array(x.hi, width)]
     if x.is_empty.any():
         parts.append("empty=" + np.array2string(x.is_empty, separator=", ",
                                                 formatter={"bool": str},
                                                 prefix=_CALL + "empty="))
-    separator = ", " if not any("\n" in p for p in parts) else ",\n" + " " * len(_CALL)
-    text = _CALL + separator.join(parts) + ")"
+    text = _CALL + ", ".join(parts) + ")"
+    if "\n" in text or len(text) > np.get_printoptions()["linewidth"]:
+        text = _CALL + (",\n" + " " * len(_CALL)).join(parts) + ")"     # one argument a line
     if x.size == 0 and x.ndim > 1:             # [] alone would read back as shape (0,)
         text += f".reshape{x.shape}"
     return text
 
 
-def _literal_array(bounds: np.ndarray, prefix: str) -> str:
-    """Nested-list text of a float array, each element by :func:`exact_literal`, aligned
-    (continuation lines indented by ``len(prefix)``)."""
-    shown_all = bounds.size <= np.get_printoptions()["threshold"]
-    width = max((len(exact_literal(v)) for v in bounds.flat), default=0) if shown_all else 0
+def _literal_array(bounds: np.ndarray, width: int) -> str:
+    """Nested-list text of a float array, each element by :func:`exact_literal` right-aligned
+    to ``width``, continuation lines indented as the first argument of ``IntervalArray(``."""
     formatter: Any = {"float_kind": lambda v: exact_literal(v).rjust(width)}
-    return np.array2string(bounds, separator=", ", prefix=prefix, formatter=formatter)
+    return np.array2string(bounds, separator=", ", prefix=_CALL, formatter=formatter)
 
 
 def plain_repr(value: Any) -> str:
