@@ -755,7 +755,6 @@ Y = np.ones(5)
     (dict(inputs={"theta": THETA}, y=Y, error=(0.0, np.inf)), ValueError,
      "error upper bound must be finite"),
     (dict(inputs={"theta": THETA}, y=Y, error=(0.0, 0.1, 0.2)), ValueError, r"pair \(e_lo, e_hi\)"),
-    (dict(inputs={"theta": THETA}, y=Y), ValueError, "y needs an error bound"),
     (dict(inputs={"theta": THETA}, y=Y, error=0.1, y_lo=Y), ValueError, "not both"),
     (dict(inputs={"theta": THETA}, y_lo=Y), ValueError, "both y_lo and y_hi"),
     (dict(inputs={"theta": THETA}, y_lo=Y, y_hi=Y, error=0.1), ValueError, "error applies to y"),

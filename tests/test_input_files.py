@@ -309,11 +309,13 @@ BAD_TOML = {
     "eps nan": ("eps = nan\n", None, "eps: NaN is not a finite number"),
     "eps array": ("eps = [1e-3]\n", None, "eps must be a number, a percentage such as \"0.1%\", or a table of parameter = either, got an array of 1"),
     "error string": ('error = "0.1"\n', None, "error must be a number E, a pair [lo, hi] of "
-                     "numbers, or a table of output = either, got '0.1' (a string)"),
+                     "numbers, a relative bound \"P%\" or \"E + P%\", or a table of output = "
+                     "any of them, got '0.1' (a string)"),
     "error bool": ("error = false\n", None, "error must be a number E, a pair"),
     "error triple": ("error = [0, 0.1, 0.2]\n", None, "got an array of 3"),
     "error table": ('error = {x = "0"}\n', None, "error must be a number E, a pair [lo, hi] "
-                                                "of numbers, or a table of output = either, "
+                                                "of numbers, a relative bound \"P%\" or \"E + "
+                                                "P%\", or a table of output = any of them, "
                                                 "got a table"),
     "error inf": ("error = inf\n", None, "error: Infinity is not a finite number"),
     "error negative": ("error = -0.1\n", None, "error must be >= 0, got -0.1"),

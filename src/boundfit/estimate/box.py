@@ -1,6 +1,8 @@
-"""The parameter box of an estimation problem, checked."""
+"""The parameter box of an estimation problem, checked, and where a result reaches it."""
 
 from __future__ import annotations
+
+from typing import Mapping
 
 import numpy as np
 
@@ -53,3 +55,27 @@ def parameter_box(model: Model, box: dict) -> tuple[np.ndarray, np.ndarray]:
         outward.append(out)
         inward.append(inw)
     return np.array(outward), np.array(inward)
+
+
+def touches_prior(hull: Mapping[str, tuple[float, float] | None],
+                  box: Mapping[str, tuple[float, float]]) -> dict[str, list[str]]:
+    """The parameters whose hull reaches the search box (the prior), with the sides
+    reached, "lo" and/or "hi": there the prior, not the data, bounds the parameter, and
+    consistent values may lie beyond it.
+
+    ``hull``: parameter -> (lo, hi), or None (an empty set touches nothing), as
+    :meth:`FeasibleSet.hull` gives it; ``box``: parameter -> (lo, hi), the box searched
+    (``dict(zip(res.params, res.box))``). The paving's boxes come from bisecting that box,
+    so a hull that reaches a side equals it exactly; a parameter that touches no side is
+    left out.
+    """
+    touched: dict[str, list[str]] = {}
+    for p, h in hull.items():
+        if h is None:
+            continue
+        lo, hi = box[p]
+        sides = [side for side, reached in (("lo", h[0] <= lo), ("hi", h[1] >= hi))
+                 if reached]
+        if sides:
+            touched[p] = sides
+    return touched

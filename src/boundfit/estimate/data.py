@@ -6,7 +6,11 @@ Every form is reduced to the interval each model output must lie in, f(t_k, p) i
   F_k = [y_k - E_k, y_k + E_k];
 * ``Data(inputs, y=y, error=(e_lo, e_hi))``: e_k in [e_lo_k, e_hi_k] (the paper's 0.5*rand
   is ``error=(0.0, 0.5)``), so F_k = [y_k - e_hi_k, y_k - e_lo_k];
-* ``Data(inputs, y_lo=..., y_hi=...)``: interval-valued measurements, F_k = [y_lo_k, y_hi_k].
+* ``Data(inputs, y_lo=..., y_hi=...)``: interval-valued measurements, F_k = [y_lo_k, y_hi_k];
+* ``Data(inputs, y=y)``: point measurements without an error bound, for least squares
+  (:func:`~boundfit.estimate.global_lsq.global_lsq` needs none); there is no F_k, so
+  :func:`~boundfit.estimate.feasible.feasible_set` refuses them (``has_error_bound`` is
+  False, the targets below are None).
 
 Every number (y, E, e_lo, e_hi, y_lo, y_hi, inputs) is taken as the EXACT real it denotes:
 a float, an int of any size, a ``Fraction``, a ``Decimal``, an ``np.longdouble``, or an
@@ -73,12 +77,15 @@ class Data:
     measurements where they are doubles, else the midpoint of their enclosure; None for
     interval data), ``y_enclosure`` (IntervalArray holding the exact y; None for interval
     data), ``error`` ((e_lo, e_hi) IntervalArrays holding the exact bounds of y - f; None for
-    interval data).
+    interval data and data without error bounds), ``lines`` (the file line of each row
+    where the data were read from a table file, as ``boundfit estimate`` reads them; else
+    None).
     """
 
     def __init__(self, inputs: dict[str, Any] | None = None, y: Any = None,
                  error: Any = None, y_lo: Any = None, y_hi: Any = None):
         self.inputs = {name: _input(name, v) for name, v in (inputs or {}).items()}
+        self.lines: list[int] | None = None     # each row's line in its file, if read from one
         self.outputs, columns = _vector_columns(y, error, y_lo, y_hi)
         if columns is not None:
             self._stack([_column_data(inputs, label, c) for label, c in columns])
@@ -86,12 +93,13 @@ class Data:
         if y is not None:
             if y_lo is not None or y_hi is not None:
                 raise ValueError("give either y with error, or y_lo and y_hi, not both")
-            if error is None:
-                raise ValueError("y needs an error bound: error=E or error=(e_lo, e_hi)")
             self.y_enclosure = _enclosure("y", y)
             self.y = self.y_enclosure.mid
-            self.error = _error_bounds(error, self.y_enclosure.size)
-            self._targets_from_errors(self.y_enclosure, *self.error)
+            if error is None:               # least squares needs no bound; feasible sets do
+                self.error = self.y_lo = self.y_hi = self.inner_lo = self.inner_hi = None
+            else:
+                self.error = _error_bounds(error, self.y_enclosure.size)
+                self._targets_from_errors(self.y_enclosure, *self.error)
         else:
             if y_lo is None or y_hi is None:
                 raise ValueError("give y with error=..., or both y_lo and y_hi")
@@ -99,13 +107,12 @@ class Data:
                 raise ValueError("error applies to y; interval data y_lo, y_hi carry their own")
             self.y = self.y_enclosure = self.error = None
             self._targets_from_intervals(_enclosure("y_lo", y_lo), _enclosure("y_hi", y_hi))
-        if self.y_lo.size == 0:
+        if self.n == 0:
             raise ValueError("the data have no measurements")
         for name, value in self.inputs.items():
             n = value.shape[0] if value.ndim else 1
-            if value.ndim != 1 or n != self.y_lo.size:
-                raise ValueError(f"input {name!r} has {n} values for {self.y_lo.size} "
-                                 f"measurements")
+            if value.ndim != 1 or n != self.n:
+                raise ValueError(f"input {name!r} has {n} values for {self.n} measurements")
 
     def _targets_from_errors(self, y: iv.IntervalArray, e_lo: iv.IntervalArray,
                              e_hi: iv.IntervalArray) -> None:
@@ -135,28 +142,54 @@ class Data:
             for name in ("y_lo", "y_hi", "inner_lo", "inner_hi", "y", "y_enclosure", "error"):
                 setattr(self, name, getattr(columns[0], name))
             return
+        bounded = [c.has_error_bound for c in columns]
+        if any(bounded) and not all(bounded):
+            missing = bounded.index(False)
+            raise ValueError(f"no error bound for {self._label(missing)} (give every output "
+                             "one, or none for least squares alone)")
         for name in ("y_lo", "y_hi", "inner_lo", "inner_hi"):
-            setattr(self, name, np.stack([getattr(c, name) for c in columns], axis=1))
+            setattr(self, name, np.stack([getattr(c, name) for c in columns], axis=1)
+                    if bounded[0] else None)
         if columns[0].y is None:
             self.y = self.y_enclosure = self.error = None
             return
         self.y = np.stack([c.y for c in columns], axis=1)
         self.y_enclosure = iv.stack([c.y_enclosure for c in columns], axis=1)
-        self.error = tuple(iv.stack([c.error[i] for c in columns], axis=1) for i in (0, 1))
+        self.error = (tuple(iv.stack([c.error[i] for c in columns], axis=1) for i in (0, 1))
+                      if bounded[0] else None)
+
+    def _label(self, j: int) -> str:
+        return f"output {self.outputs[j]!r}" if self.outputs else f"output {j}"
+
+    @property
+    def has_error_bound(self) -> bool:
+        """Whether the data bound each output (error bounds or interval data): False for
+        ``Data(inputs, y)``, point measurements for least squares alone."""
+        return self.y_lo is not None
+
+    @property
+    def _values(self):
+        """The targets, or for data without error bounds the measurements' enclosure."""
+        return self.y_lo if self.y_lo is not None else self.y_enclosure
 
     @property
     def n(self) -> int:
         """The number of measurements (rows)."""
-        return self.y_lo.shape[0]
+        return self._values.shape[0]
 
     @property
     def n_outputs(self) -> int:
         """The values per measurement: 1, or m for vector measurements."""
-        return 1 if self.y_lo.ndim == 1 else self.y_lo.shape[1]
+        return 1 if self._values.ndim == 1 else self._values.shape[1]
 
     def output_targets(self, names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
         """(y_lo, y_hi, inner_lo, inner_hi) as (m, N) arrays, columns in the order of the
-        model outputs ``names`` (matched by name where the data have names)."""
+        model outputs ``names`` (matched by name where the data have names). Data without
+        error bounds have none: ValueError."""
+        if not self.has_error_bound:
+            raise ValueError("the data have no error bound (Data(inputs, y) without error=): "
+                             "a feasible set needs one, error=E or error=(e_lo, e_hi) (least "
+                             "squares, global_lsq, does not)")
         order = _output_order(self.outputs, names, self.n_outputs)
         return tuple(np.asarray(getattr(self, a)).reshape(self.n, -1)[:, order].T.copy()
                      for a in ("y_lo", "y_hi", "inner_lo", "inner_hi"))
@@ -165,6 +198,10 @@ class Data:
         inputs = ", ".join(f"{k}: {'interval' if isinstance(v, iv.IntervalArray) else 'float'}"
                            for k, v in self.inputs.items())
         outs = f", outputs={self.n_outputs}" if self.n_outputs > 1 else ""
+        if not self.has_error_bound:
+            return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in "
+                    f"[{self.y_enclosure.lo.min():g}, {self.y_enclosure.hi.max():g}], "
+                    "no error bound)")
         return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in [{self.y_lo.min():g}, "
                 f"{self.y_hi.max():g}])")
 

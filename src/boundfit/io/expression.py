@@ -10,7 +10,9 @@ calls, subscripts, comparisons, lambdas, comprehensions, ...) is rejected with a
 
 A number in model text denotes the decimal real it spells: ``0.1`` is one tenth, held as
 its tightest enclosure [0.09999999999999999, 0.1]; a number that is a double (``3``,
-``0.5``, ``2.0``) stays a point; ``pi`` is the real pi, enclosed the same way. Operations
+``0.5``, ``2.0``) stays a point; ``pi`` is the real pi, enclosed the same way, and so are
+named constants (``constants={"g": Decimal("9.81")}``, the command line's ``--const``). A
+literal beyond the float64 range (``1e999``) is an error naming it and its column. Operations
 on numbers alone are done in interval arithmetic (``2/3``, ``sqrt(2)``), except that
 integers combine exactly by + - * and small powers, so that ``x**(1+1)`` is still pown.
 (In Python model code ``0.1`` is the double 0.1: Python rounds it before boundfit sees it.)
@@ -29,10 +31,11 @@ import io
 import keyword
 import math
 import tokenize
-from typing import Any, NamedTuple, Sequence
+from typing import Any, Mapping, NamedTuple, Sequence
 
 from .. import interval as iv
 from ..expr import functions as fn
+from ..interval import rounding as rnd
 from ..expr.graph import TracingError
 from ..expr.model import Model
 
@@ -310,6 +313,9 @@ def _number(text: str, col: int) -> Any:
     if not isinstance(value, float):
         raise _Unexpected(f"{text!r} is not a real number", col)
     constant = iv.enclose(text.replace("_", ""))
+    if not (math.isfinite(constant.lo) and math.isfinite(constant.hi)):
+        raise _Unexpected(f"the number {text} is beyond the float64 range (|x| <= "
+                          f"{rnd.MAX:.17g})", col)
     return float(constant.lo) if constant.lo == constant.hi else constant
 
 
@@ -506,17 +512,46 @@ def _parse_outputs(text: str, names: list[str]) -> list[list[Step]]:
     return programs
 
 
+def constant_values(constants: Mapping[str, Any] | None, names: Sequence[str]) -> dict:
+    """Named constants of a model text (``--const g=9.81``): each exact value (a Decimal, a
+    Fraction, an int, a float; decimal text) as a number of the text is: a double where it
+    is one, else its tightest enclosure. The names are identifiers that are not a function,
+    ``pi``, or one of ``names`` (the inputs and parameters)."""
+    values = {}
+    for key, value in (constants or {}).items():
+        if not isinstance(key, str) or not key.isidentifier() or keyword.iskeyword(key):
+            raise ExpressionError(f"constant name {key!r} is not a valid name (letters, "
+                                  "digits and _, not starting with a digit)")
+        if key in FUNCTIONS or key in CONSTANTS or key in names:
+            what = ("a function" if key in FUNCTIONS else "built in" if key in CONSTANTS
+                    else "an input or a parameter")
+            raise ExpressionError(f"constant {key!r} is {what}: give it another name")
+        try:
+            enc = iv.enclose([value])
+        except (TypeError, ValueError):
+            raise ExpressionError(f"constant {key!r} must be a number, got {value!r}") from None
+        lo, hi = float(enc.lo[0]), float(enc.hi[0])
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise ExpressionError(f"constant {key!r} = {value} is not a finite number within "
+                                  f"the float64 range")
+        values[key] = lo if lo == hi else iv.IntervalArray(lo, hi)
+    return values
+
+
 def expression_function(text: str, inputs: Sequence[str], params: Sequence[str],
-                        name: str = "model"):
+                        name: str = "model", constants: Mapping[str, Any] | None = None):
     """A Python function f(inputs..., params...) computing ``text`` (checked, not eval'd);
-    a tuple text "(e1, e2)" gives a function returning a tuple (a vector model)."""
+    a tuple text "(e1, e2)" gives a function returning a tuple (a vector model).
+    ``constants``: name -> exact value, names the text may use (:func:`constant_values`)."""
     inputs, params = list(inputs), list(params)
     check_names(inputs, params)
     names = inputs + params
-    programs = _parse_outputs(text, names)
+    fixed = constant_values(constants, names)
+    programs = _parse_outputs(text, names + list(fixed))
 
     def func(*args, **kwargs):
-        env = dict(zip(names, args))
+        env = dict(fixed)
+        env.update(zip(names, args))
         env.update(kwargs)
         values = tuple(run(program, env) for program in programs)
         return values if len(values) > 1 else values[0]
@@ -529,12 +564,15 @@ def expression_function(text: str, inputs: Sequence[str], params: Sequence[str],
 
 
 def parse_model(text: str, inputs: Sequence[str], params: Sequence[str],
-                name: str = "model", outputs: Sequence[str] | None = None) -> Model:
+                name: str = "model", outputs: Sequence[str] | None = None,
+                constants: Mapping[str, Any] | None = None) -> Model:
     """The :class:`Model` of a model text over the given inputs and parameters (a tuple
-    text: a vector model, its outputs named ``outputs``)."""
+    text: a vector model, its outputs named ``outputs``); ``constants``: named constants
+    the text may use, name -> exact value (``{"g": Decimal("9.81")}``: the real 9.81)."""
     if not params:
         raise ExpressionError("a model needs at least one parameter")
     try:
-        return Model(expression_function(text, inputs, params, name), inputs, params, outputs)
+        return Model(expression_function(text, inputs, params, name, constants), inputs,
+                     params, outputs)
     except TracingError as exc:        # a constant beyond the double range
         raise ExpressionError(str(exc), text.strip()) from None

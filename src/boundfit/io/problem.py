@@ -15,10 +15,17 @@ TOML schema (every key optional unless marked; paths are relative to the TOML fi
     max_boxes = 1000000
     out = "results"
     global_lsq = false
+    # error = "5%"; error = "0.1 + 2%"   # |e_k| <= 0.1 + 0.02 |y_k|
+    # inputs = {t = "t (h)"}           # model name = column header (or ["t=t (h)"])
+    # where = "state == treated"       # only these rows
+    # delimiter = ";"; decimal = ","   # else the delimiter is sniffed, the mark is "."
 
     [params]                           # required: name = [lo, hi]
     L1 = [0, 10]
     L2 = [0, 20]
+
+    # [const]                          # named constants of the model text (exact)
+    # g = 9.81
 
 Numbers in the file mean what they say in decimal, as on the command line: ``error = 0.1``
 is the real 0.1 (TOML floats are parsed as :class:`~decimal.Decimal`), enclosed in the
@@ -32,9 +39,11 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import numbers
+import re
 import tomllib
 from dataclasses import dataclass, field
 from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +55,8 @@ from ..expr.graph import TracingError
 from ..expr.model import Model
 from ..paving.resolution import rel
 from .expression import ExpressionError, check_names, parse_model, split_outputs
-from .tables import InputError, Table, exact_number, read_cells
+from .tables import (InputError, RowFilter, Table, delimiter_option, exact_number,
+                     parse_where, read_cells)
 
 DEFAULT_EPS = rel(1e-3)      # the command line's: a thousandth of each parameter's range
 
@@ -70,12 +80,24 @@ class Problem:
     max_boxes: int = 10**6
     out: Path | None = None
     global_lsq: bool = False
+    const: dict[str, Decimal] = field(default_factory=dict)   # named constants of --model
+    where: RowFilter | None = None
+    delimiter: str | None = None      # None: sniffed (see tables.sniff_delimiter)
+    decimal: str = "."
+    columns: dict[str, str] = field(default_factory=dict)     # model name -> header
     config: Path | None = None
+
+    def column(self, name: str) -> str:
+        """The header of the column that holds the model input or output ``name``."""
+        return self.columns.get(name, name)
 
     def echo(self) -> dict:
         """The problem as data for summary.json (exact Decimals as they are: the JSON
         writer, io/json_text.py, writes them as numbers)."""
         d = {k: getattr(self, k) for k in KEYS}
+        d["error"] = _error_echo(self.error)
+        d["where"] = self.where.text if self.where else None
+        d["columns"] = dict(self.columns)
         d["data"] = str(self.data.resolve())
         d["out"] = str(self.out.resolve()) if self.out else None
         d["params"] = {k: [lo, hi] for k, (lo, hi) in self.params.items()}
@@ -197,8 +219,48 @@ def params_from_options(items: list[str]) -> dict[str, tuple[float, float]]:
     return out
 
 
-def error_value(value: Any, name: str = "the error bound") -> Decimal | tuple[Decimal, Decimal]:
-    """--error E (|e| <= E) or LO:HI / [lo, hi] (e in [lo, hi]), as exact values."""
+@dataclass(frozen=True)
+class RelativeError:
+    """|e_k| <= absolute + relative * |y_k|: ``--error 5%`` (relative 0.05), ``--error
+    "0.1 + 2%"``; both exact decimals (``relative`` is P/100 of the text's P)."""
+    absolute: Decimal
+    relative: Decimal
+    text: str
+
+    def bounds(self, y: list[Decimal]) -> list[Fraction]:
+        """The exact bound of each measurement (rational arithmetic: nothing rounded; the
+        caller encloses them outward)."""
+        a, r = Fraction(self.absolute), Fraction(self.relative)
+        return [a + r * abs(Fraction(v)) for v in y]
+
+
+def _relative_error(name: str, text: str) -> RelativeError:
+    """"P%", "E + P%" or "P% + E" as a RelativeError (each part >= 0, exact)."""
+    parts = [part.strip() for part in text.split("+")]
+    relative = [q[:-1] for q in parts if q.endswith("%")]
+    absolute = [q for q in parts if not q.endswith("%")]
+    if len(relative) != 1 or len(absolute) > 1 or len(parts) > 2:
+        raise InputError(f"{name} must be E, LO:HI, P% or E + P% (absolute plus relative "
+                         f"to |y|), got {text!r}")
+    return RelativeError(_nonneg(name, absolute[0]) if absolute else Decimal(0),
+                         _nonneg(name, relative[0].strip()).scaleb(-2), text.strip())
+
+
+def _error_echo(error: Any) -> Any:
+    """An error bound for summary.json: a RelativeError as its text."""
+    if isinstance(error, dict):
+        return {k: _error_echo(v) for k, v in error.items()}
+    return error.text if isinstance(error, RelativeError) else error
+
+
+def error_value(value: Any, name: str = "the error bound"
+                ) -> Decimal | tuple[Decimal, Decimal] | RelativeError:
+    """--error E (|e| <= E), LO:HI / [lo, hi] (e in [lo, hi]), P% or "E + P%" (|e_k| <=
+    E + P/100 |y_k|), as exact values."""
+    if isinstance(value, RelativeError):            # a config's, converted already
+        return value
+    if isinstance(value, str) and "%" in value:
+        return _relative_error(name, value)
     if isinstance(value, str) and ":" in value:
         value = value.split(":")
         if len(value) != 2:
@@ -235,6 +297,25 @@ def input_error_value(items: Any, name: str = "the input error") -> Any:
     return out
 
 
+def const_value(items: Any) -> dict[str, Decimal]:
+    """--const NAME=VALUE (repeated) or a TOML table: named constants of the model text,
+    each the exact decimal it spells (``g=9.81`` is the real 9.81, enclosed outward)."""
+    if items is None:
+        return {}
+    pairs = (list(items.items()) if isinstance(items, dict) else
+             [str(item).partition("=")[::2] for item in items if "=" in str(item)])
+    if not isinstance(items, dict) and len(pairs) != len(items):
+        bad = next(item for item in items if "=" not in str(item))
+        raise InputError(f"--const must be NAME=VALUE, got {bad!r}")
+    out: dict[str, Decimal] = {}
+    for key, value in pairs:
+        key = str(key).strip()
+        if key in out:
+            raise InputError(f"--const gives {key!r} twice")
+        out[key] = exact_number(f"the constant {key!r}", value)
+    return out
+
+
 def _nonneg(name: str, value: Any) -> Decimal:
     v = exact_number(name, value)
     if v < 0:
@@ -259,19 +340,26 @@ def _is_table_of(v: Any, check) -> bool:
     return isinstance(v, dict) and all(check(x) for x in v.values())
 
 
+def _is_names(v: Any) -> bool:
+    return (isinstance(v, str) or _is_table_of(v, lambda x: isinstance(x, str))
+            or (isinstance(v, list) and all(isinstance(x, str) for x in v)))
+
+
+def _is_error(v: Any) -> bool:
+    return _is_number(v) or _is_pair(v) or (isinstance(v, str) and "%" in v)
+
+
 TOML_TYPES = {
     "model": ("a string", lambda v: isinstance(v, str)),
     "model_file": ("a string FILE.py:FUNCTION", lambda v: isinstance(v, str)),
     "data": ("a string (a file name)", lambda v: isinstance(v, str)),
-    "inputs": ("a column name or a list of column names",
-               lambda v: isinstance(v, str) or (isinstance(v, list)
-                                                and all(isinstance(x, str) for x in v))),
-    "output": ("a column name or a list of column names (one per model output)",
-               lambda v: isinstance(v, str) or (isinstance(v, list)
-                                                and all(isinstance(x, str) for x in v))),
-    "error": ("a number E, a pair [lo, hi] of numbers, or a table of output = either",
-              lambda v: _is_number(v) or _is_pair(v)
-              or _is_table_of(v, lambda x: _is_number(x) or _is_pair(x))),
+    "inputs": ('a column name or a list of column names ("t", or "t=t (h)" for a model '
+               'name), or a table of name = column', _is_names),
+    "output": ('a column name or a list of column names (one per model output; "y", or '
+               '"y=OD (nm)" for a model name), or a table of name = column', _is_names),
+    "error": ('a number E, a pair [lo, hi] of numbers, a relative bound "P%" or "E + P%", '
+              'or a table of output = any of them',
+              lambda v: _is_error(v) or _is_table_of(v, _is_error)),
     "error_column": ("a column name, or a table of output = column name",
                      lambda v: isinstance(v, str) or _is_table_of(v, lambda x: isinstance(x, str))),
     "lo_column": ("a string (a column name)", lambda v: isinstance(v, str)),
@@ -286,6 +374,12 @@ TOML_TYPES = {
     "max_boxes": ("an integer", lambda v: isinstance(v, int) and not isinstance(v, bool)),
     "out": ("a string (a folder name)", lambda v: isinstance(v, str)),
     "global_lsq": ("true or false", lambda v: isinstance(v, bool)),
+    "const": ("a table of name = number (constants of the model text)",
+              lambda v: _is_table_of(v, _is_number)),
+    "where": ('a string such as "state == treated"', lambda v: isinstance(v, str)),
+    "delimiter": ('a string: ",", ";", "tab", "|" or "whitespace"',
+                  lambda v: isinstance(v, str)),
+    "decimal": ('"." or ","', lambda v: isinstance(v, str)),
 }
 KEYS = tuple(TOML_TYPES)
 
@@ -373,61 +467,46 @@ def _convert_numbers(cfg: dict) -> None:
         eps = cfg["eps"]
         cfg["eps"] = ({k: eps_spec(v, f"eps.{k}") for k, v in eps.items()}
                       if isinstance(eps, dict) else eps_spec(eps, "eps"))
+    if "const" in cfg:
+        cfg["const"] = const_value(cfg["const"])
     if "outliers" in cfg:
         cfg["outliers"] = integer("outliers", cfg["outliers"], 0)
     if "max_boxes" in cfg:
         cfg["max_boxes"] = integer("max_boxes", cfg["max_boxes"], 1)
 
 
-def build_problem(values: dict) -> Problem:
-    """A checked :class:`Problem` from option values (already merged with a config)."""
-    if values.get("model") is None and values.get("model_file") is None:
-        raise InputError("give the model: --model EXPRESSION or --model-file FILE.py:FUNC")
-    if values.get("model") is not None and values.get("model_file") is not None:
-        raise InputError("give either --model or --model-file, not both")
-    if not values.get("data"):
-        raise InputError("give the data: --data FILE.csv")
-    if not values.get("params"):
-        raise InputError("give the parameter ranges: --param NAME=LO:HI (one per parameter)")
-    inputs = _names(values.get("inputs"))
-    outputs = _names(values.get("output"))
+def build_problem(values: dict, need_bounds: bool = True, need_out: bool = True) -> Problem:
+    """A checked :class:`Problem` from option values (already merged with a config).
+    ``need_bounds``: the measurements must carry error bounds (a feasible set); without,
+    point data may have none (``boundfit lsq``). ``need_out``: --out must be given."""
+    _check_given(values)
+    inputs, input_columns = _names(values.get("inputs"), "--input")
+    outputs, output_columns = _names(values.get("output"), "--output")
     if len(set(outputs)) != len(outputs):
         raise InputError(f"--output names a column twice: {outputs}")
-    eps = eps_value(values.get("eps"), values["params"])
     interval_data = values.get("lo_column") is not None or values.get("hi_column") is not None
-    if interval_data:
-        if values.get("lo_column") is None or values.get("hi_column") is None:
-            raise InputError("interval data need both --lo-column and --hi-column")
-        for key, opt in (("output", "--output"), ("error", "--error"),
-                         ("error_column", "--error-column")):
-            if values.get(key) is not None:
-                raise InputError(f"{opt} does not go with --lo-column/--hi-column "
-                                 "(interval data carry their own bounds)")
-    else:
-        if not outputs:
-            raise InputError("give the measured column: --output COLUMN (or --lo-column "
-                             "and --hi-column for interval data)")
+    _check_measurements(values, outputs, interval_data)
     error, error_column = _errors_per_output(values.get("error"), values.get("error_column"),
-                                             outputs, interval_data)
+                                             outputs, interval_data, need_bounds)
     prob = Problem(
         data=Path(values["data"]), params=dict(values["params"]), inputs=inputs,
         model=values.get("model"), model_file=values.get("model_file"),
-        output=outputs, error=error,
-        error_column=error_column, lo_column=values.get("lo_column"),
-        hi_column=values.get("hi_column"),
-        input_error=input_error_value(values.get("input_error")), eps=eps,
+        output=outputs, error=error, error_column=error_column,
+        lo_column=_column_option(values.get("lo_column")),
+        hi_column=_column_option(values.get("hi_column")),
+        input_error=input_error_value(values.get("input_error")),
+        eps=eps_value(values.get("eps"), values["params"]),
         outliers=integer("--outliers", _given(values, "outliers", 0), 0),
         max_boxes=integer("--max-boxes", _given(values, "max_boxes", 10**6), 1),
         out=Path(values["out"]) if values.get("out") else None,
-        global_lsq=bool(values.get("global_lsq")), config=values.get("config"))
-    if prob.out is None:
-        raise InputError("give the output folder: --out DIR")
-    try:
-        not_a_folder = prob.out.exists() and not prob.out.is_dir()
-    except OSError as exc:                   # a name too long, a symlink loop, ...
-        raise InputError(f"cannot use --out {prob.out}: {exc.strerror or exc}") from None
-    if not_a_folder:
-        raise InputError(f"--out {prob.out} exists and is not a folder")
+        global_lsq=bool(values.get("global_lsq")), const=const_value(values.get("const")),
+        where=parse_where(values["where"]) if values.get("where") is not None else None,
+        delimiter=(delimiter_option(values["delimiter"])
+                   if values.get("delimiter") is not None else None),
+        decimal=_decimal(values.get("decimal")),
+        columns={**input_columns, **output_columns}, config=values.get("config"))
+    _check_out(prob, need_out)
+    _check_format(prob)
     if isinstance(prob.input_error, dict):
         unknown = sorted(set(prob.input_error) - set(inputs))
         if unknown:
@@ -435,10 +514,115 @@ def build_problem(values: dict) -> Problem:
     return prob
 
 
-def _names(value: Any) -> list[str]:
-    """Column names from "a,b", ["a", "b,c"], or None."""
-    items = [value] if isinstance(value, str) else list(value or [])
-    return [n.strip() for item in items for n in str(item).split(",") if n.strip()]
+def _check_given(values: dict) -> None:
+    """The model, the data and the parameter ranges are given."""
+    if values.get("model") is None and values.get("model_file") is None:
+        raise InputError("give the model: --model EXPRESSION or --model-file FILE.py:FUNC")
+    if values.get("model") is not None and values.get("model_file") is not None:
+        raise InputError("give either --model or --model-file, not both")
+    if values.get("const") and values.get("model") is None:
+        raise InputError("--const names constants of --model text (a --model-file model "
+                         "has its own)")
+    if not values.get("data"):
+        raise InputError("give the data: --data FILE.csv")
+    if not values.get("params"):
+        raise InputError("give the parameter ranges: --param NAME=LO:HI (one per parameter)")
+
+
+def _check_measurements(values: dict, outputs: list[str], interval_data: bool) -> None:
+    """Point data (--output) or interval data (--lo-column and --hi-column), not both."""
+    if not interval_data:
+        if not outputs:
+            raise InputError("give the measured column: --output COLUMN (or --lo-column "
+                             "and --hi-column for interval data)")
+        return
+    if values.get("lo_column") is None or values.get("hi_column") is None:
+        raise InputError("interval data need both --lo-column and --hi-column")
+    for key, opt in (("output", "--output"), ("error", "--error"),
+                     ("error_column", "--error-column")):
+        if values.get(key) is not None:
+            raise InputError(f"{opt} does not go with --lo-column/--hi-column "
+                             "(interval data carry their own bounds)")
+
+
+def _check_out(prob: Problem, need_out: bool) -> None:
+    """--out given (where needed) and usable as a folder."""
+    if prob.out is None:
+        if need_out:
+            raise InputError("give the output folder: --out DIR")
+        return
+    try:
+        not_a_folder = prob.out.exists() and not prob.out.is_dir()
+    except OSError as exc:                   # a name too long, a symlink loop, ...
+        raise InputError(f"cannot use --out {prob.out}: {exc.strerror or exc}") from None
+    if not_a_folder:
+        raise InputError(f"--out {prob.out} exists and is not a folder")
+
+
+def _check_format(prob: Problem) -> None:
+    """A decimal comma needs another delimiter; a model name maps to one column."""
+    if prob.decimal == "," and prob.delimiter == ",":
+        raise InputError("--decimal , needs a delimiter other than the comma (--delimiter ;)")
+    names = list(prob.inputs) + list(prob.output)
+    if len(set(names)) != len(names):
+        twice = next(n for n in names if names.count(n) > 1)
+        raise InputError(f"{twice!r} is named both as an --input and an --output")
+
+
+def _decimal(value: Any) -> str:
+    """--decimal: "." (the default) or ","."""
+    if value is None or value == ".":
+        return "."
+    if value == ",":
+        return ","
+    raise InputError(f"--decimal must be . or ',' (the decimal mark of the cells), got "
+                     f"{value!r}")
+
+
+def _column_option(value: Any) -> str | None:
+    return None if value is None else column_name(str(value))
+
+
+def _names(value: Any, option: str) -> tuple[list[str], dict[str, str]]:
+    """Model names and the columns that hold them, from "a,b", "t=t (h)", ["a", "b,c"],
+    a TOML table {t = "t (h)"}, or None: (names, {name: column} where they differ). A
+    part NAME=COLUMN maps the model name to the column of that header ("..." or '...'
+    around a header with commas or an '=')."""
+    if isinstance(value, dict):
+        parts = [f"{k}={_quoted(v)}" for k, v in value.items()]
+    else:
+        parts = [p for item in ([value] if isinstance(value, str) else list(value or []))
+                 for p in _split_commas(str(item))]
+    names, columns = [], {}
+    for part in parts:
+        name, eq, column = part.partition("=")
+        name = name.strip()
+        if not name or (eq and not column.strip()):
+            raise InputError(f"{option} {part.strip()!r}: give NAME or NAME=COLUMN")
+        names.append(name)
+        if eq and column_name(column) != name:
+            columns[name] = column_name(column)
+    return names, columns
+
+
+_PART = re.compile(r'(?:[^,"\']|"[^"]*"|\'[^\']*\')+')
+
+
+def _split_commas(text: str) -> list[str]:
+    """The comma-separated parts of a text, commas inside quotes kept."""
+    return [m.group(0) for m in _PART.finditer(text) if m.group(0).strip()]
+
+
+def _quoted(header: str) -> str:
+    return f'"{header}"' if ("," in header or "=" in header) else header
+
+
+def column_name(text: str) -> str:
+    """A header as given: blanks around it dropped, one pair of quotes around it removed."""
+    text = text.strip()
+    if len(text) >= 2 and text[0] == text[-1] and text[0] in "\"'":
+        return text[1:-1]
+    return text
 
 
 def _named(items: Any, what: str, parse) -> tuple[Any, dict]:
@@ -468,13 +652,14 @@ def _named(items: Any, what: str, parse) -> tuple[Any, dict]:
     return every, named
 
 
-def _errors_per_output(error: Any, column: Any, outputs: list[str],
-                       interval_data: bool) -> tuple[Any, Any]:
+def _errors_per_output(error: Any, column: Any, outputs: list[str], interval_data: bool,
+                       need_bounds: bool = True) -> tuple[Any, Any]:
     """(error, error_column) checked against the outputs: each output gets exactly one of
     an error bound and an error column (named, or the one for every output); one output
-    keeps the plain values, several get {output: value} dicts."""
+    keeps the plain values, several get {output: value} dicts. Without ``need_bounds``
+    the outputs may have none (then every output has none: (None, None))."""
     e_all, e_named = _named(error, "--error", error_value)
-    c_all, c_named = _named(column, "--error-column", str)
+    c_all, c_named = _named(column, "--error-column", column_name)
     if interval_data:
         return None, None
     for name in list(e_named) + list(c_named):
@@ -491,12 +676,15 @@ def _errors_per_output(error: Any, column: Any, outputs: list[str],
             errors[name] = e_named.get(name, e_all)
         elif name in c_named or c_all is not None:
             columns[name] = c_named.get(name, c_all)
+        elif not (need_bounds or e_named or c_named):
+            continue
         else:
             raise InputError(f"give the error bound of output {name!r}: --error E, --error "
                              f"LO:HI, --error-column COLUMN (or OUTPUT=... for one output)"
                              if len(outputs) > 1 else
-                             "give the error bound: --error E, --error LO:HI or "
-                             "--error-column COLUMN")
+                             "give the error bound: --error E, --error LO:HI, --error P%, "
+                             "--error 'E + P%' or --error-column COLUMN (boundfit lsq "
+                             "fits least squares without one)")
     if len(outputs) == 1:
         return errors.get(outputs[0]), columns.get(outputs[0])
     return errors or None, columns or None
@@ -516,7 +704,8 @@ def load_model(prob: Problem) -> Model:
         if prob.model is not None:
             several = len(split_outputs(prob.model)) == len(prob.output) > 1
             return parse_model(prob.model, prob.inputs, params,
-                               outputs=prob.output if several else None)
+                               outputs=prob.output if several else None,
+                               constants=prob.const)
         return _model_from_file(prob.model_file, prob.inputs, params)
     except (ExpressionError, TracingError) as exc:
         raise InputError(f"--model: {exc}") from None
@@ -588,34 +777,39 @@ def load_data(prob: Problem, model: Model) -> Data:
     else:
         columns = prob.error_column.values() if isinstance(prob.error_column, dict) else \
             [prob.error_column] if prob.error_column else []
-        value_cols = prob.output + [c for c in dict.fromkeys(columns) if c not in prob.output]
+        value_cols = [prob.column(o) for o in prob.output] + list(columns)
     if prob.lo_column is None and len(prob.output) != model.n_outputs:
         raise InputError(f"the model has {model.n_outputs} output(s) ({', '.join(model.outputs)})"
                          f" but --output gives {len(prob.output)} column(s) "
                          f"({', '.join(prob.output)})")
-    table = read_cells(prob.data, list(dict.fromkeys(list(prob.inputs) + value_cols)))
-    inputs = {name: _input_column(table, name, _input_error(prob, name))
+    table = read_cells(prob.data, list(dict.fromkeys(
+        [prob.column(i) for i in prob.inputs] + value_cols)), prob.delimiter, prob.decimal,
+        prob.where)
+    inputs = {name: _input_column(table, prob.column(name), _input_error(prob, name))
               for name in prob.inputs}
     try:
         if prob.lo_column is not None:
             data = Data(inputs, y_lo=_interval_bound(table, prob.lo_column, prob.hi_column),
                         y_hi=_column(table, prob.hi_column))
         elif len(prob.output) == 1:
-            data = Data(inputs, y=_column(table, prob.output[0]),
-                        error=_error(table, prob.error, prob.error_column))
+            col = prob.column(prob.output[0])
+            data = Data(inputs, y=_column(table, col),
+                        error=_error(table, prob.error, prob.error_column, col))
         else:                   # the columns of the model's outputs: by name, else in order
-            named = lambda d: d.get(col) if isinstance(d, dict) else None  # noqa: E731
+            named = lambda d: d.get(name) if isinstance(d, dict) else None  # noqa: E731
             y, error = {}, {}
-            columns = (model.outputs if set(prob.output) == set(model.outputs)
-                       else prob.output)
-            for out, col in zip(model.outputs, columns):
-                y[out] = _column(table, col)
-                error[out] = _error(table, named(prob.error), named(prob.error_column))
+            names = (model.outputs if set(prob.output) == set(model.outputs)
+                     else prob.output)
+            for out, name in zip(model.outputs, names):
+                y[out] = _column(table, prob.column(name))
+                error[out] = _error(table, named(prob.error), named(prob.error_column),
+                                    prob.column(name))
             data = Data(inputs, y=y, error=error)
     except (ValueError, TypeError) as exc:
         if isinstance(exc, InputError):
             raise
         raise InputError(f"{prob.data}: {exc}") from None
+    data.lines = list(table.lines)
     if prob.outliers >= len(table.lines):
         raise InputError(f"--outliers {prob.outliers} must be less than the number of "
                          f"measurements ({len(table.lines)})")
@@ -632,8 +826,10 @@ class InputRows:
 
 def load_inputs(path: str, prob: Problem) -> InputRows:
     """The model's input columns of a CSV/TSV table, every cell checked."""
-    table = read_cells(path, list(prob.inputs))
-    return InputRows(table, {name: _input_column(table, name, _input_error(prob, name))
+    table = read_cells(path, [prob.column(i) for i in prob.inputs], prob.delimiter,
+                       prob.decimal)
+    return InputRows(table, {name: _input_column(table, prob.column(name),
+                                                 _input_error(prob, name))
                              for name in prob.inputs})
 
 
@@ -665,9 +861,14 @@ def _interval_bound(table: Table, lo: str, hi: str) -> iv.IntervalArray | np.nda
     return _column(table, lo)
 
 
-def _error(table: Table, error: Any, column: str | None) -> Any:
-    """One output's error bounds for Data: enclosures of the exact E, (e_lo, e_hi), or the
-    column."""
+def _error(table: Table, error: Any, column: str | None, y_column: str) -> Any:
+    """One output's error bounds for Data: enclosures of the exact E, (e_lo, e_hi), of
+    E + P/100 |y_k| computed exactly from the cells of ``y_column``, or the column; None
+    where there are none (least squares alone)."""
+    if isinstance(error, RelativeError):
+        return _plain(iv.enclose(error.bounds(table.values[y_column])))
+    if error is None and not column:
+        return None
     if column:
         for k, e in enumerate(table.values[column]):
             if e < 0:
