@@ -156,9 +156,9 @@ def test_metadata_license_and_typing_marker():
     meta = metadata.metadata("boundfit")
     assert meta["License-Expression"] == "Apache-2.0"
     assert (ROOT / "LICENSE").read_text().split()[:4] == ["Apache", "License", "Version", "2.0,"]
-    assert "matplotlib" not in " ".join(metadata.requires("boundfit") or [])
-    assert any(r.startswith("matplotlib") and 'extra == "plot"' in r
-               for r in metadata.requires("boundfit") or [])
+    requires = metadata.requires("boundfit") or []
+    assert not [r for r in requires if r.startswith("matplotlib") and "extra ==" not in r]
+    assert [r for r in requires if r.startswith("matplotlib") and 'extra == "plot"' in r]
     assert (Path(boundfit.__file__).parent / "py.typed").is_file()
 
 

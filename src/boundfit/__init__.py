@@ -6,12 +6,25 @@ Ctrl-C and SIGTERM handling before numpy loads. ``__version__`` is read from the
 package's metadata (``pyproject.toml`` is the one place that states it).
 """
 
+from __future__ import annotations
+
 import os
 import sys
 from importlib import import_module
 from importlib.machinery import EXTENSION_SUFFIXES
-from pathlib import Path
-from typing import Any
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:          # type checkers see the public names; at run time they load on use
+    from typing import Any
+
+    from . import interval as interval
+    from .estimate import Data, feasible_set, rel
+    from .estimate.global_lsq import GlobalLSQResult, global_lsq
+    from .expr import TracingError, atan, cos, exp, log, pown, sin, sqr, sqrt, tan
+    from .expr.model import Model, model
+    from .paving import FeasibleSet
+
+__version__: str            # read from the metadata on first use (module __getattr__)
 
 _PUBLIC = {
     "interval": (".interval", None),
@@ -75,10 +88,10 @@ def _extension_loads(name: str) -> bool:
     if name in sys.modules:
         return True
     from importlib.util import module_from_spec, spec_from_file_location
-    folder = Path(__file__).parent.joinpath(*name.split(".")[1:-1])
+    folder = os.path.join(os.path.dirname(__file__), *name.split(".")[1:-1])
     for suffix in EXTENSION_SUFFIXES:
-        path = folder / (name.rsplit(".", 1)[1] + suffix)
-        spec = spec_from_file_location(name, path) if path.is_file() else None
+        path = os.path.join(folder, name.rsplit(".", 1)[1] + suffix)
+        spec = spec_from_file_location(name, path) if os.path.isfile(path) else None
         if spec is not None and spec.loader is not None:
             try:
                 spec.loader.exec_module(module_from_spec(spec))
