@@ -232,7 +232,7 @@ def read_cells(path: str | os.PathLike, columns: Sequence[str], delimiter: str |
                              f"{len(header)}")
         if where is not None and not where.keeps(
                 {c: row[j].strip() for c, j in filtered.items()},
-                lambda c, v: _cell(path, line, c, v, decimal)):
+                lambda c, v, line=line: _cell(path, line, c, v, decimal)):
             continue
         for c, j in index.items():
             values[c].append(_cell(path, line, c, row[j].strip(), decimal))
