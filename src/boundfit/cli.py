@@ -250,7 +250,8 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
         if staging is not None:
             out.write("paving.npz", save=res.save)
         progress.show("the prediction band at the data rows")
-        band = io_out.row_band(res, data)
+        bands = io_out.Bands(res)
+        band = bands.at_rows(data)
         summary = io_out.summary(res, prob.echo(), data, band, data.lines,
                                  ["boundfit", "estimate"] + list(args.argv or []), names)
         if rows is not None:
@@ -268,7 +269,7 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
             labels = tuple(prob.output) or (f"[{prob.lo_column}, {prob.hi_column}]",)
             out.write("paving.png", lambda: io_out.paving_png(res))
             out.write("residuals.png", lambda: io_out.residuals_png(res, data, band, labels,
-                                                                     best))
+                                                                     best, bands))
         summary["timing"]["total_s"] = time.perf_counter() - t0
         if staging is not None:
             out.write("summary.json", lambda: to_json(summary))

@@ -4,9 +4,9 @@ residuals.png and predictions.csv, written by the command into one output set (s
 
 Whatever the number of boxes, the work after the solve is bounded: the prediction bands
 that summary.json and residuals.png show are computed over a *covering* of the outer
-approximation by at most a fixed number of boxes (:func:`covering`: hulls of runs of
-neighbouring boxes, so they hold every feasible parameter; the bands stay guaranteed, a
-little wider than over every box), and paving.png draws the boxes as one collection plus
+approximation by at most a fixed number of boxes (:class:`Bands`, :meth:`ZOrder.covering`:
+hulls of neighbouring boxes, so they hold every feasible parameter; the bands stay
+guaranteed, a little wider than over every box), and paving.png draws the boxes as one collection plus
 a raster at the figure's resolution (:meth:`FeasibleSet.plot`). matplotlib is imported
 only to draw, on :class:`matplotlib.figure.Figure` objects (the caller's backend and
 pyplot state are left alone).
@@ -39,10 +39,11 @@ from .progress import Progress
 PLOTS = ("paving.png", "residuals.png")
 FILES = ("summary.json", "paving.npz") + PLOTS
 PREDICTIONS = "predictions.csv"      # written with --predict
-ROW_BAND_CELLS = 1 << 21        # boxes x data rows of the band at the data rows (outer only)
-CURVE_CELLS = 1 << 19           # boxes x points of the dense band of residuals.png
+ROW_BAND_CELLS = 1 << 20        # boxes x data rows of the band at the data rows (outer only)
+CURVE_CELLS = 1 << 18           # boxes x points of the dense band of residuals.png
 CURVE_POINTS = 240              # points of the dense band along an input
-PAIRS_MAX_RECTANGLES = 20_000   # rectangles per panel of a pairs plot (the rest a raster)
+PAVING_MAX_RECTANGLES = 30_000  # rectangles in paving.png (the rest a raster: FeasibleSet.plot)
+PAIRS_MAX_RECTANGLES = 10_000   # ... in each panel of a pairs plot
 DPI = 110
 WRITE_DELAY_ENV = "BOUNDFIT_TEST_WRITE_DELAY"   # tests only: seconds to wait before each file
 STYLE = {"axes.formatter.useoffset": False, "font.size": 9, "axes.titlesize": 10,
@@ -82,35 +83,71 @@ def versions() -> dict[str, str]:
 
 
 def covering(boxes: np.ndarray, k: int) -> np.ndarray:
-    """At most about ``k`` boxes whose union holds every box of ``boxes`` ((M, n, 2)):
-    ``boxes`` itself when M <= k, else the hulls of runs of ceil(M / k) boxes consecutive
-    in the Z order (Morton order) of their centres, so that each hull gathers neighbours.
-    The hulls are exact (min and max of the bounds), so anything that holds over the
-    covering holds over the boxes."""
-    m, n = boxes.shape[:2]
-    if m <= k:
-        return boxes
-    group = -(-m // max(1, k))
-    order = np.argsort(_z_order(0.5 * (boxes[:, :, 0] + boxes[:, :, 1])), kind="stable")
-    starts = np.arange(0, m, group)
-    lo = np.minimum.reduceat(boxes[order, :, 0], starts, axis=0)
-    hi = np.maximum.reduceat(boxes[order, :, 1], starts, axis=0)
-    return np.stack([lo, hi], axis=2)
+    """At most ``k`` boxes whose union holds every box of ``boxes`` ((M, n, 2)); see
+    :meth:`ZOrder.covering`."""
+    return ZOrder(boxes).covering(k)
 
 
-def _z_order(points: np.ndarray) -> np.ndarray:
-    """Morton codes of (M, n) points: their cells of a 2^b grid per axis over their hull
-    (b bits, enough to tell M points apart), the bits of the n cell indices interleaved."""
+class ZOrder:
+    """Boxes ((M, n, 2)) sorted once in the Z order of their centres, for coverings of
+    any size."""
+
+    def __init__(self, boxes: np.ndarray):
+        self.boxes = boxes
+        self._sorted: tuple[np.ndarray, np.ndarray, int] | None = None
+
+    def covering(self, k: int) -> np.ndarray:
+        """At most ``k`` boxes whose union holds every box: the boxes themselves when M
+        <= k, else one hull per cell of the finest grid of 2^L cells per axis over the
+        centres' hull that has at most k cells holding a centre (the hull of the boxes
+        centred in that cell: no wider than the cell plus one box, so no box far away
+        widens it). The Z order serves every L: each prefix of a Morton code is the code
+        of a coarser cell. The hulls are exact (min and max of the bounds), so anything
+        that holds over the covering holds over the boxes."""
+        m, n = self.boxes.shape[:2]
+        if m <= k:
+            return self.boxes
+        boxes, code, bits = self._z_sorted()
+        starts = np.zeros(1, dtype=np.intp)                     # L = 0: one cell
+        for level in range(1, bits + 1):
+            cell = code >> np.uint64(n * (bits - level))
+            finer = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
+            if finer.size > k:
+                break
+            starts = finer
+        return np.stack([np.minimum.reduceat(boxes[:, :, 0], starts, axis=0),
+                         np.maximum.reduceat(boxes[:, :, 1], starts, axis=0)], axis=2)
+
+    def _z_sorted(self) -> tuple[np.ndarray, np.ndarray, int]:
+        if self._sorted is None:
+            code, bits = _z_order(0.5 * (self.boxes[:, :, 0] + self.boxes[:, :, 1]))
+            order = np.argsort(code, kind="stable")
+            self._sorted = (self.boxes[order], code[order], bits)
+        return self._sorted
+
+
+def _z_order(points: np.ndarray) -> tuple[np.ndarray, int]:
+    """Morton codes of (M, n) points and their bits per axis b: the points' cells of a
+    2^b grid per axis over their hull (b enough to tell M points apart), the bits of the
+    n cell indices interleaved, most significant first."""
     m, n = points.shape
     bits = max(1, min(63 // n, int(np.ceil(np.log2(max(m, 2)) / n)) + 2))
     lo, span = points.min(axis=0), np.ptp(points, axis=0)
     scale = np.where(span > 0, (2**bits - 1) / np.where(span > 0, span, 1.0), 0.0)
     cells = ((points - lo) * scale).astype(np.uint64)
+    spread = _spread(n)
     code = np.zeros(m, dtype=np.uint64)
-    for b in range(bits):
+    for start in range(0, bits, 8):                 # a byte of each cell index at a time
         for d in range(n):
-            code |= ((cells[:, d] >> np.uint64(b)) & np.uint64(1)) << np.uint64(b * n + d)
-    return code
+            byte = (cells[:, d] >> np.uint64(start)) & np.uint64(255)
+            code |= spread[byte] << np.uint64(start * n + d)
+    return code, bits
+
+
+def _spread(n: int) -> np.ndarray:
+    """The 256 bytes with their bits spread n apart (bit i at bit i*n), as uint64."""
+    v = np.arange(256, dtype=np.uint64)
+    return sum(((v >> np.uint64(i)) & np.uint64(1)) << np.uint64(i * n) for i in range(8))
 
 
 def _largest(boxes: np.ndarray, k: int) -> np.ndarray:
@@ -121,26 +158,35 @@ def _largest(boxes: np.ndarray, k: int) -> np.ndarray:
     return boxes[np.argpartition(volume, boxes.shape[0] - k)[boxes.shape[0] - k:]]
 
 
-def band_set(res: FeasibleSet, cells: int, rows: int, inner: bool) -> FeasibleSet:
-    """A feasible set to predict over, for about ``cells`` boxes x ``rows`` evaluations:
-    as boundary, a :func:`covering` of res's outer boxes; as inner, with ``inner``, res's
-    largest inner boxes (a third as many: they cost three times as much; any of res's
-    inner boxes are proved inside). Its outer band holds res's outer band, its inner band
-    only values that res's inner points reach."""
-    k = max(1, cells // max(rows, 1))
-    outer = covering(np.concatenate([res.inner, res.boundary]), k)
-    kept = _largest(res.inner, k // 3) if inner else res.inner[:0]
-    sub = FeasibleSet(res.params, kept, outer, res.status, res.box, res.eps, res.time)
-    sub.model = res.model
-    return sub
+class Bands:
+    """Guaranteed bands of the outputs of ``res`` (a FeasibleSet with its model) at
+    bounded cost: predicted over a covering of its outer boxes (hulls of neighbouring
+    boxes, one Z-order sort for all of them)."""
 
+    def __init__(self, res: FeasibleSet):
+        self.res = res
+        self.outer = ZOrder(np.concatenate([res.inner, res.boundary]))
 
-def row_band(res: FeasibleSet, data: Data) -> Prediction | None:
-    """The guaranteed band of the outputs at the data rows (outer only; None if the set is
-    empty), over a covering of at most ROW_BAND_CELLS / N boxes."""
-    if res.is_empty:
-        return None
-    return band_set(res, ROW_BAND_CELLS, data.n, inner=False).predict(data.inputs)
+    def predict(self, inputs: dict, rows: int, cells: int, inner: bool) -> Prediction:
+        """:meth:`FeasibleSet.predict` at ``inputs`` (``rows`` rows) over about ``cells``
+        boxes x rows: as boundary boxes a covering of res's outer boxes, as inner boxes,
+        with ``inner``, res's largest inner boxes (a third as many: they cost three times
+        as much). Its outer band holds res's outer band; its inner band holds only values
+        that res's inner points reach (any inner box of res is proved inside)."""
+        res = self.res
+        k = max(1, cells // max(rows, 1))
+        kept = _largest(res.inner, k // 3) if inner else res.inner[:0]
+        sub = FeasibleSet(res.params, kept, self.outer.covering(k), res.status, res.box,
+                          res.eps, res.time)
+        sub.model = res.model
+        return sub.predict(inputs)
+
+    def at_rows(self, data: Data) -> Prediction | None:
+        """The outer band at the data rows (None if the set is empty), over a covering
+        of at most ROW_BAND_CELLS / N boxes."""
+        if self.res.is_empty:
+            return None
+        return self.predict(data.inputs, data.n, ROW_BAND_CELLS, inner=False)
 
 
 def _measured(data: Data) -> tuple[np.ndarray, np.ndarray]:
@@ -359,8 +405,8 @@ def _paving_figure(res: FeasibleSet):
         _draw_line(axes[0, 0], res)
     elif n == 2:
         fig, axes = _figure(1, 1, (6, 5.4))
-        res.plot(axes[0, 0])
-        axes[0, 0].get_legend().remove()
+        res.plot(axes[0, 0], max_rectangles=PAVING_MAX_RECTANGLES)
+        _lean(axes[0, 0])
     else:
         fig, axes = _figure(n - 1, n - 1, (3.2 * (n - 1), 3.0 * (n - 1) + 0.4))
         _draw_pairs(axes, res)
@@ -394,7 +440,16 @@ def _draw_pairs(axes, res: FeasibleSet) -> None:
                 continue
             res.plot(ax, dims=(res.params[j], res.params[i]),
                      max_rectangles=PAIRS_MAX_RECTANGLES)
-            ax.get_legend().remove()
+            _lean(ax)
+
+
+def _lean(ax) -> None:
+    """After FeasibleSet.plot: its legend goes (the figure's is below the axes), and the
+    layout ignores the boxes drawn (their extents are within the axes' limits anyway;
+    measuring 10^4 paths costs time)."""
+    ax.get_legend().remove()
+    for artist in ax.collections + ax.images:
+        artist.set_in_layout(False)
 
 
 def _merged(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -410,7 +465,8 @@ def _merged(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def residuals_png(res: FeasibleSet, data: Data, band: Prediction | None,
-                  labels: Sequence[str], lsq: dict[str, float] | None = None) -> bytes:
+                  labels: Sequence[str], lsq: dict[str, float] | None = None,
+                  bands: Bands | None = None) -> bytes:
     """The data and what the feasible set says about them, per output (``labels``: their
     names): the measurements as points with their error bars (input error bars too), the
     rows no feasible parameter fits marked, the guaranteed band of the model over the
@@ -421,12 +477,15 @@ def residuals_png(res: FeasibleSet, data: Data, band: Prediction | None,
     One input: the band evaluated densely along it, in two panels: the values, and the
     residuals (everything less the centre of the band, at the scale of the errors).
     Several inputs (the others vary from row to row, so there is no curve): the
-    residuals at the data rows, one panel per input. An empty set: the data alone."""
+    residuals at the data rows, one panel per input. An empty set: the data alone.
+    ``band``: the band at the data rows (:meth:`Bands.at_rows`); ``bands``: res's
+    (made here if not given)."""
     with _style():
-        return _png(_residuals_figure(res, data, band, labels, lsq))
+        return _png(_residuals_figure(bands or Bands(res), data, band, labels, lsq))
 
 
-def _residuals_figure(res, data, band, labels, lsq):
+def _residuals_figure(bands: Bands, data, band, labels, lsq):
+    res = bands.res
     names = list(data.inputs) or ["row"]
     dense = len(data.inputs) == 1 and band is not None
     m = len(labels)
@@ -437,7 +496,7 @@ def _residuals_figure(res, data, band, labels, lsq):
     handles: dict[str, Any] = {}
     for c, name in enumerate(names):
         x_lo, x_hi = _input_bounds(data, name)
-        view = (_dense_view(res, name, x_lo, x_hi, lsq) if dense else
+        view = (_dense_view(bands, name, x_lo, x_hi, lsq) if dense else
                 _row_view(res, data, band, x_lo, x_hi, lsq))
         for j, label in enumerate(labels):
             centre = None if view is None else 0.5 * (view["lo"][:, j] + view["hi"][:, j])
@@ -474,14 +533,14 @@ def _input_bounds(data: Data, name: str) -> tuple[np.ndarray, np.ndarray]:
     return v, v
 
 
-def _dense_view(res: FeasibleSet, name: str, x_lo: np.ndarray, x_hi: np.ndarray,
+def _dense_view(bands: Bands, name: str, x_lo: np.ndarray, x_hi: np.ndarray,
                 lsq: dict[str, float] | None) -> dict:
     """The bands (and the least-squares fit) at CURVE_POINTS points spanning the data."""
     lo, hi = float(np.min(x_lo)), float(np.max(x_hi))
     pad = 0.02 * (hi - lo)
     t = np.linspace(lo - pad, hi + pad, CURVE_POINTS) if hi > lo else np.array([lo])
-    pred = band_set(res, CURVE_CELLS, t.size, inner=True).predict({name: t})
-    return _view(t, pred, _fit(res, lsq, {name: t}), dense=True)
+    pred = bands.predict({name: t}, t.size, CURVE_CELLS, inner=True)
+    return _view(t, pred, _fit(bands.res, lsq, {name: t}), dense=True)
 
 
 def _row_view(res: FeasibleSet, data: Data, band: Prediction | None, x_lo, x_hi,
