@@ -17,8 +17,9 @@ from . import arithmetic   # a module: array.py imports this one while arithmeti
 from .array import IntervalArray, as_interval
 from .summation import pairwise_sum
 
-#: Products held at once by one block of :func:`_product_sum` (16 bytes each).
-PRODUCTS_PER_BLOCK = 1 << 20
+#: Products held at once by one block of :func:`_product_sum` (16 bytes each): 1 MiB, so
+#: that a block and its partial sums stay in cache (2**18 and more ran 2x to 3.5x slower).
+PRODUCTS_PER_BLOCK = 1 << 16
 
 
 def matmul(a: Any, b: Any) -> IntervalArray:
@@ -75,25 +76,25 @@ def dot(a: Any, b: Any) -> IntervalArray:
 
 def _product_sum(a: IntervalArray, b: IntervalArray) -> IntervalArray:
     """The (p, q) matrix product of a (p, n) and b (n, q): the products of a block of rows
-    as one (rows, q, n) array, summed over its last axis; a block holds at most
+    as one (n, rows, q) array, summed over its first axis; a block holds at most
     PRODUCTS_PER_BLOCK products (at least one row)."""
     p, n = a.shape
     q = b.shape[1]
     rows = max(1, PRODUCTS_PER_BLOCK // max(1, n * q))
-    columns = b.T.reshape(1, q, n)
+    columns = b.reshape(n, 1, q)
     blocks = [pairwise_sum(arithmetic.mul(_rows(a, start, rows), columns))
               for start in range(0, max(p, 1), rows)]     # p = 0: one block, no rows
     if len(blocks) == 1:
         return blocks[0]
-    return IntervalArray._make(np.concatenate([t.lo for t in blocks]).reshape(p, q),
-                               np.concatenate([t.hi for t in blocks]).reshape(p, q),
+    return IntervalArray._make(np.concatenate([t.lo for t in blocks]),
+                               np.concatenate([t.hi for t in blocks]),
                                a._may_be_empty or b._may_be_empty)
 
 
 def _rows(a: IntervalArray, start: int, count: int) -> IntervalArray:
-    """Rows start ... start + count - 1 of the (p, n) array a, as a (rows, 1, n) array."""
-    block = a[start:start + count]
-    return block.reshape(block.shape[0], 1, a.shape[1])
+    """Rows start ... start + count - 1 of the (p, n) array a, as an (n, rows, 1) array."""
+    block = a.T[:, start:start + count]
+    return block.reshape(a.shape[1], block.shape[1], 1)
 
 
 def _broadcast(x: IntervalArray, shape: tuple[int, ...]) -> IntervalArray:

@@ -38,12 +38,10 @@ def sum(x: Any, axis: Any = None, keepdims: bool = False) -> IntervalArray:
     x = as_interval(x)
     axes = normalize_axes(axis, x.ndim)
     kept = [k for k in range(x.ndim) if k not in axes]
-    order = kept + list(axes)
-    lo, hi = x.lo.transpose(order), x.hi.transpose(order)
-    rest = tuple(x.shape[k] for k in kept)
-    count = math.prod(x.shape[k] for k in axes)
-    terms = IntervalArray._make(lo.reshape(rest + (count,)), hi.reshape(rest + (count,)),
-                                x._may_be_empty)
+    shape = (math.prod(x.shape[k] for k in axes),) + tuple(x.shape[k] for k in kept)
+    order = list(axes) + kept                  # the summed axes first, as one
+    terms = IntervalArray._make(x.lo.transpose(order).reshape(shape),
+                                x.hi.transpose(order).reshape(shape), x._may_be_empty)
     total = pairwise_sum(terms)
     if keepdims:
         return total.reshape(tuple(1 if k in axes else n for k, n in enumerate(x.shape)))
@@ -51,22 +49,23 @@ def sum(x: Any, axis: Any = None, keepdims: bool = False) -> IntervalArray:
 
 
 def pairwise_sum(terms: IntervalArray) -> IntervalArray:
-    """The rigorous sum over the last axis: while more than one term is left, the first
-    half is added to the second half (an odd last term waits for the next round)."""
-    if terms.shape[-1] == 0:
-        zeros = np.zeros(terms.shape[:-1])
+    """The rigorous sum over the first axis: while more than one term is left, the first
+    half is added to the second half (an odd last term waits for the next round). The
+    halves are contiguous blocks of a C-ordered array, so no round copies its operands."""
+    if terms.shape[0] == 0:
+        zeros = np.zeros(terms.shape[1:])
         return IntervalArray._make(zeros, zeros.copy(), False)
-    while terms.shape[-1] > 1:
-        n = terms.shape[-1]
+    while terms.shape[0] > 1:
+        n = terms.shape[0]
         half = n // 2
-        pairs = arithmetic.add(terms[..., :half], terms[..., half:2 * half])
-        terms = pairs if n % 2 == 0 else _append(pairs, terms[..., n - 1:])
-    return terms[..., 0]
+        pairs = arithmetic.add(terms[:half], terms[half:2 * half])
+        terms = pairs if n % 2 == 0 else _append(pairs, terms[n - 1:])
+    return terms[0]
 
 
 def _append(front: IntervalArray, last: IntervalArray) -> IntervalArray:
-    return IntervalArray._make(np.concatenate([front.lo, last.lo], axis=-1),
-                               np.concatenate([front.hi, last.hi], axis=-1),
+    return IntervalArray._make(np.concatenate([front.lo, last.lo]),
+                               np.concatenate([front.hi, last.hi]),
                                front._may_be_empty or last._may_be_empty)
 
 
