@@ -4,10 +4,11 @@ residuals.png and predictions.csv, written by the command into one output set (s
 
 Whatever the number of boxes, the work after the solve is bounded: the prediction bands
 that summary.json and residuals.png show are computed over a *covering* of the outer
-approximation by at most a fixed number of boxes (:class:`Bands`, :meth:`ZOrder.covering`:
-hulls of neighbouring boxes, so they hold every feasible parameter; the bands stay
-guaranteed, a little wider than over every box), and paving.png draws the boxes as one collection plus
-a raster at the figure's resolution (:meth:`FeasibleSet.plot`). matplotlib is imported
+approximation by at most a fixed number of boxes (:class:`Bands`,
+:meth:`ZOrder.covering`: hulls of neighbouring boxes, so they hold every feasible
+parameter; the bands stay guaranteed, a little wider than over every box), and paving.png
+draws the boxes as one collection plus a raster at the figure's resolution
+(:meth:`FeasibleSet.plot`). matplotlib is imported
 only to draw, on :class:`matplotlib.figure.Figure` objects (the caller's backend and
 pyplot state are left alone).
 """
@@ -28,12 +29,10 @@ import numpy as np
 from .. import interval as iv
 from ..estimate.data import Data
 from ..estimate.predict import Prediction, predict
-from ..expr.model import Model
 from ..files import atomic_write
 from ..interval.printing import format_bound
 from ..paving.resolution import describe
 from ..paving.result import BOUNDARY_COLOR, INNER_COLOR, FeasibleSet
-from .json_text import to_json
 from .progress import Progress
 
 PLOTS = ("paving.png", "residuals.png")

@@ -105,7 +105,7 @@ class Progress:
     def paving(self, what: str = "paving") -> Callable[[dict], None]:
         """A ``callback`` for :func:`boundfit.feasible_set`: the paving's counters, live on
         every call, or a line at most every PAVING_EVERY_S seconds."""
-        last = [-PAVING_EVERY_S]
+        last = [0.0]
 
         def report(info: dict) -> None:
             if self.live or info["seconds"] - last[0] >= PAVING_EVERY_S:

@@ -1,29 +1,48 @@
-"""The figures (matplotlib, Agg backend): each function returns a Figure."""
+"""The figures of the reproduction: each function returns a matplotlib Figure, drawn on
+a :class:`matplotlib.figure.Figure` (no pyplot, no backend chosen or switched: the
+caller's matplotlib state is left alone) in this module's style, with matplotlib
+imported on first use."""
 
 from __future__ import annotations
 
+import functools
 import math
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import (LineCollection, PatchCollection,  # noqa: E402
-                                    PolyCollection)
-from matplotlib.colors import ListedColormap  # noqa: E402
-from matplotlib.patches import Patch, Rectangle  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-
-from ..models.slider_crank import positions, rod_centre, slider_position  # noqa: E402
-from .studies import (CLASS_LABELS, CLASSES, ESTIMATOR_SHORT, ESTIMATORS,  # noqa: E402
-                      PARAMS)
+from ..models.slider_crank import positions, rod_centre, slider_position
+from .studies import CLASS_LABELS, CLASSES, ESTIMATOR_SHORT, ESTIMATORS, PARAMS
 
 INNER, BOUNDARY = "#2ca02c", "#f2c200"
 COLORS = {"ols": "#1f77b4", "ilsq": "#d62728", "sm": "#2ca02c"}
-plt.rcParams.update({"font.size": 9, "axes.titlesize": 10, "axes.grid": True,
-                     "grid.alpha": 0.3, "legend.fontsize": 8, "figure.dpi": 100})
+STYLE = {"font.size": 9, "axes.titlesize": 10, "axes.grid": True, "grid.alpha": 0.3,
+         "legend.fontsize": 8, "figure.dpi": 100}
+
+
+def _styled(draw):
+    """A figure function drawn in STYLE (rc_context: for its own artists only)."""
+    @functools.wraps(draw)
+    def styled(*args, **kwargs):
+        import matplotlib
+        with matplotlib.rc_context(STYLE):
+            return draw(*args, **kwargs)
+    return styled
+
+
+def _figure(figsize, layout="constrained"):
+    from matplotlib.figure import Figure
+    return Figure(figsize=figsize, layout=layout)
+
+
+def _subplots(nrows=1, ncols=1, figsize=None, layout="constrained", **kw):
+    """(Figure, axes) as pyplot.subplots gives them, on a Figure of our own."""
+    fig = _figure(figsize, layout)
+    return fig, fig.subplots(nrows, ncols, **kw)
+
+
+def _colormap(name: str):
+    import matplotlib
+    return matplotlib.colormaps[name]
 
 
 def _deg(theta):
@@ -31,14 +50,17 @@ def _deg(theta):
 
 
 # --- Fig. 3 -------------------------------------------------------------------------------
+@_styled
 def fig3a(mech, angles_deg=(30, 110, 200, 300)):
-    fig, ax = plt.subplots(figsize=(8.0, 3.9), layout="constrained")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch, Rectangle
+    fig, ax = _subplots(figsize=(8.0, 3.9), layout="constrained")
     th = np.linspace(0, 2 * np.pi, 361)
     path = positions(th, mech.L1, mech.L2)
     ax.plot(*path["B"].T, ":", color="0.5", lw=1, label="path of B (crank pin)")
     ax.plot(*path["C2"].T, "--", color="#9467bd", lw=1.2, label="path of C2 (rod centre)")
     ax.axhline(0, color="0.3", lw=0.8)
-    colors = plt.cm.viridis(np.linspace(0, 0.85, len(angles_deg)))
+    colors = _colormap("viridis")(np.linspace(0, 0.85, len(angles_deg)))
     for a, c in zip(angles_deg, colors):
         p = positions(np.radians(a), mech.L1, mech.L2)
         A, B, C, C2 = (p[k] for k in ("A", "B", "C", "C2"))
@@ -69,8 +91,10 @@ def fig3a(mech, angles_deg=(30, 110, 200, 300)):
     return fig
 
 
+@_styled
 def fig3b(mech):
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), layout="constrained")
+    from matplotlib.collections import LineCollection
+    fig, ax = _subplots(figsize=(6.4, 3.6), layout="constrained")
     th = np.linspace(0, 2 * np.pi, 721)
     x, y = rod_centre(th, mech.L1, mech.L2)
     pts = np.stack([x, y], -1)
@@ -95,8 +119,9 @@ def fig3b(mech):
     return fig
 
 
+@_styled
 def fig3c(mech):
-    fig, ax = plt.subplots(figsize=(6.4, 3.4), layout="constrained")
+    fig, ax = _subplots(figsize=(6.4, 3.4), layout="constrained")
     th = np.linspace(0, 2 * np.pi, 721)
     ax.plot(_deg(th), slider_position(th, mech.L1, mech.L2), color="#1f77b4", lw=2,
             label="X_C(θ) = L1 cos θ + √(L2² − (L1 sin θ)²)")
@@ -116,8 +141,12 @@ def fig3c(mech):
 
 
 # --- Fig. 4 -------------------------------------------------------------------------------
+@_styled
 def fig4(band: dict, mech, noise):
-    fig = plt.figure(figsize=(11.5, 8.2), layout="constrained")
+    from matplotlib.collections import PatchCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch, Rectangle
+    fig = _figure(figsize=(11.5, 8.2), layout="constrained")
     gs = fig.add_gridspec(2, 2, height_ratios=[1.15, 1], width_ratios=[1.55, 1])
     ax = fig.add_subplot(gs[0, 0])
     bx, by = band["box_x"], band["box_y"]
@@ -188,6 +217,7 @@ def fig4(band: dict, mech, noise):
 def _boxes(boxes, dims=(0, 1), scale=(1.0, 1.0), **kw):
     """The (M, n, 2) boxes projected on dims as one PolyCollection of rectangles (built
     with numpy: much faster to draw than one Rectangle patch per box)."""
+    from matplotlib.collections import PolyCollection
     a, b = dims
     x0, x1 = boxes[:, a, 0] * scale[0], boxes[:, a, 1] * scale[0]
     y0, y1 = boxes[:, b, 0] * scale[1], boxes[:, b, 1] * scale[1]
@@ -203,11 +233,15 @@ def _paving(ax, fs, dims=(0, 1), scale=(1.0, 1.0)):
 
 
 def _rect(ax, lo, hi, **kw):
+    from matplotlib.patches import Rectangle
     ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, **kw))
 
 
+@_styled
 def fig_table1(t1: dict, point: dict, mech, truth, noise):
-    fig, axes = plt.subplots(1, 2, figsize=(11.5, 5.0), layout="constrained")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    fig, axes = _subplots(1, 2, figsize=(11.5, 5.0), layout="constrained")
     ax = axes[0]
     fs = t1["feasible"]
     _paving(ax, fs)
@@ -265,10 +299,11 @@ def fig_table1(t1: dict, point: dict, mech, truth, noise):
     return fig
 
 
+@_styled
 def fig_sensitivity(rows: list[dict], mech):
     """[L_hat] relative to the nominal value in units of dL: claim 1 holds where the band
     covers 0, claim 2 where it is narrower than the +-1 lines are apart."""
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3), layout="constrained")
+    fig, axes = _subplots(1, 2, figsize=(11, 4.3), layout="constrained")
     variants = list(dict.fromkeys(r["noise"] for r in rows))
     for ax, p in zip(axes, PARAMS):
         for v, style, color in zip(variants, ("-", "--"), ("#d62728", "#9467bd")):
@@ -296,8 +331,10 @@ def fig_sensitivity(rows: list[dict], mech):
 
 
 # --- the MSE study ------------------------------------------------------------------------
+@_styled
 def fig_mse(mse: dict, noises: dict, n: int):
-    fig, axes = plt.subplots(2, 3, figsize=(12.5, 7.2), layout="constrained",
+    from matplotlib.patches import Patch
+    fig, axes = _subplots(2, 3, figsize=(12.5, 7.2), layout="constrained",
                              gridspec_kw={"width_ratios": [1, 1, 1.15]})
     truth = mse["truth"]
     for i, (name, noise) in enumerate(noises.items()):
@@ -353,6 +390,7 @@ CLASS_COLORS = {"global": "#2ca02c", "mirror": "#17becf", "other": "#ff7f0e",
 
 
 def _class_map(ax, cls, xs, ys):
+    from matplotlib.colors import ListedColormap
     codes = np.vectorize(CLASSES.index)(cls).astype(float)
     cmap = ListedColormap([CLASS_COLORS[c] for c in CLASSES])
     dx = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
@@ -362,8 +400,11 @@ def _class_map(ax, cls, xs, ys):
               interpolation="nearest")
 
 
+@_styled
 def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 5.4), layout="constrained")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch, Rectangle
+    fig, axes = _subplots(1, 3, figsize=(13.5, 5.4), layout="constrained")
     ax = axes[0]
     _class_map(ax, ig["cls2"], ig["g1"], ig["g2"])
     top = mech.search_box()["L1"][1]
@@ -423,8 +464,11 @@ def fig_initial_guess(ig: dict, point: dict, calib: dict, mech, truth):
 
 
 # --- the calibration study ----------------------------------------------------------------
+@_styled
 def fig_calibration(cal: dict, theta, noise):
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.5), layout="constrained")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    fig, axes = _subplots(1, 3, figsize=(13.5, 4.5), layout="constrained")
     ax = axes[0]
     e_lo, e_hi = noise.bounds
     r = -cal["resid2"]
@@ -494,9 +538,12 @@ def _paving_in(ax, fs, colors, alpha=0.6, dims=(0, 1), scale=(1.0, 1.0)):
                                      alpha=alpha))
 
 
+@_styled
 def fig_c2(c2: dict, truth, noise):
     """(a) the feasible sets of X_C and of C2 overlaid; (b) their widths over the seeds."""
-    fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.0), layout="constrained",
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    fig, axes = _subplots(1, 2, figsize=(12.0, 5.0), layout="constrained",
                              gridspec_kw={"width_ratios": [1.2, 1]})
     ax = axes[0]
     rows = {r["data"]: r for r in c2["rows"]}
@@ -587,12 +634,15 @@ def _draw_arm(ax, q, p, **kw):
     return xs[-1], ys[-1]
 
 
+@_styled
 def fig_arm(res: dict):
-    fig, axes = plt.subplots(2, 2, figsize=(12.0, 9.6), layout="constrained")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Patch
+    fig, axes = _subplots(2, 2, figsize=(12.0, 9.6), layout="constrained")
     sim, fs, fit, arm = res["sim"], res["feasible"], res["lsq"], res["arm"]
     truth = sim["truth"]
     ax = axes[0, 0]
-    colors = plt.cm.viridis(np.linspace(0, 0.85, sim["q_new"].shape[0]))
+    colors = _colormap("viridis")(np.linspace(0, 0.85, sim["q_new"].shape[0]))
     for k, (q, c) in enumerate(zip(sim["q_new"], colors)):
         x, y = _draw_arm(ax, q, truth, color=c, lw=1.6)
         ax.annotate(str(k), (x, y), textcoords="offset points", xytext=(4, 4), color=c,
@@ -601,7 +651,7 @@ def fig_arm(res: dict):
             f"(tracker ±{arm.tracker:g} mm)")
     ax.plot(0, 0, "ks", ms=8)
     reach = sum(arm.lengths)
-    ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", ec="0.5"))
+    ax.add_patch(Circle((0, 0), reach, fill=False, ls=":", ec="0.5"))
     ax.set_aspect("equal")
     ax.set_xlim(-reach * 1.05, reach * 1.05)
     ax.set_ylim(-reach * 1.05, reach * 1.3)
@@ -653,7 +703,8 @@ def fig_arm(res: dict):
         sel = [r for r in rows if r["output"] == out]
         t = np.array([r["truth"] for r in sel])
         if "sm_lo" in sel[0]:
-            lo, hi = np.array([r["sm_lo"] for r in sel]) - t, np.array([r["sm_hi"] for r in sel]) - t
+            lo = np.array([r["sm_lo"] for r in sel]) - t
+            hi = np.array([r["sm_hi"] for r in sel]) - t
             ax.vlines(xs + off, lo, hi, color=band, lw=5, label=f"{out}: guaranteed band − truth")
         lo, hi = np.array([r["lsq_lo"] for r in sel]) - t, np.array([r["lsq_hi"] for r in sel]) - t
         ax.vlines(xs + off, lo, hi, color=ols, lw=2, label=f"{out}: OLS 95 % interval − truth")

@@ -1,15 +1,13 @@
 """Writing the results: atomic files (temp file, then rename), CSV and Markdown tables,
-PNG figures, and progress on stderr."""
+PNG figures (progress on stderr: :class:`boundfit.io.progress.Progress`)."""
 
 from __future__ import annotations
 
 import csv
 import io
 import math
-import sys
-import time
 from pathlib import Path
-from typing import Any, Sequence, TextIO
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -72,63 +70,11 @@ def md_table(rows: Sequence[dict], columns: Sequence[tuple[str, str]], digits: i
 
 
 def save_figure(fig, path, dpi: int = 120) -> Path:
-    """Save a matplotlib figure as PNG, atomically, and close it."""
-    import matplotlib.pyplot as plt
+    """Save a matplotlib Figure as PNG, atomically."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    plt.close(fig)
     return atomic_write(path, buf.getvalue())
 
 
 def write_json(path, obj: Any) -> Path:
     return atomic_write(path, to_json(obj))
-
-
-class Progress:
-    """Progress lines on stderr: one per step, and counters within long steps."""
-
-    def __init__(self, total_steps: int, stream: TextIO | None = None, enabled: bool = True):
-        self.total = total_steps
-        self.stream = stream if stream is not None else sys.stderr
-        self.enabled = enabled
-        self.step_no = 0
-        self.t0 = time.perf_counter()
-        self.timings: dict[str, float] = {}
-        self._name = None
-        self._start = None
-
-    def _say(self, text: str) -> None:
-        if self.enabled:
-            self.stream.write(f"[boundfit reproduce {time.perf_counter() - self.t0:6.1f} s] "
-                              f"{text}\n")
-            self.stream.flush()
-
-    def step(self, name: str) -> "Progress":
-        self.step_no += 1
-        self._name = name
-        self._say(f"({self.step_no}/{self.total}) {name} ...")
-        self._start = time.perf_counter()
-        return self
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, *_):
-        dt = time.perf_counter() - self._start
-        self.timings[self._name] = dt
-        if exc_type is None:
-            self._say(f"({self.step_no}/{self.total}) {self._name}: done in {dt:.1f} s")
-        return False
-
-    def counter(self, done: int, total: int, what: str) -> None:
-        """Report ``done`` of ``total`` (at about every 10 %)."""
-        if total <= 0:
-            return
-        tick = max(1, total // 10)
-        if done == total or done % tick == 0:
-            self._say(f"    {what}: {done}/{total}")
-
-    def note(self, text: str) -> None:
-        self._say("    " + text)
-
-

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import platform
-import sys
 import time
 from pathlib import Path
 from typing import TextIO
@@ -17,7 +16,8 @@ from . import armcal as A
 from . import figures as F
 from . import studies as S
 from .config import Config
-from .output import Progress, atomic_write, md_table, save_figure, write_csv, write_json
+from ..io.progress import Progress
+from .output import atomic_write, md_table, save_figure, write_csv, write_json
 from .report import write_report
 
 TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper_data",
@@ -49,8 +49,7 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True,
 def _run_into(cfg: Config, final: Path, out: Path, stream: TextIO | None,
               progress: bool) -> dict:
     """The whole reproduction, written into the folder ``out`` (which becomes ``final``)."""
-    run = _Run(cfg, out, Progress(STEPS, stream if stream is not None else sys.stderr,
-                                  enabled=progress))
+    run = _Run(cfg, out, Progress("reproduce", stream, enabled=progress, total_steps=STEPS))
     with run.P.step("Fig. 3: the mechanism, the path of C2, X_C(θ)"):
         run.fig3()
     with run.P.step("Fig. 4: band of C2 paths and its interval enclosure"):
@@ -96,18 +95,6 @@ class _Run:
         write_csv(self.out / name, rows, columns)
         self.files[name] = what
 
-    def paving_progress(self, what: str):
-        """A feasible_set callback noting the paving's counters every 2 s."""
-        last = [0.0]
-
-        def cb(info):
-            now = info["seconds"]
-            if now - last[0] >= 2.0:
-                last[0] = now
-                self.P.note(f"{what}: {info['processed']} boxes processed, {info['inner']} "
-                            f"inner, {info['boundary']} boundary, {info['frontier']} pending")
-        return cb
-
     def fig3(self) -> None:
         mech = self.sc.mechanism
         self.save(F.fig3a(mech), "fig3a_mechanism.png",
@@ -129,10 +116,10 @@ class _Run:
 
     def table1(self):
         cfg, sc = self.cfg, self.sc
-        t1 = S.table1(cfg, sc, callback=self.paving_progress("paving"))
+        t1 = S.table1(cfg, sc, callback=self.P.paving("paving"))
         sens = S.sensitivity(cfg, sc)
         seeds = S.claims_over_seeds(cfg, list(range(cfg.seed, cfg.seed + cfg.claim_seeds)))
-        point = S.point_estimation(cfg, sc, callback=self.paving_progress("paving"))
+        point = S.point_estimation(cfg, sc, callback=self.P.paving("paving"))
         self.csv("table1.csv", t1["rows"] + t1["sm_rows"],
                  "Table 1 (full precision) and the feasible set's hull",
                  TABLE1_COLUMNS + ["tolerance_inside"])
@@ -160,13 +147,13 @@ class _Run:
         return t1, sens, seeds, point, c2
 
     def calibration(self):
-        cal = S.calibration(self.cfg, self.sc, callback=self.paving_progress("4-d paving"))
+        cal = S.calibration(self.cfg, self.sc, callback=self.P.paving("4-d paving"))
         self.csv("calibration.csv", cal["rows"], "the 4-parameter calibration")
         self.save(F.fig_calibration(cal, self.sc.theta, self.sc.noise), "fig_calibration.png",
                   "calibration: 2-parameter misfit, 4-parameter feasible set")
         t0 = time.perf_counter()
         arm = write_arm(self.out, self.cfg, self.sc, self.files, self.save,
-                        self.paving_progress("6-d paving"))
+                        self.P.paving("6-d paving"))
         arm_seconds = time.perf_counter() - t0
         self.P.note(f"3R arm: {arm['seconds']:.1f} s paving, {arm_seconds:.1f} s in all")
         return cal, arm, arm_seconds
