@@ -204,3 +204,15 @@ def test_python_m_boundfit_runs_the_command_line():
                          text=True, timeout=60, env=_env())
     assert run.returncode == 0 and run.stdout.startswith("usage: boundfit ")
     assert "--version" in run.stdout and "estimate" in run.stdout
+
+
+def test_every_test_listed_as_slow_exists():
+    """conftest.py marks tests slow by name: a renamed test must not drop out silently."""
+    import ast
+
+    from conftest import SLOW_FIXTURES, SLOW_TESTS
+    for file, names in {**SLOW_TESTS, **SLOW_FIXTURES}.items():
+        tree = ast.parse((ROOT / "tests" / file).read_text())
+        defined = {node.name for node in ast.walk(tree)
+                   if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))}
+        assert set(names) <= defined, (file, set(names) - defined)

@@ -72,10 +72,22 @@ def _installed_version() -> str:
 
 
 def c_kernels() -> str:
-    """Whether boundfit computes with its C kernels: ``"in use"`` (both extensions are built
-    and load), ``"off: BOUNDFIT_PURE_NUMPY=1"``, or ``"not built: _accel, _tape"`` naming the
-    extensions that are missing. Without them the numpy kernels run (same guarantees). Loads
-    the extensions without numpy (they do not use it)."""
+    """Whether boundfit computes with its C kernels.
+
+    Returns
+    -------
+    str
+        ``"in use"`` where both extensions (``_accel``: + - * / sqr sqrt; ``_tape``: the
+        compiled contractor and paving loop) are built and load; ``"off:
+        BOUNDFIT_PURE_NUMPY=1"`` where that variable forces the numpy kernels; ``"not
+        built: _accel, _tape"`` (the missing ones) otherwise. The numpy kernels give the
+        same guarantees, more slowly.
+
+    Notes
+    -----
+    The extensions load without numpy (they do not use it), so ``boundfit --version``,
+    which reports this, stays fast.
+    """
     if os.environ.get("BOUNDFIT_PURE_NUMPY", "0") not in ("", "0"):
         return "off: BOUNDFIT_PURE_NUMPY=1"
     missing = [name.rsplit(".", 1)[1] for name in _C_EXTENSIONS if not _extension_loads(name)]
