@@ -210,6 +210,20 @@ def _point_dot_bounds(a, b_lo, b_hi):
     return (np.dot(pos, b_lo) + np.dot(neg, b_hi), np.dot(pos, b_hi) + np.dot(neg, b_lo))
 
 
+@pytest.mark.parametrize("shapes", [((2, 1, 3, 4), (5, 4, 2)), ((3,), (2, 3, 4)),
+                                    ((2, 3, 4), (4,)), ((0, 2, 3), (3, 1))])
+def test_matmul_broadcasts_leading_dimensions_as_numpy(shapes):
+    rng = np.random.default_rng(11)
+    a_values, b_lo = (rng.integers(-9, 10, s).astype(float) for s in shapes)
+    result = IntervalArray(a_values) @ IntervalArray(b_lo, b_lo + 1)
+    pos, neg = np.maximum(a_values, 0), np.minimum(a_values, 0)
+    assert result.shape == np.matmul(a_values, b_lo).shape
+    assert np.array_equal(result.lo, pos @ b_lo + neg @ (b_lo + 1))
+    assert np.array_equal(result.hi, pos @ (b_lo + 1) + neg @ b_lo)
+    with pytest.raises(ValueError, match="leading dimensions"):
+        IntervalArray(np.ones((2, 3, 4))) @ IntervalArray(np.ones((3, 4, 2)))
+
+
 def test_dot_errors_and_mixed_operands():
     a = IntervalArray(np.ones((2, 3)))
     with pytest.raises(ValueError, match=r"dot: shapes \(2, 3\) and \(2, 3\) are not aligned: "

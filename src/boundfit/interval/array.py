@@ -15,6 +15,7 @@ import numpy as np
 from . import rounding as rnd
 from .convert import bounds as _bounds
 from .convert import outward as _outward
+from .printing import format_bound
 
 INF = rnd.INF
 NO_FLOAT_VALUE = ("an IntervalArray has no single float value per element; "
@@ -55,8 +56,7 @@ class IntervalArray:
             raise ValueError(f"{names} have shapes {shapes}, which do not broadcast "
                              "together") from None
         lo_f, hi_f = broadcast[0], broadcast[1]
-        if mask is not None:
-            mask = broadcast[2] if broadcast[2].any() else None
+        mask = broadcast[2] if mask is not None and broadcast[2].any() else None
         if mask is not None:                 # the bounds of empty elements are not read
             lo_f, hi_f = np.where(mask, 0.0, lo_f), np.where(mask, 0.0, hi_f)
         _check_bounds(lo_f, hi_f)
@@ -288,7 +288,6 @@ def _check_bounds(lo: np.ndarray, hi: np.ndarray) -> None:
         raise ValueError("interval bounds must not be NaN")
     bad = lo > hi
     if bad.any():
-        from .printing import format_bound
         i = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
         raise ValueError(
             f"lo > hi at index {tuple(int(k) for k in i)}: "
