@@ -7,9 +7,10 @@ The sum of intervals is the interval of the sums of their bounds,
 and boundfit computes it pairwise: a balanced tree of interval additions (the first half
 of the terms added to the second half, log2(n) rounds of vectorized :func:`.arithmetic.add`),
 each lower bound rounded down and each upper bound rounded up. Every partial sum therefore
-encloses the exact partial sums of any reals chosen in the terms, and so does the total;
-its width exceeds the exact one by at most about ceil(log2 n) roundings of the partial
-sums (a left-to-right loop: n - 1).
+encloses the exact partial sums of any reals chosen in the terms, and so does the total.
+Each term passes through at most ceil(log2 n) directed roundings, each within 2**-52 of
+its partial sum, so each bound lies within about ceil(log2 n) 2**-52 sum_i |bound_i| of the
+exact one (a left-to-right loop: n - 1 in place of ceil(log2 n)).
 
 Special values follow from interval addition: a sum with an empty term is empty; a sum of
 no terms is [0, 0]; [-inf, x] + [y, inf] is entire; a bound that overflows becomes +-inf
