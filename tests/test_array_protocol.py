@@ -81,6 +81,25 @@ def test_sum_encloses_the_exact_sum(pairs):
         assert_sum_encloses(result, pairs, "sum")
 
 
+@examples(300)
+@given(st.lists(st.tuples(finite_floats, finite_floats).map(sorted).map(tuple),
+                min_size=1, max_size=70))
+def test_pairwise_sum_error_bound(pairs):
+    """Where no partial sum can overflow (every |bound| <= MAX / n), each bound is within
+    gamma_h sum |bound_i| of the exact sum: h = ceil(log2 n) roundings, each within 2**-52
+    of its partial sum (gamma_h = h u / (1 - h u), u = 2**-52)."""
+    total = to_array(pairs).sum()
+    n = len(pairs)
+    h = math.ceil(math.log2(n))
+    gamma = Fraction(h, 2**52) / (1 - Fraction(h, 2**52))
+    for got, side in ((float(total.lo), [p[0] for p in pairs]),
+                      (float(total.hi), [p[1] for p in pairs])):
+        if max(abs(v) for v in side) > MAX / n:
+            continue                        # containment only: test_sum_encloses_...
+        error = abs(Fraction(got) - exact_sum(side))
+        assert error <= gamma * sum(abs(Fraction(v)) for v in side), (got, side)
+
+
 @examples(200)
 @given(st.integers(1, 5), st.integers(1, 6), st.data())
 def test_sum_over_each_axis_encloses_each_slice(m, n, data):
