@@ -310,16 +310,25 @@ def _largest(boxes: np.ndarray, a: int, b: int, k: int) -> np.ndarray:
     return np.argpartition(area, m - k)[m - k:]
 
 
-def _draw_rectangles(ax: Any, boxes: np.ndarray, a: int, b: int, color: str,
-                     label: str) -> None:
-    """The boxes' projections as one PolyCollection (one rectangle each)."""
+def box_collection(boxes: np.ndarray, a: int, b: int,
+                   scale: tuple[float, float] = (1.0, 1.0), **kw: Any):
+    """The (M, n, 2) boxes projected on dims a, b (times ``scale``) as one matplotlib
+    PolyCollection of rectangles (``kw``: its properties), built with numpy: much faster
+    to draw than one Rectangle per box. The one helper for drawing boxes (FeasibleSet.plot,
+    the reproduction's figures)."""
     from matplotlib.collections import PolyCollection
-    x, y = boxes[:, a], boxes[:, b]
+    x, y = boxes[:, a] * scale[0], boxes[:, b] * scale[1]
     verts = np.empty((boxes.shape[0], 4, 2))
     verts[:, :, 0] = x[:, [0, 1, 1, 0]]
     verts[:, :, 1] = y[:, [0, 0, 1, 1]]
-    ax.add_collection(PolyCollection(verts, facecolor=color, edgecolor="none", label=label,
-                                     zorder=2))
+    return PolyCollection(verts, **kw)
+
+
+def _draw_rectangles(ax: Any, boxes: np.ndarray, a: int, b: int, color: str,
+                     label: str) -> None:
+    """The boxes' projections as one PolyCollection (one rectangle each)."""
+    ax.add_collection(box_collection(boxes, a, b, facecolor=color, edgecolor="none",
+                                     label=label, zorder=2))
 
 
 def _draw_covering(ax: Any, sources: list[tuple[np.ndarray, np.ndarray | None]], a: int,
@@ -338,9 +347,11 @@ def _draw_covering(ax: Any, sources: list[tuple[np.ndarray, np.ndarray | None]],
                 chunk = chunk[mask[start:start + _PLOT_CHUNK]]
             i0, i1 = _cells(chunk[:, a], x0, dx, width)
             j0, j1 = _cells(chunk[:, b], y0, dy, height)
-            for rows, cols, sign in ((j0, i0, 1), (j0, i1 + 1, -1), (j1 + 1, i0, -1),
-                                     (j1 + 1, i1 + 1, 1)):
-                np.add.at(marks, (rows, cols), sign)
+            stride = width + 1                  # the corners' flat indices: +1 up, -1 down
+            up = np.concatenate([j0 * stride + i0, (j1 + 1) * stride + i1 + 1])
+            down = np.concatenate([j0 * stride + i1 + 1, (j1 + 1) * stride + i0])
+            marks += (np.bincount(up, minlength=marks.size)           # np.add.at: 4x slower
+                      - np.bincount(down, minlength=marks.size)).reshape(marks.shape)
     np.cumsum(marks, axis=0, out=marks)
     np.cumsum(marks, axis=1, out=marks)
     image = np.zeros((height, width, 4), dtype=np.uint8)

@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from ..models.slider_crank import positions, rod_centre, slider_position
+from ..paving.result import box_collection
 from .studies import CLASS_LABELS, CLASSES, ESTIMATOR_SHORT, ESTIMATORS, PARAMS
 
 INNER, BOUNDARY = "#2ca02c", "#f2c200"
@@ -214,22 +215,11 @@ def fig4(band: dict, mech, noise):
 
 
 # --- Table 1 and the feasible sets --------------------------------------------------------
-def _boxes(boxes, dims=(0, 1), scale=(1.0, 1.0), **kw):
-    """The (M, n, 2) boxes projected on dims as one PolyCollection of rectangles (built
-    with numpy: much faster to draw than one Rectangle patch per box)."""
-    from matplotlib.collections import PolyCollection
-    a, b = dims
-    x0, x1 = boxes[:, a, 0] * scale[0], boxes[:, a, 1] * scale[0]
-    y0, y1 = boxes[:, b, 0] * scale[1], boxes[:, b, 1] * scale[1]
-    verts = np.stack([np.stack([x0, y0], -1), np.stack([x1, y0], -1),
-                      np.stack([x1, y1], -1), np.stack([x0, y1], -1)], axis=1)
-    return PolyCollection(verts, **kw)
-
-
 def _paving(ax, fs, dims=(0, 1), scale=(1.0, 1.0)):
     for boxes, color in ((fs.boundary, BOUNDARY), (fs.inner, INNER)):
         if boxes.shape[0]:
-            ax.add_collection(_boxes(boxes, dims, scale, facecolor=color, edgecolor="none"))
+            ax.add_collection(box_collection(boxes, *dims, scale, facecolor=color,
+                                             edgecolor="none"))
 
 
 def _rect(ax, lo, hi, **kw):
@@ -335,7 +325,7 @@ def fig_sensitivity(rows: list[dict], mech):
 def fig_mse(mse: dict, noises: dict, n: int):
     from matplotlib.patches import Patch
     fig, axes = _subplots(2, 3, figsize=(12.5, 7.2), layout="constrained",
-                             gridspec_kw={"width_ratios": [1, 1, 1.15]})
+                          gridspec_kw={"width_ratios": [1, 1, 1.15]})
     truth = mse["truth"]
     for i, (name, noise) in enumerate(noises.items()):
         runs = mse["runs"]
@@ -534,7 +524,7 @@ def _paving_in(ax, fs, colors, alpha=0.6, dims=(0, 1), scale=(1.0, 1.0)):
     """A paving in two colours of its own (inner, boundary), translucent for overlays."""
     for boxes, color in ((fs.boundary, colors[1]), (fs.inner, colors[0])):
         if boxes.shape[0]:
-            ax.add_collection(_boxes(boxes, dims, scale, facecolor=color, edgecolor="none",
+            ax.add_collection(box_collection(boxes, *dims, scale, facecolor=color, edgecolor="none",
                                      alpha=alpha))
 
 
@@ -544,7 +534,7 @@ def fig_c2(c2: dict, truth, noise):
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
     fig, axes = _subplots(1, 2, figsize=(12.0, 5.0), layout="constrained",
-                             gridspec_kw={"width_ratios": [1.2, 1]})
+                          gridspec_kw={"width_ratios": [1.2, 1]})
     ax = axes[0]
     rows = {r["data"]: r for r in c2["rows"]}
     pts = [truth]
