@@ -286,7 +286,7 @@ def test_global_lsq_of_a_vector_model_encloses_the_least_squares_minimum():
     best = least_squares(residuals, [1.0, 0.6], xtol=1e-15, ftol=1e-15, gtol=1e-15)
     s_min = float((best.fun**2).sum())
     assert res.minimum.lo <= s_min * (1 + 1e-12) and s_min <= res.minimum.hi * (1 + 1e-9)
-    hull = res.hull
+    hull = list(res.hull().values())
     assert all(hull[j][0] - 1e-9 <= best.x[j] <= hull[j][1] + 1e-9 for j in range(2))
 
 

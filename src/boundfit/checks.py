@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from .interval.printing import plain_repr
 from typing import Any
 
 
@@ -21,7 +22,7 @@ def whole_number(name: str, value: Any, low: int = 0, high: int | None = None) -
             want = f"an integer from {low} to {high}"
         else:
             want = "a positive integer" if low == 1 else f"an integer >= {low}"
-        raise ValueError(f"{name} must be {want}, got {value!r}")
+        raise ValueError(f"{name} must be {want}, got {plain_repr(value)}")
     return int(value)
 
 
@@ -31,7 +32,7 @@ def real_number(name: str, value: Any, low: float = 0.0, strict: bool = False) -
     v = float(value) if ok else math.nan
     if not (math.isfinite(v) and (v > low if strict else v >= low)):
         raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} {low:g}, "
-                         f"got {value!r}")
+                         f"got {plain_repr(value)}")
     return v
 
 

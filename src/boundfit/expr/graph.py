@@ -31,6 +31,7 @@ import numpy as np
 from .. import interval as iv
 from ..interval.convert import integers
 from ..interval.printing import format_constant
+from ..interval.printing import plain_repr
 
 
 class TracingError(TypeError):
@@ -167,7 +168,8 @@ def _as_constant(value: Any) -> iv.IntervalArray:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, Decimal)):
         raise TracingError(f"a model can combine symbols only with real numbers, "
                            f"not {type(value).__name__}")
-    shown = repr(value) if len(repr(value)) < 40 else repr(value)[:30] + "..."
+    text = plain_repr(value)
+    shown = text if len(text) < 40 else text[:30] + "..."
     try:
         constant = iv.enclose(value)
     except (TypeError, ValueError):             # NaN, an infinity
@@ -225,8 +227,8 @@ class Symbol:
                            "same for every parameter value")
 
     def _compare(self, other):
-        raise TracingError("comparisons of symbols (<, <=, >, >=, ==, !=) cannot be traced; a model "
-                           "is one expression, without branches")
+        raise TracingError("comparisons of symbols (<, <=, >, >=, ==, !=) cannot be traced; a "
+                           "model is one expression, without branches")
 
     __lt__ = __le__ = __gt__ = __ge__ = __eq__ = __ne__ = _compare
     __hash__ = object.__hash__

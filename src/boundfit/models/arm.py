@@ -28,6 +28,7 @@ import numbers
 
 from ..expr import cos, sin
 from ..expr.model import Model
+from ..interval.printing import plain_repr
 
 __all__ = ["planar_arm"]
 
@@ -42,10 +43,10 @@ def planar_arm(n: int, offsets: bool = False, base: bool = False,
     parameters come in the order L1 .. Ln, d1 .. dn, x0, y0 (those chosen).
     """
     if isinstance(n, bool) or not isinstance(n, numbers.Integral) or not 1 <= n <= 16:
-        raise ValueError(f"planar_arm needs 1 to 16 joints, got {n!r}")
+        raise ValueError(f"planar_arm needs 1 to 16 joints, got {plain_repr(n)}")
     for name, flag in (("offsets", offsets), ("base", base), ("orientation", orientation)):
         if not isinstance(flag, bool):
-            raise TypeError(f"planar_arm's {name} must be True or False, got {flag!r}")
+            raise TypeError(f"planar_arm's {name} must be True or False, got {plain_repr(flag)}")
     n = int(n)
     inputs = [f"q{i}" for i in range(1, n + 1)]
     params = [f"L{i}" for i in range(1, n + 1)]

@@ -37,6 +37,7 @@ import numpy as np
 
 from .. import interval as iv
 from ..expr import cos, model, sin, sqrt
+from ..interval.printing import plain_repr
 
 UNIT = "mm"
 
@@ -132,9 +133,9 @@ class Mechanism:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
                     or not math.isfinite(v):
-                raise ValueError(f"Mechanism.{name} must be a finite number, got {v!r}")
+                raise ValueError(f"Mechanism.{name} must be a finite number, got {plain_repr(v)}")
         if self.dL < 0:
-            raise ValueError(f"the tolerance dL must be >= 0, got {self.dL!r}")
+            raise ValueError(f"the tolerance dL must be >= 0, got {plain_repr(self.dL)}")
         if self.L1 - self.dL <= 0:
             raise ValueError(f"the crank L1 = {self.L1} must exceed its tolerance dL = {self.dL}")
         if not rotates_fully(self.L1 + self.dL, self.L2 - self.dL, self.e):

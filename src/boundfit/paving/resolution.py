@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
+from ..interval.printing import plain_repr
 
 
 @dataclass(frozen=True)
@@ -30,10 +31,10 @@ class rel:
 
     def __post_init__(self):
         if isinstance(self.fraction, str) or not _positive_number(self.fraction):
-            raise ValueError(f"rel() takes a positive fraction, got {self.fraction!r}")
+            raise ValueError(f"rel() takes a positive fraction, got {plain_repr(self.fraction)}")
 
     def __repr__(self) -> str:
-        return f"rel({self.fraction!r})"
+        return f"rel({plain_repr(self.fraction)})"
 
 
 def eps_widths(eps: Any, params: Sequence[str], box: np.ndarray) -> np.ndarray:
@@ -69,11 +70,13 @@ def _width(value: Any, lo: float, hi: float, what: str) -> float:
             if not math.isfinite(width):        # a range wider than the largest double
                 width = f * hi - f * lo
         if not math.isfinite(width):
-            raise ValueError(f"{what} = {value!r} of the range [{lo!r}, {hi!r}] is wider "
-                             f"than the largest double: give a smaller fraction or a width")
+            raise ValueError(f"{what} = {plain_repr(value)} of the range [{plain_repr(lo)}, "
+                             f"{plain_repr(hi)}] is wider than the largest double: give a "
+                             "smaller fraction or a width")
         return float(width)
     if not _positive_number(value):
-        raise ValueError(f"{what} must be a positive number or rel(fraction), got {value!r}")
+        raise ValueError(f"{what} must be a positive number or rel(fraction), got "
+                     f"{plain_repr(value)}")
     return float(value)
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
+from ..interval.printing import plain_repr
 
 
 def attribute_repr(title: str, fields: Sequence[tuple[str, str]]) -> str:
@@ -40,7 +41,7 @@ def point_in_params(point: Any, params: Sequence[str]) -> np.ndarray:
         p = np.asarray(point, dtype=float)
     except (TypeError, ValueError):
         raise TypeError(f"the point must be numbers, one per parameter {list(params)}, "
-                        f"got {point!r}") from None
+                        f"got {plain_repr(point)}") from None
     if p.shape != (len(params),):
         raise ValueError(f"the point must have one value per parameter {list(params)}, got "
                          f"shape {p.shape}")

@@ -36,6 +36,7 @@ from .. import interval as iv
 from ..estimate import Data
 from ..models.arm import planar_arm
 from .methods import contains, hull_arrays, progressive_set
+from ..interval.printing import plain_repr
 
 ARM = planar_arm(3, offsets=True)       # params L1 L2 L3 d1 d2 d3; inputs q1 q2 q3; x, y
 LEVEL = 0.95
@@ -64,7 +65,8 @@ class Arm:
 
     def __post_init__(self):
         if len(self.lengths) != 3 or not all(v > 0 for v in self.lengths):
-            raise ValueError(f"Arm.lengths must be 3 positive lengths, got {self.lengths!r}")
+            raise ValueError(f"Arm.lengths must be 3 positive lengths, got "
+                             f"{plain_repr(self.lengths)}")
         for name in ("dL", "offset_deg", "tracker"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Arm.{name} must be positive")

@@ -4,7 +4,8 @@
 tables read from their .md files, and the few sentences that depend on the results)."""
 
 REPORT = """\
-# Reproduction: *Parameter Estimation of Planar Robot Manipulator Using Interval Arithmetic Approach*
+# Reproduction: *Parameter Estimation of Planar Robot Manipulator Using Interval \
+Arithmetic Approach*
 
 Everything in this folder was produced by one command:
 
@@ -27,7 +28,8 @@ draw comes from the seed).
 | measurement error | {noise_txt} |
 | true lengths of the simulated part | L1* = {s[truth][L1]:.4f} mm, L2* = {s[truth][L2]:.4f} mm \
 (drawn uniformly in the tolerance box) |
-| a-priori box for set membership | L1 ∈ [0, {stroke:g}], L2 ∈ [0, {box_L2:g}] mm (no initial guess) |
+| a-priori box for set membership | L1 ∈ [0, {stroke:g}], L2 ∈ [0, {box_L2:g}] mm \
+(no initial guess) |
 
 The paper's own values were lost in its text; this mechanism and its units (mm) are chosen as \
 explained in docs/reproduce.md: a 50/150 mm slider-crank with a ±0.5 mm general tolerance, \
@@ -134,7 +136,8 @@ only their combination is well determined: the set shows it, the interval-LSQ bo
 ![initial guess](fig_initial_guess.png)
 
 (a) LM reaches the least-squares minimum from {ig2_global:.0f} % of the {ig2[guesses]} guesses \
-({ig2_started:.1f} % of those where it can start); it cannot start from the {ig2[no_start]} guesses \
+({ig2_started:.1f} % of those where it can start); it cannot start from the {ig2[no_start]} \
+guesses \
 with L2 < L1 (the mechanism does not assemble, the residual is undefined) and stops elsewhere, on \
 the singular edge L2 = L1 where ∂X_C/∂L2 is infinite, from {ig2[other]}.
 (c) With the calibration model, {ig4[mirror]} of {ig4[guesses]} guesses end at the mirror \

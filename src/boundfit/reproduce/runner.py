@@ -24,7 +24,8 @@ TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper
                   "estimate_lo", "estimate_hi", "midpoint", "width", "two_dL", "width_over_2dL",
                   "nominal_inside", "nominal_margin", "width_below_2dL", "width_excess"]
 MSE_COLUMNS = ["noise", "estimator", "parameter", "runs", "valid", "bias", "mse", "mse_se", "rmse",
-               "std", "coverage", "coverage_se", "mean_width", "empty_sets", "runs_within_bounds", "label"]
+               "std", "coverage", "coverage_se", "mean_width", "empty_sets", "runs_within_bounds",
+               "label"]
 C2_COLUMNS = ["data", "label", "values", "outer_area", "inner_area", "boundary_area",
               "L1_lo", "L1_hi", "L1_width", "L2_lo", "L2_hi", "L2_width", "outer_area_over_xc",
               "L1_width_over_xc", "L2_width_over_xc", "truth_inside", "boxes", "status"]
@@ -376,7 +377,8 @@ def calibration_markdown(cal) -> str:
     rows = []
     for r in cal["rows"]:
         scale = 180 / math.pi if r["parameter"] == "theta0" else 1.0
-        rows.append({"parameter": "θ0 (°)" if r["parameter"] == "theta0" else f"{r['parameter']} (mm)",
+        rows.append({"parameter": ("θ0 (°)" if r["parameter"] == "theta0"
+                                   else f"{r['parameter']} (mm)"),
                      "truth": r["truth"] * scale, "ols2": r["ols_2param"] * scale,
                      "ols4": r["ols_4param"] * scale,
                      "ilsq": f"[{r['ilsq_lo'] * scale:.4f}, {r['ilsq_hi'] * scale:.4f}]",
@@ -414,7 +416,8 @@ def mse_markdown(mse) -> str:
                          noise_l={"uniform": "0.5 rand", "gaussian": "Gaussian"}[r["noise"]]))
     cols = [("noise_l", "noise", str), ("est", "estimator", str), ("parameter", "parameter", str),
             ("bias", "bias (mm)"), ("mse_pm", "MSE (mm²) ± s.e.", str),
-            ("rmse", "RMSE (mm)"), ("cov", "coverage ± s.e.", str), ("mean_width", "mean width (mm)"),
+            ("rmse", "RMSE (mm)"), ("cov", "coverage ± s.e.", str),
+            ("mean_width", "mean width (mm)"),
             ("valid", "estimates", str)]
     return md_table(rows, cols)
 

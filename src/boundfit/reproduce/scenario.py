@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import interval as iv
 from ..models.slider_crank import Mechanism, slider_position
+from ..interval.printing import plain_repr
 
 STREAMS = ("truth", "table1", "point", "fig4", "mse", "initial_guess", "calibration", "c2",
            "arm")          # new names go at the end: the others keep their draws
@@ -46,7 +47,7 @@ class Noise:
         for name in ("bound", "sigma", "k"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"noise {name} must be a positive number, got {v!r}")
+                raise ValueError(f"noise {name} must be a positive number, got {plain_repr(v)}")
 
     @property
     def guaranteed(self) -> bool:
@@ -107,7 +108,8 @@ class Scenario:
 
     def __post_init__(self):
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 4:
-            raise ValueError(f"the number of angles n must be an integer >= 4, got {self.n!r}")
+            raise ValueError(f"the number of angles n must be an integer >= 4, got "
+                             f"{plain_repr(self.n)}")
         self.theta = angles(int(self.n))
         self.truth = self.mechanism.sample(stream(self.seed, "truth"))
 

@@ -334,7 +334,7 @@ def _worker_init(parent: int, mask: set | None) -> None:
 def summarize_mse(runs: list, noises: dict) -> dict:
     truth = np.array([r["truth"] for r in runs])
     rows, raw = [], []
-    for name, noise in noises.items():
+    for name in noises:
         empty = np.array([r[name]["empty"] for r in runs])
         within = np.array([r[name]["within_bounds"] for r in runs])
         for est in ESTIMATORS:
