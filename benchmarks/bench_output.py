@@ -17,6 +17,7 @@ min and median are reported. Targets: write <= compute at 10^5, write <= 5 s at 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import sys
 import tempfile
@@ -79,8 +80,9 @@ def synthetic(res: FeasibleSet, third: bool) -> FeasibleSet:
 
 
 def run(out: Path, eps: str, result: FeasibleSet | None, third: bool = False):
-    """One command into ``out``: (solve seconds, write seconds, boxes). With ``result``,
-    the solve returns it (with the traced model) instead of paving."""
+    """One command into ``out``: (solve seconds, write seconds, the result, the seconds
+    per file from summary.json). With ``result``, the solve returns it (with the traced
+    model) instead of paving."""
     real = boundfit.estimate.feasible_set
     marks: dict[str, float] = {}
 
@@ -103,7 +105,8 @@ def run(out: Path, eps: str, result: FeasibleSet | None, third: bool = False):
     if status != 0:
         raise SystemExit(f"the command failed with status {status}")
     paved = FeasibleSet.load(out / "paving.npz")
-    return marks["solved"] - marks["start"], end - marks["solved"], paved
+    files = json.loads((out / "summary.json").read_text())["timing"]["files_s"]
+    return marks["solved"] - marks["start"], end - marks["solved"], paved, files
 
 
 def main_bench() -> None:
@@ -118,29 +121,37 @@ def main_bench() -> None:
           f"interleaved rounds; eps {opts.eps}")
     times: dict[str, list[float]] = {}
     boxes: dict[str, int] = {}
+    per_file: dict[str, dict[str, list[float]]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         sys.stdout.flush()
-        _, _, base = run(Path(tmp) / "warm", opts.eps, None)      # warm-up, and the result
+        _, _, base, _ = run(Path(tmp) / "warm", opts.eps, None)   # warm-up, and the result
         cases = {"10^5 boxes (computed), 2 params": (None, False),
                  "10^6 boxes (synthetic), 2 params": (synthetic(base, False), False),
                  "10^6 boxes (synthetic), 3 params": (synthetic(base, True), True)}
         for r in range(opts.repeat):
             for name, (result, third) in cases.items():
-                solve, write, paved = run(Path(tmp) / f"{r}-{len(times)}", opts.eps, result,
-                                          third)
+                solve, write, paved, files = run(Path(tmp) / f"{r}-{len(times)}", opts.eps,
+                                                 result, third)
+                for name_, seconds in files.items():
+                    per_file.setdefault(name, {}).setdefault(name_, []).append(seconds)
                 if result is None:
                     times.setdefault("compute: " + name, []).append(solve)
                 times.setdefault("write: " + name, []).append(write)
                 boxes[name] = paved.n_boxes
-    compute = statistics.median(times["compute: 10^5 boxes (computed), 2 params"])
+    compute = min(times["compute: 10^5 boxes (computed), 2 params"])
     rows = []
     for key, ts in times.items():
         name = key.split(": ", 1)[1]
         target = "" if key.startswith("compute") else (
-            f"<= compute ({compute:.2f} s): {'met' if min(ts) <= compute else 'MISSED'}"
+            f"<= compute (min {compute:.2f} s): {'met' if min(ts) <= compute else 'MISSED'}"
             if "10^5" in name else f"<= 5 s: {'met' if min(ts) <= 5 else 'MISSED'}")
         rows.append([key, str(boxes[name]), benchlib.fmt_mm(ts), target])
     benchlib.print_table(["what", "boxes", "min / median", "target"], rows, opts.markdown)
+    print()
+    names = list(next(iter(per_file.values())))
+    benchlib.print_table(["write, median s per file"] + names,
+                         [[case] + [f"{statistics.median(f[n]):.2f}" for n in names]
+                          for case, f in per_file.items()], opts.markdown)
 
 
 if __name__ == "__main__":

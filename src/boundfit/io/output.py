@@ -325,7 +325,7 @@ class Writer:
         self.folder = folder
         self.names = list(names)
         self.progress = progress
-        self.written: list[str] = []
+        self.seconds: dict[str, float] = {}     # name -> seconds it took
         self.delay = _test_delay()
 
     def write(self, name: str, make: Callable[[], bytes | str] | None = None,
@@ -335,12 +335,13 @@ class Writer:
         self.progress.show(f"writing {name} ({self.names.index(name) + 1}/{len(self.names)})")
         if self.delay:
             time.sleep(self.delay)
+        start = time.perf_counter()
         path = self.folder / name
         if save is not None:
             save(path)
         else:
             atomic_write(path, make())
-        self.written.append(name)
+        self.seconds[name] = time.perf_counter() - start
 
 
 def _test_delay() -> float:
