@@ -108,3 +108,20 @@ def test_limits_and_labels_unchanged_by_the_raster():
     full, lean = res.plot(), res.plot(max_rectangles=10)
     assert full.get_xlim() == lean.get_xlim() and full.get_ylim() == lean.get_ylim()
     assert lean.get_xlabel() == "p0" and lean.get_ylabel() == "p1"
+
+
+# --- paving.png of boundfit estimate (io/output.py) ---------------------------------------
+@pytest.mark.parametrize("n", [2, 3])
+def test_paving_png_draws_a_bounded_number_of_rectangles_and_no_legend_on_the_set(n):
+    from boundfit.io import output as io_out
+    res = random_set(3 * io_out.PAVING_MAX_RECTANGLES, n)
+    fig = io_out._paving_figure(res)
+    limit = io_out.PAVING_MAX_RECTANGLES if n == 2 else io_out.PAIRS_MAX_RECTANGLES
+    panels = [ax for ax in fig.axes if ax.axison]
+    assert len(panels) == n * (n - 1) // 2
+    for ax in panels:
+        assert sum(len(c.get_paths()) for c in ax.collections) <= limit
+        assert len(ax.images) == 1 and ax.get_legend() is None      # the rest: a raster
+    assert len(fig.legends) == 1                                     # below the axes
+    assert plt.get_fignums() == []                                   # not pyplot's figure
+    assert io_out.paving_png(res)[:8] == b"\x89PNG\r\n\x1a\n"
