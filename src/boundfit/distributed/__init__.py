@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import math
 import numbers
+import time
 from typing import Any, Iterator
 
 __all__ = ["SchedulerUnreachable", "cluster", "connect", "require_distributed"]
@@ -101,6 +102,24 @@ def client_for(client: Any, timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
     finally:
         if owned:
             resolved.close()
+
+
+SCATTER_TRIES = 5               # scatters of a job retried when a worker dies meanwhile
+
+
+def scatter_everywhere(client: Any, value: Any, timeout: float = 60.0):
+    """``value`` on every worker of the cluster (one Future to pass to tasks), sent once;
+    retried when a worker dies during the scatter (a worker that joins later fetches it
+    from a peer when a task needs it)."""
+    for attempt in range(SCATTER_TRIES):
+        try:
+            client.wait_for_workers(1, timeout=timeout)
+            return client.scatter(value, broadcast=True, hash=False)
+        except OSError:                 # CommClosedError: a worker went away meanwhile
+            if attempt == SCATTER_TRIES - 1:
+                raise
+            time.sleep(0.2 * (attempt + 1))
+    raise AssertionError("unreachable")
 
 
 def worker_count(client: Any) -> int:

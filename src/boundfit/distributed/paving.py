@@ -210,8 +210,8 @@ class _Driver:
     def run(self, frontier: np.ndarray):
         """Pave the frontier on the cluster until it is empty or a budget is reached."""
         from distributed import wait
-        from ..distributed import worker_count
-        self.job_future = self.client.scatter(self.job, broadcast=True, hash=False)
+        from ..distributed import scatter_everywhere, worker_count
+        self.job_future = scatter_everywhere(self.client, self.job)
         self.stats.job_bytes = _pickled_size(self.job)
         pool = [frontier]
         pending = frontier.shape[0]       # boxes in the pool and in flight
@@ -225,12 +225,7 @@ class _Driver:
                     break
                 boxes = _take(pool, self._share(pool, slots - len(flight)))
                 room = (self.budget.max_boxes - self.kept - pending) // slots
-                future = self.client.submit(pave_task, self.job_future, boxes,
-                                            boxes.shape[0] + room, self.task_seconds,
-                                            hosts, pure=False)
-                flight[future] = boxes
-                self.stats.tasks += 1
-                self.stats.box_bytes_out += boxes.nbytes
+                flight[self._submit(boxes, boxes.shape[0] + room, hosts)] = boxes
             if self.limit:                  # the frontier becomes boundary
                 self.boundary.extend(pool)
                 self.kept += sum(p.shape[0] for p in pool)
@@ -241,8 +236,10 @@ class _Driver:
             done, _ = wait(list(flight), return_when="FIRST_COMPLETED")
             for future in done:
                 boxes = flight.pop(future)
-                result: TaskResult = future.result()
-                future.release()
+                result = self._result(future)
+                if result is None:          # the job was lost with its workers: again
+                    flight[self._submit(boxes, boxes.shape[0], hosts)] = boxes
+                    continue
                 pending += result.frontier.shape[0] - boxes.shape[0]
                 self._take_result(result)
                 if result.frontier.shape[0]:
@@ -254,6 +251,25 @@ class _Driver:
                         pool.append(result.frontier)
             self.progress(self.steps, sum(b.shape[0] for b in self.inner),
                           sum(b.shape[0] for b in self.boundary), pending, self.processed)
+
+    def _submit(self, boxes: np.ndarray, max_boxes: int, hosts: dict):
+        self.stats.tasks += 1
+        self.stats.box_bytes_out += boxes.nbytes
+        return self.client.submit(pave_task, self.job_future, boxes, max_boxes,
+                                  self.task_seconds, hosts, pure=False)
+
+    def _result(self, future) -> TaskResult | None:
+        """A finished task's result, or None where the scattered job was lost (every
+        worker holding it died): then it is scattered again."""
+        from concurrent.futures import CancelledError
+        from ..distributed import scatter_everywhere
+        try:
+            return future.result()
+        except CancelledError:
+            self.job_future = scatter_everywhere(self.client, self.job)
+            return None
+        finally:
+            future.release()
 
     def _take_result(self, result: TaskResult):
         self.add(result.steps, result.processed, result.unsplittable, result.inner,
@@ -296,5 +312,7 @@ def _cat(parts: list, n: int) -> np.ndarray:
 
 
 def _pickled_size(obj: Any) -> int:
-    import pickle
-    return len(pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+    """Bytes of ``obj`` as Dask ships it (cloudpickle: a model's function by value where
+    it cannot be imported by name)."""
+    import cloudpickle
+    return len(cloudpickle.dumps(obj))

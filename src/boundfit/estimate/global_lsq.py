@@ -37,6 +37,7 @@ operation is proven to be inside its domain.
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import math
 import os
@@ -104,6 +105,7 @@ class GlobalLSQResult:
     box: np.ndarray | None = field(default=None, repr=False)
     tol: float = 0.0
     rtol: float = 0.0
+    distributed: dict | None = field(default=None, repr=False)   # a cluster run's Stats
 
     def __post_init__(self):
         n = len(self.params)
@@ -290,7 +292,7 @@ def stack_outputs(model, data: Data):
     m = model.n_outputs
     order = _output_order(data.outputs, model.outputs, data.n_outputs)
     if data.y is None:
-        raise ValueError("global_lsq needs point measurements: Data(inputs, y=..., error=...)")
+        raise ValueError("global_lsq needs point measurements: Data(inputs, y=...)")
     select = [f"_output_{j}" for j in range(m)]
     while set(select) & set(model.names):
         select = ["_" + s for s in select]
@@ -333,7 +335,7 @@ class _Objective:
         if model.n_outputs != 1:
             raise ValueError("global_lsq needs a scalar model (one output per measurement)")
         if data.y is None:
-            raise ValueError("global_lsq needs point measurements: Data(inputs, y=..., error=...)")
+            raise ValueError("global_lsq needs point measurements: Data(inputs, y=...)")
         self.model = model
         self.graph = model.graph
         self.params = model.params
@@ -597,10 +599,195 @@ def _newton(obj: "_Objective", lo, hi, lb, lo0, hi0, scale):
     return lo[alive], hi[alive], lb[alive]
 
 
+@dataclass
+class _Setup:
+    """What every iteration of a search uses and none changes: the objective, the search
+    box (outward, and the exact range's doubles inward, with whether it holds any), the
+    scale of each dimension, the mean value width, the tolerances, the batch and the LM
+    runs per iteration. A distributed search ships it to the workers once."""
+
+    obj: "_Objective"
+    lo0: np.ndarray
+    hi0: np.ndarray
+    lo_in: np.ndarray
+    hi_in: np.ndarray
+    has_points: bool
+    scale: np.ndarray
+    mv_width: np.ndarray
+    tol: float
+    rtol: float
+    xtol: float
+    batch: int
+    n_local: int
+
+
+def _no_boxes(n: int):
+    return np.empty((0, n)), np.empty((0, n)), np.empty(0)
+
+
+class _Search:
+    """The state of a branch and bound: live boxes ``f`` = (lo, hi, lb) to evaluate,
+    finished boxes ``d`` (no wider than xtol) with their lower bounds, the best upper bound
+    and its point, the LM end points, and the counters. :meth:`step` is one iteration; a
+    distributed search runs steps on part of the boxes in each task (distributed/lsq.py)."""
+
+    def __init__(self, cfg: _Setup, f, d, best_ub: float = math.inf, best_x=None,
+                 local_ends: list | None = None, max_local: int = 0):
+        self.cfg, self.f, self.d = cfg, f, d
+        self.best_ub, self.best_x = best_ub, best_x
+        self.local_ends = list(local_ends or [])
+        self.max_local = max_local      # LM runs this search may still start
+        self.n_boxes = self.n_iter = self.n_loc = 0
+
+    def offer(self, x, value):      # x lies in the exact range's doubles (both callers)
+        if value < self.best_ub:
+            self.best_ub, self.best_x = float(value), np.array(x, dtype=float)
+
+    def low(self) -> float:
+        """The smallest lower bound of the boxes held."""
+        return min(self.f[2].min(initial=np.inf), self.d[2].min(initial=np.inf))
+
+    def converged(self, low: float) -> bool:
+        """Whether best upper bound - ``low`` is within the tolerances."""
+        ub = self.best_ub
+        return bool(np.isfinite(ub) and ub - low <= max(self.cfg.tol, self.cfg.rtol * abs(ub)))
+
+    def state(self) -> dict:
+        """The callback's dict."""
+        return {"iteration": self.n_iter, "n_boxes": self.n_boxes,
+                "n_live": self.f[0].shape[0] + self.d[0].shape[0], "lower": self.low(),
+                "upper": self.best_ub, "x": self.best_x}
+
+    def run(self, max_boxes: int, callback: Callable | None, seconds: float = 0.0,
+            others_low: float = math.inf) -> str:
+        """Iterate until no live box is left, the enclosure is within the tolerances (the
+        lower bound also taken over ``others_low``, boxes held elsewhere), ``max_boxes``
+        boxes were evaluated ("budget_exhausted"), the callback returns true ("stopped"),
+        or (``seconds`` > 0) that long has passed after one iteration at least ("paused":
+        the boxes left are live). Returns the status, "complete" otherwise."""
+        start = time.perf_counter()
+        while self.f[0].shape[0]:
+            if seconds and self.n_iter and time.perf_counter() - start >= seconds:
+                return "paused"
+            self.n_iter += 1
+            if self.n_boxes >= max_boxes:
+                return "budget_exhausted"
+            self.step(max_boxes - self.n_boxes)
+            if callback is not None and callback(self.state()):
+                return "stopped"
+            if self.converged(min(self.low(), others_low)):
+                break
+        return "complete"
+
+    def step(self, room: int):
+        """One iteration on the (at most batch, at most ``room``) live boxes of smallest
+        lower bound."""
+        cfg, obj = self.cfg, self.cfg.obj
+        lo0, hi0, lo_in, hi_in, scale = cfg.lo0, cfg.hi0, cfg.lo_in, cfg.hi_in, cfg.scale
+        f_lo, f_hi, f_lb = self.f
+        d_lo, d_hi, d_lb = self.d
+        order = np.argsort(f_lb, kind="stable")
+        take = order[:min(cfg.batch, room)]
+        rest = order[take.size:]
+        lo, hi = f_lo[take], f_hi[take]
+        f_lo, f_hi, f_lb = f_lo[rest], f_hi[rest], f_lb[rest]
+        res = obj.boxes(lo, hi)
+        self.n_boxes += lo.shape[0]
+        lb = res["lb"]
+        # upper bounds at the midpoints (those in the exact range)
+        ub_in = np.where(np.all((lo_in <= res["mid"]) & (res["mid"] <= hi_in), axis=1),
+                         res["ub"], np.inf)
+        i = int(np.argmin(ub_in))
+        if np.isfinite(ub_in[i]):
+            self.offer(res["mid"][i], ub_in[i])
+        self._local_runs(lo, hi, res)
+        best_ub = self.best_ub
+        keep = (lb <= best_ub) & res["defined"]
+        # monotonicity: where dS/dp_j = -2 g_j excludes 0, minimisers only on the face of
+        # the initial box that S decreases towards; elsewhere in the box, none.
+        g_lo, g_hi = res["g_lo"], res["g_hi"]
+        dec_up = g_lo > 0          # dS/dp_j < 0: S decreases as p_j grows -> upper face
+        dec_down = g_hi < 0        # dS/dp_j > 0 -> lower face
+        at_hi = hi >= hi0
+        at_lo = lo <= lo0
+        keep &= ~np.any((dec_up & ~at_hi) | (dec_down & ~at_lo), axis=1)
+        # the exact range's face lies between its inward and outward rounded bounds
+        lo = np.where(dec_up, np.maximum(lo, np.minimum(hi_in, hi0)), lo)
+        hi = np.where(dec_down, np.minimum(hi, np.maximum(lo_in, lo0)), hi)
+        lo, hi, lb = lo[keep], hi[keep], lb[keep]
+        if np.isfinite(best_ub) and lo.shape[0]:
+            lo, hi, lb = _residual_contraction(obj, lo, hi, lb, best_ub, cfg.mv_width)
+        if obj.second_order and lo.shape[0]:
+            lo, hi, lb = _newton(obj, lo, hi, lb, lo0, hi0, scale)
+        # final boxes, and bisection of the others along the widest scaled dimension
+        sw = (hi * 0.5 - lo * 0.5) / scale
+        done = sw.max(axis=1, initial=0.0) <= cfg.xtol
+        done |= (np.nextafter(lo, np.inf) >= hi).all(axis=1)     # no double to halve at
+        d_lo = np.concatenate([d_lo, lo[done]])
+        d_hi = np.concatenate([d_hi, hi[done]])
+        d_lb = np.concatenate([d_lb, lb[done]])
+        lo, hi, lb, sw = lo[~done], hi[~done], lb[~done], sw[~done]
+        j = np.argmax(sw, axis=1)
+        rows = np.arange(lo.shape[0])
+        m = 0.5 * (lo[rows, j] + hi[rows, j])
+        m = np.clip(m, lo[rows, j], hi[rows, j])
+        left_hi, right_lo = hi.copy(), lo.copy()
+        left_hi[rows, j] = m
+        right_lo[rows, j] = m
+        f_lo = np.concatenate([f_lo, lo, right_lo])
+        f_hi = np.concatenate([f_hi, left_hi, hi])
+        f_lb = np.concatenate([f_lb, lb, lb])
+        self.f, self.d = (f_lo, f_hi, f_lb), (d_lo, d_hi, d_lb)
+        self.prune()
+
+    def prune(self):
+        """Drop the boxes whose lower bound exceeds the best upper bound."""
+        k = self.f[2] <= self.best_ub
+        self.f = tuple(a[k] for a in self.f)
+        k = self.d[2] <= self.best_ub
+        self.d = tuple(a[k] for a in self.d)
+
+    def _local_runs(self, lo, hi, res):
+        """LM runs from the most promising boxes of an iteration."""
+        cfg, obj = self.cfg, self.cfg.obj
+        lb = res["lb"]
+        if self.n_loc >= self.max_local or not cfg.has_points:
+            return
+        started = 0
+        for b in np.argsort(lb, kind="stable"):
+            if started >= cfg.n_local or self.n_loc >= self.max_local or not np.isfinite(lb[b]):
+                break
+            if not np.isfinite(res["ub"][b]):     # start only where S is proven defined
+                continue
+            # a box near an earlier end point lies in an explored basin, unless its
+            # midpoint already beats the best point (correctness never depends on this)
+            reach = max(2.0 * float(((hi[b] * 0.5 - lo[b] * 0.5) / cfg.scale).max()), 0.01)
+            if res["ub"][b] >= self.best_ub and any(
+                    np.max(np.abs(res["mid"][b] * 0.5 - e * 0.5) / cfg.scale) <= reach
+                    for e in self.local_ends):
+                continue
+            self.n_loc += 1
+            started += 1
+            x = _local(obj, res["mid"][b], cfg.lo_in, cfg.hi_in)
+            if x is None:
+                continue
+            self.local_ends.append(x)
+            self.offer(x, obj.at_point(x))
+
+
+def _cluster_client(client: Any):
+    """A context giving the connected Client for ``client`` (None: a null context)."""
+    if client is None:
+        return contextlib.nullcontext(None)
+    from ..distributed import client_for
+    return client_for(client)
+
+
 def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-8,
                xtol: float = 1e-8, max_boxes: int = 200_000,
                callback: Callable | None = None, batch: int = 2048,
-               n_local: int = 3, max_local: int = 60) -> GlobalLSQResult:
+               n_local: int = 3, max_local: int = 60,
+               client: Any = None) -> GlobalLSQResult:
     """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``.
 
     ``model``: a :class:`boundfit.Model` (for m outputs, S sums the squares of all N x m
@@ -615,6 +802,12 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     search. ``batch``: boxes evaluated per vectorized pass; ``n_local``: LM runs per
     iteration (from the midpoints of the boxes with the smallest lower bounds that contain no
     earlier LM end point); ``max_local``: LM runs in all.
+
+    ``client``: a ``dask.distributed.Client`` or a scheduler address runs the search on
+    that cluster (docs/distributed.md): tasks of boxes searched for a bounded time each,
+    every task pruning with the best upper bound found so far; a search that ends within
+    its first LOCAL_SECONDS stays in process. The guarantee is the same; the boxes and
+    counters depend on the order in which tasks finish. None: in process.
     """
     t0 = time.perf_counter()
     checks.model_and_data(model, data)
@@ -642,112 +835,19 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     scale = np.where(hi0 > lo0, hi0 * 0.5 - lo0 * 0.5, 1.0)
     mv_width = MV_FRACTION * 2 * scale
 
-    best_ub, best_x = math.inf, None
-    local_ends: list = []
-    n_boxes = n_iter = n_loc = 0
-    # live boxes: (lo, hi, lb) to evaluate; finished: boxes below tol with their lb
-    f_lo, f_hi, f_lb = lo0[None].copy(), hi0[None].copy(), np.array([-np.inf])
-    d_lo, d_hi, d_lb = np.empty((0, n)), np.empty((0, n)), np.empty(0)
-    status = "complete"
-
-    def offer(x, value):        # x lies in the exact range's doubles (both callers)
-        nonlocal best_ub, best_x
-        if value < best_ub:
-            best_ub, best_x = float(value), np.array(x, dtype=float)
-
-    while f_lo.shape[0]:
-        n_iter += 1
-        if n_boxes >= max_boxes:
-            status = "budget_exhausted"
-            break
-        order = np.argsort(f_lb, kind="stable")
-        take = order[:min(batch, max_boxes - n_boxes)]
-        rest = order[take.size:]
-        lo, hi = f_lo[take], f_hi[take]
-        f_lo, f_hi, f_lb = f_lo[rest], f_hi[rest], f_lb[rest]
-        res = obj.boxes(lo, hi)
-        n_boxes += lo.shape[0]
-        lb = res["lb"]
-        # upper bounds at the midpoints (those in the exact range)
-        ub_in = np.where(np.all((lo_in <= res["mid"]) & (res["mid"] <= hi_in), axis=1),
-                         res["ub"], np.inf)
-        i = int(np.argmin(ub_in))
-        if np.isfinite(ub_in[i]):
-            offer(res["mid"][i], ub_in[i])
-        # local runs from the most promising boxes
-        if n_loc < max_local and has_points:
-            started = 0
-            for b in np.argsort(lb, kind="stable"):
-                if started >= n_local or n_loc >= max_local or not np.isfinite(lb[b]):
-                    break
-                if not np.isfinite(res["ub"][b]):     # start only where S is proven defined
-                    continue
-                # a box near an earlier end point lies in an explored basin, unless its
-                # midpoint already beats the best point (correctness never depends on this)
-                reach = max(2.0 * float(((hi[b] * 0.5 - lo[b] * 0.5) / scale).max()), 0.01)
-                if res["ub"][b] >= best_ub and any(
-                        np.max(np.abs(res["mid"][b] * 0.5 - e * 0.5) / scale) <= reach
-                        for e in local_ends):
-                    continue
-                n_loc += 1
-                started += 1
-                x = _local(obj, res["mid"][b], lo_in, hi_in)
-                if x is None:
-                    continue
-                local_ends.append(x)
-                offer(x, obj.at_point(x))
-        keep = (lb <= best_ub) & res["defined"]
-        # monotonicity: where dS/dp_j = -2 g_j excludes 0, minimisers only on the face of
-        # the initial box that S decreases towards; elsewhere in the box, none.
-        g_lo, g_hi = res["g_lo"], res["g_hi"]
-        dec_up = g_lo > 0          # dS/dp_j < 0: S decreases as p_j grows -> upper face
-        dec_down = g_hi < 0        # dS/dp_j > 0 -> lower face
-        at_hi = hi >= hi0
-        at_lo = lo <= lo0
-        keep &= ~np.any((dec_up & ~at_hi) | (dec_down & ~at_lo), axis=1)
-        # the exact range's face lies between its inward and outward rounded bounds
-        lo = np.where(dec_up, np.maximum(lo, np.minimum(hi_in, hi0)), lo)
-        hi = np.where(dec_down, np.minimum(hi, np.maximum(lo_in, lo0)), hi)
-        lo, hi, lb = lo[keep], hi[keep], lb[keep]
-        if np.isfinite(best_ub) and lo.shape[0]:
-            lo, hi, lb = _residual_contraction(obj, lo, hi, lb, best_ub, mv_width)
-        if obj.second_order and lo.shape[0]:
-            lo, hi, lb = _newton(obj, lo, hi, lb, lo0, hi0, scale)
-        # final boxes, and bisection of the others along the widest scaled dimension
-        sw = (hi * 0.5 - lo * 0.5) / scale
-        done = sw.max(axis=1, initial=0.0) <= xtol
-        done |= (np.nextafter(lo, np.inf) >= hi).all(axis=1)     # no double to halve at
-        d_lo = np.concatenate([d_lo, lo[done]])
-        d_hi = np.concatenate([d_hi, hi[done]])
-        d_lb = np.concatenate([d_lb, lb[done]])
-        lo, hi, lb, sw = lo[~done], hi[~done], lb[~done], sw[~done]
-        j = np.argmax(sw, axis=1)
-        rows = np.arange(lo.shape[0])
-        m = 0.5 * (lo[rows, j] + hi[rows, j])
-        m = np.clip(m, lo[rows, j], hi[rows, j])
-        left_hi, right_lo = hi.copy(), lo.copy()
-        left_hi[rows, j] = m
-        right_lo[rows, j] = m
-        f_lo = np.concatenate([f_lo, lo, right_lo])
-        f_hi = np.concatenate([f_hi, left_hi, hi])
-        f_lb = np.concatenate([f_lb, lb, lb])
-        # prune everything against the best upper bound
-        k = f_lb <= best_ub
-        f_lo, f_hi, f_lb = f_lo[k], f_hi[k], f_lb[k]
-        k = d_lb <= best_ub
-        d_lo, d_hi, d_lb = d_lo[k], d_hi[k], d_lb[k]
-        low = min(f_lb.min(initial=np.inf), d_lb.min(initial=np.inf))
-        if callback is not None and callback({"iteration": n_iter, "n_boxes": n_boxes,
-                                              "n_live": f_lo.shape[0] + d_lo.shape[0],
-                                              "lower": low, "upper": best_ub,
-                                              "x": best_x}):
-            status = "stopped"
-            break
-        if np.isfinite(best_ub) and best_ub - low <= max(tol, rtol * abs(best_ub)):
-            break
-    all_lo = np.concatenate([f_lo, d_lo])
-    all_hi = np.concatenate([f_hi, d_hi])
-    all_lb = np.concatenate([f_lb, d_lb])
+    cfg = _Setup(obj, lo0, hi0, lo_in, hi_in, has_points, scale, mv_width, float(tol),
+                 float(rtol), float(xtol), batch, n_local)
+    search = _Search(cfg, (lo0[None].copy(), hi0[None].copy(), np.array([-np.inf])),
+                     _no_boxes(n), max_local=max_local)
+    dist = None
+    with _cluster_client(client) as dask_client:
+        if dask_client is None:
+            status = search.run(max_boxes, callback)
+        else:
+            from ..distributed.lsq import distributed_search
+            status, dist = distributed_search(dask_client, search, max_boxes, callback)
+    all_lo, all_hi, all_lb = (np.concatenate([a, b]) for a, b in zip(search.f, search.d))
+    n_boxes = search.n_boxes
     # the bounds of the boxes left as they are now (narrowed since they were evaluated), and
     # S at their centres, where the budget leaves room
     if 0 < all_lo.shape[0] <= min(batch, max_boxes - n_boxes):
@@ -758,7 +858,8 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
                          final["ub"], np.inf)
         i = int(np.argmin(ub_in))
         if np.isfinite(ub_in[i]):
-            offer(final["mid"][i], ub_in[i])
+            search.offer(final["mid"][i], ub_in[i])
+    best_ub, best_x, n_iter, n_loc = search.best_ub, search.best_x, search.n_iter, search.n_loc
     if all_lo.shape[0] == 0:
         minimum = iv.empty(())
         status = "empty"
@@ -769,4 +870,4 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     return GlobalLSQResult(minimum=minimum, minimizers=minimizers, x=best_x, fx=best_ub,
                            status=status, n_boxes=n_boxes, n_iter=n_iter, n_local=n_loc,
                            time=time.perf_counter() - t0, params=params, box=B0,
-                           tol=float(tol), rtol=float(rtol))
+                           tol=float(tol), rtol=float(rtol), distributed=dist)
