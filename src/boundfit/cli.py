@@ -270,7 +270,7 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
             out.write("paving.png", lambda: io_out.paving_png(res))
             out.write("residuals.png", lambda: io_out.residuals_png(res, data, band, labels,
                                                                      best, bands))
-        summary["timing"].update(total_s=time.perf_counter() - t0, files_s=out.seconds)
+        summary["timing"].update(total_s=time.perf_counter() - t0, files_s=dict(out.seconds))
         if staging is not None:
             out.write("summary.json", lambda: to_json(summary))
     finally:
