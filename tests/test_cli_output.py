@@ -131,7 +131,8 @@ def test_an_empty_set_is_stated_and_fail_if_empty_exits_3(data, tmp_path, capsys
 def test_json_without_out_prints_and_writes_nothing(data, tmp_path):
     path, *_ = data
     before = sorted(os.listdir(tmp_path))
-    proc = subprocess.run([sys.executable, "-m", "boundfit.cli", *base(path, "--json", "--outliers", "1")],
+    proc = subprocess.run([sys.executable, "-m", "boundfit.cli",
+                           *base(path, "--json", "--outliers", "1")],
                           capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     s = strict(proc.stdout)
@@ -237,3 +238,26 @@ def test_a_terminal_gets_a_progress_line_while_the_outputs_are_written(data, tmp
             for name in io_out.FILES:
                 assert f"writing {name} (" in text, name
             assert "\r" in text and "boxes processed" in text and text.endswith("\n")
+
+
+def test_residuals_show_the_dense_band_the_fit_and_the_outlier(data):
+    import boundfit as bf
+    path, lines, theta, y = data
+    crank_model = bf.Model(lambda theta, L1, L2: L1 * bf.cos(theta)
+                           + bf.sqrt(L2 ** 2 - (L1 * bf.sin(theta)) ** 2),
+                           ["theta"], ["L1", "L2"])
+    d = bf.Data({"theta": theta}, y, error=0.1)
+    res = bf.feasible_set(crank_model, d, {"L1": (0, 10), "L2": (0, 20)}, eps=0.02,
+                          outliers=1)
+    bands = io_out.Bands(res)
+    band = bands.at_rows(d)
+    with io_out._style():                                   # as residuals_png draws it
+        fig = io_out._residuals_figure(bands, d, band, ["x_c"], {"L1": 2.0, "L2": 6.0})
+    values, residuals = fig.axes[:2]
+    labels = [h.get_label() for h in fig.legends[0].legend_handles]
+    assert any("outliers" in t for t in labels) and any("least-squares" in t for t in labels)
+    band_poly = values.collections[0].get_paths()[0].vertices
+    assert len(band_poly) >= 2 * io_out.CURVE_POINTS        # evaluated densely, not per row
+    for ax in (values, residuals):
+        assert ax.get_legend() is None
+        assert not ax.yaxis.get_major_formatter().get_useOffset()
