@@ -261,3 +261,16 @@ def test_residuals_show_the_dense_band_the_fit_and_the_outlier(data):
     for ax in (values, residuals):
         assert ax.get_legend() is None
         assert not ax.yaxis.get_major_formatter().get_useOffset()
+
+
+def test_a_model_without_inputs(tmp_path):
+    path = tmp_path / "mean.csv"
+    path.write_text("y\n1.0\n1.1\n0.95\n")
+    out = tmp_path / "o"
+    assert main(["estimate", "--model", "a", "--data", str(path), "--output", "y", "--error",
+                 "0.1", "--param", "a=0:5", "--global-lsq", "--out", str(out)]) == 0
+    s = strict((out / "summary.json").read_text())
+    assert [r["line"] for r in s["prediction_band"]] == [2, 3, 4]
+    lo, hi = s["hull"]["a"]
+    assert all(r["lo"] <= lo and r["hi"] >= hi for r in s["prediction_band"])   # y = a
+    assert (out / "residuals.png").read_bytes()[:8] == PNG

@@ -185,7 +185,11 @@ class Bands:
         of at most ROW_BAND_CELLS / N boxes."""
         if self.res.is_empty:
             return None
-        return self.predict(data.inputs, data.n, ROW_BAND_CELLS, inner=False)
+        pred = self.predict(data.inputs, data.n, ROW_BAND_CELLS, inner=False)
+        if pred.lo.shape[0] != data.n:          # a model without inputs: one row for all
+            pred = Prediction(pred.outputs, *(np.broadcast_to(a, (data.n, a.shape[1])) for a in
+                                              (pred.lo, pred.hi, pred.inner_lo, pred.inner_hi)))
+        return pred
 
 
 def _measured(data: Data) -> tuple[np.ndarray, np.ndarray]:
@@ -506,7 +510,7 @@ def _residuals_figure(bands: Bands, data, band, labels, lsq):
             ax = axes[panels * j + panels - 1, c]
             _panel(ax, data, view, j, x_lo, x_hi, miss, handles, centre)
             ax.set_ylabel(label if view is None else f"{label} − centre of the band")
-            ax.set_xlabel(name if name in data.inputs else "data row")
+            ax.set_xlabel(name if name in data.inputs else "data row (0-based)")
     fig.suptitle(_residuals_title(res, data, band))
     _legend_below(fig, list(handles.values()))
     return fig
@@ -517,8 +521,8 @@ def _residuals_title(res: FeasibleSet, data: Data, band) -> str:
         return "the data (the feasible set is empty: no band)"
     if len(data.inputs) == 1:
         return "the data and the guaranteed band of the model over the feasible set"
-    return ("residuals at the data rows: the data and the guaranteed band of the model, "
-            "less the band's centre")
+    return ("residuals at the data rows: the data and the guaranteed band\n"
+            "of the model over the feasible set, less the band's centre")
 
 
 def _input_bounds(data: Data, name: str) -> tuple[np.ndarray, np.ndarray]:
