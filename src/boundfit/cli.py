@@ -47,11 +47,12 @@ examples:
 
 Model text: numbers, the --input and --param names, pi, + - * / **, unary minus and the
 functions sqrt exp log sin cos tan atan sqr abs pown(x, n); nothing is eval'd.
-Writes summary.json, paving.npz, paving.png, residuals.png (and with --predict,
-predictions.csv: the guaranteed band of each output at each row of that file) in --out,
-all at once: after
-Ctrl-C, SIGTERM, kill -9 or a full disk --out holds the previous run's complete set, never
-a mixture; nothing on bad input; an input is never replaced. Exit status: 0 success (also
+Writes paving.npz (first), paving.png, residuals.png (not with --no-plots), summary.json
+(the hull, the guaranteed band at each data row, the rows no parameter fits) and with
+--predict predictions.csv (the guaranteed band of each output at each row of that file) in
+--out, all at once (--json without --out: the summary on stdout, no file): after Ctrl-C,
+SIGTERM, kill -9 or a full disk --out holds the previous run's complete set, never a
+mixture; nothing on bad input; an input is never replaced. Exit status: 0 success (also
 a proved-empty set, which gets a line on stderr too; 3 with --fail-if-empty), 2 bad input
 (or an --out that cannot be used), 130 Ctrl-C, 143 SIGTERM, 1 internal error. See
 docs/cli.md.
