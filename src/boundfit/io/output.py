@@ -8,9 +8,9 @@ approximation by at most a fixed number of boxes (:class:`Bands`,
 :meth:`ZOrder.covering`: hulls of neighbouring boxes, so they hold every feasible
 parameter; the bands stay guaranteed, a little wider than over every box), and paving.png
 draws the boxes as one collection plus a raster at the figure's resolution
-(:meth:`FeasibleSet.plot`). matplotlib is imported
-only to draw, on :class:`matplotlib.figure.Figure` objects (the caller's backend and
-pyplot state are left alone).
+(:meth:`FeasibleSet.plot`). matplotlib is imported only to draw, on
+:class:`matplotlib.figure.Figure` objects (the caller's backend and pyplot state are left
+alone).
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ MEANINGS = {
 
 
 # --- what the summary says -----------------------------------------------------------------
-def versions() -> dict[str, str]:
+def versions() -> dict[str, str | None]:
     """The versions of boundfit and of what it runs on (from the installed metadata)."""
     def installed(name: str) -> str | None:
         try:
