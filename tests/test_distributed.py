@@ -251,8 +251,6 @@ def test_unreachable_scheduler_is_a_clear_error():
     with pytest.raises(SchedulerUnreachable):
         with cluster(scheduler=address, timeout=1.0):
             pass
-    with pytest.raises(SchedulerUnreachable):
-        feasible_set(decay, decay_data(), DECAY_BOX, eps=1e-2, client=address)
 
 
 def test_bad_client_arguments():

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..contract.tape import Side, Tape, pave
 
-LOCAL_SECONDS = 0.25        # in-process work before the cluster is used (measured, see above)
+LOCAL_SECONDS = 0.1         # in-process work before the cluster is used (measured, see above)
 TASK_SECONDS = 0.5          # a task's work budget: coarse against Dask's ms per task
 TASKS_PER_THREAD = 2        # tasks in flight per worker thread (one runs, one waits)
 MIN_TASK_BOXES = 16         # fewer boxes than this per task are not worth a task
@@ -69,14 +69,15 @@ class PaveJob:
     tiny: np.ndarray
 
     def run(self, boxes: np.ndarray, max_boxes: int, seconds: float, threads: int,
-            hull: tuple[int, int] = (0, 0), preset=None, progress=None):
+            hull: tuple[int, int] = (0, 0), preset=None, progress=None, stop_boxes: int = 0):
         """The C loop (contract/tape.py:pave) on ``boxes`` ((F, n, 2)) under max_boxes and
-        the memory model, stopping after ``seconds`` (0: not before the end); ``hull``:
-        (max_boxes, rounds) of the refinement (rounds 0: none)."""
+        the memory model, stopping after ``seconds`` or ``stop_boxes`` boxes processed (0:
+        not before the end); ``hull``: (max_boxes, rounds) of the refinement (rounds 0:
+        none)."""
         budget = (max_boxes,) + tuple(self.memory)
         return pave(self.tape, boxes, self.feasible, self.complement, self.eps, self.scale,
                     self.mv_width, self.sweeps, self.ratio, self.chunk, budget, threads,
-                    progress, (self.tiny, hull[0], hull[1]), preset, (0, seconds))
+                    progress, (self.tiny, hull[0], hull[1]), preset, (stop_boxes, seconds))
 
 
 @dataclass
@@ -93,17 +94,19 @@ class TaskResult:
     unsplittable: int
     limit: str | None
     seconds: float
+    cpu_seconds: float = 0.0
 
 
 def pave_task(job: PaveJob, boxes: np.ndarray, max_boxes: int, seconds: float,
               host_threads: dict) -> TaskResult:
     """One task, on a worker: pave ``boxes`` for up to ``seconds``; ``host_threads``:
     the task threads of all workers per host (for :func:`_worker_threads`)."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     run = job.run(boxes, max_boxes, seconds, job.threads or _worker_threads(host_threads))
     return TaskResult(_stack(run.inner_lo, run.inner_hi), _stack(run.boundary_lo, run.boundary_hi),
                       _stack(run.frontier_lo, run.frontier_hi), run.processed, run.steps,
-                      run.unsplittable, run.limit, time.perf_counter() - start)
+                      run.unsplittable, run.limit, time.perf_counter() - start,
+                      time.process_time() - cpu)
 
 
 def _worker_threads(host_threads: dict) -> int:
@@ -132,8 +135,9 @@ def _host(address: str) -> str:
 
 @dataclass
 class Stats:
-    """How a distributed paving ran: tasks sent (0: it stayed in process), task retries
-    seen, bytes of boxes shipped out and back, seconds in process before and after."""
+    """How a distributed paving ran: tasks sent (0: it stayed in process), bytes of boxes shipped out and back, the job's pickled bytes, seconds in process
+    before and after (the hull), and inside tasks (wall, and CPU of the worker process,
+    summed)."""
 
     tasks: int = 0
     box_bytes_out: int = 0
@@ -142,6 +146,7 @@ class Stats:
     local_seconds: float = 0.0
     hull_seconds: float = 0.0
     task_seconds: float = 0.0
+    task_cpu_seconds: float = 0.0
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -164,9 +169,11 @@ def distributed_loop(client, job: PaveJob, box0: np.ndarray, budget, threads: in
                 _stack(first.boundary_lo, first.boundary_hi), first.steps, first.processed,
                 first.unsplittable, first.limit, first.hull_separated, stats)
     driver = _Driver(client, job, budget, progress, stats, task_seconds)
-    driver.add(first.steps, first.processed, first.unsplittable,
-               _stack(first.inner_lo, first.inner_hi), _stack(first.boundary_lo, first.boundary_hi))
-    driver.run(_stack(first.frontier_lo, first.frontier_hi))
+    frontier = driver.take(first)
+    frontier = driver.grow(frontier, threads)
+    stats.local_seconds = time.perf_counter() - start
+    if frontier.shape[0]:
+        driver.run(frontier)
     inner, boundary = driver.boxes()
     separated = 0
     if not driver.limit and boundary.shape[0]:
@@ -202,6 +209,36 @@ class _Driver:
         self.inner.append(inner)
         self.boundary.append(boundary)
         self.kept += inner.shape[0] + boundary.shape[0]
+
+    def take(self, run) -> np.ndarray:
+        """Keep an in-process run's boxes; its frontier."""
+        self.add(run.steps, run.processed, run.unsplittable, _stack(run.inner_lo, run.inner_hi),
+                 _stack(run.boundary_lo, run.boundary_hi))
+        if run.limit:
+            self.limit = run.limit
+        return _stack(run.frontier_lo, run.frontier_hi)
+
+    def grow(self, frontier: np.ndarray, threads: int) -> np.ndarray:
+        """Pave in process, a frontier's worth of boxes at a time (breadth first), until
+        the frontier can give every task slot MIN_TASK_BOXES boxes (or is done, or a
+        budget stopped it): a first frontier of a few boxes would make one task do all."""
+        from ..distributed import worker_count
+        want = MIN_TASK_BOXES * TASKS_PER_THREAD * worker_count(self.client)
+        while 0 < frontier.shape[0] < want and not self.limit:
+            self.limit = self.budget.exceeded(self.kept, frontier.shape[0])
+            if self.limit:
+                break
+            room = self.budget.max_boxes - self.kept
+            run = self.job.run(frontier, room, 0.0, threads, stop_boxes=frontier.shape[0])
+            frontier = self.take(run)
+            self.progress(self.steps, sum(b.shape[0] for b in self.inner),
+                          sum(b.shape[0] for b in self.boundary), frontier.shape[0],
+                          self.processed)
+        if self.limit and frontier.shape[0]:
+            self.boundary.append(frontier)
+            self.kept += frontier.shape[0]
+            frontier = frontier[:0]
+        return frontier
 
     def boxes(self):
         n = self.job.eps.size
@@ -277,6 +314,7 @@ class _Driver:
         self.stats.box_bytes_back += (result.inner.nbytes + result.boundary.nbytes
                                       + result.frontier.nbytes)
         self.stats.task_seconds += result.seconds
+        self.stats.task_cpu_seconds += result.cpu_seconds
         if result.limit and not self.limit:
             self.limit = result.limit
 
