@@ -256,3 +256,28 @@ def test_a_param_the_model_does_not_use_is_an_error(tmp_path, capsys):
                  "--out", str(out)]) == 2
     assert "['q'] do not occur in the model" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_default_eps_is_relative_to_each_range(tmp_path, capsys):
+    """Issue 16: without --eps every parameter gets 0.1 % of its own range (the help and
+    docs/cli.md say so); --eps 1% and NAME=EPS change it."""
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n0,1\n1,2.1\n2,2.9\n")
+    args = ["--model", "a*t + b", "--data", str(data), "--input", "t", "--output", "y",
+            "--error", "0.2", "--param", "a=0:3", "--param", "b=-10:10", "-q", "--no-plots"]
+    widths = []
+    for extra in ([], ["--eps", "1%"], ["--eps", "1%", "--eps", "b=0.5"]):
+        out = tmp_path / f"o{len(widths)}"
+        assert main(["estimate", *args, *extra, "--out", str(out)]) == 0
+        widths.append(json.loads((out / "summary.json").read_text())["eps"])
+    assert widths[0] == {"a": pytest.approx(0.003), "b": pytest.approx(0.02)}
+    assert widths[1] == {"a": pytest.approx(0.03), "b": pytest.approx(0.2)}
+    assert widths[2] == {"a": pytest.approx(0.03), "b": 0.5}
+    assert "default 0.1%" in " ".join(build_help().split())
+
+
+def build_help() -> str:
+    from boundfit.cli import build_parser
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    return sub.choices["estimate"].format_help()
