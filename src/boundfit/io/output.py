@@ -589,13 +589,14 @@ def _draw_band(ax, view: dict, j: int, c: np.ndarray, handles: dict) -> None:
     handles.setdefault("outer", _swatch(INNER_COLOR, "the model over the feasible set "
                                         "(guaranteed)", 0.3 if view["dense"] else 0.45))
     if view["dense"]:
-        ax.fill_between(t, lo, hi, color=INNER_COLOR, alpha=0.3, lw=0)
+        ax.fill_between(t, lo, hi, color=INNER_COLOR, alpha=0.3, lw=0, zorder=3)
         if not np.isnan(inner_lo).all():
-            ax.fill_between(t, inner_lo, inner_hi, color=INNER_COLOR, alpha=0.7, lw=0)
+            ax.fill_between(t, inner_lo, inner_hi, color=INNER_COLOR, alpha=0.7, lw=0,
+                            zorder=3)
             handles["inner"] = _swatch(INNER_COLOR, "reached by proved-consistent "
                                        "parameters", 0.7)
     else:
-        ax.vlines(t, lo, hi, color=INNER_COLOR, alpha=0.45, lw=5)
+        ax.vlines(t, lo, hi, color=INNER_COLOR, alpha=0.45, lw=5, zorder=3)
     if view["fit"] is not None:
         (handles["lsq"],) = ax.plot(t, view["fit"][:, j] - c, "-" if view["dense"] else "o",
                                     lw=1.2, ms=3, color=LSQ_COLOR,
@@ -603,12 +604,19 @@ def _draw_band(ax, view: dict, j: int, c: np.ndarray, handles: dict) -> None:
 
 
 def _draw_data(ax, data: Data, x, x_lo, x_hi, j: int, shift, miss, handles: dict) -> None:
+    """The measurements as points, their bounds as bars (one collection each, whatever the
+    number of rows: pyplot's errorbar takes seconds for 10^4 rows; fainter when there are
+    many, under the band)."""
     y_lo, y_hi = (b[:, j] - shift for b in _measured(data))
     y = 0.5 * (y_lo + y_hi)
-    xerr = None if np.array_equal(x_lo, x_hi) else [x - x_lo, x_hi - x]
-    handles["data"] = ax.errorbar(x, y, yerr=[y - y_lo, y_hi - y], xerr=xerr, fmt="o", ms=2.5,
-                                  color=DATA_COLOR, ecolor=DATA_COLOR, elinewidth=0.8,
-                                  capsize=1.5, label="measurements and their error bounds")
+    from matplotlib.collections import LineCollection
+    bars = [np.stack([np.stack([x, y_lo], -1), np.stack([x, y_hi], -1)], axis=1)]
+    if not np.array_equal(x_lo, x_hi):
+        bars.append(np.stack([np.stack([x_lo, y], -1), np.stack([x_hi, y], -1)], axis=1))
+    ax.add_collection(LineCollection(np.concatenate(bars), colors=DATA_COLOR, lw=0.8,
+                                     alpha=min(1.0, max(0.05, 300 / data.n))))
+    (handles["data"],) = ax.plot(x, y, "o", ms=2.5 if data.n <= 1000 else 1.0, zorder=2.5,
+                                 color=DATA_COLOR, label="measurements and their error bounds")
     if miss is not None and miss.size:
         (handles["miss"],) = ax.plot(x[miss], y[miss], "x", ms=7, mew=1.5,
                                      color=OUTLIER_COLOR,
