@@ -18,10 +18,11 @@ per-task overhead is the round trip of an empty task and of a one-box paving tas
 job already scattered), median of 50. The scaling model of the last table predicts the
 time on W workers from the 2-worker run's measured parts (see BENCHMARKS.md):
 
-    T(W) = T_local + T_hull + (T_tasks + n_tasks * overhead) / W
+    T(W) = T_local + T_hull + (C_tasks + n_tasks * overhead) / W
 
-with T_local the in-process start, T_hull the hull refinement in the driver, T_tasks the
-seconds spent inside tasks (summed) and n_tasks the tasks sent.
+with T_local the in-process start, T_hull the hull refinement in the driver, C_tasks the CPU
+seconds spent inside tasks (summed: on a loaded machine their wall time is longer) and
+n_tasks the tasks sent; the speed-up it predicts is the serial median over T(W).
 
 The threshold table (``--threshold``) runs the decay problem at finer and finer eps in
 process and on 2 workers with the in-process start cut to nothing (every run distributed):
@@ -122,43 +123,34 @@ def stats_of(kind, res) -> dict:
 
 
 def task_overhead(client, problem) -> tuple[float, float]:
-    """Median round trips (s) of an empty task and of a one-box paving task."""
-    from boundfit.distributed.paving import PaveJob, host_threads, pave_task
-    from boundfit.paving import sivia as sv
+    """Median round trips (s) of an empty task and of a one-box paving task (the job of
+    ``problem``, caught on its way to the cluster, scattered once)."""
+    import boundfit.distributed.paving as dp
     empty = []
     for _ in range(50):
         t0 = time.perf_counter()
         client.submit(int, 0, pure=False).result()
         empty.append(time.perf_counter() - t0)
-    kind, m, data, box, eps = problem
-    jobs = []
+    seen = {}
 
-    def grab(client_, feasible, infeasible, box0, eps_, scale, sweeps, ratio, chunk, budget,
-             threads, progress, tiny, task_threads):
-        memory = budget.memory
-        sides = [sv.Side(s.sets_lo, s.sets_hi, s.required, s.pieces,
-                         settled=bool(s.settled_bytes)) for s in (feasible, infeasible)]
-        jobs.append((PaveJob(feasible.tape, sides[0], sides[1], eps_, scale,
-                             feasible.mv_width, sweeps, ratio, chunk, 1,
-                             (budget.max_memory, memory.bytes_per_box, memory.step_bytes),
-                             tiny), box0))
+    def catch(client_, job, box0, *rest):
+        seen.update(job=job, box0=box0)
         raise StopIteration
 
-    original = sv._loop_cluster
-    sv._loop_cluster = grab
+    original, dp.distributed_loop = dp.distributed_loop, catch
     try:
-        feasible_set(m, data, box, eps=eps, threads=1, client=client)
+        solve(problem, client)
     except StopIteration:
         pass
     finally:
-        sv._loop_cluster = original
-    job, box0 = jobs[0]
-    future = client.scatter(job, broadcast=True)
-    hosts = host_threads(client)
+        dp.distributed_loop = original
+    future = client.scatter(seen["job"], broadcast=True)
+    hosts = dp.host_threads(client)
     one = []
     for _ in range(50):
         t0 = time.perf_counter()
-        client.submit(pave_task, future, box0[None], 10, 0.0, hosts, pure=False).result()
+        client.submit(dp.pave_task, future, seen["box0"][None], 10, 0.0, hosts,
+                      pure=False).result()
         one.append(time.perf_counter() - t0)
     return statistics.median(empty), statistics.median(one)
 
@@ -265,18 +257,19 @@ def main() -> None:
         tasks = st["tasks"]
         serial = statistics.median(times[n, 0])
         fixed = st.get("local_seconds", 0.0) + st.get("hull_seconds", 0.0)
-        work = st["task_seconds"] + tasks * overhead[1]
+        work = st["task_cpu_seconds"] + tasks * overhead[1]
         out_b = st.get("box_bytes_out", 0) / tasks
         back_b = st.get("box_bytes_back", 0) / tasks
         job_b = st.get("job_bytes", st.get("setup_bytes", 0))
         pred = [fixed + work / w for w in PREDICT_WORKERS]
         rows.append([PROBLEMS[n][0], str(tasks), f"{out_b / 1e3:.1f} kB", f"{back_b / 1e3:.1f} kB",
-                     f"{job_b / 1e3:.1f} kB", fmt_t(fixed), fmt_t(st["task_seconds"]),
+                     f"{job_b / 1e3:.1f} kB", fmt_t(fixed),
+                     f"{fmt_t(st['task_seconds'])} / {fmt_t(st['task_cpu_seconds'])}",
                      fmt_t(statistics.median(times[n, 2]))]
                     + [fmt_ratio(serial / p) for p in pred])
     print()
     print_table(["problem", "tasks", "out / task", "back / task", "job (once)",
-                 "local + hull", "in tasks", "2 workers measured"]
+                 "local + hull", "in tasks (wall / CPU)", "2 workers measured"]
                 + [f"model {w} w" for w in PREDICT_WORKERS], rows, args.markdown)
 
 

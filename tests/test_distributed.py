@@ -179,6 +179,58 @@ def test_budget_keeps_the_guarantee(client, fine_tasks):
         assert full.contains(box.mean(axis=1))
 
 
+# --- the C loop's pieces: resuming from a frontier, the hull on a set of boxes -----------
+@pytest.fixture
+def job(client, monkeypatch):
+    """The PaveJob and initial box of a slider-crank paving (caught on its way to the
+    cluster)."""
+    seen = {}
+    original = dist_paving.distributed_loop
+
+    def spy(client_, job_, box0, *rest):
+        seen.update(job=job_, box0=box0)
+        return original(client_, job_, box0, *rest)
+
+    monkeypatch.setattr(dist_paving, "distributed_loop", spy)
+    data, box = slider4()
+    feasible_set(slider_position_offset, data, box, eps=rel(5e-3), client=client)
+    return seen["job"], seen["box0"]
+
+
+def boxes_of(run, part):
+    return np.stack([getattr(run, f"{part}_lo"), getattr(run, f"{part}_hi")], axis=-1)
+
+
+def test_loop_stopped_and_resumed_from_its_frontier_gives_the_same_boxes(job):
+    job, box0 = job
+    whole = job.run(box0[None], 10**9, 0.0, 1)
+    assert not whole.stopped and not boxes_of(whole, "frontier").size
+    first = job.run(box0[None], 10**9, 0.0, 1, stop_boxes=300)
+    assert first.stopped and first.processed >= 300
+    frontier = boxes_of(first, "frontier")
+    rest = job.run(frontier[::-1], 10**9, 0.0, 1)         # in another order too
+    for part in ("inner", "boundary"):
+        joined = np.concatenate([boxes_of(first, part), boxes_of(rest, part)])
+        assert np.array_equal(canonical(joined), canonical(boxes_of(whole, part))), part
+    assert first.processed + rest.processed == whole.processed
+
+
+def test_hull_refinement_depends_on_the_set_of_boxes_not_their_order(job):
+    job, box0 = job
+    serial = job.run(box0[None], 10**9, 0.0, 1, hull=(10**9, 64))
+    raw = job.run(box0[None], 10**9, 0.0, 1)
+    inner, boundary = boxes_of(raw, "inner"), boxes_of(raw, "boundary")
+    rng = np.random.default_rng(0)
+    for order in (np.arange(len(boundary)), rng.permutation(len(boundary)),
+                  np.arange(len(boundary))[::-1]):
+        refined = job.run(np.zeros((0,) + box0.shape), 10**9, 0.0, 1, hull=(10**9, 64),
+                          preset=(inner[rng.permutation(len(inner))], boundary[order]))
+        assert refined.hull_separated == serial.hull_separated > 0
+        for part in ("inner", "boundary"):
+            assert np.array_equal(canonical(boxes_of(refined, part)),
+                                  canonical(boxes_of(serial, part))), part
+
+
 # --- small problems stay in process ------------------------------------------------------
 def test_small_problem_stays_in_process(client):
     """A problem that ends within LOCAL_SECONDS sends no task (the scheduler sees no

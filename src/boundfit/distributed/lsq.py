@@ -36,7 +36,8 @@ TASKS_PER_THREAD = 2        # tasks in flight per worker thread
 @dataclass
 class Stats:
     """How a distributed search ran: tasks sent (0: in process), bytes of boxes shipped
-    out and back, the setup's pickled bytes, seconds in process first and inside tasks."""
+    out and back, the setup's pickled bytes, seconds in process first and inside tasks
+    (wall, and CPU of the worker process, summed)."""
 
     tasks: int = 0
     box_bytes_out: int = 0
@@ -44,6 +45,7 @@ class Stats:
     setup_bytes: int = 0
     local_seconds: float = 0.0
     task_seconds: float = 0.0
+    task_cpu_seconds: float = 0.0
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -54,13 +56,13 @@ def lsq_task(cfg, f, best_ub: float, best_x, local_ends: list, max_local: int,
     """One task, on a worker: search the live boxes ``f`` = (lo, hi, lb) for up to
     ``seconds`` (global_lsq._Search.run), pruning with ``best_ub``."""
     from ..estimate.global_lsq import _no_boxes, _Search
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     search = _Search(cfg, f, _no_boxes(cfg.lo0.size), best_ub, best_x, local_ends, max_local)
     search.run(max_boxes, None, seconds, others_low)
     return {"f": search.f, "d": search.d, "best_ub": search.best_ub, "best_x": search.best_x,
             "ends": search.local_ends[len(local_ends):], "n_boxes": search.n_boxes,
             "n_iter": search.n_iter, "n_loc": search.n_loc,
-            "seconds": time.perf_counter() - start}
+            "seconds": time.perf_counter() - start, "cpu_seconds": time.process_time() - cpu}
 
 
 def distributed_search(client, search, max_boxes: int, callback) -> tuple[str, dict]:
@@ -151,6 +153,7 @@ class _Driver:
         s.prune()
         self.stats.box_bytes_back += sum(a.nbytes for a in out["f"] + out["d"])
         self.stats.task_seconds += out["seconds"]
+        self.stats.task_cpu_seconds += out["cpu_seconds"]
 
     def _low(self) -> float:
         """The smallest lower bound of every box: held here or in flight."""
