@@ -5,6 +5,7 @@ a feasible set. Through the real command where there is one."""
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 from pathlib import Path
 
@@ -147,3 +148,21 @@ def test_parameter_box_is_the_one_validator():
     lo, hi = Fraction("0.1"), Fraction("0.3")
     assert Fraction(out[0, 0]) < lo < Fraction(inward[0, 0])
     assert Fraction(inward[0, 1]) < hi < Fraction(out[0, 1])
+
+
+def test_huge_integer_literal_is_named_too():
+    text = "a*t + " + "1" + "0" * 400
+    with pytest.raises(ExpressionError, match=r"the number 100000000000\.\.\. \(401 digits\) "
+                                              r"is beyond the float64 range.* at column 7"):
+        parse_model(text, ["t"], ["a"])
+
+
+def test_folded_integers_beyond_the_range_are_enclosed_not_a_tracing_error():
+    """10**400 is a real beyond the doubles: its enclosure [MAX, inf] (as 1e308*10), while
+    integers stay exact inside the range (10**400 - 10**400 + 1 is 1)."""
+    (c,) = [n.attr for n in parse_model("a*t + 10**400", ["t"], ["a"]).graph.nodes
+            if n.op == "const"]
+    assert float(c.lo) == 1.7976931348623157e308 and float(c.hi) == math.inf
+    (c,) = [n.attr for n in parse_model("a*t + (10**400 - 10**400 + 1)", ["t"], ["a"])
+            .graph.nodes if n.op == "const"]
+    assert c.is_point and float(c.lo) == 1.0

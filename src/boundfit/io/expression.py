@@ -14,7 +14,9 @@ its tightest enclosure [0.09999999999999999, 0.1]; a number that is a double (``
 named constants (``constants={"g": Decimal("9.81")}``, the command line's ``--const``). A
 literal beyond the float64 range (``1e999``) is an error naming it and its column. Operations
 on numbers alone are done in interval arithmetic (``2/3``, ``sqrt(2)``), except that
-integers combine exactly by + - * and small powers, so that ``x**(1+1)`` is still pown.
+integers combine exactly by + - * and small powers, so that ``x**(1+1)`` is still pown (an
+integer so folded beyond the float64 range, ``10**400``, is enclosed in [MAX, inf] where it
+meets a variable or a function).
 (In Python model code ``0.1`` is the double 0.1: Python rounds it before boundfit sees it.)
 
 The text is parsed without recursion (operator precedence with explicit stacks, into a
@@ -309,6 +311,9 @@ def _number(text: str, col: int) -> Any:
     except (ValueError, SyntaxError):
         raise _Unexpected(f"invalid number {text!r}", col) from None
     if isinstance(value, int):
+        if abs(value) > rnd.MAX:
+            raise _Unexpected(f"the number {_short(text)} is beyond the float64 range (|x| <= "
+                              f"{rnd.MAX:.17g})", col)
         return value
     if not isinstance(value, float):
         raise _Unexpected(f"{text!r} is not a real number", col)
@@ -317,6 +322,11 @@ def _number(text: str, col: int) -> Any:
         raise _Unexpected(f"the number {text} is beyond the float64 range (|x| <= "
                           f"{rnd.MAX:.17g})", col)
     return float(constant.lo) if constant.lo == constant.hi else constant
+
+
+def _short(text: str, width: int = 24) -> str:
+    """A long literal as its first digits, '...' and its length."""
+    return text if len(text) <= width else f"{text[:12]}... ({len(text)} digits)"
 
 
 def _explain(src: str, names: set[str], exc: _Unexpected) -> ExpressionError:
@@ -423,11 +433,22 @@ def _binary(op: str, a: Any, b: Any) -> Any:
     integer exponent stays an integer, so that ** means pown."""
     if _is_number(a) and _is_number(b):
         if not (isinstance(a, int) and isinstance(b, int) and _exact_int_op(op, a, b)):
-            a = iv.IntervalArray(a)
-            b = b if op == "**" and isinstance(b, int) else iv.IntervalArray(b)
+            a = _real(a)
+            b = b if op == "**" and isinstance(b, int) else _real(b)
+    else:                               # an exact integer meets a variable: a real now
+        a = _real(a) if _is_number(a) else a
+        b = b if op == "**" and isinstance(b, int) or not _is_number(b) else _real(b)
     if op == "**":
         b = _integer_point(b)
     return _BINOPS[_BINARY_TEXT[op]](a, b)
+
+
+def _real(value: int | float) -> Any:
+    """A number of the text as a real: a double stays one, an exact integer beyond the
+    float64 range (folded, such as 10**400) becomes its enclosure [MAX, inf]."""
+    if isinstance(value, int) and abs(value) > rnd.MAX:
+        return iv.enclose([value])[0]
+    return iv.IntervalArray(value)
 
 
 def _integer_point(value: Any) -> Any:
@@ -455,7 +476,7 @@ def _call(name: str, args: list[Any]) -> Any:
     """A function of the model text; a number argument is the real it spells, so a
     function of numbers alone is an enclosure (sqrt(2) holds the real square root)."""
     func = FUNCTIONS[name][0]
-    values = [iv.IntervalArray(a) if _is_number(a) and not (name == "pown" and k == 1) else a
+    values = [_real(a) if _is_number(a) and not (name == "pown" and k == 1) else a
               for k, a in enumerate(args)]
     return func(*values)
 
