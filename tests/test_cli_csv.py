@@ -369,3 +369,21 @@ def test_config_values_of_the_wrong_kind_are_refused(tmp_path, capsys, line, mes
           + '[params]\na = [0, 3]\nb = [-1, 2]\n')
     assert main(["estimate", "--config", str(tmp_path / "p.toml"), "-q"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_predict_reads_its_inputs_under_the_same_headers(tmp_path):
+    """--predict FILE: the inputs are found under the headers --input maps them to, with
+    the same --delimiter and --decimal as the data."""
+    poses = write(tmp_path / "at.csv", '"t (h)";note\n0,25;a\n3;b\n')
+    data = write(tmp_path / "d.csv", comma_file(tmp_path).read_text().replace("t;", "t (h);", 1))
+    out = tmp_path / "o"
+    assert main(["estimate", "--model", MODEL, *PARAMS, "-q", "--no-plots", "--out", str(out),
+                 "--data", str(data), "--decimal", ",", "--input",
+                 "t=t (h)", "--output", "y", "--error", "0.1", "--predict", str(poses)]) == 0
+    lines = (out / "predictions.csv").read_text().splitlines()
+    assert len(lines) == 3 and lines[0].startswith("t (h),")
+    lo, hi = (float(v) for v in lines[2].split(",")[1:3])     # the row t = 3
+    s = json.loads((out / "summary.json").read_text())
+    (a_lo, a_hi), (b_lo, b_hi) = s["hull"]["a"], s["hull"]["b"]
+    assert lo <= 4 <= hi                  # (a, b) = (1, 1) fits every row within 0.1
+    assert a_lo * 3 + b_lo - 1e-9 <= lo and hi <= a_hi * 3 + b_hi + 1e-9   # inside the hull's
