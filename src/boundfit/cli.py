@@ -436,7 +436,7 @@ def _problem_arguments(g) -> None:
     g.add_argument("--output", action="append", metavar="NAME|NAME=COLUMN",
                    help="the measured column y; for a tuple model one per output, in "
                         "order (repeat, or comma-separated); NAME=COLUMN as for --input")
-    g.add_argument("--error", action="append", metavar="E|LO:HI|P%%|E+P%%|OUTPUT=...",
+    g.add_argument("--error", action="append", metavar="E|LO:HI|P%|E+P%|OUTPUT=...",
                    help="error bound: |e| <= E, e in [LO, HI] (y = f + e), |e_k| <= "
                         "P%% of |y_k|, or E + P%% of |y_k|; OUTPUT=... for one output "
                         "(repeat it)")
@@ -459,7 +459,7 @@ def _estimate_parser(sub) -> None:
         epilog=ESTIMATE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     _problem_arguments(est.add_argument_group("problem"))
     s = est.add_argument_group("solver")
-    s.add_argument("--eps", action="append", metavar="EPS|P%%|NAME=EPS",
+    s.add_argument("--eps", action="append", metavar="EPS|P%|NAME=EPS",
                    help="boxes narrower than this stay undecided: a width, P%% of each "
                         "parameter's range, or NAME=EPS / NAME=P%% for one parameter "
                         "(repeat it; default 0.1%%)")
