@@ -16,6 +16,8 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from boundfit import interval as iv
 from boundfit.cli import main
@@ -387,3 +389,25 @@ def test_predict_reads_its_inputs_under_the_same_headers(tmp_path):
     (a_lo, a_hi), (b_lo, b_hi) = s["hull"]["a"], s["hull"]["b"]
     assert lo <= 4 <= hi                  # (a, b) = (1, 1) fits every row within 0.1
     assert a_lo * 3 + b_lo - 1e-9 <= lo and hi <= a_hi * 3 + b_hi + 1e-9   # inside the hull's
+
+
+cells = st.builds(lambda m, e: f"{m}e{e}", st.integers(-10**12, 10**12), st.integers(-30, 30))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.tuples(cells, cells, cells), min_size=1, max_size=12),
+       st.sampled_from([",", ";", "\t", "|", " ", "  \t"]), st.booleans())
+def test_every_delimiter_reads_the_exact_cells(tmp_path_factory, rows, sep, comma):
+    """Whatever the delimiter (sniffed) and decimal mark, the cells are the decimals
+    written. Headers with blanks are quoted."""
+    if comma and sep == ",":
+        sep = ";"
+    path = tmp_path_factory.mktemp("t") / "d.txt"
+    mark = (lambda v: v.replace(".", ",")) if comma else (lambda v: v)  # noqa: E731
+    as_text = lambda d: mark(str(d))                                      # noqa: E731
+    header = sep.join(['"a b"', "c", "d"])
+    path.write_text(header + "\n" + "".join(
+        sep.join(as_text(Decimal(v)) for v in row) + "\n" for row in rows))
+    table = read_cells(path, ["a b", "c", "d"], decimal="," if comma else ".")
+    for j, name in enumerate(["a b", "c", "d"]):
+        assert table.values[name] == [Decimal(row[j]) for row in rows]
