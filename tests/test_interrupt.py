@@ -118,3 +118,18 @@ def test_the_run_after_an_interrupted_one_completes(previous):
     assert again.returncode == 0, again.stderr
     summary = json.loads((previous / "summary.json").read_text())
     assert summary["problem"]["eps"] == 0.02 and sorted(summary["files"]) == sorted(ORDER)
+
+
+def test_ctrl_c_twice_while_writing_leaves_nothing_behind(previous):
+    before = snapshot(previous)
+    proc = spawn(previous, "0.02", delay=0.6)
+    wait_for(proc, lambda: staging(previous))
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.01)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)               # while it cleans up after the first
+    _, err = proc.communicate(timeout=TIMEOUT)
+    # 130, or killed by the second SIGINT when it came after the first was handled
+    assert proc.returncode in (130, -signal.SIGINT), err
+    assert snapshot(previous) == before
+    assert sorted(os.listdir(previous.parent)) == [".out.lock", "out"]

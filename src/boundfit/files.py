@@ -119,7 +119,8 @@ class OutputSet:
                 self._commit()
         finally:
             if self.staging is not None:
-                _remove(self.staging)
+                with _signals_deferred():            # a second Ctrl-C leaves no half folder
+                    _remove(self.staging)
             self._unlock()
         return False
 
