@@ -348,7 +348,7 @@ def _exchange(a: Path, b: Path) -> bool:
 
 
 def _fsync_tree(folder: Path) -> None:
-    for root, dirs, names in os.walk(folder):
+    for root, _dirs, names in os.walk(folder):
         for name in names:
             path = os.path.join(root, name)
             if not os.path.islink(path):
