@@ -9,7 +9,7 @@ import signal
 import sys
 import threading
 import time
-from contextlib import contextmanager, nullcontext
+from contextlib import ExitStack, contextmanager, nullcontext
 from pathlib import Path
 from typing import Iterator
 
@@ -128,11 +128,12 @@ def _estimate(args: argparse.Namespace) -> int:
         return _bad("estimate", "--predict writes predictions.csv: give the output folder "
                     "--out DIR")
     try:
-        with (nullcontext() if prob.out is None else
-              OutputSet(prob.out, files=io_out.FILES + (io_out.PREDICTIONS,),
-                        inputs=_estimate_inputs(args, prob), force=args.force)) as staging:
-            summary = _estimate_into(args, prob, model, data, rows, staging, t0)
-    except (OutputError, InputError) as exc:
+        with _cluster(args) as client, \
+                (nullcontext() if prob.out is None else
+                 OutputSet(prob.out, files=io_out.FILES + (io_out.PREDICTIONS,),
+                           inputs=_estimate_inputs(args, prob), force=args.force)) as staging:
+            summary = _estimate_into(args, prob, model, data, rows, staging, t0, client)
+    except (OutputError, InputError, ClusterError) as exc:
         return _bad("estimate", str(exc))
     except OSError as exc:                              # a full disk, a vanished folder
         return _bad("estimate", f"cannot write to --out {prob.out}: {exc.strerror or exc}")
@@ -223,10 +224,11 @@ def _estimate_inputs(args: argparse.Namespace, prob) -> list[str]:
 
 
 def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
-                   staging: Path | None, t0: float) -> dict:
+                   staging: Path | None, t0: float, client=None) -> dict:
     """Solve, then write every output into the folder ``staging`` (None: --json alone,
     nothing written), the solve's result paving.npz first (with ``rows``, the inputs of
-    --predict, predictions.csv; with --no-plots no PNG); the summary."""
+    --predict, predictions.csv; with --no-plots no PNG); the summary. ``client``: the
+    Dask cluster of --scheduler / --local-workers (None: in process)."""
     from .estimate import feasible_set, global_lsq
     from .io import output as io_out
     from .io.json_text import to_json
@@ -237,12 +239,12 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
         try:
             res = feasible_set(model, data, prob.params, eps=prob.eps, outliers=prob.outliers,
                                max_boxes=prob.max_boxes, max_memory=args.max_memory,
-                               callback=progress.paving())
+                               callback=progress.paving(), client=client)
         except (ValueError, TypeError) as exc:
             raise InputError(str(exc)) from exc
         if prob.global_lsq:
             progress.show("global least squares")
-            lsq = global_lsq(model, data, prob.params)
+            lsq = global_lsq(model, data, prob.params, client=client)
         predicting = rows is not None and not res.is_empty
         names = [] if staging is None else (
             ["paving.npz"] + [io_out.PREDICTIONS] * predicting
@@ -473,6 +475,7 @@ def _estimate_parser(sub) -> None:
     s.add_argument("--global-lsq", action="store_true",
                    help="also the guaranteed global least-squares minimum and its "
                         "minimisers (point data only), in summary.json")
+    _cluster_arguments(est.add_argument_group("cluster (docs/distributed.md)"))
     o = est.add_argument_group("output")
     o.add_argument("--out", metavar="DIR", help="output folder (created if missing; replaced "
                    "as a whole when the run ends well, untouched otherwise)")
@@ -522,6 +525,7 @@ def _lsq_parser(sub) -> None:
                    help="... or at most R times the minimum (default 1e-8)")
     s.add_argument("--max-boxes", type=_int("--max-boxes", 1, 10**12), default=200_000,
                    metavar="M", help="budget of box evaluations (default 200000)")
+    _cluster_arguments(lsq.add_argument_group("cluster (docs/distributed.md)"))
     o = lsq.add_argument_group("output")
     o.add_argument("--out", metavar="DIR", help="write summary.json and lsq.npz here "
                    "(replaced as a whole when the run ends well); nothing written without")
@@ -531,6 +535,37 @@ def _lsq_parser(sub) -> None:
     o.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     o.add_argument("--debug", action="store_true", help="tracebacks for internal errors")
     lsq.set_defaults(func=_lsq)
+
+
+def _cluster_arguments(g) -> None:
+    """--scheduler / --local-workers: run the solve on a Dask cluster."""
+    c = g.add_mutually_exclusive_group()
+    c.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on the Dask cluster of this scheduler (e.g. tcp://host:8786, "
+                        "as 'dask scheduler' prints it; needs boundfit[dask])")
+    c.add_argument("--local-workers", type=_int("--local-workers", 1, 1024), metavar="N",
+                   help="run on a Dask LocalCluster of N worker processes started for the "
+                        "call (to try it on one machine)")
+
+
+class ClusterError(Exception):
+    """--scheduler / --local-workers cannot be used: no dask, or no scheduler there."""
+
+
+@contextmanager
+def _cluster(args: argparse.Namespace) -> Iterator:
+    """The Dask client of --scheduler / --local-workers (None: neither given), closed on
+    leaving; ClusterError when dask is missing or the scheduler does not answer."""
+    if args.scheduler is None and args.local_workers is None:
+        yield None
+        return
+    from .distributed import SchedulerUnreachable, cluster
+    with ExitStack() as stack:
+        try:
+            client = stack.enter_context(cluster(args.scheduler, args.local_workers))
+        except (ImportError, SchedulerUnreachable) as exc:
+            raise ClusterError(str(exc)) from None
+        yield client
 
 
 def _real(what: str, lo: float):
@@ -563,11 +598,12 @@ def _lsq(args: argparse.Namespace) -> int:
     except (InputError, ValueError, TypeError) as exc:
         return _bad("lsq", str(exc))
     try:
-        with (nullcontext() if prob.out is None else
-              OutputSet(prob.out, files=LSQ_FILES, inputs=_estimate_inputs(args, prob),
-                        force=args.force)) as staging:
-            summary = _lsq_into(args, prob, model, data, staging, t0)
-    except (OutputError, InputError) as exc:
+        with _cluster(args) as client, \
+                (nullcontext() if prob.out is None else
+                 OutputSet(prob.out, files=LSQ_FILES, inputs=_estimate_inputs(args, prob),
+                           force=args.force)) as staging:
+            summary = _lsq_into(args, prob, model, data, staging, t0, client)
+    except (OutputError, InputError, ClusterError) as exc:
         return _bad("lsq", str(exc))
     except OSError as exc:                              # a full disk, a vanished folder
         return _bad("lsq", f"cannot write to --out {prob.out}: {exc.strerror or exc}")
@@ -582,7 +618,7 @@ def _lsq(args: argparse.Namespace) -> int:
 
 
 def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
-              t0: float) -> dict:
+              t0: float, client=None) -> dict:
     """Solve; write lsq.npz and summary.json into ``staging`` (None: nothing); the
     summary."""
     from . import __version__
@@ -593,7 +629,7 @@ def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
     progress = _LsqProgress(sys.stderr.isatty() and not args.quiet)
     try:
         res = global_lsq(model, data, prob.params, tol=args.tol, rtol=args.rtol,
-                         max_boxes=args.max_boxes, callback=progress)
+                         max_boxes=args.max_boxes, callback=progress, client=client)
     except (ValueError, TypeError) as exc:
         raise InputError(str(exc)) from exc
     finally:
