@@ -621,10 +621,10 @@ def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
               t0: float, client=None) -> dict:
     """Solve; write lsq.npz and summary.json into ``staging`` (None: nothing); the
     summary."""
-    from . import __version__
     from .estimate import global_lsq
     from .files import atomic_write
     from .io.json_text import to_json
+    from .io.output import versions
     from .io.tables import InputError
     progress = _LsqProgress(sys.stderr.isatty() and not args.quiet)
     try:
@@ -634,18 +634,15 @@ def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
         raise InputError(str(exc)) from exc
     finally:
         progress.done()
-    summary = {"command": ["boundfit"] + list(args.argv or []),
-               "boundfit": __version__, "n_measurements": data.n,
-               "message": res.message, "tol": args.tol, "rtol": args.rtol,
-               "max_boxes": args.max_boxes, **_global_lsq_summary(res),
-               "problem": prob.echo(), "files": list(LSQ_FILES) if staging else [],
-               "total_s": 0.0}
+    summary = {"command": ["boundfit"] + list(args.argv or []), "versions": versions(),
+               "n_measurements": data.n, "message": res.message, "tol": args.tol,
+               "rtol": args.rtol, "max_boxes": args.max_boxes, **_global_lsq_summary(res),
+               "problem": prob.echo(), "files": list(LSQ_FILES) if staging else []}
     if staging is not None:
         res.save(staging / "lsq.npz")
-        summary["total_s"] = time.perf_counter() - t0
+    summary["total_s"] = time.perf_counter() - t0
+    if staging is not None:
         atomic_write(staging / "summary.json", to_json(summary))
-    else:
-        summary["total_s"] = time.perf_counter() - t0
     return summary
 
 
