@@ -140,10 +140,15 @@ def test_json_without_out_prints_and_writes_nothing(data, tmp_path):
     assert sorted(os.listdir(tmp_path)) == before and proc.stderr == ""
 
 
-def test_no_plots_writes_the_rest(data, tmp_path):
+def test_no_plots_writes_the_rest_without_matplotlib(data, tmp_path):
     path, *_ = data
     out = tmp_path / "o"
-    assert main(base(path, "--no-plots", "--outliers", "1", out=out)) == 0
+    code = ("import sys; from boundfit.cli import main; "
+            f"status = main({base(path, '--no-plots', '--outliers', '1', out=out)!r}); "
+            "print(status, 'matplotlib' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.stdout.split()[-2:] == ["0", "False"], proc.stderr      # never imported
     s = strict((out / "summary.json").read_text())
     assert sorted(os.listdir(out)) == sorted(s["files"]) == ["paving.npz", "summary.json"]
 
