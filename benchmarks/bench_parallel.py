@@ -22,7 +22,8 @@ time on W workers from the 2-worker run's measured parts (see BENCHMARKS.md):
 
 with T_local the in-process start, T_hull the hull refinement in the driver, C_tasks the CPU
 seconds spent inside tasks (summed: on a loaded machine their wall time is longer) and
-n_tasks the tasks sent; the speed-up it predicts is the serial median over T(W).
+n_tasks the tasks sent; the speed-up it predicts is the serial run's median CPU seconds
+over T(W) (on a loaded machine wall times are inflated, CPU seconds much less).
 
 The threshold table (``--threshold``) runs the decay problem at finer and finer eps in
 process and on 2 workers with the in-process start cut to nothing (every run distributed):
@@ -93,13 +94,16 @@ PROBLEMS = {"decay2": ("a exp(-b t), 2 params, N=8, eps 1e-3", decay2),
             "lsq4": ("global_lsq slider crank, 4 params, N=30", lsq4)}
 
 
-def solve(problem, client):
+def solve(problem, client, cpu: list | None = None):
+    """(wall seconds, result); the process's CPU seconds appended to ``cpu``."""
     kind, m, data, box, eps = problem
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if kind == "paving":
         res = feasible_set(m, data, box, eps=eps, threads=1, max_boxes=10**8, client=client)
     else:
         res = global_lsq(m, data, box, client=client)
+    if cpu is not None:
+        cpu.append(time.process_time() - c0)
     return time.perf_counter() - t0, res
 
 
@@ -205,6 +209,7 @@ def main() -> None:
                                 dashboard_address=":0") for w in WORKERS}
     clients = {w: Client(c) for w, c in clusters.items()}
     times = {(n, w): [] for n in names for w in (0,) + WORKERS}
+    serial_cpu = {n: [] for n in names}
     last = {}
     ok = {n: True for n in names}
     try:
@@ -215,7 +220,7 @@ def main() -> None:
             for n in names:
                 base = None
                 for w in (0,) + WORKERS:
-                    t, res = solve(problems[n], clients.get(w))
+                    t, res = solve(problems[n], clients.get(w), serial_cpu[n] if w == 0 else None)
                     times[n, w].append(t)
                     last[n, w] = res
                     if w == 0:
@@ -255,20 +260,21 @@ def main() -> None:
         if not st.get("tasks"):
             continue
         tasks = st["tasks"]
-        serial = statistics.median(times[n, 0])
+        serial = statistics.median(serial_cpu[n])
         fixed = st.get("local_seconds", 0.0) + st.get("hull_seconds", 0.0)
         work = st["task_cpu_seconds"] + tasks * overhead[1]
         out_b = st.get("box_bytes_out", 0) / tasks
         back_b = st.get("box_bytes_back", 0) / tasks
         job_b = st.get("job_bytes", st.get("setup_bytes", 0))
         pred = [fixed + work / w for w in PREDICT_WORKERS]
-        rows.append([PROBLEMS[n][0], str(tasks), f"{out_b / 1e3:.1f} kB", f"{back_b / 1e3:.1f} kB",
+        rows.append([PROBLEMS[n][0], fmt_mm(serial_cpu[n]), str(tasks), f"{out_b / 1e3:.1f} kB",
+                     f"{back_b / 1e3:.1f} kB",
                      f"{job_b / 1e3:.1f} kB", fmt_t(fixed),
                      f"{fmt_t(st['task_seconds'])} / {fmt_t(st['task_cpu_seconds'])}",
                      fmt_t(statistics.median(times[n, 2]))]
                     + [fmt_ratio(serial / p) for p in pred])
     print()
-    print_table(["problem", "tasks", "out / task", "back / task", "job (once)",
+    print_table(["problem", "serial CPU", "tasks", "out / task", "back / task", "job (once)",
                  "local + hull", "in tasks (wall / CPU)", "2 workers measured"]
                 + [f"model {w} w" for w in PREDICT_WORKERS], rows, args.markdown)
 

@@ -64,7 +64,7 @@ def slider4(n=30):
 @pytest.fixture(scope="module")
 def client():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as local, \
+                                  dashboard_address=":0") as local, \
             distributed.Client(local) as c:
         yield c
 
@@ -254,15 +254,19 @@ def test_numpy_path_runs_in_process_and_says_so(client, monkeypatch):
 
 
 # --- global least squares ----------------------------------------------------------------
-def test_global_lsq_on_the_cluster(client, fine_tasks):
-    """Tasks share the best upper bound; the enclosure of the minimum is as guaranteed as
-    the serial one (both contain the minimum, so they meet) and the minimisers' hulls
-    meet."""
+def lsq_problem():
     rng = np.random.default_rng(3)
     t = np.linspace(0, 4, 25)
     data = Data({"t": t}, y=2 * np.exp(-0.7 * t) + 0.3 + 0.01 * rng.standard_normal(25),
                 error=0.05)
-    box = {"a": (0, 5), "b": (0, 3), "c": (-1, 1)}
+    return data, {"a": (0, 5), "b": (0, 3), "c": (-1, 1)}
+
+
+def test_global_lsq_on_the_cluster(client, fine_tasks):
+    """Tasks share the best upper bound; the enclosure of the minimum is as guaranteed as
+    the serial one (both contain the minimum, so they meet) and the minimisers' hulls
+    meet."""
+    data, box = lsq_problem()
     serial = global_lsq(decay_offset, data, box)
     other = global_lsq(decay_offset, data, box, client=client)
     assert other.distributed["tasks"] >= 2
@@ -348,6 +352,62 @@ def test_worker_killed_mid_run_changes_nothing(client, monkeypatch):
     assert killed[0][0] not in client.run(os.getpid).values()           # a new process
     assert_same_paving(serial, other)
     client.wait_for_workers(2, timeout=60)
+
+
+def test_global_lsq_worker_killed_mid_run(client, fine_tasks, monkeypatch):
+    """A worker SIGKILLed while it searches: the search completes with the guarantee (the
+    minimum's enclosure meets the serial one, as narrow as asked)."""
+    monkeypatch.setattr(dist_lsq, "TASK_SECONDS", 2e-3)
+    data, box = lsq_problem()
+    serial = global_lsq(decay_offset, data, box)
+    pids = client.run(os.getpid)
+    killed = []
+
+    def stop_never(state):
+        busy = [w for w, tasks in client.processing().items() if tasks]
+        if not killed and busy:
+            killed.append(state["n_boxes"])
+            os.kill(pids[busy[0]], signal.SIGKILL)
+        return False
+
+    other = global_lsq(decay_offset, data, box, client=client, callback=stop_never)
+    assert killed and killed[0] < other.n_boxes
+    assert other.status == "complete"
+    assert other.minimum.lo <= serial.minimum.hi and serial.minimum.lo <= other.minimum.hi
+    assert (other.minimum.hi - other.minimum.lo) <= 1e-8 * other.minimum.hi
+    client.wait_for_workers(2, timeout=60)
+
+
+def test_lone_worker_killed_the_job_is_scattered_again(monkeypatch):
+    """A cluster of one worker, SIGKILLed mid-run: the scattered job dies with it; the
+    driver scatters it again to the restarted worker, resubmits, and the boxes are the
+    serial run's."""
+    data, box = slider4()
+    serial = feasible_set(slider_position_offset, data, box, eps=rel(2e-3), threads=1)
+    monkeypatch.setattr(dist_paving, "LOCAL_SECONDS", 1e-4)
+    monkeypatch.setattr(dist_paving, "TASK_SECONDS", 5e-3)
+    import boundfit.distributed as bd
+    scatters = []
+    scatter = bd.scatter_everywhere
+    monkeypatch.setattr(bd, "scatter_everywhere",
+                        lambda *a, **k: scatters.append(1) or scatter(*a, **k))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0") as local, \
+            distributed.Client(local) as lone:
+        pid = next(iter(lone.run(os.getpid).values()))
+        killed = []
+
+        def progress(info):
+            if not killed and any(lone.processing().values()):
+                killed.append(info["processed"])
+                os.kill(pid, signal.SIGKILL)
+
+        other = feasible_set(slider_position_offset, data, box, eps=rel(2e-3), client=lone,
+                             callback=progress, threads=1)
+        assert killed and killed[0] < other.meta["boxes_processed"]
+        assert pid not in lone.run(os.getpid).values()
+    assert len(scatters) >= 2                               # scattered again
+    assert_same_paving(serial, other)
 
 
 # --- the command line against dask scheduler / dask worker processes ----------------------

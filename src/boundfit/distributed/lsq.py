@@ -88,9 +88,8 @@ class _Driver:
         self.flight: dict = {}          # future -> (its boxes, their lowest bound, budget)
 
     def run(self) -> str:
-        from distributed import wait
         from ..distributed import scatter_everywhere, worker_count
-        from .paving import _pickled_size
+        from .paving import _finished, _pickled_size
         s = self.search
         cfg = scatter_everywhere(self.client, s.cfg)
         self.stats.setup_bytes = _pickled_size(s.cfg)
@@ -102,9 +101,9 @@ class _Driver:
             if not self.flight:
                 status = "budget_exhausted" if s.f[0].shape[0] else "complete"
                 break
-            done, _ = wait(list(self.flight), return_when="FIRST_COMPLETED")
-            for future in done:
-                self._merge(future)
+            merged = [self._merge(future) for future in _finished(self.flight)]
+            if not all(merged):             # the setup was lost with its workers: again
+                cfg = scatter_everywhere(self.client, s.cfg)
             if self.callback is not None and self.callback(s.state()):
                 status = "stopped"
             elif s.converged(self._low()):
@@ -113,8 +112,9 @@ class _Driver:
         return status
 
     def _submit(self, cfg, slots: int) -> bool:
-        """Send the pool's boxes of smallest lower bound as a task; False where the box
-        budget has no room left."""
+        """Send the pool's boxes of smallest lower bound as a task (the pool shared evenly
+        among the free slots, at most a batch each); False where the box budget has no
+        room left."""
         s = self.search
         reserved = sum(budget for _, _, budget in self.flight.values())
         room = self.max_boxes - s.n_boxes - reserved
@@ -122,7 +122,7 @@ class _Driver:
             return False
         free = slots - len(self.flight)
         lo, hi, lb = s.f
-        k = min(lb.size, max(s.cfg.batch, math.ceil(lb.size / free)))
+        k = min(s.cfg.batch, math.ceil(lb.size / free))     # an equal share, best first
         order = np.argsort(lb, kind="stable")
         take, rest = order[:k], order[k:]
         boxes = (lo[take], hi[take], lb[take])
@@ -137,11 +137,19 @@ class _Driver:
         self.stats.box_bytes_out += sum(a.nbytes for a in boxes)
         return True
 
-    def _merge(self, future):
+    def _merge(self, future) -> bool:
+        """Take a finished task's boxes and bounds; False where it was cancelled because
+        the scattered setup was lost (its boxes go back to the pool)."""
+        from concurrent.futures import CancelledError
         s = self.search
         boxes, _, _ = self.flight.pop(future)
-        out = future.result()
-        future.release()
+        try:
+            out = future.result()
+        except CancelledError:
+            s.f = tuple(np.concatenate([a, b]) for a, b in zip(s.f, boxes))
+            return False
+        finally:
+            future.release()
         s.f = tuple(np.concatenate([a, b]) for a, b in zip(s.f, out["f"]))
         s.d = tuple(np.concatenate([a, b]) for a, b in zip(s.d, out["d"]))
         if out["best_x"] is not None:
@@ -154,6 +162,7 @@ class _Driver:
         self.stats.box_bytes_back += sum(a.nbytes for a in out["f"] + out["d"])
         self.stats.task_seconds += out["seconds"]
         self.stats.task_cpu_seconds += out["cpu_seconds"]
+        return True
 
     def _low(self) -> float:
         """The smallest lower bound of every box: held here or in flight."""

@@ -246,13 +246,12 @@ class _Driver:
 
     def run(self, frontier: np.ndarray):
         """Pave the frontier on the cluster until it is empty or a budget is reached."""
-        from distributed import wait
         from ..distributed import scatter_everywhere, worker_count
         self.job_future = scatter_everywhere(self.client, self.job)
         self.stats.job_bytes = _pickled_size(self.job)
         pool = [frontier]
         pending = frontier.shape[0]       # boxes in the pool and in flight
-        flight: dict = {}                 # future -> its boxes
+        flight: dict = {}                 # future -> (its boxes, its max_boxes)
         slots = TASKS_PER_THREAD * worker_count(self.client)
         hosts = host_threads(self.client)
         while pool or flight:
@@ -262,7 +261,8 @@ class _Driver:
                     break
                 boxes = _take(pool, self._share(pool, slots - len(flight)))
                 room = (self.budget.max_boxes - self.kept - pending) // slots
-                flight[self._submit(boxes, boxes.shape[0] + room, hosts)] = boxes
+                task = (boxes, boxes.shape[0] + room)
+                flight[self._submit(*task, hosts)] = task
             if self.limit:                  # the frontier becomes boundary
                 self.boundary.extend(pool)
                 self.kept += sum(p.shape[0] for p in pool)
@@ -270,12 +270,13 @@ class _Driver:
                 pool = []
             if not flight:
                 break
-            done, _ = wait(list(flight), return_when="FIRST_COMPLETED")
-            for future in done:
-                boxes = flight.pop(future)
+            lost = []
+            for future in _finished(flight):
+                task = flight.pop(future)
+                boxes = task[0]
                 result = self._result(future)
-                if result is None:          # the job was lost with its workers: again
-                    flight[self._submit(boxes, boxes.shape[0], hosts)] = boxes
+                if result is None:
+                    lost.append(task)
                     continue
                 pending += result.frontier.shape[0] - boxes.shape[0]
                 self._take_result(result)
@@ -286,6 +287,10 @@ class _Driver:
                         pending -= result.frontier.shape[0]
                     else:
                         pool.append(result.frontier)
+            if lost:                        # the job was lost with its workers: again
+                self.job_future = scatter_everywhere(self.client, self.job)
+                for task in lost:
+                    flight[self._submit(*task, hosts)] = task
             self.progress(self.steps, sum(b.shape[0] for b in self.inner),
                           sum(b.shape[0] for b in self.boundary), pending, self.processed)
 
@@ -295,15 +300,14 @@ class _Driver:
         return self.client.submit(pave_task, self.job_future, boxes, max_boxes,
                                   self.task_seconds, hosts, pure=False)
 
-    def _result(self, future) -> TaskResult | None:
-        """A finished task's result, or None where the scattered job was lost (every
-        worker holding it died): then it is scattered again."""
+    @staticmethod
+    def _result(future) -> TaskResult | None:
+        """A finished task's result, or None where it was cancelled because the scattered
+        job was lost (every worker holding it died)."""
         from concurrent.futures import CancelledError
-        from ..distributed import scatter_everywhere
         try:
             return future.result()
         except CancelledError:
-            self.job_future = scatter_everywhere(self.client, self.job)
             return None
         finally:
             future.release()
@@ -324,6 +328,18 @@ class _Driver:
         MIN_TASK_BOXES, where there are that many)."""
         size = sum(p.shape[0] for p in pool)
         return max(MIN_TASK_BOXES, math.ceil(size / max(1, free)))
+
+
+def _finished(flight: dict) -> list:
+    """The futures of ``flight`` that are done (waiting for one at least), cancelled
+    ones included (distributed.wait raises for those)."""
+    from concurrent.futures import CancelledError
+    from distributed import wait
+    try:
+        done, _ = wait(list(flight), return_when="FIRST_COMPLETED")
+    except CancelledError:
+        done = [f for f in flight if f.done()]
+    return list(done)
 
 
 def _take(pool: list, k: int) -> np.ndarray:
