@@ -539,10 +539,10 @@ def _input_bounds(data: Data, name: str) -> tuple[np.ndarray, np.ndarray]:
 
 def _dense_view(bands: Bands, name: str, x_lo: np.ndarray, x_hi: np.ndarray,
                 lsq: dict[str, float] | None) -> dict:
-    """The bands (and the least-squares fit) at CURVE_POINTS points spanning the data."""
+    """The bands (and the least-squares fit) at CURVE_POINTS points spanning the data (not
+    beyond: the model need not be defined there)."""
     lo, hi = float(np.min(x_lo)), float(np.max(x_hi))
-    pad = 0.02 * (hi - lo)
-    t = np.linspace(lo - pad, hi + pad, CURVE_POINTS) if hi > lo else np.array([lo])
+    t = np.linspace(lo, hi, CURVE_POINTS) if hi > lo else np.array([lo])
     pred = bands.predict({name: t}, t.size, CURVE_CELLS, inner=True)
     return _view(t, pred, _fit(bands.res, lsq, {name: t}), dense=True)
 
