@@ -171,3 +171,37 @@ def test_estimate_global_lsq_message_needs_no_error_bound(tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 2 and "--global-lsq needs point measurements (--output)" in err
     assert "error bound" not in err
+
+
+def test_lsq_progress_on_a_terminal_uses_the_one_reporter(tmp_path):
+    """On a pty, `boundfit lsq` shows the search's counters on one live line (the shared
+    reporter, boundfit.io.progress), ended by a newline; -q shows nothing."""
+    import os
+    import pty
+    import subprocess
+    import sys
+    path = data_file(tmp_path)
+    for quiet in (False, True):
+        parent, child = pty.openpty()
+        proc = subprocess.Popen([sys.executable, "-m", "boundfit.cli", "lsq", "--data",
+                                 str(path), *LINE, *["-q"] * quiet],
+                                stdout=subprocess.PIPE, stderr=child, text=True)
+        os.close(child)
+        err = b""
+        while True:
+            try:
+                chunk = os.read(parent, 4096)
+            except OSError:                     # the child closed its end
+                break
+            if not chunk:
+                break
+            err += chunk
+        proc.communicate(timeout=120)
+        os.close(parent)
+        assert proc.returncode == 0
+        text = err.decode()
+        if quiet:
+            assert text == ""
+        else:
+            assert "\r" in text and "global least squares:" in text and "minimum in [" in text
+            assert text.endswith("\n")

@@ -244,7 +244,8 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
             raise InputError(str(exc)) from exc
         if prob.global_lsq:
             progress.show("global least squares")
-            lsq = global_lsq(model, data, prob.params, client=client)
+            lsq = global_lsq(model, data, prob.params, callback=progress.least_squares(),
+                             client=client)
         predicting = rows is not None and not res.is_empty
         names = [] if staging is None else (
             ["paving.npz"] + [io_out.PREDICTIONS] * predicting
@@ -625,11 +626,13 @@ def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
     from .files import atomic_write
     from .io.json_text import to_json
     from .io.output import versions
+    from .io.progress import Progress
     from .io.tables import InputError
-    progress = _LsqProgress(sys.stderr.isatty() and not args.quiet)
+    progress = Progress("lsq", enabled=sys.stderr.isatty() and not args.quiet, live=True)
     try:
         res = global_lsq(model, data, prob.params, tol=args.tol, rtol=args.rtol,
-                         max_boxes=args.max_boxes, callback=progress, client=client)
+                         max_boxes=args.max_boxes, callback=progress.least_squares(),
+                         client=client)
     except (ValueError, TypeError) as exc:
         raise InputError(str(exc)) from exc
     finally:
@@ -673,27 +676,6 @@ def _number(x: float | None) -> str:
     """A float as the shortest text that names it; '-' for none."""
     from .interval.printing import format_bound
     return "-" if x is None else format_bound(x)
-
-
-class _LsqProgress:
-    """One line on stderr per iteration of global_lsq (only on a terminal)."""
-
-    def __init__(self, enabled: bool):
-        self.enabled, self.shown = enabled, False
-
-    def __call__(self, state: dict) -> None:
-        if self.enabled:
-            sys.stderr.write(f"\r  global least squares: {state['n_boxes']} boxes, "
-                             f"{state['n_live']} live, minimum in [{state['lower']:.6g}, "
-                             f"{state['upper']:.6g}] ")
-            sys.stderr.flush()
-            self.shown = True
-
-    def done(self) -> None:
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-            self.shown = False
 
 
 _NUMBER = re.compile(r"^-[0-9.]")

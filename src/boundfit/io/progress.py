@@ -102,6 +102,14 @@ class Progress:
         if done == total or done % tick == 0:
             self.note(f"{what}: {done}/{total}")
 
+    def least_squares(self) -> Callable[[dict], None]:
+        """A ``callback`` for :func:`boundfit.global_lsq`: its counters and the enclosure of
+        the minimum, on every iteration (it never asks to stop)."""
+        def report(state: dict) -> None:
+            self.note(f"global least squares: {state['n_boxes']} boxes, {state['n_live']} "
+                      f"live, minimum in [{state['lower']:.6g}, {state['upper']:.6g}]")
+        return report
+
     def paving(self, what: str = "paving") -> Callable[[dict], None]:
         """A ``callback`` for :func:`boundfit.feasible_set`: the paving's counters, live on
         every call, or a line at most every PAVING_EVERY_S seconds."""
