@@ -153,8 +153,8 @@ def task_overhead(client, problem) -> tuple[float, float]:
     one = []
     for _ in range(50):
         t0 = time.perf_counter()
-        client.submit(dp.pave_task, future, seen["box0"][None], 10, 0.0, hosts,
-                      pure=False).result()
+        client.submit(dp.pave_task, future, dp.Frontier.fresh(seen["box0"][None], seen["job"]),
+                      10, 0.0, hosts, pure=False).result()
         one.append(time.perf_counter() - t0)
     return statistics.median(empty), statistics.median(one)
 

@@ -197,18 +197,28 @@ def job(client, monkeypatch):
     return seen["job"], seen["box0"]
 
 
+def fresh(job, boxes):
+    return dist_paving.Frontier.fresh(boxes, job)
+
+
 def boxes_of(run, part):
     return np.stack([getattr(run, f"{part}_lo"), getattr(run, f"{part}_hi")], axis=-1)
 
 
 def test_loop_stopped_and_resumed_from_its_frontier_gives_the_same_boxes(job):
     job, box0 = job
-    whole = job.run(box0[None], 10**9, 0.0, 1)
+    whole = job.run(fresh(job, box0[None]), 10**9, 0.0, 1)
     assert not whole.stopped and not boxes_of(whole, "frontier").size
-    first = job.run(box0[None], 10**9, 0.0, 1, stop_boxes=300)
+    first = job.run(fresh(job, box0[None]), 10**9, 0.0, 1, stop_boxes=300)
     assert first.stopped and first.processed >= 300
-    frontier = boxes_of(first, "frontier")
-    rest = job.run(frontier[::-1], 10**9, 0.0, 1)         # in another order too
+    frontier = dist_paving.Frontier.of(first)
+    assert any(bits.any() for bits in frontier.bits)       # settled bits handed back
+    order = np.arange(len(frontier))[::-1]                  # in another order too
+    rest = job.run(dist_paving.Frontier(frontier.boxes[order],
+                                        tuple(b[order] for b in frontier.bits)), 10**9, 0.0, 1)
+    bare = job.run(fresh(job, frontier.boxes), 10**9, 0.0, 1)
+    for part in ("inner", "boundary"):                      # the bits change no box
+        assert np.array_equal(canonical(boxes_of(rest, part)), canonical(boxes_of(bare, part)))
     for part in ("inner", "boundary"):
         joined = np.concatenate([boxes_of(first, part), boxes_of(rest, part)])
         assert np.array_equal(canonical(joined), canonical(boxes_of(whole, part))), part
@@ -217,13 +227,14 @@ def test_loop_stopped_and_resumed_from_its_frontier_gives_the_same_boxes(job):
 
 def test_hull_refinement_depends_on_the_set_of_boxes_not_their_order(job):
     job, box0 = job
-    serial = job.run(box0[None], 10**9, 0.0, 1, hull=(10**9, 64))
-    raw = job.run(box0[None], 10**9, 0.0, 1)
+    serial = job.run(fresh(job, box0[None]), 10**9, 0.0, 1, hull=(10**9, 64))
+    raw = job.run(fresh(job, box0[None]), 10**9, 0.0, 1)
     inner, boundary = boxes_of(raw, "inner"), boxes_of(raw, "boundary")
     rng = np.random.default_rng(0)
     for order in (np.arange(len(boundary)), rng.permutation(len(boundary)),
                   np.arange(len(boundary))[::-1]):
-        refined = job.run(np.zeros((0,) + box0.shape), 10**9, 0.0, 1, hull=(10**9, 64),
+        refined = job.run(fresh(job, np.zeros((0,) + box0.shape)), 10**9, 0.0, 1,
+                          hull=(10**9, 64),
                           preset=(inner[rng.permutation(len(inner))], boundary[order]))
         assert refined.hull_separated == serial.hull_separated > 0
         for part in ("inner", "boundary"):

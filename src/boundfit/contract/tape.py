@@ -210,7 +210,8 @@ class Paved:
     steps, the boxes processed and those that could not be halved, the budget that stopped
     the loop (None, "max_boxes" or "max_memory"), the boxes the hull refinement
     separated (0 when it did not run), and where the work budget (``stop``) ended the loop
-    (``stopped``), the frontier it left (empty otherwise)."""
+    (``stopped``), the frontier it left (empty otherwise) with its boxes' settled bits
+    (``frontier_bits``: one (F, bytes) uint8 array per side)."""
 
     inner_lo: np.ndarray
     inner_hi: np.ndarray
@@ -224,6 +225,7 @@ class Paved:
     frontier_lo: np.ndarray | None = None
     frontier_hi: np.ndarray | None = None
     stopped: bool = False
+    frontier_bits: tuple | None = None
 
 
 def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: np.ndarray,
@@ -232,7 +234,7 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
           progress: Callable[[int, int, int, int, int], None] | None,
           hull: tuple[np.ndarray, int, int],
           preset: tuple[np.ndarray, np.ndarray] | None = None,
-          stop: tuple[int, float] = (0, 0.0)) -> Paved:
+          stop: tuple[int, float] = (0, 0.0), bits: tuple | None = None) -> Paved:
     """The SIVIA loop of paving/sivia.py run in C (tape_pave.h): the same boxes in the same
     order. ``box0``: the initial box ((n, 2)), or a first frontier ((F, n, 2), F >= 0,
     processed in that order, its boxes without settled bits). ``budget``: max_boxes,
@@ -244,7 +246,9 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
     run starts with (with an empty frontier: the hull refinement of boxes paved
     elsewhere). ``stop``: (boxes, seconds), a work budget (0: none): before each step after
     the first, the loop stops once it has processed that many boxes or run that long, and
-    hands back its frontier (``Paved.frontier_lo``/``frontier_hi``, ``stopped``)."""
+    hands back its frontier (``Paved.frontier_lo``/``frontier_hi``, ``stopped``).
+    ``bits``: None, or the settled bits of the first frontier's boxes as a previous run
+    handed them back (``Paved.frontier_bits``): they change no box, only the work."""
     rnd.check_rounding_mode()
     n = tape.n_params
     first = np.asarray(box0, dtype=np.float64).reshape(-1, n, 2)
@@ -269,10 +273,15 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
                      *(_budget_float(b) for b in budget), thread_count(threads),
                      progress if progress is not None else None,
                      np.ascontiguousarray(hull[0], dtype=np.float64), _budget_float(hull[1]),
-                     int(hull[2]), given, _budget_float(stop[0]), float(stop[1]))
+                     int(hull[2]), given, _budget_float(stop[0]), float(stop[1]),
+                     *((None, None) if bits is None else
+                       (np.ascontiguousarray(b, dtype=np.uint8) for b in bits)))
     boxes = [np.frombuffer(b, dtype=np.float64).reshape(-1, n) for b in out[:4] + out[9:11]]
+    frontier_bits = tuple(np.frombuffer(b, dtype=np.uint8).reshape(
+        boxes[4].shape[0], tape.settled_bytes() if side.settled else 0)
+        for b, side in zip(out[12:14], (feasible, complement)))
     return Paved(*boxes[:4], out[4], out[5], out[6], (None, "max_boxes", "max_memory")[out[7]],
-                 out[8], boxes[4], boxes[5], bool(out[11]))
+                 out[8], boxes[4], boxes[5], bool(out[11]), frontier_bits)
 
 
 def _budget_float(value: int) -> float:

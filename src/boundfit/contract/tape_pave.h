@@ -540,6 +540,30 @@ static int preset_boxes(Pave *pv, const Py_buffer *v, PyObject *preset)
     return 0;
 }
 
+/* The settled bits of the first F boxes of fr from bits[s] (None: left at 0), side s = 0
+ * (feasible), 1 (complement); buffers into v[0..1]. -1 with an exception set. */
+static int frontier_bits(Boxes *fr, Py_buffer *v, PyObject **bits, Py_ssize_t F)
+{
+    int s;
+    for (s = 0; s < 2; s++) {
+        int per = s ? fr->bc : fr->bf;
+        unsigned char *to = s ? fr->sc : fr->sf;
+        if (bits[s] == Py_None) continue;
+        if (get(bits[s], &v[s], 0, "frontier bits", 1, F * per)) return -1;
+        if (per) memcpy(to, v[s].buf, (size_t)(F * per));
+    }
+    return 0;
+}
+
+/* The settled bits of b's boxes (from head) as bytes: side 0 feasible, 1 complement */
+static PyObject *bits_bytes(const Boxes *b, int side)
+{
+    int per = side ? b->bc : b->bf;
+    const unsigned char *from = side ? b->sc : b->sf;
+    return PyBytes_FromStringAndSize((const char *)(from + b->head * per),
+                                     (Py_ssize_t)((b->len - b->head) * per));
+}
+
 /* The boxes of b as bytes: lo, then hi */
 static PyObject *boxes_bytes(const Boxes *b, int hi)
 {
@@ -552,11 +576,13 @@ static PyObject *boxes_bytes(const Boxes *b, int hi)
  *      c_target_lo, c_target_hi, c_T, c_required, c_settled,
  *      box_lo, box_hi, eps, scale, sweeps, ratio, chunk,
  *      max_boxes, max_memory, bytes_per_box, step_bytes, threads, callback,
- *      tiny, hull_max_boxes, hull_rounds, preset, stop_boxes, stop_seconds
+ *      tiny, hull_max_boxes, hull_rounds, preset, stop_boxes, stop_seconds, bits_f, bits_c
  *      [, block, thread_work])
  * -> (inner_lo, inner_hi, boundary_lo, boundary_hi, steps, processed, unsplittable, limit,
- *     hull_separated, frontier_lo, frontier_hi, stopped): boxes as bytes of n_params
- * doubles per box. box_lo, box_hi: the first frontier, F boxes (F >= 0; no settled bits).
+ *     hull_separated, frontier_lo, frontier_hi, stopped, frontier_bits_f, frontier_bits_c):
+ * boxes as bytes of n_params doubles per box, bits as bytes of each side's settled bytes
+ * per box. box_lo, box_hi: the first frontier, F boxes (F >= 0); bits_f, bits_c: None
+ * (no settled bits) or their settled bits (F times the side's bytes, as handed back).
  * f_settled, c_settled: whether each side keeps settled bits. preset: None, or
  * (inner_lo, inner_hi, boundary_lo, boundary_hi) boxes the run starts with. stop_boxes,
  * stop_seconds: the work budget (Stop; 0: none): a loop it stopped hands back its
@@ -565,8 +591,8 @@ static PyObject *boxes_bytes(const Boxes *b, int hi)
 static PyObject *py_pave(PyObject *self, PyObject *args)
 {
     PyObject *o[8], *o_ftl, *o_fth, *o_ctl, *o_cth, *o_bl, *o_bh, *o_eps, *o_scale, *callback;
-    PyObject *o_tiny, *o_preset, *result = NULL;
-    Py_buffer v[21];
+    PyObject *o_tiny, *o_preset, *o_bits[2], *result = NULL;
+    Py_buffer v[23];
     int n_data, f_T, f_req, f_pieces, f_st, c_T, c_req, c_st, threads, ok, limit = 0;
     int hull_rounds;
     Py_ssize_t i;
@@ -581,13 +607,14 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     memset(v, 0, sizeof v);
     memset(&pv, 0, sizeof pv);
     t.block = BLOCK;
-    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdiOdd|nd", &o[0], &o[1],
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdiOddOO|nd", &o[0], &o[1],
                           &o[2], &o[3], &o[7], &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_ftl,
                           &o_fth, &f_T, &f_req, &f_pieces, &f_st, &o_ctl, &o_cth, &c_T, &c_req,
                           &c_st, &o_bl, &o_bh, &o_eps, &o_scale, &t.sweeps, &t.ratio, &chunk,
                           &bg.max_boxes, &bg.max_memory, &bg.bytes_per_box, &bg.step_bytes,
                           &threads, &callback, &o_tiny, &hull_max_boxes, &hull_rounds,
-                          &o_preset, &st.max_boxes, &st.max_seconds, &t.block, &thread_work))
+                          &o_preset, &st.max_boxes, &st.max_seconds, &o_bits[0], &o_bits[1],
+                          &t.block, &thread_work))
         return NULL;
     pv.feasible = calloc(1, sizeof(Side));
     pv.complement = calloc(1, sizeof(Side));
@@ -643,6 +670,7 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
         for (i = 0; ok && i < n_boxes; i++)
             boxes_put(&pv.frontier, (double *)v[12].buf + i * t.n_params,
                       (double *)v[13].buf + i * t.n_params, NULL, 0);
+        ok = ok && !frontier_bits(&pv.frontier, v + 21, o_bits, n_boxes);
     }
     ok = ok && !pave_loop(&pv, &bg, chunk, callback, &steps, &processed, &unsplittable, &limit,
                           &st);
@@ -654,11 +682,12 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
         }
     }
     if (ok)
-        result = Py_BuildValue("(NNNNnnninNNi)", boxes_bytes(&pv.inner, 0), boxes_bytes(&pv.inner, 1),
+        result = Py_BuildValue("(NNNNnnninNNiNN)", boxes_bytes(&pv.inner, 0), boxes_bytes(&pv.inner, 1),
                                boxes_bytes(&pv.boundary, 0), boxes_bytes(&pv.boundary, 1), steps,
                                processed, unsplittable, limit, separated,
                                boxes_bytes(&pv.frontier, 0), boxes_bytes(&pv.frontier, 1),
-                               st.stopped);
+                               st.stopped, bits_bytes(&pv.frontier, 0),
+                               bits_bytes(&pv.frontier, 1));
     if (pv.feasible) side_teardown(pv.feasible);
     if (pv.complement) side_teardown(pv.complement);
     free(pv.feasible);
@@ -672,7 +701,7 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     boxes_free(&pv.stuck);
     PyMem_RawFree(pv.in_lo);
     PyMem_RawFree(pv.in_hi);
-    release(v, 21);
+    release(v, 23);
     return result;
 }
 

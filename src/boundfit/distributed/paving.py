@@ -48,6 +48,44 @@ TASKS_PER_THREAD = 2        # tasks in flight per worker thread (one runs, one w
 MIN_TASK_BOXES = 16         # fewer boxes than this per task are not worth a task
 
 
+@dataclass
+class Frontier:
+    """Boxes still to pave ((F, n, 2)) with their settled bits, one (F, bytes) uint8 array
+    per side of the separator (contract/tape.py:Tape.contract): a box's bits change none of
+    its boxes, only the work, so they travel with it from task to task."""
+
+    boxes: np.ndarray
+    bits: tuple
+
+    def __len__(self) -> int:
+        return self.boxes.shape[0]
+
+    @classmethod
+    def of(cls, run) -> "Frontier":
+        """The frontier a C loop handed back (contract/tape.py:Paved)."""
+        return cls(_stack(run.frontier_lo, run.frontier_hi), run.frontier_bits)
+
+    @classmethod
+    def fresh(cls, boxes: np.ndarray, job: "PaveJob") -> "Frontier":
+        """Boxes without settled bits."""
+        return cls(boxes, tuple(np.zeros((boxes.shape[0], job.settled_bytes(side)), np.uint8)
+                                for side in (job.feasible, job.complement)))
+
+    def split(self, k: int) -> tuple["Frontier", "Frontier"]:
+        """(the first k boxes, the others)."""
+        return (Frontier(self.boxes[:k], tuple(b[:k] for b in self.bits)),
+                Frontier(self.boxes[k:], tuple(b[k:] for b in self.bits)))
+
+    @staticmethod
+    def concat(parts: list["Frontier"]) -> "Frontier":
+        return Frontier(np.concatenate([p.boxes for p in parts]),
+                        tuple(np.concatenate([p.bits[s] for p in parts]) for s in (0, 1)))
+
+    @property
+    def nbytes(self) -> int:
+        return self.boxes.nbytes + sum(b.nbytes for b in self.bits)
+
+
 @dataclass(frozen=True)
 class PaveJob:
     """What every task of one paving shares (scattered once): the tape and both sides of
@@ -68,27 +106,31 @@ class PaveJob:
     memory: tuple[int, int, int]
     tiny: np.ndarray
 
-    def run(self, boxes: np.ndarray, max_boxes: int, seconds: float, threads: int,
+    def settled_bytes(self, side: Side) -> int:
+        return self.tape.settled_bytes() if side.settled else 0
+
+    def run(self, frontier: Frontier, max_boxes: int, seconds: float, threads: int,
             hull: tuple[int, int] = (0, 0), preset=None, progress=None, stop_boxes: int = 0):
-        """The C loop (contract/tape.py:pave) on ``boxes`` ((F, n, 2)) under max_boxes and
-        the memory model, stopping after ``seconds`` or ``stop_boxes`` boxes processed (0:
-        not before the end); ``hull``: (max_boxes, rounds) of the refinement (rounds 0:
+        """The C loop (contract/tape.py:pave) on ``frontier`` under max_boxes and the
+        memory model, stopping after ``seconds`` or ``stop_boxes`` boxes processed (0: not
+        before the end); ``hull``: (max_boxes, rounds) of the refinement (rounds 0:
         none)."""
         budget = (max_boxes,) + tuple(self.memory)
-        return pave(self.tape, boxes, self.feasible, self.complement, self.eps, self.scale,
-                    self.mv_width, self.sweeps, self.ratio, self.chunk, budget, threads,
-                    progress, (self.tiny, hull[0], hull[1]), preset, (stop_boxes, seconds))
+        return pave(self.tape, frontier.boxes, self.feasible, self.complement, self.eps,
+                    self.scale, self.mv_width, self.sweeps, self.ratio, self.chunk, budget,
+                    threads, progress, (self.tiny, hull[0], hull[1]), preset,
+                    (stop_boxes, seconds), frontier.bits)
 
 
 @dataclass
 class TaskResult:
-    """What a task hands back: its inner, boundary and frontier boxes ((M, n, 2)), the
-    boxes it processed, its steps, the boxes it could not halve, and the budget that
+    """What a task hands back: its inner and boundary boxes ((M, n, 2)) and its frontier,
+    the boxes it processed, its steps, the boxes it could not halve, and the budget that
     stopped it (None, "max_boxes", "max_memory")."""
 
     inner: np.ndarray
     boundary: np.ndarray
-    frontier: np.ndarray
+    frontier: Frontier
     processed: int
     steps: int
     unsplittable: int
@@ -97,14 +139,14 @@ class TaskResult:
     cpu_seconds: float = 0.0
 
 
-def pave_task(job: PaveJob, boxes: np.ndarray, max_boxes: int, seconds: float,
+def pave_task(job: PaveJob, frontier: Frontier, max_boxes: int, seconds: float,
               host_threads: dict) -> TaskResult:
-    """One task, on a worker: pave ``boxes`` for up to ``seconds``; ``host_threads``:
+    """One task, on a worker: pave ``frontier`` for up to ``seconds``; ``host_threads``:
     the task threads of all workers per host (for :func:`_worker_threads`)."""
     start, cpu = time.perf_counter(), time.process_time()
-    run = job.run(boxes, max_boxes, seconds, job.threads or _worker_threads(host_threads))
+    run = job.run(frontier, max_boxes, seconds, job.threads or _worker_threads(host_threads))
     return TaskResult(_stack(run.inner_lo, run.inner_hi), _stack(run.boundary_lo, run.boundary_hi),
-                      _stack(run.frontier_lo, run.frontier_hi), run.processed, run.steps,
+                      Frontier.of(run), run.processed, run.steps,
                       run.unsplittable, run.limit, time.perf_counter() - start,
                       time.process_time() - cpu)
 
@@ -161,7 +203,7 @@ def distributed_loop(client, job: PaveJob, box0: np.ndarray, budget, threads: in
     local_seconds, task_seconds = LOCAL_SECONDS, TASK_SECONDS
     stats = Stats()
     start = time.perf_counter()
-    first = job.run(box0[None], budget.max_boxes, local_seconds, threads,
+    first = job.run(Frontier.fresh(box0[None], job), budget.max_boxes, local_seconds, threads,
                     (budget.box_limit(), hull_rounds), progress=progress)
     stats.local_seconds = time.perf_counter() - start
     if not first.stopped:                         # the serial run, whole
@@ -172,14 +214,14 @@ def distributed_loop(client, job: PaveJob, box0: np.ndarray, budget, threads: in
     frontier = driver.take(first)
     frontier = driver.grow(frontier, threads)
     stats.local_seconds = time.perf_counter() - start
-    if frontier.shape[0]:
+    if len(frontier):
         driver.run(frontier)
     inner, boundary = driver.boxes()
     separated = 0
     if not driver.limit and boundary.shape[0]:
         t = time.perf_counter()
-        run = job.run(np.zeros((0,) + box0.shape), budget.max_boxes, 0.0, threads,
-                      (budget.box_limit(), hull_rounds), preset=(inner, boundary))
+        run = job.run(Frontier.fresh(np.zeros((0,) + box0.shape), job), budget.max_boxes, 0.0,
+                      threads, (budget.box_limit(), hull_rounds), preset=(inner, boundary))
         inner = _stack(run.inner_lo, run.inner_hi)
         boundary = _stack(run.boundary_lo, run.boundary_hi)
         separated = run.hull_separated
@@ -210,47 +252,47 @@ class _Driver:
         self.boundary.append(boundary)
         self.kept += inner.shape[0] + boundary.shape[0]
 
-    def take(self, run) -> np.ndarray:
+    def take(self, run) -> Frontier:
         """Keep an in-process run's boxes; its frontier."""
         self.add(run.steps, run.processed, run.unsplittable, _stack(run.inner_lo, run.inner_hi),
                  _stack(run.boundary_lo, run.boundary_hi))
         if run.limit:
             self.limit = run.limit
-        return _stack(run.frontier_lo, run.frontier_hi)
+        return Frontier.of(run)
 
-    def grow(self, frontier: np.ndarray, threads: int) -> np.ndarray:
+    def grow(self, frontier: Frontier, threads: int) -> Frontier:
         """Pave in process, a frontier's worth of boxes at a time (breadth first), until
         the frontier can give every task slot MIN_TASK_BOXES boxes (or is done, or a
         budget stopped it): a first frontier of a few boxes would make one task do all."""
         from ..distributed import worker_count
         want = MIN_TASK_BOXES * TASKS_PER_THREAD * worker_count(self.client)
-        while 0 < frontier.shape[0] < want and not self.limit:
-            self.limit = self.budget.exceeded(self.kept, frontier.shape[0])
+        while 0 < len(frontier) < want and not self.limit:
+            self.limit = self.budget.exceeded(self.kept, len(frontier))
             if self.limit:
                 break
             room = self.budget.max_boxes - self.kept
-            run = self.job.run(frontier, room, 0.0, threads, stop_boxes=frontier.shape[0])
+            run = self.job.run(frontier, room, 0.0, threads, stop_boxes=len(frontier))
             frontier = self.take(run)
             self.progress(self.steps, sum(b.shape[0] for b in self.inner),
-                          sum(b.shape[0] for b in self.boundary), frontier.shape[0],
+                          sum(b.shape[0] for b in self.boundary), len(frontier),
                           self.processed)
-        if self.limit and frontier.shape[0]:
-            self.boundary.append(frontier)
-            self.kept += frontier.shape[0]
-            frontier = frontier[:0]
+        if self.limit and len(frontier):
+            self.boundary.append(frontier.boxes)
+            self.kept += len(frontier)
+            frontier = frontier.split(0)[0]
         return frontier
 
     def boxes(self):
         n = self.job.eps.size
         return _cat(self.inner, n), _cat(self.boundary, n)
 
-    def run(self, frontier: np.ndarray):
+    def run(self, frontier: Frontier):
         """Pave the frontier on the cluster until it is empty or a budget is reached."""
         from ..distributed import scatter_everywhere, worker_count
         self.job_future = scatter_everywhere(self.client, self.job)
         self.stats.job_bytes = _pickled_size(self.job)
         pool = [frontier]
-        pending = frontier.shape[0]       # boxes in the pool and in flight
+        pending = len(frontier)           # boxes in the pool and in flight
         flight: dict = {}                 # future -> (its boxes, its max_boxes)
         slots = TASKS_PER_THREAD * worker_count(self.client)
         hosts = host_threads(self.client)
@@ -261,12 +303,12 @@ class _Driver:
                     break
                 boxes = _take(pool, self._share(pool, slots - len(flight)))
                 room = (self.budget.max_boxes - self.kept - pending) // slots
-                task = (boxes, boxes.shape[0] + room)
+                task = (boxes, len(boxes) + room)
                 flight[self._submit(*task, hosts)] = task
             if self.limit:                  # the frontier becomes boundary
-                self.boundary.extend(pool)
-                self.kept += sum(p.shape[0] for p in pool)
-                pending -= sum(p.shape[0] for p in pool)
+                self.boundary.extend(p.boxes for p in pool)
+                self.kept += sum(len(p) for p in pool)
+                pending -= sum(len(p) for p in pool)
                 pool = []
             if not flight:
                 break
@@ -278,13 +320,13 @@ class _Driver:
                 if result is None:
                     lost.append(task)
                     continue
-                pending += result.frontier.shape[0] - boxes.shape[0]
+                pending += len(result.frontier) - len(boxes)
                 self._take_result(result)
-                if result.frontier.shape[0]:
+                if len(result.frontier):
                     if self.limit:
-                        self.boundary.append(result.frontier)
-                        self.kept += result.frontier.shape[0]
-                        pending -= result.frontier.shape[0]
+                        self.boundary.append(result.frontier.boxes)
+                        self.kept += len(result.frontier)
+                        pending -= len(result.frontier)
                     else:
                         pool.append(result.frontier)
             if lost:                        # the job was lost with its workers: again
@@ -294,7 +336,7 @@ class _Driver:
             self.progress(self.steps, sum(b.shape[0] for b in self.inner),
                           sum(b.shape[0] for b in self.boundary), pending, self.processed)
 
-    def _submit(self, boxes: np.ndarray, max_boxes: int, hosts: dict):
+    def _submit(self, boxes: Frontier, max_boxes: int, hosts: dict):
         self.stats.tasks += 1
         self.stats.box_bytes_out += boxes.nbytes
         return self.client.submit(pave_task, self.job_future, boxes, max_boxes,
@@ -326,7 +368,7 @@ class _Driver:
     def _share(pool: list, free: int) -> int:
         """Boxes for the next task: the pool shared evenly among the free slots (at least
         MIN_TASK_BOXES, where there are that many)."""
-        size = sum(p.shape[0] for p in pool)
+        size = sum(len(p) for p in pool)
         return max(MIN_TASK_BOXES, math.ceil(size / max(1, free)))
 
 
@@ -342,18 +384,18 @@ def _finished(flight: dict) -> list:
     return list(done)
 
 
-def _take(pool: list, k: int) -> np.ndarray:
-    """The first k boxes of the pool (a list of (M, n, 2) arrays), removed from it."""
+def _take(pool: list, k: int) -> Frontier:
+    """The first k boxes of the pool (a list of Frontiers), removed from it."""
     parts, got = [], 0
     while pool and got < k:
         part = pool[0]
-        if part.shape[0] <= k - got:
+        if len(part) <= k - got:
             pool.pop(0)
         else:
-            part, pool[0] = part[:k - got], part[k - got:]
+            part, pool[0] = part.split(k - got)
         parts.append(part)
-        got += part.shape[0]
-    return np.concatenate(parts)
+        got += len(part)
+    return Frontier.concat(parts)
 
 
 def _stack(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
