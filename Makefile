@@ -19,11 +19,18 @@ $(STAMP): pyproject.toml setup.py $(wildcard src/boundfit/*/*.c src/boundfit/*/*
 demo: $(STAMP)
 	$(VENV)/bin/boundfit reproduce --out results
 
+# The tests rerun on the numpy kernels (BOUNDFIT_PURE_NUMPY=1), the fallback of every user
+# without a C compiler: the interval core's conformance and property tests and the estimation
+# tests, less the slow ones (about 1.5 min; the whole fast part takes over 10 min there, more
+# than CI's budget; the path comparisons run both paths in the main run already).
+NUMPY_TESTS := $(addprefix tests/test_,$(addsuffix .py,rounding itf1788 known_values tightness \
+	containment feasible global_lsq example_3_1))
+
 # Static checks and the API reference first (seconds), then the whole suite on the C kernels,
-# then its fast part on the numpy kernels: the fallback of every user without a C compiler.
+# then the tests above on the numpy kernels.
 test: $(STAMP) lint docs
 	$(PY) -m pytest -q
-	BOUNDFIT_PURE_NUMPY=1 $(PY) -m pytest -q -m "not slow"
+	BOUNDFIT_PURE_NUMPY=1 $(PY) -m pytest -q -m "not slow" $(NUMPY_TESTS)
 
 lint: $(STAMP)
 	$(PY) -m ruff check
