@@ -8,8 +8,6 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from ..interval.printing import format_bound
 from .archive import finite_real, read_npz, write_npz
@@ -113,6 +111,8 @@ class FeasibleSet:
     def components(self) -> list[np.ndarray]:
         """Connected components of the outer approximation (boxes touching or overlapping,
         closed boxes), largest first, each an (M, n, 2) array."""
+        from scipy.sparse import coo_matrix     # on first use: scipy.sparse takes 0.2 s to load
+        from scipy.sparse.csgraph import connected_components
         outer = self.outer
         m = outer.shape[0]
         if m == 0:
