@@ -5,9 +5,11 @@ best upper bound U. It first searches in process for LOCAL_SECONDS (a search tha
 then is the serial one, and no task is sent); then it ships the search's fixed parts once
 (estimate/global_lsq.py:_Setup: the objective with its tape and data, the box, the
 tolerances; scattered to every worker) and keeps about TASKS_PER_THREAD tasks per worker
-thread in flight, each given the pool's boxes of smallest lower bound, the U found so far
+thread in flight, each given the pool's boxes of smallest lower bound (the pool shared evenly among the free slots,
+at least MIN_TASK_BOXES and at most a batch each), the U found so far
 (so that every worker prunes with it), the LM end points so far, a share of the box and LM
-budgets, and the smallest lower bound of the boxes held elsewhere. A task searches its
+budgets (the shares of the tasks in flight are reserved: the run keeps to max_boxes and
+max_local), and the smallest lower bound of the boxes held elsewhere. A task searches its
 boxes best first for TASK_SECONDS (or until the enclosure is within the tolerances) and
 hands back its live and finished boxes, its U and point, its LM end points and counters;
 the driver merges them, prunes the pool with the new U, and stops as the serial search
@@ -31,6 +33,7 @@ import numpy as np
 LOCAL_SECONDS = 0.25        # in-process search before the cluster is used
 TASK_SECONDS = 0.5          # a task's work budget
 TASKS_PER_THREAD = 2        # tasks in flight per worker thread
+MIN_TASK_BOXES = 64         # boxes per task, at least (where the pool has them)
 
 
 @dataclass
@@ -85,7 +88,7 @@ class _Driver:
     def __init__(self, client, search, max_boxes: int, callback, stats: Stats):
         self.client, self.search, self.max_boxes = client, search, max_boxes
         self.callback, self.stats = callback, stats
-        self.flight: dict = {}          # future -> (its boxes, their lowest bound, budget)
+        self.flight: dict = {}          # future -> (boxes, their lowest bound, budget, LM runs)
 
     def run(self) -> str:
         from ..distributed import scatter_everywhere, worker_count
@@ -116,23 +119,23 @@ class _Driver:
         among the free slots, at most a batch each); False where the box budget has no
         room left."""
         s = self.search
-        reserved = sum(budget for _, _, budget in self.flight.values())
+        reserved = sum(task[2] for task in self.flight.values())
         room = self.max_boxes - s.n_boxes - reserved
         if room <= 0:
             return False
         free = slots - len(self.flight)
         lo, hi, lb = s.f
-        k = min(s.cfg.batch, math.ceil(lb.size / free))     # an equal share, best first
+        k = min(s.cfg.batch, max(MIN_TASK_BOXES, math.ceil(lb.size / free)))   # best first
         order = np.argsort(lb, kind="stable")
         take, rest = order[:k], order[k:]
         boxes = (lo[take], hi[take], lb[take])
         s.f = (lo[rest], hi[rest], lb[rest])
         budget = max(1, room // free)
-        lm = max(0, s.max_local - s.n_loc) // free
+        lm = max(0, s.max_local - s.n_loc - sum(task[3] for task in self.flight.values())) // free
         future = self.client.submit(
             lsq_task, cfg, boxes, s.best_ub, s.best_x, s.local_ends, lm, budget,
             TASK_SECONDS, self._low(), pure=False)
-        self.flight[future] = (boxes, float(boxes[2].min(initial=np.inf)), budget)
+        self.flight[future] = (boxes, float(boxes[2].min(initial=np.inf)), budget, lm)
         self.stats.tasks += 1
         self.stats.box_bytes_out += sum(a.nbytes for a in boxes)
         return True
@@ -142,7 +145,7 @@ class _Driver:
         the scattered setup was lost (its boxes go back to the pool)."""
         from concurrent.futures import CancelledError
         s = self.search
-        boxes, _, _ = self.flight.pop(future)
+        boxes = self.flight.pop(future)[0]
         try:
             out = future.result()
         except CancelledError:
@@ -166,13 +169,13 @@ class _Driver:
 
     def _low(self) -> float:
         """The smallest lower bound of every box: held here or in flight."""
-        flying = min((low for _, low, _ in self.flight.values()), default=math.inf)
+        flying = min((task[1] for task in self.flight.values()), default=math.inf)
         return min(self.search.low(), flying)
 
     def _recall(self):
         """Cancel the tasks in flight and take their input boxes back as live boxes."""
         s = self.search
-        for future, (boxes, _, _) in list(self.flight.items()):
+        for future, (boxes, *_) in list(self.flight.items()):
             future.cancel()
             s.f = tuple(np.concatenate([a, b]) for a, b in zip(s.f, boxes))
         self.flight.clear()
