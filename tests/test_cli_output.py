@@ -279,3 +279,30 @@ def test_a_model_without_inputs(tmp_path):
     lo, hi = s["hull"]["a"]
     assert all(r["lo"] <= lo and r["hi"] >= hi for r in s["prediction_band"])   # y = a
     assert (out / "residuals.png").read_bytes()[:8] == PNG
+
+
+@pytest.mark.parametrize("argv, code, message", [
+    (["estimate", "--out", "{out}"], 2, "need matplotlib, which is not installed: pip install "
+                                        "'boundfit[plot]', or give --no-plots"),
+    (["estimate", "--out", "{out}", "--no-plots"], 0, None),
+    (["estimate", "--json"], 0, None),
+    (["reproduce", "--quick", "--out", "{out}"], 2, "pip install 'boundfit[plot]'"),
+])
+def test_without_matplotlib_the_plots_say_what_to_install(data, tmp_path, argv, code, message):
+    """matplotlib is the plot extra: without it, a command that would draw stops before any
+    work with the install hint (exit 2, nothing written); one that does not draw runs."""
+    path, *_ = data
+    out = tmp_path / "o"
+    argv = [a.replace("{out}", str(out)) for a in argv]
+    if argv[0] == "estimate":
+        argv = base(path) + argv[1:]
+    shim = ("import sys; sys.modules['matplotlib'] = None; from boundfit.cli import main; "
+            "sys.exit(main(sys.argv[1:]))")
+    proc = subprocess.run([sys.executable, "-c", shim, *argv], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == code, proc.stderr
+    if message is None:
+        assert "Traceback" not in proc.stderr
+    else:
+        assert message in proc.stderr and "Traceback" not in proc.stderr
+        assert not out.exists()

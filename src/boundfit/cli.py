@@ -88,6 +88,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     from .files import OutputError
     from .reproduce import Config
     from .reproduce.runner import run
+    if not _has_matplotlib():
+        return _bad("reproduce", f"the reproduction draws the paper's figures with matplotlib, "
+                    f"which is not installed: {PLOT_INSTALL}")
     base = Config.quick() if args.quick else Config.default()
     try:
         cfg = base.with_options(seed=args.seed, n=args.n, runs=args.runs, noise=args.noise,
@@ -104,6 +107,18 @@ def _reproduce(args: argparse.Namespace) -> int:
     print(f"wrote {len(summary['files'])} files to {out} in {summary['seconds']:.1f} s; "
           f"see {out / 'report.md'}")
     return 0
+
+
+PLOT_INSTALL = "pip install 'boundfit[plot]'"
+
+
+def _has_matplotlib() -> bool:
+    """Whether matplotlib can be imported (the plots need it; the rest does not)."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def _bad(command: str, message: str) -> int:
@@ -127,6 +142,9 @@ def _estimate(args: argparse.Namespace) -> int:
     if prob.out is None and rows is not None:
         return _bad("estimate", "--predict writes predictions.csv: give the output folder "
                     "--out DIR")
+    if prob.out is not None and not args.no_plots and not _has_matplotlib():
+        return _bad("estimate", f"paving.png and residuals.png need matplotlib, which is not "
+                    f"installed: {PLOT_INSTALL}, or give --no-plots")
     try:
         with _cluster(args) as client, \
                 (nullcontext() if prob.out is None else
