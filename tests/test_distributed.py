@@ -76,6 +76,7 @@ def fine_tasks(monkeypatch):
     monkeypatch.setattr(dist_paving, "TASK_SECONDS", 2e-3)
     monkeypatch.setattr(dist_lsq, "LOCAL_SECONDS", 1e-4)
     monkeypatch.setattr(dist_lsq, "TASK_SECONDS", 2e-2)
+    monkeypatch.setattr(dist_lsq, "MIN_TASK_BOXES", 1)
 
 
 def canonical(boxes: np.ndarray) -> np.ndarray:
