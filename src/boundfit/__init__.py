@@ -62,13 +62,10 @@ def __dir__() -> list[str]:
 
 
 def _installed_version() -> str:
-    """The version in the installed distribution's metadata; ``0+unknown`` when boundfit runs
-    from a source tree that was never installed."""
-    from importlib.metadata import PackageNotFoundError, version
-    try:
-        return version("boundfit")
-    except PackageNotFoundError:
-        return "0+unknown"
+    """The version in the installed distribution's metadata (``0+unknown`` when boundfit
+    runs from a source tree that was never installed)."""
+    from ._metadata import installed_version
+    return str(installed_version())
 
 
 def c_kernels() -> str:

@@ -20,13 +20,13 @@ import os
 import platform
 import time
 from contextlib import contextmanager
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
 from .. import interval as iv
+from .._metadata import installed_version
 from ..estimate.data import Data
 from ..estimate.predict import Prediction, predict
 from ..files import atomic_write
@@ -71,14 +71,9 @@ MEANINGS = {
 # --- what the summary says -----------------------------------------------------------------
 def versions() -> dict[str, str | None]:
     """The versions of boundfit and of what it runs on (from the installed metadata)."""
-    def installed(name: str) -> str | None:
-        try:
-            return version(name)
-        except PackageNotFoundError:
-            return None
-    return {"boundfit": installed("boundfit"), "python": platform.python_version(),
-            "numpy": np.__version__, "scipy": installed("scipy"),
-            "matplotlib": installed("matplotlib")}
+    return {"boundfit": installed_version(), "python": platform.python_version(),
+            "numpy": np.__version__, "scipy": installed_version("scipy"),
+            "matplotlib": installed_version("matplotlib")}
 
 
 def covering(boxes: np.ndarray, k: int) -> np.ndarray:

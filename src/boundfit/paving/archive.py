@@ -12,6 +12,7 @@ from typing import BinaryIO, Sequence
 
 import numpy as np
 
+from .._metadata import installed_version
 from ..files import atomic_file
 from ..interval.rounding import MAX
 
@@ -22,10 +23,10 @@ _UNREADABLE = (EOFError, OSError, zlib.error, zipfile.BadZipFile, zipfile.LargeZ
 def write_npz(path: str | os.PathLike, meta: dict, **arrays: np.ndarray) -> None:
     """The arrays and ``meta`` (with boundfit's version) as a compressed .npz, atomically
     (a temporary file, then a rename: a reader never sees it half written)."""
-    from .. import __version__
-    meta = dict(meta, boundfit_version=__version__)
+    from ..io.json_text import to_json       # strict JSON (null, never Infinity); io imports paving
+    meta = dict(meta, boundfit_version=installed_version())
     with atomic_file(path) as f:
-        np.savez_compressed(f, **arrays, meta=np.array(json.dumps(meta)))
+        np.savez_compressed(f, **arrays, meta=np.array(to_json(meta)))
 
 
 def read_npz(f: BinaryIO, members: Sequence[str]) -> tuple[dict, dict[str, np.ndarray]]:

@@ -10,7 +10,7 @@ from typing import TextIO
 
 import numpy as np
 
-from .. import __version__
+from .._metadata import installed_version
 from ..files import OutputSet
 from . import armcal as A
 from . import figures as F
@@ -229,7 +229,7 @@ def build_summary(cfg, out, sc, band, t1, sens, point, cal, ig, mse, P, files) -
     return {
         "command": cfg.command(str(out)),
         "seed": cfg.seed,
-        "boundfit_version": __version__,
+        "boundfit_version": installed_version(),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "config": {"n": cfg.n, "runs": cfg.runs, "quick": cfg.quick_preset,
