@@ -130,6 +130,6 @@ def worker_count(client: Any) -> int:
 
 def _seconds(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
-            not (0 < value < math.inf):
+            not (0 < float(value) < math.inf):
         raise ValueError(f"timeout must be a positive number of seconds, got {value!r}")
     return float(value)

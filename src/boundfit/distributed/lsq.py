@@ -5,13 +5,14 @@ best upper bound U. It first searches in process for LOCAL_SECONDS (a search tha
 then is the serial one, and no task is sent); then it ships the search's fixed parts once
 (estimate/global_lsq.py:_Setup: the objective with its tape and data, the box, the
 tolerances; scattered to every worker) and keeps about TASKS_PER_THREAD tasks per worker
-thread in flight, each given the pool's boxes of smallest lower bound (the pool shared evenly among the free slots,
-at least MIN_TASK_BOXES and at most a batch each), the U found so far
-(so that every worker prunes with it), the LM end points so far, a share of the box and LM
-budgets (the shares of the tasks in flight are reserved: the run keeps to max_boxes and
-max_local), and the smallest lower bound of the boxes held elsewhere. A task searches its
-boxes best first for TASK_SECONDS (or until the enclosure is within the tolerances) and
-hands back its live and finished boxes, its U and point, its LM end points and counters;
+thread in flight, each given the pool's boxes of smallest lower bound (the pool shared
+evenly among the free slots, at least MIN_TASK_BOXES and at most a batch each), the U
+found so far (so that every worker prunes with it), the LM end points so far, a share
+of the box and LM budgets (the shares of the tasks in flight are reserved: the run keeps
+to max_boxes and max_local), and the smallest lower bound of the boxes held elsewhere. A
+task searches its boxes best first for TASK_SECONDS (or until the enclosure is within the
+tolerances) and hands back its live and finished boxes, its U and point, its LM end points
+and counters;
 the driver merges them, prunes the pool with the new U, and stops as the serial search
 does: tolerances met (over every box, those in flight included), budget spent, callback.
 

@@ -115,7 +115,8 @@ class PaveJob:
         memory model, stopping after ``seconds`` or ``stop_boxes`` boxes processed (0: not
         before the end); ``hull``: (max_boxes, rounds) of the refinement (rounds 0:
         none)."""
-        budget = (max_boxes,) + tuple(self.memory)
+        max_memory, bytes_per_box, step_bytes = self.memory
+        budget = (max_boxes, max_memory, bytes_per_box, step_bytes)
         return pave(self.tape, frontier.boxes, self.feasible, self.complement, self.eps,
                     self.scale, self.mv_width, self.sweeps, self.ratio, self.chunk, budget,
                     threads, progress, (self.tiny, hull[0], hull[1]), preset,
@@ -177,9 +178,9 @@ def _host(address: str) -> str:
 
 @dataclass
 class Stats:
-    """How a distributed paving ran: tasks sent (0: it stayed in process), bytes of boxes shipped out and back, the job's pickled bytes, seconds in process
-    before and after (the hull), and inside tasks (wall, and CPU of the worker process,
-    summed)."""
+    """How a distributed paving ran: tasks sent (0: it stayed in process), bytes of boxes
+    shipped out and back, the job's pickled bytes, seconds in process before and after (the
+    hull), and inside tasks (wall, and CPU of the worker process, summed)."""
 
     tasks: int = 0
     box_bytes_out: int = 0
@@ -312,7 +313,7 @@ class _Driver:
                 pool = []
             if not flight:
                 break
-            lost = []
+            lost: list[tuple[Frontier, int]] = []
             for future in _finished(flight):
                 task = flight.pop(future)
                 boxes = task[0]
@@ -410,5 +411,5 @@ def _cat(parts: list, n: int) -> np.ndarray:
 def _pickled_size(obj: Any) -> int:
     """Bytes of ``obj`` as Dask ships it (cloudpickle: a model's function by value where
     it cannot be imported by name)."""
-    import cloudpickle
+    import cloudpickle  # type: ignore[import-untyped]
     return len(cloudpickle.dumps(obj))
