@@ -182,7 +182,8 @@ def contract(model: Model, boxes: Any, inputs: dict[str, Any], y_lo: Any, y_hi: 
     leaves = model.box_leaves(box, inputs)
     narrowed_inputs: dict = {}
     iterations = 0
-    for iterations in range(1, max_iter + 1):
+    for _ in range(max_iter):
+        iterations += 1
         narrowed, _ = hc4_revise(model.graph, leaves, targets)
         cols = [iv.intersect(box[:, j], intersect_over(narrowed[p], axis=1)) if p in narrowed
                 else box[:, j]

@@ -82,6 +82,14 @@ class Data:
     None).
     """
 
+    y: np.ndarray | None
+    y_enclosure: iv.IntervalArray | None
+    error: tuple[iv.IntervalArray, iv.IntervalArray] | None
+    y_lo: np.ndarray | None
+    y_hi: np.ndarray | None
+    inner_lo: np.ndarray | None
+    inner_hi: np.ndarray | None
+
     def __init__(self, inputs: dict[str, Any] | None = None, y: Any = None,
                  error: Any = None, y_lo: Any = None, y_hi: Any = None):
         self.inputs = {name: _input(name, v) for name, v in (inputs or {}).items()}
@@ -153,9 +161,13 @@ class Data:
         if columns[0].y is None:
             self.y = self.y_enclosure = self.error = None
             return
-        self.y = np.stack([c.y for c in columns], axis=1)
+        # From here every column has y (all or none were given y), and error bounds where
+        # the first has them (mixed bounds raised above): the filters drop nothing.
+        self.y = np.stack([c.y for c in columns if c.y is not None], axis=1)
         self.y_enclosure = iv.stack([c.y_enclosure for c in columns], axis=1)
-        self.error = (tuple(iv.stack([c.error[i] for c in columns], axis=1) for i in (0, 1))
+        errors = [c.error for c in columns if c.error is not None]
+        self.error = ((iv.stack([e[0] for e in errors], axis=1),
+                       iv.stack([e[1] for e in errors], axis=1))
                       if bounded[0] else None)
 
     def _label(self, j: int) -> str:
@@ -198,12 +210,12 @@ class Data:
         inputs = ", ".join(f"{k}: {'interval' if isinstance(v, iv.IntervalArray) else 'float'}"
                            for k, v in self.inputs.items())
         outs = f", outputs={self.n_outputs}" if self.n_outputs > 1 else ""
-        if not self.has_error_bound:
-            return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in "
-                    f"[{self.y_enclosure.lo.min():g}, {self.y_enclosure.hi.max():g}], "
-                    "no error bound)")
-        return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in [{self.y_lo.min():g}, "
-                f"{self.y_hi.max():g}])")
+        if self.y_lo is not None and self.y_hi is not None:
+            return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in [{self.y_lo.min():g}, "
+                    f"{self.y_hi.max():g}])")
+        y = self._values                # no error bound: the measurements' enclosure
+        return (f"Data(n={self.n}{outs}, inputs={{{inputs}}}, y in "
+                f"[{y.lo.min():g}, {y.hi.max():g}], no error bound)")
 
 
 def _input(name: str, value: Any):
@@ -284,7 +296,8 @@ def _broadcast(x: iv.IntervalArray, n: int) -> iv.IntervalArray:
 
 # --- vector measurements: one column per output ------------------------------------------
 
-def _vector_columns(y, error, y_lo, y_hi) -> tuple[tuple[str, ...] | None, list[dict] | None]:
+def _vector_columns(y, error, y_lo, y_hi) -> tuple[tuple[str, ...] | None,
+                                                   list[tuple[str, dict[str, Any]]] | None]:
     """(output names or None, (label, keyword arguments) of each output's column) for
     vector data; (None, None) for one value per measurement."""
     main = y if y is not None else y_lo
@@ -306,9 +319,10 @@ def _vector_columns(y, error, y_lo, y_hi) -> tuple[tuple[str, ...] | None, list[
             raise ValueError(f"y_lo and y_hi must name the same outputs ({list(names)})")
         m = len(names)
     else:
-        m = _width(main)
-        if m == 0:
+        width = _width(main)
+        if not width:                        # 0 (None returned above)
             raise ValueError("y has no outputs (an array with 0 columns)")
+        m = width
         names = None
     labels = names or tuple(f"output {j}" for j in range(m))
     columns = []

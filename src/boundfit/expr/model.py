@@ -132,7 +132,7 @@ class Model:
         missing = [n for n in self.inputs if n not in inputs]
         if missing:
             raise TypeError(f"missing inputs {missing}")
-        leaves = {p: box[:, j:j + 1] for j, p in enumerate(self.params)}
+        leaves: dict[str, Any] = {p: box[:, j:j + 1] for j, p in enumerate(self.params)}
         for name, value in inputs.items():
             value = _leaf_value(name, value)
             if np.ndim(value) != 1 and not (isinstance(value, iv.IntervalArray)

@@ -230,8 +230,8 @@ class FeasibleSet:
         if self.is_empty:
             hull = "empty"
         else:
-            hull = "\n".join(f"{p} in [{format_bound(lo)}, {format_bound(hi)}]"
-                              for p, (lo, hi) in self.hull().items())
+            hull = "\n".join(f"{p} in [{format_bound(b[0])}, {format_bound(b[1])}]"
+                              for p, b in self.hull().items() if b is not None)
         v = self.volume()
         return attribute_repr("FeasibleSet", [
             ("message", self.message), ("success", repr(self.success)),
@@ -321,7 +321,9 @@ def box_collection(boxes: np.ndarray, a: int, b: int,
     verts = np.empty((boxes.shape[0], 4, 2))
     verts[:, :, 0] = x[:, [0, 1, 1, 0]]
     verts[:, :, 1] = y[:, [0, 0, 1, 1]]
-    return PolyCollection(verts, **kw)
+    # The stubs ask for a Sequence; an (M, 4, 2) array is matplotlib's fast path
+    # (PolyCollection.set_verts: no per-polygon conversion), hence the ignore.
+    return PolyCollection(verts, **kw)  # type: ignore[arg-type]
 
 
 def _draw_rectangles(ax: Any, boxes: np.ndarray, a: int, b: int, color: str,
@@ -370,5 +372,6 @@ def _cells(bounds: np.ndarray, origin: float, step: float, count: int):
 def _raster_shape(ax: Any) -> tuple[int, int]:
     """Raster cells: twice the axes' size in pixels, within [64, _RASTER_MAX]."""
     bbox = ax.get_window_extent()
-    return tuple(int(min(_RASTER_MAX, max(64, 2 * round(v)))) for v in (bbox.width,
-                                                                      bbox.height))
+    width, height = (int(min(_RASTER_MAX, max(64, 2 * round(v))))
+                     for v in (bbox.width, bbox.height))
+    return width, height
