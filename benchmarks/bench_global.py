@@ -119,7 +119,7 @@ def case(key: str):
     if key.startswith("slider4:"):
         name, m, data, box = slider4(int(key[8:]))
         return name, m, data, box, data, None
-    if key.startswith("nist:") or key.startswith("nist-exact:"):
+    if key.startswith(("nist:", "nist-exact:")):
         import nist
         exact = key.startswith("nist-exact:")
         p = nist.problem(key.split(":", 1)[1])
@@ -184,7 +184,7 @@ def worker(args) -> dict:
     """One case in this process: global_lsq up to ``repeat`` times, then multistart LM."""
     name, m, data, box, fdata, nist_p = case(args.worker)
     times, cpu, res = [], [], None
-    for i in range(args.repeat):
+    for _ in range(args.repeat):
         t_stop = time.perf_counter() + args.time_limit
 
         def cb(state, t_stop=t_stop):
@@ -392,7 +392,7 @@ def old_table(args):
                          f"{ts[0]:.4f} / {cs[0]:.4f}", f"{ts[len(ts) // 2]:.4f} / "
                          f"{cs[len(cs) // 2]:.4f}", str(len(ts)),
                          f"[{r['min_lo']:.14g}, {r['min_hi']:.14g}] ({g(rel_width(r))})"])
-        def best(which, what):
+        def best(which, what, res=res):
             ts = [t for r in res[which] if "error" not in r for t in r[what]]
             return min(ts) if ts else None
         if best("old", "times") and best("new", "times"):
@@ -433,7 +433,8 @@ def main() -> None:
         return
     import benchlib
     print(f"# boundfit imported from {os.path.dirname(inspect.getfile(global_lsq))}\n"
-          f"# {benchlib.machine()}\n# {benchlib.source_fingerprint(('estimate', 'expr', 'contract', 'interval'))}\n"
+          f"# {benchlib.machine()}\n"
+          f"# {benchlib.source_fingerprint(('estimate', 'expr', 'contract', 'interval'))}\n"
           f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {args.starts} starts to "
           f"estimate p; global_lsq min of {args.repeat} runs (1 if over {args.long:g} s), "
           f"rtol = xtol = 1e-8, max_boxes = {args.max_boxes}, time limit "

@@ -205,8 +205,8 @@ def environment_lines(args):
     lines.append("crival " + (_version("crival") if crival else f"unavailable ({CRIVAL_ERROR})"))
     lines.append("mpmath " + (mpmath.__version__ if mpiv else f"unavailable ({MPMATH_ERROR})")
                  + (f" (backend {mpmath.libmp.BACKEND}), iv.prec = {mpiv.prec}" if mpiv else ""))
-    lines.append(f"n = {args.n}, mpmath sample = {args.mp_n}, best of {args.repeat} after 1 warm-up, "
-                 f"seed = {args.seed}")
+    lines.append(f"n = {args.n}, mpmath sample = {args.mp_n}, "
+                 f"best of {args.repeat} after 1 warm-up, seed = {args.seed}")
     return lines
 
 
@@ -256,9 +256,10 @@ def main(argv=None):
     print_table(headers, rows, args.markdown)
     print()
 
-    # Targets from the issue: within 10x of the float op for +, -, *; >= 1000x faster than mpmath.iv.
+    # Targets from the issue: within 10x of the float op for +, -, *;
+    # >= 1000x faster than mpmath.iv.
     print("Targets: boundfit/float <= 10x for +, -, *; speed-up vs mpmath.iv >= 1000x")
-    for op, t_f, t_b, t_c, t_m in results:
+    for op, t_f, t_b, _, t_m in results:
         notes = []
         if op in ("add", "sub", "mul"):
             r = t_b / t_f

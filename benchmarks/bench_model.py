@@ -119,7 +119,8 @@ def sanity(b: int, n: int, args) -> list[str]:
             w = e.hi - e.lo
         ok = bool(np.all((e.lo <= truth) & (truth <= e.hi)))
         lines.append(f"{form:8s}: median width {np.nanmedian(w):.3g}, mean width "
-                     f"{np.nanmean(w):.3g}, encloses f(midpoint) everywhere: {'yes' if ok else 'NO'}")
+                     f"{np.nanmean(w):.3g}, encloses f(midpoint) everywhere: "
+                     f"{'yes' if ok else 'NO'}")
     res = contract(x_c, boxes, inputs, y_lo, y_hi, max_iter=1)
     live = ~res.infeasible
     w0 = boxes.hi - boxes.lo
@@ -151,7 +152,8 @@ def profile(b: int, n: int, args, top: int = 8) -> None:
             # keep the header line with the totals and the table itself
             lines = [ln for ln in body.splitlines() if ln.strip()]
             keep = [ln for ln in lines if "function calls" in ln]
-            start = next((i for i, ln in enumerate(lines) if ln.lstrip().startswith("ncalls")), None)
+            start = next((i for i, ln in enumerate(lines)
+                          if ln.lstrip().startswith("ncalls")), None)
             if start is not None:
                 keep += lines[start:]
             print(f"cProfile, {name}, B = {b}, N = {n}: top {top} by {sort} time")
@@ -195,7 +197,8 @@ def main(argv=None):
            f"{platform.machine()}, {os.cpu_count()} CPUs, load average "
            + ", ".join(f"{x:.2f}" for x in os.getloadavg()),
            SOURCE,
-           "C kernels (_accel): " + ("in use" if _rounding.USE_ACCEL else "not in use (numpy kernels)"),
+           "C kernels (_accel): "
+           + ("in use" if _rounding.USE_ACCEL else "not in use (numpy kernels)"),
            f"model: {x_c.text}  ({len(x_c.graph.nodes)} nodes)",
            f"N = {args.N}, B = {', '.join(map(str, sizes))}, wide boxes {100 * args.wide:g} %, "
            f"best of {args.repeat} after 1 warm-up, seed = {args.seed}"]

@@ -419,12 +419,14 @@ def write_reference(path: str, seed: int) -> None:
                       "inner_volume": cd["inner_volume"],
                       "boundary_volume": cd["boundary_volume"],
                       "n_inner": cd["n_inner"], "n_bound": cd["n_boundary"],
-                      "empty_boxes_dropped": cd["empty_inner_dropped"] + cd["empty_bound_dropped"]})
+                      "empty_boxes_dropped": (cd["empty_inner_dropped"]
+                                              + cd["empty_bound_dropped"])})
+    python = (os.path.relpath(sys.executable, ROOT) if sys.executable.startswith(ROOT)
+              else "python")
     ref = {
         "description": "codac's paving of the slider-crank feasible set (outer hull, inner and "
                        "boundary volumes), for tests/test_vs_codac.py",
-        "command": f"{os.path.relpath(sys.executable, ROOT) if sys.executable.startswith(ROOT) else 'python'} "
-                   f"benchmarks/bench_vs_codac.py --write-reference"
+        "command": f"{python} benchmarks/bench_vs_codac.py --write-reference"
                    + (f" --seed {seed}" if seed != SEED else ""),
         "created": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "codac_version": version,
@@ -437,7 +439,8 @@ def write_reference(path: str, seed: int) -> None:
                  "y": "x_c(theta; L1=2, L2=6) + np.random.default_rng(seed).uniform(-0.1, 0.1, N)",
                  "error": ERROR, "seed": seed,
                  "constraints": "boundfit.Data(inputs={'theta': theta}, y=y, error=0.1).y_lo/y_hi "
-                                "(data_sha256: sha256 of theta, y_lo, y_hi as little-endian float64)",
+                                "(data_sha256: sha256 of theta, y_lo, y_hi as little-endian "
+                                "float64)",
                  "box": {"L1": list(BOXES["L1"]), "L2": list(BOXES["L2"])}},
         "cases": cases,
     }

@@ -63,7 +63,8 @@ def main(argv: list[str]) -> int:
 
     def expr(L, t):
         if kind == "slider2":
-            return L[0] * codac.cos(t) + codac.sqrt(codac.sqr(L[1]) - codac.sqr(L[0] * codac.sin(t)))
+            return L[0] * codac.cos(t) + codac.sqrt(
+                codac.sqr(L[1]) - codac.sqr(L[0] * codac.sin(t)))
         if kind == "slider3":
             return L[0] * codac.cos(t) + codac.sqrt(
                 codac.sqr(L[1]) - codac.sqr(L[0] * codac.sin(t) - L[2]))

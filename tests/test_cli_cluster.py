@@ -45,9 +45,12 @@ def test_local_workers_give_the_in_process_result(table, tmp_path):
     assert serial.returncode == 0 and local.returncode == 0, local.stderr
     a = FeasibleSet.load(tmp_path / "a" / "paving.npz")
     b = FeasibleSet.load(tmp_path / "b" / "paving.npz")
+
+    def key(boxes):
+        return np.lexsort(boxes.reshape(len(boxes), -1).T[::-1])
+
     for part in ("inner", "boundary"):
         x, y = getattr(a, part), getattr(b, part)
-        key = (lambda m: np.lexsort(m.reshape(len(m), -1).T[::-1]))
         np.testing.assert_array_equal(x[key(x)], y[key(y)])
     assert json.loads(local.stdout)["hull"] == json.loads(serial.stdout)["hull"]
 

@@ -294,7 +294,7 @@ def test_model_constants_are_enclosed():
     for c in constants:
         @model(inputs=["x"], params=["p"])
         def m(x, p):
-            return p * c + x
+            return p * c + x  # noqa: B023  (@model traces m at once, in this iteration)
 
         const = [n.attr for n in m.graph.nodes if n.op == "const"]
         assert len(const) == 1

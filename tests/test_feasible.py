@@ -272,7 +272,8 @@ def test_true_parameter_in_outer_with_uncertain_inputs(seed):
     n, d = 20, 0.02
     theta = np.sort(rng.uniform(0.0, 2 * np.pi, n))
     true_theta = theta + d * (1 - 1e-6) * (2 * rng.random(n) - 1)
-    y = np.asarray(x_c(true_theta, *P_STAR), dtype=float) + 0.1 * (1 - 1e-9) * (2 * rng.random(n) - 1)
+    noise = 0.1 * (1 - 1e-9) * (2 * rng.random(n) - 1)
+    y = np.asarray(x_c(true_theta, *P_STAR), dtype=float) + noise
     th_iv = iv.IntervalArray(theta - d, theta + d)
     assert np.all((th_iv.lo <= true_theta) & (true_theta <= th_iv.hi))
     data = Data(inputs={"theta": th_iv}, y=y, error=0.1)
@@ -787,7 +788,8 @@ GOOD = Data(inputs={"theta": THETA}, y=np.asarray(x_c(THETA, 2.0, 6.0), dtype=fl
     (dict(eps=np.nan), ValueError, "eps must be a positive number"),
     (dict(eps=np.inf), ValueError, "eps must be a positive number"),
     (dict(eps="small"), ValueError, "eps must be a positive number"),
-    (dict(outliers=5), ValueError, r"outliers=5 must be less than the number of measurements \(5\)"),
+    (dict(outliers=5), ValueError,
+     r"outliers=5 must be less than the number of measurements \(5\)"),
     (dict(outliers=50), ValueError, "must be less than the number of measurements"),
     (dict(outliers=-1), ValueError, "outliers must be an integer >= 0"),
     (dict(outliers=1.5), ValueError, "outliers must be an integer >= 0"),

@@ -50,7 +50,8 @@ def test_hessian_encloses_mpmath_second_derivatives(a, b, c, t, width):
                 order[j] += 1
                 exact = mpmath.diff(lambda x, y, z: _mp(mpmath.mpf(t), x, y, z), at, order)
                 h = hess[0].get((i, j))
-                value = (0.0, 0.0) if h is None else (float(h.lo.ravel()[0]), float(h.hi.ravel()[0]))
+                value = ((0.0, 0.0) if h is None
+                         else (float(h.lo.ravel()[0]), float(h.hi.ravel()[0])))
                 assert value[0] <= exact <= value[1], (i, j, value, exact)
 
 

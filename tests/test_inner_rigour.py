@@ -299,4 +299,5 @@ def test_inner_boxes_lie_in_the_exact_search_box(a_range):
     assert all(lo <= Fraction(float(b[0, 0])) and Fraction(float(b[0, 1])) <= hi
                for b in res.inner)
     outer = res.outer
-    assert Fraction(float(outer[:, 0, 0].min())) <= lo and hi <= Fraction(float(outer[:, 0, 1].max()))
+    assert Fraction(float(outer[:, 0, 0].min())) <= lo
+    assert hi <= Fraction(float(outer[:, 0, 1].max()))

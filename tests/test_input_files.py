@@ -294,6 +294,8 @@ def test_toml_numbers_are_decimals(tmp_path):
         Decimal(0), Decimal("0.5"))
 
 
+EPS_FORMS = ("eps must be a number, a percentage such as \"0.1%\", or a table of "
+             "parameter = either, got ")
 BAD_TOML = {
     "max_boxes zero": ("max_boxes = 0\n", None, "max_boxes must be >= 1, got 0"),
     "max_boxes negative": ("max_boxes = -5\n", None, "max_boxes must be >= 1"),
@@ -303,11 +305,11 @@ BAD_TOML = {
                        "outliers must be an integer, got false (a boolean)"),
     "outliers true": ("outliers = true\n", None, "outliers must be an integer"),
     "outliers negative": ("outliers = -1\n", None, "outliers must be >= 0, got -1"),
-    "eps bool": ("eps = true\n", None, "eps must be a number, a percentage such as \"0.1%\", or a table of parameter = either, got true (a boolean)"),
-    "eps string": ('eps = "1e-3"\n', None, "eps must be a number, a percentage such as \"0.1%\", or a table of parameter = either, got '1e-3' (a string)"),
+    "eps bool": ("eps = true\n", None, EPS_FORMS + "true (a boolean)"),
+    "eps string": ('eps = "1e-3"\n', None, EPS_FORMS + "'1e-3' (a string)"),
     "eps zero": ("eps = 0\n", None, "eps must be > 0"),
     "eps nan": ("eps = nan\n", None, "eps: NaN is not a finite number"),
-    "eps array": ("eps = [1e-3]\n", None, "eps must be a number, a percentage such as \"0.1%\", or a table of parameter = either, got an array of 1"),
+    "eps array": ("eps = [1e-3]\n", None, EPS_FORMS + "an array of 1"),
     "error string": ('error = "0.1"\n', None, "error must be a number E, a pair [lo, hi] of "
                      "numbers, a relative bound \"P%\" or \"E + P%\", or a table of output = "
                      "any of them, got '0.1' (a string)"),

@@ -198,7 +198,7 @@ def test_threads_sharing_the_blocks_of_a_box_change_nothing(case, q):
     for side in _sides(mdl, data, q):
         tape = side.tape
 
-        def contract(l, h, bits, threads, block):
+        def contract(l, h, bits, threads, block, *, side=side, tape=tape):
             return tape.contract(l, h, side.sets_lo, side.sets_hi, side.required,
                                  side.complement_of is not None, 3, 0.1, side.mv_width,
                                  bits, threads, block, thread_work=0)

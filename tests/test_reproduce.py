@@ -182,7 +182,7 @@ def test_claims_over_seeds_recomputed(quick):
     for seed in range(SEED, SEED + 10):
         d = Scenario(n=24, seed=seed).interval_data()
         th = Scenario(n=24, seed=seed).theta
-        fits = [least_squares(lambda p, y=y: p[0] * np.cos(th) + np.sqrt(
+        fits = [least_squares(lambda p, y=y, th=th: p[0] * np.cos(th) + np.sqrt(
             p[1]**2 - (p[0] * np.sin(th))**2) - y, [50.0, 150.0], method="lm").x
             for y in (d["lo"], d["hi"])]
         for j, p in enumerate(("L1", "L2")):

@@ -434,7 +434,8 @@ def test_sin_cos_reverse_kernels(name):
     f = np.sin(points) if name == "sin_rev" else np.cos(points)
     width = 10 ** rng.uniform(-16, 0, n)
     c = iv.IntervalArray(np.maximum(f - width * rng.random(n), -2.0), f + width * rng.random(n))
-    c = iv.IntervalArray._make(np.where(x.lo > x.hi, np.inf, c.lo), np.where(x.lo > x.hi, -np.inf, c.hi), True)
+    c = iv.IntervalArray._make(np.where(x.lo > x.hi, np.inf, c.lo),
+                               np.where(x.lo > x.hi, -np.inf, c.hi), True)
     lo, hi = _kernel(name, c, x)
     mp_f = mpmath.sin if name == "sin_rev" else mpmath.cos
     for k in range(n):

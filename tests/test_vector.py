@@ -11,7 +11,7 @@ import mpmath
 import numpy as np
 import pytest
 
-from boundfit import Data, cos, feasible_set, model, sin
+from boundfit import Data, feasible_set, model
 from boundfit.models import planar_arm, rod_centre
 from paths import needs_tape, sivia
 
@@ -189,7 +189,8 @@ def _two(t, a, b):
 @pytest.mark.parametrize("kwargs, match", [
     (dict(y=np.ones((3, 3)), error=0.1), "has 2 output"),
     (dict(y={"u": [1, 2, 3], "w": [1, 2, 3]}, error=0.1), r"outputs \['u', 'w'\] differ"),
-    (dict(y={"u": [1, 2, 3], "v": [1, 2, 3]}, error={"u": 0.1, "z": 0.1}), "'z', which is not an output"),
+    (dict(y={"u": [1, 2, 3], "v": [1, 2, 3]}, error={"u": 0.1, "z": 0.1}),
+     "'z', which is not an output"),
     (dict(y={"u": [1, 2, 3], "v": [1, float("nan"), 3]}, error=0.1), "output 'v'.*measurement 1"),
     (dict(y=np.ones((3, 2)), error=[0.1, 0.2, 0.3]), r"shape \(3,\)"),
     (dict(y=np.ones((2, 2)), error=0.1), "3 values for 2 measurements"),

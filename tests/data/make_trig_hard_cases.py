@@ -115,7 +115,7 @@ def hard_case(e: int, big: int) -> dict:
 
 def main() -> None:
     big = two_over_pi()
-    cases = [hard_case(e, big) for e in range(0, 1024)]
+    cases = [hard_case(e, big) for e in range(1024)]
     OUT.write_text("[\n" + ",\n".join(json.dumps(c) for c in cases) + "\n]\n")
     worst = min(cases, key=lambda c: c["log2_r"])
     print(f"{len(cases)} binades; closest: x = {float.fromhex(worst['x'])!r}, "
