@@ -1,0 +1,377 @@
+"""Adversarial review (session 21) of what was built on 18 Dec: the IntervalArray protocol
+(sums, dots, combinations, repr), the CSV/option readers (relative and mixed error bounds,
+line numbers, --where), summary.json (prediction_band, --json alone, --fail-if-empty),
+FeasibleSet's conventions (contains / inner_contains) and the distributed paving.
+
+Each test states one property the documentation promises and checks it against an exact
+oracle (Fractions, mpmath) or the serial run. A test that fails here is a bug found (see the
+session's report), not an expected failure: none is marked.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from decimal import Decimal
+from fractions import Fraction
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from boundfit import interval as iv
+from boundfit.cli import main
+from boundfit.interval import IntervalArray
+from boundfit.io.problem import Problem, error_value, load_data, load_model
+from boundfit.paving.result import FeasibleSet
+
+from strategies import EMPTY, INF, MAX, assert_valid, bounded_intervals, intervals, to_array
+
+FAST = settings(max_examples=60, deadline=None)
+
+
+# --- the IntervalArray protocol: sums and dots against Fractions --------------------------
+def _exact_sum(bounds: list[float]) -> Fraction | float:
+    """The exact sum of float bounds (an infinity where one is infinite: all of one sign
+    here, since lower bounds are never +inf and upper bounds never -inf)."""
+    infinite = [b for b in bounds if math.isinf(b)]
+    return infinite[0] if infinite else sum((Fraction(b) for b in bounds), Fraction(0))
+
+
+def _below(bound: float, exact: Fraction | float) -> bool:
+    """bound <= exact, exactly (exact a Fraction or an infinity)."""
+    if bound == -INF or exact == INF:
+        return True
+    return exact != -INF and Fraction(bound) <= exact
+
+
+def _above(bound: float, exact: Fraction | float) -> bool:
+    """bound >= exact, exactly."""
+    if bound == INF or exact == -INF:
+        return True
+    return exact != INF and Fraction(bound) >= exact
+
+
+@FAST
+@given(st.lists(intervals, min_size=0, max_size=40))
+def test_sum_encloses_the_exact_sum_of_the_bounds(pairs):
+    """np.sum, .sum() and iv.sum of intervals (infinite ends, empty terms, subnormals,
+    values near MAX) contain [sum lo_i, sum hi_i] computed exactly; empty if any term is;
+    never a NaN."""
+    x = to_array(pairs) if pairs else IntervalArray(np.zeros(0))
+    for total in (np.sum(x), x.sum(), iv.sum(x)):
+        assert_valid(total)
+        if any(p[0] > p[1] for p in pairs):
+            assert bool(total.is_empty)
+            continue
+        assert not bool(total.is_empty)
+        assert _below(float(total.lo), _exact_sum([p[0] for p in pairs]))
+        assert _above(float(total.hi), _exact_sum([p[1] for p in pairs]))
+
+
+def test_sum_of_two_huge_intervals_overflows_outward():
+    """[1e308, 1e308] + [1e308, 1e308] is [MAX, inf] (the lower bound rounded down stays
+    finite, the upper one overflows to inf); the same through a dot with ones."""
+    x = IntervalArray([1e308, 1e308])
+    for total in (np.sum(x), np.dot(x, np.ones(2)), x @ IntervalArray(np.ones(2))):
+        assert float(total.lo) == MAX and float(total.hi) == INF
+
+
+def _exact_product_range(a: tuple[float, float], b: tuple[float, float]):
+    corners = [Fraction(p) * Fraction(q) for p in a for q in b]
+    return min(corners), max(corners)
+
+
+@FAST
+@given(st.integers(1, 12).flatmap(lambda n: st.tuples(
+    st.lists(bounded_intervals, min_size=n, max_size=n),
+    st.lists(bounded_intervals, min_size=n, max_size=n))))
+def test_dot_and_matmul_enclose_the_exact_range(ab):
+    """np.dot(a, b) and a @ b of bounded interval vectors contain every real
+    sum_k a_k b_k with a_k, b_k in them: [sum min corner products, sum max ...] computed
+    with Fractions (each corner exact), the result rounded outward (overflow to +-inf)."""
+    a_pairs, b_pairs = ab
+    a, b = to_array(a_pairs), to_array(b_pairs)
+    ranges = [_exact_product_range(p, q) for p, q in zip(a_pairs, b_pairs)]
+    lo_exact, hi_exact = sum(r[0] for r in ranges), sum(r[1] for r in ranges)
+    for total in (np.dot(a, b), a @ b, iv.dot(a, b)):
+        assert_valid(total)
+        assert _below(float(total.lo), lo_exact) and _above(float(total.hi), hi_exact)
+
+
+def test_dot_with_infinite_ends_and_zero_is_nan_free():
+    """A zero point times an unbounded interval is [0, 0] (IEEE 1788): the dot of
+    [0, 0] . [1, inf] plus [2, 3] . [1, 1] is [2, 3], with no NaN; np.dot with a NaN in a
+    float operand is refused, not a NaN bound."""
+    a = IntervalArray([0.0, 2.0], [0.0, 3.0])
+    b = IntervalArray([1.0, 1.0], [INF, 1.0])
+    total = np.dot(a, b)
+    assert_valid(total)
+    assert (float(total.lo), float(total.hi)) == (2.0, 3.0)
+    with pytest.raises((ValueError, TypeError)):
+        np.dot(a, np.array([np.nan, 1.0]))
+
+
+def test_exact_operands_of_where_concatenate_and_stack_convert_outward():
+    """Fractions and Decimals mixed with IntervalArrays in np.where / np.concatenate /
+    np.stack are enclosed outward (1/3 and 0.1 are not doubles): each result element
+    contains the exact value."""
+    third, tenth = Fraction(1, 3), Decimal("0.1")
+    x = IntervalArray([0.5])
+    results = [np.where(np.array([False]), x, np.array([third], dtype=object)),
+               np.concatenate([x, np.array([tenth], dtype=object)])[1:],
+               np.stack([x[0], IntervalArray(np.array(third, dtype=object))])[1:]]
+    exact = [third, Fraction(tenth), third]
+    for r, v in zip(results, exact):
+        assert Fraction(float(r.lo[0])) <= v <= Fraction(float(r.hi[0])), r
+
+
+@FAST
+@given(st.lists(intervals, min_size=1, max_size=8))
+def test_repr_evaluates_back_to_an_equal_array(pairs):
+    """repr(IntervalArray) is Python text that evaluates back to the same bounds (every
+    float printed so that it reads back exactly, empties and infinities included)."""
+    x = to_array(pairs)
+    env = {"IntervalArray": IntervalArray, "inf": INF, "nan": math.nan, "np": np}
+    back = eval(repr(x), env)  # noqa: S307 - the repr's promise is exactly this
+    assert np.array_equal(back.lo, x.lo) and np.array_equal(back.hi, x.hi)
+    assert np.array_equal(back.is_empty, x.is_empty)
+
+
+# --- FeasibleSet conventions -----------------------------------------------------------
+def _one_box_set() -> FeasibleSet:
+    return FeasibleSet(("a",), inner=np.array([[[0.0, 0.1]]]), boundary=np.zeros((0, 1, 2)),
+                       status="complete", box=np.array([[0.0, 1.0]]), eps=0.01)
+
+
+@pytest.mark.parametrize("point", [
+    Fraction(0.1) + Fraction(1, 10**40),                      # just above the double 0.1
+    Decimal("0.10000000000000000555111512312578270211815834045410156251"),
+])
+def test_inner_contains_never_proves_an_exact_point_outside_every_inner_box(point):
+    """inner_contains(point) True means "proved consistent": an exact point (a Fraction or
+    a Decimal, which a double may not hold) just above the inner box [0, 0.1] (0.1 the
+    double) is not in it, so the answer must be False (or a clear error), never True; the
+    double 0.1 itself is in it."""
+    res = _one_box_set()
+    assert res.inner_contains([0.1]) and res.contains({"a": 0.1})
+    try:
+        inside = res.inner_contains({"a": point})
+    except (TypeError, ValueError):
+        return
+    assert inside is False, f"{point} > 0.1 (the double) was called proved consistent"
+
+
+def test_contains_refuses_nan_and_wrong_points_clearly():
+    """contains / inner_contains refuse NaN, missing or unknown parameters and wrong
+    lengths with a ValueError/TypeError naming the parameters (no silent False)."""
+    res = _one_box_set()
+    for bad in ({"a": math.nan}, {"b": 0.0}, {}, [0.0, 0.0], "a", [None]):
+        with pytest.raises((ValueError, TypeError)):
+            res.contains(bad)
+    assert res.hull() == {"a": (0.0, 0.1)} and res.success
+
+
+# --- relative and mixed error bounds: the targets against the exact decimals ---------------
+_DIGITS = st.integers(0, 10**18)
+_DECIMALS = st.builds(lambda sign, m, e: f"{sign}{m}e{e}", st.sampled_from(["", "-"]),
+                      _DIGITS, st.integers(-40, 20))
+
+
+def _targets(tmp: Path, ys: list[str], error: str):
+    path = tmp / "rel.csv"
+    path.write_text("t,y\n" + "".join(f"{k},{y}\n" for k, y in enumerate(ys)))
+    prob = Problem(data=path, params={"a": (0.0, 1.0)}, inputs=["t"], model="a*t",
+                   output=["y"], error=error_value(error))
+    return load_data(prob, load_model(prob))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(_DECIMALS, min_size=1, max_size=6),
+       st.sampled_from(["", "0.1 + ", "1e-30 + ", "3.3e-7 + "]),
+       st.sampled_from(["5%", "0.1%", "33.3%", "1e-9%", "0%"]))
+def test_relative_error_targets_enclose_the_exact_decimal_bounds(tmp_path_factory, ys,
+                                                                 absolute, percent):
+    """--error "E + P%": row k's exact target is [y_k - b_k, y_k + b_k] with b_k = E +
+    P/100 |y_k| (decimals, exact): the outer target contains it, the inner target lies in
+    it (or is empty), both checked with Fractions."""
+    data = _targets(tmp_path_factory.mktemp("rel"), ys, absolute + percent)
+    e = Fraction(Decimal(absolute.rstrip(" +") or "0"))
+    r = Fraction(Decimal(percent[:-1])) / 100
+    for k, text in enumerate(ys):
+        y = Fraction(Decimal(text))
+        b = e + r * abs(y)
+        assert Fraction(float(data.y_lo[k])) <= y - b and y + b <= Fraction(float(data.y_hi[k]))
+        if data.inner_lo[k] <= data.inner_hi[k]:
+            assert y - b <= Fraction(float(data.inner_lo[k]))
+            assert Fraction(float(data.inner_hi[k])) <= y + b
+
+
+def test_relative_error_of_a_tiny_cell_does_not_hang(tmp_path):
+    """A cell "1e-999999999" is a valid decimal (its enclosure is [0, 5e-324], read
+    without building 10**999999999, tables.py/convert.py say so); with --error 5% the
+    per-row bound E + P/100 |y| must be enclosed as cheaply: the run ends (an answer or a
+    clear error) within 9 s (a plain run takes about 1 s; this is a hang check, not a
+    timing: 1e-10000000 already takes 9 s, 1e-999999999 minutes). RelativeError.bounds builds Fraction(Decimal(cell)), whose
+    denominator is 10**999999999 (minutes of CPU and ~400 MB)."""
+    data = tmp_path / "tiny.csv"
+    data.write_text("t,y\n1,1e-999999999\n2,2\n")
+    code = ("import sys; from boundfit.cli import main; sys.exit(main(sys.argv[1:]))")
+    argv = ["estimate", "--model", "a*t", "--param", "a=0:2", "--data", str(data),
+            "--input", "t", "--output", "y", "--error", "5%", "--json", "-q", "--no-plots"]
+    try:
+        done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True,
+                              text=True, timeout=9)
+    except subprocess.TimeoutExpired:
+        pytest.fail("boundfit estimate --error 5% on a cell 1e-999999999 ran past 9 s")
+    assert done.returncode in (0, 2) and "Traceback" not in done.stderr, done.stderr
+
+
+# --- summary.json: prediction_band, line numbers, --json alone, --fail-if-empty ------------
+T_TEXT = ["0.1", "0.35", "0.7", "1.3", "2.1", "2.75", "3.3"]
+Y_TEXT = ["2.0", "1.62", "1.21", "0.78", "0.45", "0.33", "0.2"]
+MODEL = "a*exp(-b*t) + c*sin(3*t)"
+PARAMS = ["--param", "a=0:5", "--param", "b=0:3", "--param", "c=-0.2:0.2"]
+
+
+def _run_estimate(tmp_path: Path, data: Path, out: str | None, *extra: str) -> int:
+    argv = ["estimate", "--model", MODEL, *PARAMS, "--data", str(data), "--input", "t",
+            "--output", "y", "--error", "0.05", "--eps", "2%", "-q", "--no-plots", *extra]
+    return main(argv + (["--out", str(tmp_path / out)] if out else []))
+
+
+def _model_exact(t_text: str, a: float, b: float, c: float):
+    with mpmath.workprec(300):
+        t = mpmath.mpf(t_text)              # the decimal the cell spells, to 300 bits
+        return a * mpmath.exp(-b * t) + c * mpmath.sin(3 * t)
+
+
+def test_prediction_band_contains_the_model_at_points_of_the_outer_boxes(tmp_path):
+    """summary.json's prediction_band[k] contains f(t_k, p) for every p in the outer
+    approximation: at corners, centres and random points of 60 random inner/boundary boxes
+    of paving.npz, f evaluated with mpmath at the exact decimal t_k (300 bits, far below
+    the bounds' spacing)."""
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    assert _run_estimate(tmp_path, data, "o") == 0
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    z = np.load(tmp_path / "o" / "paving.npz")
+    boxes = np.concatenate([z["inner"], z["boundary"]])
+    assert boxes.shape[0] > 10 and len(summary["prediction_band"]) == len(T_TEXT)
+    rng = np.random.default_rng(21)
+    chosen = boxes[rng.choice(boxes.shape[0], size=min(60, boxes.shape[0]), replace=False)]
+    points = []
+    for box in chosen:
+        lo, hi = box[:, 0], box[:, 1]
+        points += [lo, hi, 0.5 * (lo + hi), np.minimum(lo + rng.random(3) * (hi - lo), hi)]
+    for row, t_text in zip(summary["prediction_band"], T_TEXT):
+        lo, hi = mpmath.mpf(row["lo"]), mpmath.mpf(row["hi"])
+        for p in points:
+            v = _model_exact(t_text, *map(float, p))
+            assert lo <= v <= hi, (row, p.tolist(), mpmath.nstr(v, 20))
+
+
+def test_band_lines_are_the_file_lines_with_crlf_comments_blanks_and_where(tmp_path):
+    """Row numbers in summary.json are the data file's lines (1-based), whatever the line
+    endings (CRLF), the comments and blank lines before and between rows, and the rows
+    --where drops."""
+    rows = ["# a comment", "", "t,y,keep", "# units: h, mg/L", "0.1,2.0,yes", "",
+            "0.35,1.62,no", "0.7,1.21,yes", "   # indented comment", "1.3,0.78,yes",
+            "2.1,0.45,yes", "2.75,0.33,no", "3.3,0.2,yes"]
+    data = tmp_path / "crlf.csv"
+    data.write_bytes(("\r\n".join(rows) + "\r\n").encode())
+    expected = [k for k, line in enumerate(rows, 1) if line.endswith(",yes")]
+    assert _run_estimate(tmp_path, data, "o", "--where", "keep == yes") == 0
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert [r["line"] for r in summary["prediction_band"]] == expected
+    assert [r["index"] for r in summary["prediction_band"]] == list(range(len(expected)))
+
+
+def test_json_without_out_writes_nothing(tmp_path, monkeypatch, capsys):
+    """--json without --out prints summary.json on stdout and writes no file or folder
+    (the working directory, the data file's folder and the default output folder stay as
+    they were)."""
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    work = tmp_path / "cwd"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    assert _run_estimate(tmp_path, data, None, "--json") == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["consistent"] is True and len(printed["prediction_band"]) == len(T_TEXT)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before
+
+
+def test_fail_if_empty_exits_3_and_says_why(tmp_path, capsys):
+    """A proved-empty set with --fail-if-empty exits 3 (0 without it), with one line on
+    stderr saying the set is empty; summary.json says consistent false and a null band."""
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{float(y) + 50}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    assert _run_estimate(tmp_path, data, "o1") == 0
+    capsys.readouterr()
+    assert _run_estimate(tmp_path, data, "o2", "--fail-if-empty") == 3
+    err = capsys.readouterr().err
+    assert "empty" in err.lower() and "Traceback" not in err
+    summary = json.loads((tmp_path / "o1" / "summary.json").read_text())
+    assert summary["consistent"] is False and summary["prediction_band"] is None
+
+
+def test_unused_const_is_refused_like_an_unused_param(tmp_path, capsys):
+    """--param that the model does not use is refused (exit 2); a --const the model does
+    not use is the same kind of mistake (a misspelt name: --const G=9.81 for a model
+    using g would be refused as unknown, but G alone is silently ignored)."""
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    base = ["estimate", "--data", str(data), "--input", "t", "--output", "y", "--error",
+            "0.05", "-q", "--json", "--no-plots"]
+    assert main(base + ["--model", "a*t", "--param", "a=0:1", "--param", "b=0:1"]) == 2
+    capsys.readouterr()
+    assert main(base + ["--model", "a*t", "--param", "a=0:1", "--const", "G=9.81"]) == 2
+    err = capsys.readouterr().err
+    assert "G" in err and "Traceback" not in err
+
+
+# --- the distributed paving: the serial run's boxes ------------------------------------
+def test_cluster_paving_with_interval_inputs_and_outliers_is_the_serial_one(monkeypatch):
+    """feasible_set(client=...) with interval inputs (exact decimals widened by an input
+    error), relative error bounds and one outlier gives the serial run's boxes (sorted),
+    its status and hull, tasks cut small so that several run on 2 worker processes."""
+    distributed = pytest.importorskip("distributed")
+    from boundfit.distributed import paving as dist_paving
+    from boundfit.estimate.feasible import feasible_set
+    from boundfit.paving.resolution import rel
+    import tempfile
+    monkeypatch.setattr(dist_paving, "LOCAL_SECONDS", 1e-4)
+    monkeypatch.setattr(dist_paving, "TASK_SECONDS", 2e-3)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "d.csv"
+        ys = list(Y_TEXT)
+        ys[3] = "1.9"                                           # the outlier
+        path.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, ys)))
+        prob = Problem(data=path, params={"a": (0.0, 5.0), "b": (0.0, 3.0),
+                                          "c": (-0.2, 0.2)},
+                       inputs=["t"], model=MODEL, output=["y"], error=error_value("2% + 0.03"),
+                       input_error=Decimal("0.001"))
+        model = load_model(prob)
+        data = load_data(prob, model)
+    box = dict(prob.params)
+    serial = feasible_set(model, data, box, eps=rel(4e-3), outliers=1, threads=1)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as local, \
+            distributed.Client(local) as client:
+        other = feasible_set(model, data, box, eps=rel(4e-3), outliers=1, threads=1,
+                             client=client)
+    assert other.meta["distributed"]["tasks"] >= 2
+    assert other.status == serial.status
+    for name in ("inner", "boundary"):
+        a, b = (np.asarray(getattr(r, name)).reshape(getattr(r, name).shape[0], -1)
+                for r in (serial, other))
+        a, b = a[np.lexsort(a.T[::-1])], b[np.lexsort(b.T[::-1])]
+        assert a.shape == b.shape and np.array_equal(a, b), name
+    assert other.hull() == serial.hull()
