@@ -205,3 +205,22 @@ def test_lsq_progress_on_a_terminal_uses_the_one_reporter(tmp_path):
         else:
             assert "\r" in text and "global least squares:" in text and "minimum in [" in text
             assert text.endswith("\n")
+
+
+def test_a_vector_model_needs_no_error_bound_either(tmp_path, capsys):
+    """Least squares of a tuple model (u = a t, v = b t) from data without an error bound:
+    the minimisers are the two separate least-squares slopes (exact rational oracle)."""
+    u = ["0.1", "0.22", "0.29", "0.41"]
+    v = ["1.1", "1.9", "3.2", "3.9"]
+    t = ["1", "2", "3", "4"]
+    path = tmp_path / "uv.csv"
+    path.write_text("t,u,v\n" + "".join(f"{a},{b},{c}\n" for a, b, c in zip(t, u, v)))
+    code = main(["lsq", "--model", "(a*t, b*t)", "--data", str(path), "--input", "t",
+                 "--output", "u,v", "--param", "a=0:1", "--param", "b=0:2", "--json", "-q"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["status"] == "complete"
+    tt = [Fraction(x) for x in t]
+    for name, col in (("a", u), ("b", v)):
+        slope = sum(a * Fraction(b) for a, b in zip(tt, col)) / sum(a * a for a in tt)
+        lo, hi = out["minimizers_hull"][name]
+        assert Fraction(lo) <= slope <= Fraction(hi)

@@ -110,10 +110,10 @@ class Tape:
                  pieces: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """Contract the boxes (lo, hi), (B, n) each, against f(t_k, p) in target_{s,k}
         ((T, m, N) bounds: m outputs, row k holds in set s where every output meets its
-        target; (T, N) for one output) for at least ``required`` of the T*N constraints (``pieces`` > 1: of
-        their groups of ``pieces`` consecutive measurements, the pieces of one measurement
-        whose interval inputs were split; a group holds where one of its pieces does, so its
-        narrowed box is the hull of theirs). ``complement``:
+        target; (T, N) for one output) for at least ``required`` of the T*N constraints
+        (``pieces`` > 1: of their groups of ``pieces`` consecutive measurements, the pieces
+        of one measurement whose interval inputs were split; a group holds where one of its
+        pieces does, so its narrowed box is the hull of theirs). ``complement``:
         the constraints describe the complement of a feasible set, which also holds the
         points where f is undefined: boxes where f may be undefined are left as they are.
 

@@ -8,13 +8,14 @@
  *
  * F_k the natural enclosure, J the interval Jacobian over the box, f(c) evaluated with c as
  * point intervals, y_k the enclosures of the exact measurements; every sum a pairwise tree of
- * outward-rounded additions in the order of global_lsq._tree_sum, so both paths compute the
+ * outward-rounded additions in the order of boundfit.interval.sum, so both paths compute the
  * same bounds (up to the ulp of sin, cos, exp, log where C's and numpy's may differ). */
 #ifndef BOUNDFIT_TAPE_LSQ_H
 #define BOUNDFIT_TAPE_LSQ_H
 
-/* The pairwise sum of (lo, hi)[0..n) in place (as _tree_sum: an odd length is padded with
- * [0, 0]); returns it in (*sl, *sh). */
+/* The pairwise sum of (lo, hi)[0..n) in place, in the order of boundfit.interval.sum
+ * (interval/summation.py: while more than one term is left, the first half is added to the
+ * second half and an odd last term waits for the next round); returns it in (*sl, *sh). */
 static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *sh)
 {
     Py_ssize_t i;
@@ -23,12 +24,14 @@ static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *s
         return;
     }
     while (n > 1) {
-        Py_ssize_t half = (n + 1) / 2;
-        for (i = 0; i < half; i++) {
-            double bl = 2 * i + 1 < n ? lo[2 * i + 1] : 0.0, bh = 2 * i + 1 < n ? hi[2 * i + 1] : 0.0;
-            k_add(lo[2 * i], hi[2 * i], bl, bh, lo + i, hi + i);
+        Py_ssize_t half = n / 2;
+        for (i = 0; i < half; i++)
+            k_add(lo[i], hi[i], lo[half + i], hi[half + i], lo + i, hi + i);
+        if (n % 2) {
+            lo[half] = lo[n - 1];
+            hi[half] = hi[n - 1];
         }
-        n = half;
+        n = half + n % 2;
     }
     *sl = lo[0];
     *sh = hi[0];

@@ -229,14 +229,16 @@ class GlobalLSQResult:
         if not nan.any() and not (np.isfinite(x).all() and (box[:, 0] <= x).all()
                                   and (x <= box[:, 1]).all()):
             raise ValueError("x is not a point of the search box")
-        counts = [_count(meta, k) for k in ("n_boxes", "n_iter", "n_local")]
+        n_boxes, n_iter, n_local = (_count(meta, k) for k in ("n_boxes", "n_iter", "n_local"))
         return cls(minimum, mins, None if nan.all() else x, fx, meta["status"],
-                   *counts, finite_real(meta, "time", 0.0, True), tuple(params), box,
+                   n_boxes, n_iter, n_local, finite_real(meta, "time", 0.0, True),
+                   tuple(params), box,
                    finite_real(meta, "tol", 0.0, True), finite_real(meta, "rtol", 0.0, True))
 
     def __repr__(self) -> str:
         m = self.minimum
-        hull = self.hull()
+        hull = "\n".join(f"{p} in [{b[0]:.12g}, {b[1]:.12g}]" for p, b in self.hull().items()
+                         if b is not None) or "none"
         fields = [("message", self.message), ("success", repr(self.success)),
                   ("status", repr(self.status)),
                   ("minimum", "empty" if bool(m.is_empty) else
@@ -245,8 +247,7 @@ class GlobalLSQResult:
                   ("x", "none" if self.x is None else
                    ", ".join(f"{p}={v:.12g}" for p, v in zip(self.params, self.x))),
                   ("minimizers", f"{len(self.minimizers)} box(es)"),
-                  ("hull", "none" if hull[self.params[0]] is None else "\n".join(
-                      f"{p} in [{lo:.12g}, {hi:.12g}]" for p, (lo, hi) in hull.items())),
+                  ("hull", hull),
                   ("nit", str(self.nit)), ("nfev", str(self.nfev)),
                   ("n_local", str(self.n_local)), ("time", f"{self.time:.3f} s")]
         return attribute_repr("GlobalLSQResult", fields)
@@ -261,19 +262,6 @@ def _count(meta: dict, key: str) -> int:
 
 
 # --- rigorous pieces ----------------------------------------------------------------------
-def _tree_sum(x: iv.IntervalArray) -> iv.IntervalArray:
-    """Rigorous sum over the last axis by pairwise ``iv.add`` (each addition is rounded
-    outward, so the result encloses the exact sum of any reals chosen in the operands);
-    an empty term gives an empty sum."""
-    while x.shape[-1] > 1:
-        if x.shape[-1] % 2:
-            pad = iv.IntervalArray._make(np.zeros(x.shape[:-1] + (1,)),
-                                         np.zeros(x.shape[:-1] + (1,)))
-            x = iv.concatenate([x, pad], axis=-1)
-        x = iv.add(x[..., 0::2], x[..., 1::2])
-    return x[..., 0]
-
-
 def _full(a, shape) -> iv.IntervalArray:
     a = iv.as_interval(a)
     return iv.IntervalArray._make(np.broadcast_to(a.lo, shape).copy(),
@@ -291,7 +279,8 @@ def stack_outputs(model, data: Data):
     from ..expr.model import Model
     m = model.n_outputs
     order = _output_order(data.outputs, model.outputs, data.n_outputs)
-    if data.y is None:
+    y = data.y_enclosure
+    if y is None:
         raise ValueError("global_lsq needs point measurements: Data(inputs, y=...)")
     select = [f"_output_{j}" for j in range(m)]
     while set(select) & set(model.names):
@@ -306,7 +295,7 @@ def stack_outputs(model, data: Data):
         return total
 
     stacked.__name__ = f"{model.name}_stacked"
-    stacked.__signature__ = inspect.Signature(
+    stacked.__signature__ = inspect.Signature(    # type: ignore[attr-defined]  # PEP 362
         [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY)
          for n in list(model.inputs) + select + list(model.params)])
     scalar = Model(stacked, list(model.inputs) + select, model.params)
@@ -317,8 +306,8 @@ def stack_outputs(model, data: Data):
     def flat(x: iv.IntervalArray) -> iv.IntervalArray:
         return iv.IntervalArray._make(x.lo[:, order].reshape(-1), x.hi[:, order].reshape(-1),
                                       False)
-    flat_data = Data(inputs, y=flat(data.y_enclosure),
-                     error=(flat(data.error[0]), flat(data.error[1])))
+    error = None if data.error is None else (flat(data.error[0]), flat(data.error[1]))
+    flat_data = Data(inputs, y=flat(y), error=error)
     return scalar, flat_data
 
 
@@ -334,7 +323,8 @@ class _Objective:
     def __init__(self, model, data: Data):
         if model.n_outputs != 1:
             raise ValueError("global_lsq needs a scalar model (one output per measurement)")
-        if data.y is None:
+        y_iv = data.y_enclosure
+        if y_iv is None:
             raise ValueError("global_lsq needs point measurements: Data(inputs, y=...)")
         self.model = model
         self.graph = model.graph
@@ -342,7 +332,7 @@ class _Objective:
         self.inputs = data.inputs
         self.y = np.asarray(data.y, dtype=float)           # for the local solver only
         self.N = self.y.size
-        self.y_iv = data.y_enclosure.reshape(1, -1)        # holds the exact measurements
+        self.y_iv = y_iv.reshape(1, -1)                    # holds the exact measurements
         self.point_inputs = {k: (v.mid if isinstance(v, iv.IntervalArray) else np.asarray(v))
                              for k, v in data.inputs.items()}
         self.data = data
@@ -395,7 +385,7 @@ class _Objective:
             comb = iv.intersect(natural, iv.IntervalArray._make(
                 np.where(valid, centred.lo, -np.inf), np.where(valid, centred.hi, np.inf)))
             r = iv.sub(self.y_iv, comb)                     # residual enclosures (B, N)
-            s_box = _tree_sum(iv.sqr(r))
+            s_box = iv.sum(iv.sqr(r), axis=-1)
             defined = ~np.any(natural.is_empty, axis=1) & ~s_box.is_empty
             lb = np.where(defined, s_box.lo, np.inf)
             all_valid = valid.all(axis=1) & defined
@@ -405,7 +395,7 @@ class _Objective:
             defined_c = np.broadcast_to(ev.defined_on(self.graph, mv.centre_values),
                                         shape).all(axis=1)
             r_c = iv.sub(self.y_iv, _full(mv.f_c[0], shape))
-            s_c = _tree_sum(iv.sqr(r_c))
+            s_c = iv.sum(iv.sqr(r_c), axis=-1)
             ok_c = defined_c & ~s_c.is_empty & np.isfinite(s_c.hi)
             ub = np.where(ok_c, s_c.hi, np.inf)
             # interval gradient of S / (-2): sum_k r_k J_kj
@@ -415,7 +405,7 @@ class _Objective:
                 if d is None:
                     g_lo[:, j] = g_hi[:, j] = 0.0
                     continue
-                g = _tree_sum(iv.mul(r, _full(d, shape)))
+                g = iv.sum(iv.mul(r, _full(d, shape)), axis=-1)
                 good = all_valid & ~g.is_empty
                 g_lo[:, j] = np.where(good, g.lo, -np.inf)
                 g_hi[:, j] = np.where(good, g.hi, np.inf)
@@ -499,7 +489,7 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
         shape = (B, obj.N)
         r = iv.sub(obj.y_iv, _full(f, shape))
         d = [None if g is None else _full(g, shape) for g in grad]
-        H = [[None] * n for _ in range(n)]
+        H: list[list[Any]] = [[None] * n for _ in range(n)]
         for i in range(n):
             for j in range(i, n):
                 term = None
@@ -509,14 +499,14 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
                 if h is not None:
                     rh = iv.mul(r, _full(h, shape))
                     term = iv.neg(rh) if term is None else iv.sub(term, rh)
-                H[i][j] = H[j][i] = (_tree_sum(term) if term is not None
+                H[i][j] = H[j][i] = (iv.sum(term, axis=-1) if term is not None
                                      else iv.IntervalArray(np.zeros(B)))
         c = np.clip(0.5 * (lo + hi), lo, hi)
         c_leaves = obj.model.box_leaves(iv.IntervalArray(c, c), obj.inputs)
         (fc,), (gc,) = ev.gradient(obj.graph, c_leaves, obj.params, interval=True)
         rc = iv.sub(obj.y_iv, _full(fc, shape))
         g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
-               iv.neg(_tree_sum(iv.mul(rc, _full(p, shape)))) for p in gc]
+               iv.neg(iv.sum(iv.mul(rc, _full(p, shape)), axis=-1)) for p in gc]
         mid = np.stack([np.stack([0.5 * (H[i][j].lo + H[i][j].hi) for j in range(n)], axis=-1)
                         for i in range(n)], axis=-2)                     # (B, n, n)
         finite = np.isfinite(mid).all(axis=(1, 2))
@@ -543,10 +533,10 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
         ok &= np.isfinite(k_lo).all(axis=1) & np.isfinite(k_hi).all(axis=1)
     new_lo = np.where(ok[:, None], np.maximum(lo, k_lo), lo)
     new_hi = np.where(ok[:, None], np.minimum(hi, k_hi), hi)
-    alive = ~(new_lo > new_hi).any(axis=1)
+    alive = np.asarray(~(new_lo > new_hi).any(axis=1))
     unique = ok & (k_lo > lo).all(axis=1) & (k_hi < hi).all(axis=1)
     with np.errstate(all="ignore"):
-        lb = _taylor_lower_bound(_tree_sum(iv.sqr(rc)), g_c, H, c,
+        lb = _taylor_lower_bound(iv.sum(iv.sqr(rc), axis=-1), g_c, H, c,
                                  np.where(alive[:, None], new_lo, lo),
                                  np.where(alive[:, None], new_hi, hi))
     lb = np.where(ok & alive, lb, -np.inf)

@@ -46,7 +46,7 @@ class FeasibleSet:
         self.eps = checked_eps(eps, self.params)
         self.time = float(seconds)
         self.meta = dict(meta or {})
-        self.model = None               # the Model paved (set by feasible_set; not saved)
+        self.model: Any = None          # the Model paved (set by feasible_set; not saved)
 
     @property
     def outer(self) -> np.ndarray:

@@ -135,9 +135,9 @@ class _Constraints:
         of the rows k: 2 m target sets, set (j, side) bounding output j only, are the
         ways in which row k can fail, and a row counts once whichever ways (and pieces of
         its split inputs: it fails for some input in its interval where one piece fails)
-        it fails in (its narrowed box is the hull of theirs). Where inner_lo_jk > inner_hi_jk (no double is
-        provably consistent) every f satisfies one side: every point is in the complement
-        for that row."""
+        it fails in (its narrowed box is the hull of theirs). Where inner_lo_jk > inner_hi_jk
+        (no double is provably consistent) every f satisfies one side: every point is in the
+        complement for that row."""
         m = self.sets_lo.shape[1]
         n = self.sets_lo.shape[2]               # rows x pieces
         lo = np.asarray(inner_lo, dtype=float).reshape(-1)
@@ -435,8 +435,9 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     initial box also get the mean value contractor. ``threads``: the C contractor shares
     each chunk among this many threads (None: :func:`default_threads`); the boxes do not
     depend on it, but the memory model charges each thread's scratch (:class:`MemoryModel`),
-    so a ``max_memory`` budget can be reached sooner with more threads. ``input_pieces``: interval inputs are cut into about this many pieces
-    per measurement (:func:`split_inputs`; 1: not cut).
+    so a ``max_memory`` budget can be reached sooner with more threads. ``input_pieces``:
+    interval inputs are cut into about this many pieces per measurement
+    (:func:`split_inputs`; 1: not cut).
 
     ``client``: a connected ``dask.distributed.Client`` to run the loop on its cluster
     (boundfit.distributed.paving: the same boxes; a problem that ends within its first
@@ -706,7 +707,7 @@ class _Budget:
 
 
 HULL_DEPTH = 16         # boxes carrying a bound of the hull are refined to eps / 2**HULL_DEPTH
-HULL_ROUNDS = 64        # bisection rounds per bound, at most
+HULL_ROUNDS = 256       # bisection rounds per bound, at most
 
 
 def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
