@@ -349,6 +349,7 @@ def test_cluster_paving_with_interval_inputs_and_outliers_is_the_serial_one(monk
     import tempfile
     monkeypatch.setattr(dist_paving, "LOCAL_SECONDS", 1e-4)
     monkeypatch.setattr(dist_paving, "TASK_SECONDS", 2e-3)
+    monkeypatch.setattr(dist_paving, "MIN_TASK_BOXES", 1)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "d.csv"
         ys = list(Y_TEXT)
@@ -367,11 +368,98 @@ def test_cluster_paving_with_interval_inputs_and_outliers_is_the_serial_one(monk
             distributed.Client(local) as client:
         other = feasible_set(model, data, box, eps=rel(4e-3), outliers=1, threads=1,
                              client=client)
-    assert other.meta["distributed"]["tasks"] >= 2
-    assert other.status == serial.status
+    assert other.meta["distributed"]["tasks"] >= 2, other.meta
+    assert other.status == serial.status and serial.boundary.shape[0] > 100
     for name in ("inner", "boundary"):
-        a, b = (np.asarray(getattr(r, name)).reshape(getattr(r, name).shape[0], -1)
-                for r in (serial, other))
+        a, b = (np.asarray(getattr(r, name)).reshape(-1, 6) for r in (serial, other))
         a, b = a[np.lexsort(a.T[::-1])], b[np.lexsort(b.T[::-1])]
         assert a.shape == b.shape and np.array_equal(a, b), name
     assert other.hull() == serial.hull()
+
+
+# --- the protocol's shapes: numpy's rules, exact on small integers --------------------------
+_SHAPES = st.lists(st.integers(0, 3), min_size=1, max_size=4).map(tuple)
+
+
+@FAST
+@given(_SHAPES, st.data())
+def test_sum_axes_and_keepdims_follow_numpy_exactly(shape, data):
+    """np.sum(x, axis, keepdims) on small integers (sums exact in doubles) gives numpy's
+    shape and numpy's values as point intervals, for every axis spelling (None, an int,
+    negative, a tuple)."""
+    ints = np.arange(int(np.prod(shape)), dtype=float).reshape(shape) - 3
+    x = IntervalArray(ints)
+    nd = len(shape)
+    axis = data.draw(st.one_of(st.none(), st.integers(-nd, nd - 1),
+                               st.lists(st.integers(0, nd - 1), unique=True).map(tuple)))
+    keep = data.draw(st.booleans())
+    want = np.sum(ints, axis=axis, keepdims=keep)
+    got = np.sum(x, axis=axis, keepdims=keep)
+    assert got.shape == np.shape(want)
+    assert np.array_equal(got.lo, want) and np.array_equal(got.hi, want)
+
+
+@FAST
+@given(st.lists(st.integers(1, 3), min_size=1, max_size=3), st.integers(0, 3),
+       st.lists(st.integers(1, 3), min_size=0, max_size=2), st.integers(1, 3))
+def test_dot_and_matmul_follow_numpy_shapes_exactly(a_lead, n, b_lead, m):
+    """np.dot(a, b) for a of shape (..., n) and b of shape (..., n, m) or (n,), and
+    a @ b where matmul's leading dimensions broadcast: numpy's shape and numpy's values on
+    small integers (exact), empty inner dimension n = 0 included."""
+    rng = np.random.default_rng(len(a_lead) * 100 + n * 10 + m)
+    a = rng.integers(-4, 5, size=tuple(a_lead) + (n,)).astype(float)
+    for b_shape in ((n,), tuple(b_lead) + (n, m)):
+        b = rng.integers(-4, 5, size=b_shape).astype(float)
+        want = np.dot(a, b)
+        got = np.dot(IntervalArray(a), IntervalArray(b))
+        assert got.shape == want.shape and np.array_equal(got.lo, want), (a.shape, b.shape)
+        assert np.array_equal(got.hi, want)
+    b = rng.integers(-4, 5, size=(n, m)).astype(float)
+    want = a @ b
+    got = IntervalArray(a) @ IntervalArray(b)
+    assert got.shape == want.shape and np.array_equal(got.lo, want) and np.array_equal(
+        got.hi, want)
+
+
+def test_concatenate_stack_where_follow_numpy():
+    """np.concatenate (axis None and negative), np.stack (negative axis) and np.where
+    (a condition of more dimensions than the operands) give numpy's shapes and elements."""
+    a, b = np.arange(6.0).reshape(2, 3), -np.arange(6.0).reshape(2, 3)
+    x, y = IntervalArray(a), IntervalArray(b)
+    cases = [(np.concatenate([x, y], axis=None), np.concatenate([a, b], axis=None)),
+             (np.concatenate([x, y], axis=-1), np.concatenate([a, b], axis=-1)),
+             (np.stack([x, y], axis=-1), np.stack([a, b], axis=-1)),
+             (np.where(np.array([[[True], [False]]] * 2), x, y),
+              np.where(np.array([[[True], [False]]] * 2), a, b))]
+    for got, want in cases:
+        assert got.shape == want.shape and np.array_equal(got.lo, want), (got, want)
+        assert np.array_equal(got.hi, want)
+
+
+def test_predictions_csv_bands_contain_the_model_at_points_of_the_outer_boxes(tmp_path):
+    """predictions.csv (--predict) at inputs that are not doubles, far outside the data
+    (t = 10, -1) and at 0: each row's y_lo..y_hi contains f(t, p) (mpmath at the exact
+    decimal t) at corners, centres and random points of 40 random outer boxes; the inner
+    band, where given, lies in the outer one; the input cells keep their values."""
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    cells = ["0", "0.123456789012345678901", "1e1", "-1", "2.0000000000000000001"]
+    (tmp_path / "p.csv").write_text("t\n" + "\n".join(cells) + "\n")
+    assert _run_estimate(tmp_path, data, "o", "--predict", str(tmp_path / "p.csv")) == 0
+    lines = (tmp_path / "o" / "predictions.csv").read_text().splitlines()
+    assert lines[0].split(",") == ["t", "y_lo", "y_hi", "y_inner_lo", "y_inner_hi"]
+    z = np.load(tmp_path / "o" / "paving.npz")
+    boxes = np.concatenate([z["inner"], z["boundary"]])
+    rng = np.random.default_rng(7)
+    chosen = boxes[rng.choice(boxes.shape[0], size=min(40, boxes.shape[0]), replace=False)]
+    points = [p for box in chosen for p in (box[:, 0], box[:, 1], box.mean(axis=1),
+              np.minimum(box[:, 0] + rng.random(3) * (box[:, 1] - box[:, 0]), box[:, 1]))]
+    for cell, line in zip(cells, lines[1:]):
+        t, lo, hi, ilo, ihi = line.split(",")
+        assert Decimal(t) == Decimal(cell)
+        lo, hi = mpmath.mpf(lo), mpmath.mpf(hi)
+        if ilo:
+            assert lo <= mpmath.mpf(ilo) <= mpmath.mpf(ihi) <= hi
+        for p in points:
+            v = _model_exact(cell, *map(float, p))
+            assert lo <= v <= hi, (cell, p.tolist(), mpmath.nstr(v, 20))
