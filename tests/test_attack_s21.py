@@ -463,3 +463,75 @@ def test_predictions_csv_bands_contain_the_model_at_points_of_the_outer_boxes(tm
         for p in points:
             v = _model_exact(cell, *map(float, p))
             assert lo <= v <= hi, (cell, p.tolist(), mpmath.nstr(v, 20))
+
+
+# --- the command: the cluster options, kill -9, the version ----------------------------
+def _small_problem(tmp_path: Path) -> list[str]:
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    return ["estimate", "--model", "a*exp(-b*t)", "--param", "a=0:5", "--param", "b=0:3",
+            "--data", str(data), "--input", "t", "--output", "y", "--error", "0.1", "-q",
+            "--no-plots"]
+
+
+@pytest.mark.parametrize("address", ["", "notaurl", "tcp://127.0.0.1", "tcp://:x"])
+def test_a_malformed_scheduler_address_is_bad_input_exit_2(tmp_path, capsys, address):
+    """--scheduler with an address that is not one (empty, no port, a bad port) is the
+    user's mistake like an unreachable one: exit 2 with one line naming the address and
+    what to give, no 'internal error' (exit 1), nothing written."""
+    out = tmp_path / "out"
+    status = main(_small_problem(tmp_path) + ["--scheduler", address, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert "internal error" not in err and "Traceback" not in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_kill_9_while_writing_leaves_the_previous_set_and_the_next_run_completes(tmp_path):
+    """SIGKILL while the files are written (the test delay hook holds each file): the
+    output folder still holds the previous run's complete set, byte for byte; the next run
+    into it (the lock of the killed run is stale: a flock dies with its process) completes
+    and leaves one set and nothing beside it but the lock file."""
+    import os
+    import signal
+    import time
+    from boundfit.io.output import WRITE_DELAY_ENV
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "boundfit"] + _small_problem(tmp_path)
+    first = subprocess.run(argv + ["--eps", "2%", "--out", str(out)], capture_output=True,
+                           text=True, timeout=60)
+    assert first.returncode == 0, first.stderr
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    proc = subprocess.Popen(argv + ["--eps", "1%", "--out", str(out)],
+                            env=dict(os.environ, **{WRITE_DELAY_ENV: "0.5"}),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 30
+    while not any(n.startswith(".out.tmp-") and os.listdir(tmp_path / n)
+                  for n in os.listdir(tmp_path)):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=30)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    again = subprocess.run(argv + ["--eps", "1%", "--out", str(out)], capture_output=True,
+                           text=True, timeout=60)
+    assert again.returncode == 0, again.stderr
+    assert json.loads((out / "summary.json").read_text())["eps"] != json.loads(
+        before["summary.json"])["eps"]
+    assert sorted(os.listdir(tmp_path)) == [".out.lock", "d.csv", "out"]
+
+
+@pytest.mark.parametrize("entry", [["-m", "boundfit"], ["-m", "boundfit.cli"]])
+def test_version_says_the_version_and_whether_the_c_kernels_are_used(entry):
+    """python -m boundfit --version prints 'boundfit VERSION (C kernels: ...)' with the
+    installed version (boundfit.__version__) and exits 0; the pure-numpy switch says the
+    kernels are not used."""
+    import os
+    import boundfit
+    done = subprocess.run([sys.executable, *entry, "--version"], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"boundfit {boundfit.__version__} (C kernels: ")
+    pure = subprocess.run([sys.executable, *entry, "--version"], capture_output=True,
+                          text=True, timeout=60, env=dict(os.environ, BOUNDFIT_PURE_NUMPY="1"))
+    assert pure.returncode == 0 and "in use" not in pure.stdout, pure.stdout
