@@ -535,3 +535,15 @@ def test_version_says_the_version_and_whether_the_c_kernels_are_used(entry):
     pure = subprocess.run([sys.executable, *entry, "--version"], capture_output=True,
                           text=True, timeout=60, env=dict(os.environ, BOUNDFIT_PURE_NUMPY="1"))
     assert pure.returncode == 0 and "in use" not in pure.stdout, pure.stdout
+
+
+# --- boundfit/checks.py --------------------------------------------------------------
+@pytest.mark.parametrize("value", [10**400, -10**400, Fraction(10**400, 3)],
+                         ids=["1e400", "-1e400", "fraction"])
+def test_real_number_refuses_a_number_beyond_the_doubles_with_a_value_error(value):
+    """checks.real_number ('one set of validators ... raises a ValueError that names the
+    argument') on an exact number beyond the float64 range (global_lsq(tol=10**400)) is a
+    ValueError naming the argument, not float()'s OverflowError."""
+    from boundfit import checks
+    with pytest.raises(ValueError, match="tol"):
+        checks.real_number("tol", value)
