@@ -547,3 +547,30 @@ def test_real_number_refuses_a_number_beyond_the_doubles_with_a_value_error(valu
     from boundfit import checks
     with pytest.raises(ValueError, match="tol"):
         checks.real_number("tol", value)
+
+
+def test_prediction_band_with_input_errors_holds_for_every_input_in_its_interval(tmp_path):
+    """With --input-error 0.05, --decimal , (semicolons) and a header with units mapped by
+    --input "t=t (h)", the true input lies anywhere in [t_k - 0.05, t_k + 0.05] (exact
+    decimals): prediction_band[k] contains f(t, p) for t at both ends and inside that
+    interval and p at points of 30 random outer boxes (mpmath at 300 bits)."""
+    data = tmp_path / "units.csv"
+    data.write_text("t (h);y\n" + "".join(f"{t.replace('.', ',')};{y.replace('.', ',')}\n"
+                                          for t, y in zip(T_TEXT, Y_TEXT)))
+    argv = ["estimate", "--model", MODEL, *PARAMS, "--data", str(data), "--input",
+            "t=t (h)", "--output", "y", "--error", "0.1", "--input-error", "0.05",
+            "--decimal", ",", "--eps", "3%", "-q", "--no-plots", "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    z = np.load(tmp_path / "o" / "paving.npz")
+    boxes = np.concatenate([z["inner"], z["boundary"]])
+    rng = np.random.default_rng(5)
+    chosen = boxes[rng.choice(boxes.shape[0], size=min(30, boxes.shape[0]), replace=False)]
+    points = [p for box in chosen for p in (box[:, 0], box[:, 1], box.mean(axis=1))]
+    for row, t_text in zip(summary["prediction_band"], T_TEXT):
+        lo, hi = mpmath.mpf(row["lo"]), mpmath.mpf(row["hi"])
+        t = Decimal(t_text)
+        for t_true in (t - Decimal("0.05"), t + Decimal("0.05"), t + Decimal("0.0123")):
+            for p in points:
+                v = _model_exact(str(t_true), *map(float, p))
+                assert lo <= v <= hi, (row, str(t_true), p.tolist(), mpmath.nstr(v, 20))
