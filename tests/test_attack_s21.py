@@ -574,3 +574,27 @@ def test_prediction_band_with_input_errors_holds_for_every_input_in_its_interval
             for p in points:
                 v = _model_exact(str(t_true), *map(float, p))
                 assert lo <= v <= hi, (row, str(t_true), p.tolist(), mpmath.nstr(v, 20))
+
+
+def test_a_range_as_wide_as_the_doubles_runs_without_numpy_warnings(tmp_path):
+    """--param a=-1e308:1e308 is a valid range (finite): the run completes with the hull,
+    and nothing but boundfit's own lines reaches stderr: no numpy RuntimeWarning (the
+    search box's volume overflows to inf in summary.json's volume)."""
+    import warnings
+    argv = _small_problem(tmp_path)
+    argv[argv.index("a=0:5")] = "a=-1e308:1e308"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert main(argv + ["--json"]) == 0
+    assert [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)] == []
+
+
+def test_dot_over_several_blocks_of_products_is_exact_on_integers():
+    """A (70, 1000) @ (1000, 3) product spans several blocks of PRODUCTS_PER_BLOCK
+    products (rows of the result computed block by block and joined): numpy's values on
+    small integers (exact), every row in its place."""
+    rng = np.random.default_rng(3)
+    a = rng.integers(-9, 10, size=(70, 1000)).astype(float)
+    b = rng.integers(-9, 10, size=(1000, 3)).astype(float)
+    for got in (IntervalArray(a) @ IntervalArray(b), np.dot(IntervalArray(a), b)):
+        assert np.array_equal(got.lo, a @ b) and np.array_equal(got.hi, a @ b)
