@@ -598,3 +598,19 @@ def test_dot_over_several_blocks_of_products_is_exact_on_integers():
     b = rng.integers(-9, 10, size=(1000, 3)).astype(float)
     for got in (IntervalArray(a) @ IntervalArray(b), np.dot(IntervalArray(a), b)):
         assert np.array_equal(got.lo, a @ b) and np.array_equal(got.hi, a @ b)
+
+
+@pytest.mark.parametrize("where", ["t < 1e999", "t > -1e400"])
+def test_where_compares_with_a_number_beyond_the_doubles_exactly_or_says_so(tmp_path,
+                                                                            capsys, where):
+    """--where compares decimals exactly, so a bound beyond the float64 range is still a
+    number: "t < 1e999" keeps every row (each cell is a double-range decimal); if it is
+    refused, the message must not call 1e999 "not a number" (it says the range)."""
+    argv = _small_problem(tmp_path) + ["--json", "--where", where]
+    status = main(argv)
+    captured = capsys.readouterr()
+    if status == 0:
+        kept = json.loads(captured.out)["prediction_band"]
+        assert [r["line"] for r in kept] == list(range(2, 2 + len(T_TEXT)))
+    else:
+        assert status == 2 and "not a number" not in captured.err, captured.err
