@@ -614,3 +614,36 @@ def test_where_compares_with_a_number_beyond_the_doubles_exactly_or_says_so(tmp_
         assert [r["line"] for r in kept] == list(range(2, 2 + len(T_TEXT)))
     else:
         assert status == 2 and "not a number" not in captured.err, captured.err
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.tuples(_DECIMALS, _DECIMALS, _DECIMALS,
+                          st.integers(0, 10**6).map(lambda k: f"{k}e-7")),
+                min_size=1, max_size=5),
+       st.tuples(_DECIMALS, _DECIMALS).map(lambda p: tuple(sorted(p, key=Decimal))))
+def test_error_pairs_columns_and_interval_data_enclose_the_exact_targets(tmp_path_factory,
+                                                                         rows, pair):
+    """The exact target of row k is [y - e_hi, y - e_lo] for --error LO:HI (e in [lo, hi]),
+    [y - err_k, y + err_k] for an error column, [lo_k, hi_k] for interval data (decimals):
+    the outer target contains it, the inner one lies in it (or is empty); Fractions."""
+    tmp = tmp_path_factory.mktemp("pairs")
+    cells = [(y, min(a, b, key=Decimal), max(a, b, key=Decimal), err) for y, a, b, err in rows]
+    path = tmp / "d.csv"
+    path.write_text("t,y,lo,hi,err\n" + "".join(f"{k},{y},{lo},{hi},{err}\n"
+                                                 for k, (y, lo, hi, err) in enumerate(cells)))
+    base = dict(data=path, params={"a": (0.0, 1.0)}, inputs=["t"], model="a*t")
+    cases = [(Problem(**base, output=["y"], error=error_value(f"{pair[0]}:{pair[1]}")),
+              lambda y, lo, hi, err: (y - Fraction(Decimal(pair[1])),
+                                      y - Fraction(Decimal(pair[0])))),
+             (Problem(**base, output=["y"], error_column="err"),
+              lambda y, lo, hi, err: (y - err, y + err)),
+             (Problem(**base, lo_column="lo", hi_column="hi"),
+              lambda y, lo, hi, err: (lo, hi))]
+    for prob, exact in cases:
+        data = load_data(prob, load_model(prob))
+        for k, row in enumerate(cells):
+            lo, hi = exact(*(Fraction(Decimal(c)) for c in row))
+            assert Fraction(float(data.y_lo[k])) <= lo and hi <= Fraction(float(data.y_hi[k]))
+            if data.inner_lo[k] <= data.inner_hi[k]:
+                assert lo <= Fraction(float(data.inner_lo[k]))
+                assert Fraction(float(data.inner_hi[k])) <= hi
