@@ -14,6 +14,7 @@ import pytest
 from boundfit import Data, global_lsq, model
 from boundfit.cli import main
 from boundfit.estimate.global_lsq import GlobalLSQResult
+from terminal import stderr_on_a_terminal
 
 T = ["0", "0.5", "1", "1.5", "2", "2.5"]
 Y = ["1.02", "1.49", "2.03", "2.47", "3.01", "3.52"]
@@ -176,30 +177,11 @@ def test_estimate_global_lsq_message_needs_no_error_bound(tmp_path, capsys):
 def test_lsq_progress_on_a_terminal_uses_the_one_reporter(tmp_path):
     """On a pty, `boundfit lsq` shows the search's counters on one live line (the shared
     reporter, boundfit.io.progress), ended by a newline; -q shows nothing."""
-    import os
-    import pty
-    import subprocess
-    import sys
     path = data_file(tmp_path)
     for quiet in (False, True):
-        parent, child = pty.openpty()
-        proc = subprocess.Popen([sys.executable, "-m", "boundfit.cli", "lsq", "--data",
-                                 str(path), *LINE, *["-q"] * quiet],
-                                stdout=subprocess.PIPE, stderr=child, text=True)
-        os.close(child)
-        err = b""
-        while True:
-            try:
-                chunk = os.read(parent, 4096)
-            except OSError:                     # the child closed its end
-                break
-            if not chunk:
-                break
-            err += chunk
-        proc.communicate(timeout=120)
-        os.close(parent)
-        assert proc.returncode == 0
-        text = err.decode()
+        code, text = stderr_on_a_terminal(["lsq", "--data", str(path), *LINE,
+                                           *["-q"] * quiet])
+        assert code == 0
         if quiet:
             assert text == ""
         else:

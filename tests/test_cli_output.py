@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import pty
 import subprocess
 import sys
 from pathlib import Path
@@ -20,6 +19,7 @@ import pytest
 from boundfit import FeasibleSet
 from boundfit.cli import main
 from boundfit.io import output as io_out
+from terminal import stderr_on_a_terminal
 
 MODEL = "L1*cos(theta) + sqrt(L2**2 - (L1*sin(theta))**2)"
 TRUTH = (2.0, 6.0)
@@ -218,25 +218,9 @@ def test_drawing_leaves_the_callers_matplotlib_alone(data, tmp_path):
 def test_a_terminal_gets_a_progress_line_while_the_outputs_are_written(data, tmp_path):
     path, *_ = data
     for quiet in (False, True):
-        parent, child = pty.openpty()
-        proc = subprocess.Popen([sys.executable, "-m", "boundfit.cli",
-                                 *base(path, "--outliers", "1", *["-q"] * quiet,
-                                       out=tmp_path / f"o{quiet}")],
-                                stdout=subprocess.PIPE, stderr=child, text=True)
-        os.close(child)
-        err = b""
-        while True:
-            try:
-                chunk = os.read(parent, 4096)
-            except OSError:                     # the child closed its end
-                break
-            if not chunk:
-                break
-            err += chunk
-        proc.communicate(timeout=120)
-        os.close(parent)
-        assert proc.returncode == 0
-        text = err.decode()
+        code, text = stderr_on_a_terminal(base(path, "--outliers", "1", *["-q"] * quiet,
+                                               out=tmp_path / f"o{quiet}"))
+        assert code == 0
         if quiet:
             assert text == ""
         else:

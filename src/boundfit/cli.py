@@ -11,7 +11,7 @@ import threading
 import time
 from contextlib import ExitStack, contextmanager, nullcontext
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 REPRODUCE_EPILOG = """\
 examples:
@@ -128,7 +128,6 @@ def _bad(command: str, message: str) -> int:
 
 
 def _estimate(args: argparse.Namespace) -> int:
-    from .files import OutputError, OutputSet
     from .io import output as io_out
     from .io import problem as pb
     from .io.tables import InputError
@@ -145,28 +144,44 @@ def _estimate(args: argparse.Namespace) -> int:
     if prob.out is not None and not args.no_plots and not _has_matplotlib():
         return _bad("estimate", f"paving.png and residuals.png need matplotlib, which is not "
                     f"installed: {PLOT_INSTALL}, or give --no-plots")
-    try:
-        with _cluster(args) as client, \
-                (nullcontext() if prob.out is None else
-                 OutputSet(prob.out, files=io_out.FILES + (io_out.PREDICTIONS,),
-                           inputs=_estimate_inputs(args, prob), force=args.force)) as staging:
-            summary = _estimate_into(args, prob, model, data, rows, staging, t0, client)
-    except (OutputError, InputError, ClusterError) as exc:
-        return _bad("estimate", str(exc))
-    except OSError as exc:                              # a full disk, a vanished folder
-        return _bad("estimate", f"cannot write to --out {prob.out}: {exc.strerror or exc}")
-    except Exception as exc:                            # noqa: BLE001
-        if args.debug:
-            raise
-        sys.stderr.write(f"boundfit estimate: internal error: {type(exc).__name__}: {exc} "
-                         "(rerun with --debug for the traceback)\n")
-        return 1
+    summary = _solve_and_write(
+        "estimate", args, prob, io_out.FILES + (io_out.PREDICTIONS,),
+        lambda staging, client: _estimate_into(args, prob, model, data, rows, staging, t0,
+                                               client))
+    if isinstance(summary, int):
+        return summary
     _print_estimate(args, summary, prob.out)
     if not summary["consistent"]:
         sys.stderr.write("boundfit estimate: the feasible set is EMPTY: no parameter in the "
                          "given ranges is consistent with the data (proved)\n")
         return 3 if args.fail_if_empty else 0
     return 0
+
+
+def _solve_and_write(command: str, args: argparse.Namespace, prob, files: tuple,
+                     run: Callable) -> dict | int:
+    """``run(staging, client)`` inside the Dask cluster of --scheduler / --local-workers
+    (client None: in process) and the output set of --out (staging None: nothing written);
+    its summary, or the exit status of a failure after its one line on stderr (2: bad input,
+    an unusable --out or cluster, a full disk; 1: an internal error)."""
+    from .files import OutputError, OutputSet
+    from .io.tables import InputError
+    try:
+        with _cluster(args) as client, \
+                (nullcontext() if prob.out is None else
+                 OutputSet(prob.out, files=files, inputs=_estimate_inputs(args, prob),
+                           force=args.force)) as staging:
+            return run(staging, client)
+    except (OutputError, InputError, ClusterError) as exc:
+        return _bad(command, str(exc))
+    except OSError as exc:                              # a full disk, a vanished folder
+        return _bad(command, f"cannot write to --out {prob.out}: {exc.strerror or exc}")
+    except Exception as exc:                            # noqa: BLE001
+        if args.debug:
+            raise
+        sys.stderr.write(f"boundfit {command}: internal error: {type(exc).__name__}: {exc} "
+                         "(rerun with --debug for the traceback)\n")
+        return 1
 
 
 def _estimate_problem(args: argparse.Namespace):
@@ -604,7 +619,6 @@ LSQ_FILES = ("summary.json", "lsq.npz")
 
 def _lsq(args: argparse.Namespace) -> int:
     """boundfit lsq: solve, write --out (if given), print."""
-    from .files import OutputError, OutputSet
     from .io import problem as pb
     from .io.tables import InputError
     t0 = time.perf_counter()
@@ -616,22 +630,11 @@ def _lsq(args: argparse.Namespace) -> int:
                              "interval data (--lo-column/--hi-column)")
     except (InputError, ValueError, TypeError) as exc:
         return _bad("lsq", str(exc))
-    try:
-        with _cluster(args) as client, \
-                (nullcontext() if prob.out is None else
-                 OutputSet(prob.out, files=LSQ_FILES, inputs=_estimate_inputs(args, prob),
-                           force=args.force)) as staging:
-            summary = _lsq_into(args, prob, model, data, staging, t0, client)
-    except (OutputError, InputError, ClusterError) as exc:
-        return _bad("lsq", str(exc))
-    except OSError as exc:                              # a full disk, a vanished folder
-        return _bad("lsq", f"cannot write to --out {prob.out}: {exc.strerror or exc}")
-    except Exception as exc:                            # noqa: BLE001
-        if args.debug:
-            raise
-        sys.stderr.write(f"boundfit lsq: internal error: {type(exc).__name__}: {exc} "
-                         "(rerun with --debug for the traceback)\n")
-        return 1
+    summary = _solve_and_write(
+        "lsq", args, prob, LSQ_FILES,
+        lambda staging, client: _lsq_into(args, prob, model, data, staging, t0, client))
+    if isinstance(summary, int):
+        return summary
     _print_lsq(args, summary, prob.out)
     return 0
 
