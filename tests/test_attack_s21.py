@@ -647,3 +647,36 @@ def test_error_pairs_columns_and_interval_data_enclose_the_exact_targets(tmp_pat
             if data.inner_lo[k] <= data.inner_hi[k]:
                 assert lo <= Fraction(float(data.inner_lo[k]))
                 assert Fraction(float(data.inner_hi[k])) <= hi
+
+
+def test_vector_prediction_band_contains_both_outputs(tmp_path):
+    """A tuple model (x, y) (a tuple --model names its outputs after the --output columns,
+    in order), per-output error bounds, the file's columns in another order: the set is
+    not empty and prediction_band[k]'s lo and hi lists hold each output's value (mpmath,
+    exact decimal input) at points of 30 random outer boxes, in the model's output order."""
+    q = ["0.1", "0.5", "0.9", "1.3", "1.7"]
+    xs = [f"{1.5 * math.cos(float(v)) + 0.3:.4f}" for v in q]
+    ys = [f"{1.5 * math.sin(float(v)) - 0.2:.4f}" for v in q]
+    data = tmp_path / "xy.csv"
+    data.write_text("q,y,x\n" + "".join(f"{a},{c},{b}\n" for a, b, c in zip(q, xs, ys)))
+    argv = ["estimate", "--model", "(r*cos(q) + u, r*sin(q) + v)", "--param", "r=0:3",
+            "--param", "u=-1:1", "--param", "v=-1:1", "--data", str(data), "--input", "q",
+            "--output", "x,y", "--error", "x=0.01", "--error", "y=0.02", "--eps", "3%", "-q",
+            "--no-plots", "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    z = np.load(tmp_path / "o" / "paving.npz")
+    boxes = np.concatenate([z["inner"], z["boundary"]])
+    rng = np.random.default_rng(11)
+    chosen = boxes[rng.choice(boxes.shape[0], size=min(30, boxes.shape[0]), replace=False)]
+    points = [p for box in chosen for p in (box[:, 0], box[:, 1], box.mean(axis=1))]
+    assert summary["outputs"] == ["x", "y"] and summary["consistent"]
+    for row, q_text in zip(summary["prediction_band"], q):
+        for p in points:
+            r, u, v = map(float, p)
+            with mpmath.workprec(300):
+                t = mpmath.mpf(q_text)
+                values = (r * mpmath.cos(t) + u, r * mpmath.sin(t) + v)
+            for j, value in enumerate(values):
+                assert mpmath.mpf(row["lo"][j]) <= value <= mpmath.mpf(row["hi"][j]), (
+                    row, j, p.tolist())
