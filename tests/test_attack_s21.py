@@ -338,11 +338,21 @@ def test_unused_const_is_refused_like_an_unused_param(tmp_path, capsys):
 
 
 # --- the distributed paving: the serial run's boxes ------------------------------------
-def test_cluster_paving_with_interval_inputs_and_outliers_is_the_serial_one(monkeypatch):
+@pytest.fixture(scope="module")
+def cluster_client():
+    """One LocalCluster of 2 worker processes (1 thread each) for the module."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as local, \
+            distributed.Client(local) as client:
+        yield client
+
+
+def test_cluster_paving_with_interval_inputs_and_outliers_is_the_serial_one(monkeypatch,
+                                                                          cluster_client):
     """feasible_set(client=...) with interval inputs (exact decimals widened by an input
     error), relative error bounds and one outlier gives the serial run's boxes (sorted),
     its status and hull, tasks cut small so that several run on 2 worker processes."""
-    distributed = pytest.importorskip("distributed")
     from boundfit.distributed import paving as dist_paving
     from boundfit.estimate.feasible import feasible_set
     from boundfit.paving.resolution import rel
@@ -363,11 +373,8 @@ def test_cluster_paving_with_interval_inputs_and_outliers_is_the_serial_one(monk
         data = load_data(prob, model)
     box = dict(prob.params)
     serial = feasible_set(model, data, box, eps=rel(4e-3), outliers=1, threads=1)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as local, \
-            distributed.Client(local) as client:
-        other = feasible_set(model, data, box, eps=rel(4e-3), outliers=1, threads=1,
-                             client=client)
+    other = feasible_set(model, data, box, eps=rel(4e-3), outliers=1, threads=1,
+                         client=cluster_client)
     assert other.meta["distributed"]["tasks"] >= 2, other.meta
     assert other.status == serial.status and serial.boundary.shape[0] > 100
     for name in ("inner", "boundary"):
@@ -680,3 +687,92 @@ def test_vector_prediction_band_contains_both_outputs(tmp_path):
             for j, value in enumerate(values):
                 assert mpmath.mpf(row["lo"][j]) <= value <= mpmath.mpf(row["hi"][j]), (
                     row, j, p.tolist())
+
+
+# --- global_lsq against the exact least-squares solution --------------------------------
+def _exact_line_fit(t: list[Fraction], y: list[Fraction]):
+    """argmin and min of sum (y_k - a t_k - b)^2, from the normal equations (exact)."""
+    n, st_, sy = len(t), sum(t), sum(y)
+    stt, sty = sum(v * v for v in t), sum(u * v for u, v in zip(t, y))
+    a = (n * sty - st_ * sy) / (n * stt - st_ * st_)
+    b = (sy - a * st_) / n
+    return a, b, sum((v - a * u - b) ** 2 for u, v in zip(t, y))
+
+
+@pytest.mark.parametrize("decimal_inputs", [False, True], ids=["double-t", "decimal-t"])
+def test_global_lsq_encloses_the_exact_minimum_and_minimiser(tmp_path, decimal_inputs):
+    """boundfit lsq (global_lsq) on a line fit: the enclosure of the minimum contains the
+    exact minimum of S (normal equations in Fractions, at the exact decimal inputs when
+    they are not doubles: t = 0.1, 0.2, ...), and the minimisers' hull contains the exact
+    argmin."""
+    t_text = [f"{k / 10}" if decimal_inputs else f"{k / 8}" for k in range(1, 9)]
+    y_text = ["0.31", "0.52", "0.68", "0.93", "1.09", "1.32", "1.48", "1.71"]
+    data = tmp_path / "line.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(t_text, y_text)))
+    argv = ["lsq", "--model", "a*t + b", "--param", "a=-5:5", "--param", "b=-5:5",
+            "--data", str(data), "--input", "t", "--output", "y", "--json", "-q"]
+    with pytest.MonkeyPatch.context() as mp:
+        import io
+        out = io.StringIO()
+        mp.setattr(sys, "stdout", out)
+        assert main(argv) == 0
+    summary = json.loads(out.getvalue())
+    assert summary["status"] == "complete"
+    t = [Fraction(Decimal(v)) for v in t_text]
+    y = [Fraction(Decimal(v)) for v in y_text]
+    a, b, smin = _exact_line_fit(t, y)
+    lo, hi = summary["minimum"]
+    assert Fraction(lo) <= smin <= Fraction(hi), (lo, float(smin), hi)
+    hull = summary["minimizers_hull"]
+    assert Fraction(hull["a"][0]) <= a <= Fraction(hull["a"][1]), (hull["a"], float(a))
+    assert Fraction(hull["b"][0]) <= b <= Fraction(hull["b"][1]), (hull["b"], float(b))
+
+
+def _decay_minimum(t_text: list[str], y_text: list[str], start) -> tuple[list, object]:
+    """The minimiser and minimum of S = sum (y - a exp(-b t) - c)^2 at the exact decimals,
+    from the gradient's root near ``start`` (mpmath, 80 digits: far below the spacing of
+    the doubles of the enclosures)."""
+    with mpmath.workdps(80):
+        t = [mpmath.mpf(v) for v in t_text]
+        y = [mpmath.mpf(v) for v in y_text]
+
+        def gradient(a, b, c):
+            r = [yk - a * mpmath.exp(-b * tk) - c for tk, yk in zip(t, y)]
+            e = [mpmath.exp(-b * tk) for tk in t]
+            return [-2 * mpmath.fsum(rk * ek for rk, ek in zip(r, e)),
+                    2 * mpmath.fsum(rk * a * tk * ek for rk, tk, ek in zip(r, t, e)),
+                    -2 * mpmath.fsum(r)]
+        x = mpmath.findroot(gradient, [mpmath.mpf(float(v)) for v in start])
+        a, b, c = x[0], x[1], x[2]
+        smin = mpmath.fsum((yk - a * mpmath.exp(-b * tk) - c) ** 2 for tk, yk in zip(t, y))
+        return [a, b, c], smin
+
+
+def test_global_lsq_on_the_cluster_encloses_the_exact_minimum(monkeypatch, cluster_client):
+    """global_lsq(client=...) with tasks cut small (several run) on a decay with an offset
+    and decimal data (t = 0.16 k, y to 3 decimals): its enclosure of the minimum contains
+    the exact minimum of S and its minimisers' hull the exact argmin (mpmath, the
+    gradient's root at 80 digits), as the serial run's do."""
+    from boundfit import Data, global_lsq
+    from boundfit.distributed import lsq as dist_lsq
+    from boundfit.io.expression import parse_model
+    monkeypatch.setattr(dist_lsq, "LOCAL_SECONDS", 1e-4)
+    monkeypatch.setattr(dist_lsq, "TASK_SECONDS", 2e-2)
+    monkeypatch.setattr(dist_lsq, "MIN_TASK_BOXES", 1)
+    rng = np.random.default_rng(3)
+    t_text = [f"{0.16 * k:.2f}" for k in range(26)]
+    y_text = [f"{2 * math.exp(-0.7 * float(t)) + 0.3 + 0.01 * rng.standard_normal():.3f}"
+              for t in t_text]
+    model = parse_model("a*exp(-b*t) + c", ["t"], ["a", "b", "c"])
+    data = Data({"t": iv.enclose([Decimal(v) for v in t_text])},
+                y=iv.enclose([Decimal(v) for v in y_text]))
+    box = {"a": (0, 5), "b": (0, 3), "c": (-1, 1)}
+    for res in (global_lsq(model, data, box), global_lsq(model, data, box,
+                                                          client=cluster_client)):
+        assert res.status == "complete"
+        x, smin = _decay_minimum(t_text, y_text, list(res.x))
+        assert mpmath.mpf(float(res.minimum.lo)) <= smin <= mpmath.mpf(float(res.minimum.hi))
+        for p, v in zip("abc", x):
+            lo, hi = res.hull()[p]
+            assert lo <= v <= hi, (p, lo, mpmath.nstr(v, 20), hi)
+    assert res.distributed["tasks"] >= 2, res.distributed
