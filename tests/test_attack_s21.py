@@ -14,7 +14,6 @@ import json
 import math
 import subprocess
 import sys
-import textwrap
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
@@ -30,7 +29,7 @@ from boundfit.interval import IntervalArray
 from boundfit.io.problem import Problem, error_value, load_data, load_model
 from boundfit.paving.result import FeasibleSet
 
-from strategies import EMPTY, INF, MAX, assert_valid, bounded_intervals, intervals, to_array
+from strategies import INF, MAX, assert_valid, bounded_intervals, intervals, to_array
 
 FAST = settings(max_examples=60, deadline=None)
 
@@ -217,8 +216,9 @@ def test_relative_error_of_a_tiny_cell_does_not_hang(tmp_path):
     without building 10**999999999, tables.py/convert.py say so); with --error 5% the
     per-row bound E + P/100 |y| must be enclosed as cheaply: the run ends (an answer or a
     clear error) within 9 s (a plain run takes about 1 s; this is a hang check, not a
-    timing: 1e-10000000 already takes 9 s, 1e-999999999 minutes). RelativeError.bounds builds Fraction(Decimal(cell)), whose
-    denominator is 10**999999999 (minutes of CPU and ~400 MB)."""
+    timing: 1e-10000000 already takes 9 s, 1e-999999999 minutes). RelativeError.bounds
+    builds Fraction(Decimal(cell)), whose denominator is 10**999999999 (minutes of CPU
+    and ~400 MB)."""
     data = tmp_path / "tiny.csv"
     data.write_text("t,y\n1,1e-999999999\n2,2\n")
     code = ("import sys; from boundfit.cli import main; sys.exit(main(sys.argv[1:]))")
