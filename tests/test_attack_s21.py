@@ -776,3 +776,39 @@ def test_global_lsq_on_the_cluster_encloses_the_exact_minimum(monkeypatch, clust
             lo, hi = res.hull()[p]
             assert lo <= v <= hi, (p, lo, mpmath.nstr(v, 20), hi)
     assert res.distributed["tasks"] >= 2, res.distributed
+
+
+@pytest.mark.parametrize("sig, status", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_during_the_solve_stops_it_and_leaves_the_previous_set(tmp_path, sig,
+                                                                        status):
+    """Ctrl-C / SIGTERM while the paving runs (a 50 s solve, signalled after 1.5 s): the
+    command stops (within 6 s of the signal: the C loop checks for signals), exits
+    130 / 143, says 'interrupted', and the output folder holds the previous run's set
+    byte for byte, with nothing beside it but the lock file."""
+    import os
+    import signal
+    import time
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "boundfit", "estimate", "--model", MODEL, *PARAMS,
+            "--data", str(data), "--input", "t", "--output", "y", "--error", "0.05", "-q",
+            "--no-plots", "--out", str(out)]
+    first = subprocess.run(argv + ["--eps", "2%"], capture_output=True, text=True, timeout=60)
+    assert first.returncode == 0, first.stderr
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    proc = subprocess.Popen(argv + ["--eps", "0.01%"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    assert proc.poll() is None
+    proc.send_signal(getattr(signal, sig))
+    try:
+        _, err = proc.communicate(timeout=6)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"{sig} during the solve: the command was still running 6 s later")
+    assert proc.returncode == status, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(os.listdir(tmp_path)) == [".out.lock", "d.csv", "out"]
