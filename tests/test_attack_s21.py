@@ -812,3 +812,42 @@ def test_a_signal_during_the_solve_stops_it_and_leaves_the_previous_set(tmp_path
     assert "interrupted" in err and "Traceback" not in err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert sorted(os.listdir(tmp_path)) == [".out.lock", "d.csv", "out"]
+
+
+def test_ctrl_c_with_local_workers_stops_and_leaves_no_worker_processes(tmp_path):
+    """Ctrl-C while --local-workers 2 solves (once its worker processes run): exit 130
+    within 15 s, 'interrupted', nothing written, and none of the processes the command
+    started (the LocalCluster's nannies and workers) is still alive 5 s later."""
+    psutil = pytest.importorskip("psutil")
+    pytest.importorskip("distributed")
+    import signal
+    import time
+    data = tmp_path / "d.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "boundfit", "estimate", "--model", MODEL, *PARAMS,
+            "--data", str(data), "--input", "t", "--output", "y", "--error", "0.05", "-q",
+            "--no-plots", "--eps", "0.01%", "--local-workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    parent = psutil.Process(proc.pid)
+    deadline = time.monotonic() + 30
+    children: list = []
+    while len(children) < 2 and time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        children = parent.children(recursive=True)
+        time.sleep(0.2)
+    assert len(children) >= 2, "the local workers never started"
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail("Ctrl-C with --local-workers: still running 15 s later")
+    assert proc.returncode == 130 and "interrupted" in err, err
+    assert not out.exists()
+    gone, alive = psutil.wait_procs(children, timeout=5)
+    for c in alive:
+        c.kill()
+    assert alive == [], [c.pid for c in alive]
