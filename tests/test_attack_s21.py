@@ -851,3 +851,31 @@ def test_ctrl_c_with_local_workers_stops_and_leaves_no_worker_processes(tmp_path
     for c in alive:
         c.kill()
     assert alive == [], [c.pid for c in alive]
+
+
+def test_prediction_band_over_a_covering_of_many_boxes_contains_the_model(tmp_path):
+    """With more boxes than ROW_BAND_CELLS / N (N = 300 rows), the band at the data rows
+    is computed over a Z-order covering of the outer boxes (hulls of neighbours): it must
+    still contain f(t_k, p) at points of random outer boxes (mpmath, exact decimal t)."""
+    from boundfit.io.output import ROW_BAND_CELLS
+    rng = np.random.default_rng(17)
+    t_text = [f"{k / 100:.2f}" for k in range(300)]
+    y_text = [f"{2 * math.exp(-0.7 * t) + 0.05 * math.sin(3 * t) + 0.02 * noise:.4f}"
+              for t, noise in zip(np.arange(300) / 100, rng.uniform(-1, 1, 300))]
+    data = tmp_path / "many.csv"
+    data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(t_text, y_text)))
+    argv = ["estimate", "--model", MODEL, *PARAMS, "--data", str(data), "--input", "t",
+            "--output", "y", "--error", "0.05", "--eps", "0.2%", "-q", "--no-plots",
+            "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    z = np.load(tmp_path / "o" / "paving.npz")
+    boxes = np.concatenate([z["inner"], z["boundary"]])
+    assert boxes.shape[0] > ROW_BAND_CELLS // len(t_text), boxes.shape   # a covering
+    chosen = boxes[rng.choice(boxes.shape[0], size=15, replace=False)]
+    points = [p for box in chosen for p in (box[:, 0], box[:, 1])]
+    for row, t_text_k in list(zip(summary["prediction_band"], t_text))[::10]:
+        lo, hi = mpmath.mpf(row["lo"]), mpmath.mpf(row["hi"])
+        for p in points:
+            v = _model_exact(t_text_k, *map(float, p))
+            assert lo <= v <= hi, (row, p.tolist(), mpmath.nstr(v, 20))
