@@ -15,6 +15,7 @@ from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -261,14 +262,21 @@ def test_relative_error_is_the_exact_bound_per_row(tmp_path, error, absolute, pe
     assert s["problem"]["error"] == error.strip()
 
 
-def test_relative_error_bounds_are_enclosed_outward():
-    """3.3% of 1.49 is 0.04917: the enclosure Data gets holds the exact rational bound."""
+@pytest.mark.parametrize("cell", ["-1.49", "1e-100000", "123456789.123456789e300",
+                                  "0.000000000000000000000000000000000000000000000000017"])
+def test_relative_error_bounds_are_enclosed_outward(cell):
+    """0.01 + 3.3% of |y|: the enclosure Data gets holds the exact rational bound (one
+    outward rounding of the exact decimal, as an error column of the exact bounds gives;
+    for a cell whose exact bound has too many digits, outward interval arithmetic, no
+    slower than the cell's own enclosure)."""
     from boundfit.io.problem import error_value
     rel = error_value("0.01 + 3.3%")
-    (bound,) = rel.bounds([Decimal("-1.49")])
-    assert bound == Fraction("0.01") + Fraction("0.033") * Fraction("1.49")
-    enc = iv.enclose([bound])
-    assert Fraction(float(enc.lo[0])) < bound < Fraction(float(enc.hi[0]))
+    enc = rel.bounds([Decimal(cell)])
+    exact = Fraction("0.01") + Fraction("0.033") * abs(Fraction(Decimal(cell)))
+    assert Fraction(float(enc.lo[0])) <= exact <= Fraction(float(enc.hi[0]))
+    if cell == "-1.49":     # not a double: the one rounding is strict on both sides
+        assert Fraction(float(enc.lo[0])) < exact < Fraction(float(enc.hi[0]))
+        np.testing.assert_array_equal(enc.hi, iv.enclose([exact]).hi)
 
 
 @pytest.mark.parametrize("error, message", [

@@ -29,7 +29,10 @@ def whole_number(name: str, value: Any, low: int = 0, high: int | None = None) -
 def real_number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> float:
     """``value`` as a finite float >= low (> low when ``strict``), else a ValueError."""
     ok = not isinstance(value, bool) and isinstance(value, numbers.Real)
-    v = float(value) if ok else math.nan
+    try:
+        v = float(value) if ok else math.nan
+    except OverflowError:                   # an int or Fraction beyond the doubles
+        v = math.inf
     if not (math.isfinite(v) and (v > low if strict else v >= low)):
         raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} {low:g}, "
                          f"got {plain_repr(value)}")

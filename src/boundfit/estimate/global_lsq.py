@@ -56,7 +56,7 @@ from ..expr.evaluate import static_values
 from ..expr.hessian import hessian, supports, twice_differentiable
 from .box import parameter_box
 from ..paving.archive import finite_real, read_npz, write_npz
-from ..paving.result_repr import attribute_repr, in_boxes, point_in_params
+from ..paving.result_repr import attribute_repr, meets_boxes, point_in_params
 from .data import Data, _output_order
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
@@ -150,7 +150,7 @@ class GlobalLSQResult:
     def contains(self, point: Any) -> bool:
         """Whether ``point`` (a dict parameter -> value, or a sequence in ``params`` order)
         lies in one of the minimiser boxes: False proves it is not a global minimiser."""
-        return in_boxes(point_in_params(point, self.params), self.minimizers)
+        return meets_boxes(point_in_params(point, self.params), self.minimizers)
 
     # --- persistence -------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:

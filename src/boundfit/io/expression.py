@@ -569,6 +569,9 @@ def expression_function(text: str, inputs: Sequence[str], params: Sequence[str],
     names = inputs + params
     fixed = constant_values(constants, names)
     programs = _parse_outputs(text, names + list(fixed))
+    unused = sorted(set(fixed) - _names_in(text)) if fixed else []
+    if unused:          # a misspelt name, as an unused --param is: refused alike
+        raise ExpressionError(f"the constant(s) {unused} do not occur in the model", text)
 
     def func(*args, **kwargs):
         env = dict(fixed)
@@ -582,6 +585,13 @@ def expression_function(text: str, inputs: Sequence[str], params: Sequence[str],
     func.__name__ = func.__qualname__ = name
     func.__doc__ = text.strip()
     return func
+
+
+def _names_in(text: str) -> set[str]:
+    """The names a (checked) model text uses (its NAME tokens: flat, whatever the text's
+    length or nesting)."""
+    return {tok.string for tok in tokenize.generate_tokens(io.StringIO(text).readline)
+            if tok.type == tokenize.NAME}
 
 
 def parse_model(text: str, inputs: Sequence[str], params: Sequence[str],

@@ -32,7 +32,7 @@ from ..estimate.predict import Prediction, predict
 from ..files import atomic_write
 from ..interval.printing import format_bound
 from ..paving.resolution import describe
-from ..paving.result import BOUNDARY_COLOR, INNER_COLOR, FeasibleSet
+from ..paving.result import BOUNDARY_COLOR, INNER_COLOR, FeasibleSet, box_volume
 from .progress import Progress
 
 PLOTS = ("paving.png", "residuals.png")
@@ -232,7 +232,7 @@ def summary(res: FeasibleSet, problem: dict, data: Data, band: Prediction | None
         "hull": {p: (None if h is None else [h[0], h[1]]) for p, h in hull.items()},
         "touches_prior": touches_prior(hull, {p: tuple(b) for p, b in
                                               zip(res.params, res.box.tolist())}),
-        "volume": dict(res.volume(), box=float(np.prod(res.box[:, 1] - res.box[:, 0]))),
+        "volume": dict(res.volume(), box=box_volume(res.box[None])),
         "boxes": {"inner": int(res.inner.shape[0]), "boundary": int(res.boundary.shape[0]),
                   "outer": int(res.n_boxes)},
         "n_measurements": int(data.n),

@@ -42,8 +42,7 @@ import numbers
 import re
 import tomllib
 from dataclasses import dataclass, field
-from decimal import Decimal
-from fractions import Fraction
+from decimal import MAX_EMAX, MIN_EMIN, Context, Decimal, Inexact
 from pathlib import Path
 from typing import Any
 
@@ -227,11 +226,27 @@ class RelativeError:
     relative: Decimal
     text: str
 
-    def bounds(self, y: list[Decimal]) -> list[Fraction]:
-        """The exact bound of each measurement (rational arithmetic: nothing rounded; the
-        caller encloses them outward)."""
-        a, r = Fraction(self.absolute), Fraction(self.relative)
-        return [a + r * abs(Fraction(v)) for v in y]
+    def bounds(self, y: list[Decimal]) -> iv.IntervalArray:
+        """Enclosures of the bound of each measurement: the exact decimal E + P/100 |y_k|
+        rounded outward once, where 60 digits hold it exactly (as an error column of the
+        exact bounds would give), else the outward interval arithmetic of the terms'
+        enclosures (a cell such as 1e-999999999 next to E = 0.1: its exact sum has a
+        billion digits)."""
+        ctx = Context(prec=60, Emax=MAX_EMAX, Emin=MIN_EMIN, traps=[])
+        exact: list[Decimal | None] = []
+        for v in y:
+            ctx.clear_flags()
+            b = ctx.add(self.absolute, ctx.multiply(self.relative, ctx.abs(v)))
+            exact.append(None if ctx.flags[Inexact] else b)
+        enc = iv.enclose([Decimal(0) if b is None else b for b in exact])
+        rows = [k for k, b in enumerate(exact) if b is None]
+        if rows:
+            term = iv.mul(iv.enclose(self.relative), iv.abs(iv.enclose([y[k] for k in rows])))
+            loose = iv.add(iv.enclose(self.absolute), term)
+            lo, hi = enc.lo.copy(), enc.hi.copy()
+            lo[rows], hi[rows] = loose.lo, loose.hi
+            enc = iv.IntervalArray(lo, hi)
+        return enc
 
 
 def _relative_error(name: str, text: str) -> RelativeError:
@@ -866,7 +881,7 @@ def _error(table: Table, error: Any, column: str | None, y_column: str) -> Any:
     E + P/100 |y_k| computed exactly from the cells of ``y_column``, or the column; None
     where there are none (least squares alone)."""
     if isinstance(error, RelativeError):
-        return _plain(iv.enclose(error.bounds(table.values[y_column])))
+        return _plain(error.bounds(table.values[y_column]))
     if error is None and not column:
         return None
     if column:

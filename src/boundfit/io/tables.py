@@ -351,11 +351,13 @@ def _filter_tokens(text: str) -> list[tuple[str, str, int]]:
 
 
 def _filter_number(word: str) -> Decimal | None:
-    """A bare word that is a number, as its exact value; None for a word."""
+    """A bare word that is a finite decimal number, as its exact value (beyond the float64
+    range too: the comparison is exact, 'dose < 1e999' keeps every row); None for a word."""
     try:
-        return exact_number("--where", word)
-    except InputError:
+        d = Decimal(word)
+    except InvalidOperation:
         return None
+    return d if d.is_finite() else None
 
 
 def _where_error(text: str, tokens: list, k: int, problem: str) -> InputError:

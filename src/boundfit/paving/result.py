@@ -12,7 +12,7 @@ import numpy as np
 from ..interval.printing import format_bound
 from .archive import finite_real, read_npz, write_npz
 from .resolution import describe
-from .result_repr import attribute_repr, in_boxes, point_in_params
+from .result_repr import attribute_repr, in_boxes, meets_boxes, point_in_params
 
 FORMAT_VERSION = 1
 STATUSES = ("complete", "budget_exhausted", "eps_below_resolution")   # as sivia sets them
@@ -85,7 +85,7 @@ class FeasibleSet:
         """Whether ``point`` (a dict parameter -> value, or a sequence in ``params`` order)
         lies in the outer approximation: False proves it inconsistent with the data; True
         means it is not excluded (it is proved consistent where :meth:`inner_contains`)."""
-        return in_boxes(point_in_params(point, self.params), self.outer)
+        return meets_boxes(point_in_params(point, self.params), self.outer)
 
     def inner_contains(self, point: Any) -> bool:
         """Whether ``point`` lies in an inner box: proved consistent with the data."""
@@ -102,10 +102,9 @@ class FeasibleSet:
         return {p: (float(a), float(b)) for p, a, b in zip(self.params, lo, hi)}
 
     def volume(self) -> dict[str, float]:
-        """Volumes (products of widths) of the inner and outer approximations."""
-        def vol(b):
-            return float(np.prod(b[:, :, 1] - b[:, :, 0], axis=1).sum()) if b.size else 0.0
-        inner, boundary = vol(self.inner), vol(self.boundary)
+        """Volumes (products of widths) of the inner and outer approximations (inf where
+        they exceed the largest double, as for a range as wide as the doubles)."""
+        inner, boundary = box_volume(self.inner), box_volume(self.boundary)
         return {"inner": inner, "boundary": boundary, "outer": inner + boundary}
 
     def components(self) -> list[np.ndarray]:
@@ -239,6 +238,15 @@ class FeasibleSet:
             ("volume", f"inner {v['inner']:.4g}, outer {v['outer']:.4g}"),
             ("boxes", f"{self.inner.shape[0]} inner + {self.boundary.shape[0]} boundary"),
             ("eps", describe(self.eps)), ("time", f"{self.time:.3g} s")])
+
+
+def box_volume(boxes: np.ndarray) -> float:
+    """The summed volume (product of widths) of (M, n, 2) boxes, inf where it exceeds the
+    largest double (no overflow warning: inf is the answer)."""
+    if not boxes.size:
+        return 0.0
+    with np.errstate(over="ignore"):
+        return float(np.prod(boxes[:, :, 1] - boxes[:, :, 0], axis=1).sum())
 
 
 # --- reading and checking a saved file ------------------------------------------------------

@@ -9,9 +9,13 @@ under its first (as scipy prints an ``OptimizeResult``).
 
 from __future__ import annotations
 
+import numbers
+from decimal import Decimal
 from typing import Any, Sequence
 
 import numpy as np
+
+from ..interval import convert
 from ..interval.printing import plain_repr
 
 
@@ -26,9 +30,11 @@ def attribute_repr(title: str, fields: Sequence[tuple[str, str]]) -> str:
     return "\n".join(lines)
 
 
-def point_in_params(point: Any, params: Sequence[str]) -> np.ndarray:
-    """``point`` (a dict parameter -> value, or a sequence in ``params`` order) as an (n,)
-    float array, checked: every parameter given once, finite real values."""
+def point_in_params(point: Any, params: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """``point`` (a dict parameter -> value, or a sequence in ``params`` order) as the
+    (n,) float arrays (lo, hi) that enclose it: a float as it is, an exact number (an int,
+    a Fraction, a Decimal) rounded outward, which a double may not hold. Checked: every
+    parameter given once, finite real numbers (not booleans, not text)."""
     if isinstance(point, dict):
         unknown = sorted(set(map(str, point)) - set(params))
         missing = [p for p in params if p not in point]
@@ -37,21 +43,34 @@ def point_in_params(point: Any, params: Sequence[str]) -> np.ndarray:
                              + (f"; unknown: {unknown}" if unknown else "")
                              + (f"; missing: {missing}" if missing else ""))
         point = [point[p] for p in params]
-    try:
-        p = np.asarray(point, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"the point must be numbers, one per parameter {list(params)}, "
-                        f"got {plain_repr(point)}") from None
-    if p.shape != (len(params),):
+    values = list(point) if isinstance(point, (list, tuple, np.ndarray)) else [point]
+    if len(values) != len(params) or (isinstance(point, np.ndarray) and point.ndim != 1):
         raise ValueError(f"the point must have one value per parameter {list(params)}, got "
-                         f"shape {p.shape}")
-    if not np.isfinite(p).all():
-        raise ValueError(f"the point must be finite, got {p.tolist()}")
-    return p
+                         f"{plain_repr(point)}")
+    if not all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+               or isinstance(v, Decimal) for v in values):
+        raise TypeError(f"the point must be numbers, one per parameter {list(params)}, "
+                        f"got {plain_repr(point)}")
+    lo = np.array([convert.exact_to_float(v, -1) for v in values])
+    hi = np.array([convert.exact_to_float(v, +1) for v in values])
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+        raise ValueError(f"the point must be finite, got {plain_repr(point)}")
+    return lo, hi
 
 
-def in_boxes(p: np.ndarray, boxes: np.ndarray) -> bool:
-    """Whether the point p lies in one of the (M, n, 2) closed boxes."""
+def meets_boxes(point: tuple[np.ndarray, np.ndarray], boxes: np.ndarray) -> bool:
+    """Whether the enclosure (lo, hi) of a point meets one of the (M, n, 2) closed boxes
+    (False proves the exact point outside all of them)."""
+    lo, hi = point
     if not boxes.shape[0]:
         return False
-    return bool(np.any(np.all((boxes[:, :, 0] <= p) & (p <= boxes[:, :, 1]), axis=1)))
+    return bool(np.any(np.all((boxes[:, :, 0] <= hi) & (lo <= boxes[:, :, 1]), axis=1)))
+
+
+def in_boxes(point: tuple[np.ndarray, np.ndarray], boxes: np.ndarray) -> bool:
+    """Whether the enclosure (lo, hi) of a point lies in one of the (M, n, 2) closed boxes
+    (True proves the exact point inside one)."""
+    lo, hi = point
+    if not boxes.shape[0]:
+        return False
+    return bool(np.any(np.all((boxes[:, :, 0] <= lo) & (hi <= boxes[:, :, 1]), axis=1)))
