@@ -142,9 +142,12 @@ def test_same_pavings_as_numpy(problem):
     inputs), with outliers, asymmetric errors and interval data: the same inner and
     boundary boxes, bit for bit, on the C path and on the numpy path."""
     mdl, data, box, q, eps = problem
-    compiled = feasible_set(mdl, data, box=box, eps=eps, outliers=q)
-    with mock.patch.object(sivia, "compile_tape", lambda *args, **kwargs: None):
-        plain = feasible_set(mdl, data, box=box, eps=eps, outliers=q)
+    # the paths agree whatever the hull refinement's cap: 64 rounds (not 256) keep the
+    # numpy path's per-round Python loop short
+    with mock.patch.object(sivia, "HULL_ROUNDS", 64):
+        compiled = feasible_set(mdl, data, box=box, eps=eps, outliers=q)
+        with mock.patch.object(sivia, "compile_tape", lambda *args, **kwargs: None):
+            plain = feasible_set(mdl, data, box=box, eps=eps, outliers=q)
     np.testing.assert_array_equal(compiled.inner, plain.inner)
     np.testing.assert_array_equal(compiled.boundary, plain.boundary)
     assert compiled.status == plain.status

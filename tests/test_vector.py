@@ -113,7 +113,10 @@ def test_arm_feasible_set_holds_the_truth_and_inner_points_are_feasible(seed):
 @needs_tape
 @pytest.mark.parametrize("outliers", [0, 1, 2])
 @pytest.mark.parametrize("which", ["arm", "crank"])
-def test_vector_paths_give_the_same_boxes(which, outliers):
+def test_vector_paths_give_the_same_boxes(which, outliers, monkeypatch):
+    # The two paths agree whatever the hull refinement's cap; 64 rounds (not 256) keep the
+    # numpy path's per-round Python loop short on the 4-parameter arm.
+    monkeypatch.setattr(sivia, "HULL_ROUNDS", 64)
     rng = np.random.default_rng(outliers)
     if which == "arm":
         mdl = planar_arm(2, offsets=True)
