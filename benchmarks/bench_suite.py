@@ -398,6 +398,13 @@ def verdict(res: Result, i: int) -> list[str]:
     setting i."""
     if res.cd_skipped[i]:
         return ["", "", "", f"n/a (codac skipped, {res.cd_skipped[i]})"]
+    return comparison_cells(res, i, TARGET, "{:.1f}")
+
+
+def comparison_cells(res, i: int, target: float, ratio_format: str) -> list[str]:
+    """[codac/bf med, volume ratio, hull cell, verdict with the misses] of a result that
+    codac setting i ran for (``res``: a suite or a vector-benchmark Result; ``target``:
+    the speed-up asked; ``ratio_format``: the ratio in the verdict's miss)."""
     cd, bf = res.cd[i], res.bf
     if cd is None:
         return ["", "", "", "n/a (no codac)"]
@@ -406,8 +413,8 @@ def verdict(res: Result, i: int) -> list[str]:
     excess, ulps = hull_excess(bf["hull"], cd["hull"])
     r_med = ratio(res.cd_times[i], res.bf_times, statistics.median)
     miss = []
-    if r_med < TARGET:
-        miss.append(f"{r_med:.1f}x, {TARGET / r_med:.2f}x short")
+    if r_med < target:
+        miss.append(f"{ratio_format.format(r_med)}x, {target / r_med:.2f}x short")
     if bf["boundary_volume"] > cd["boundary_volume"]:
         miss.append(f"vol +{(vol_ratio - 1) * 100:.1f} %")
     if excess > 0.0:

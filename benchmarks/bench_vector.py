@@ -84,8 +84,8 @@ from boundfit import interval as iv
 from boundfit.models import planar_arm
 import benchlib
 from benchlib import fmt_mm, fmt_ratio, fmt_v, machine
-from bench_suite import (box_points, boxes_cell, codac_version, formulas_meet,
-                         hull_excess, ratio, same_boxes, summary)
+from bench_suite import (box_points, boxes_cell, codac_version, comparison_cells,
+                         formulas_meet, ratio, same_boxes, summary)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CODAC_SCRIPT = os.path.join(HERE, "codac_vector.py")
@@ -465,23 +465,7 @@ def verdict(res: Result, i: int) -> list[str]:
                  f"speed {'met' if lb >= TARGET else 'unknown'} (> {fmt_ratio(lb)}); ")
         return ["" if lb is None else f"> {fmt_ratio(lb)}", "", "",
                 f"n/a: {speed}codac {res.cd_skipped[i]}"]
-    cd, bf = res.cd[i], res.bf
-    if cd is None:
-        return ["", "", "", "n/a (no codac)"]
-    vol_ratio = (bf["boundary_volume"] / cd["boundary_volume"] if cd["boundary_volume"] > 0
-                 else float("inf") if bf["boundary_volume"] > 0 else 1.0)
-    excess, ulps = hull_excess(bf["hull"], cd["hull"])
-    r_med = ratio(res.cd_times[i], res.bf_times, statistics.median)
-    miss = []
-    if r_med < TARGET:
-        miss.append(f"{r_med:.2f}x, {TARGET / r_med:.2f}x short")
-    if bf["boundary_volume"] > cd["boundary_volume"]:
-        miss.append(f"vol +{(vol_ratio - 1) * 100:.1f} %")
-    if excess > 0.0:
-        miss.append(f"hull out by {excess:.1e}")
-    hull = "yes" if excess == 0.0 else f"no ({excess:.1e}, {ulps:.0f} ulp)"
-    return [fmt_ratio(r_med), f"{vol_ratio:.3f}", hull,
-            "yes" if not miss else "no: " + "; ".join(miss)]
+    return comparison_cells(res, i, TARGET, "{:.2f}")
 
 
 def target_row(res: Result) -> list[str]:
