@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from dataclasses import dataclass
 import numbers
 import time
 from typing import Any, Iterator
@@ -102,6 +103,23 @@ def client_for(client: Any, timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
     finally:
         if owned:
             resolved.close()
+
+
+@dataclass
+class RunStats:
+    """What a distributed run did, in the counters both drivers keep: tasks sent (0: it
+    stayed in process), bytes of boxes shipped out and back, seconds in process first and
+    inside tasks (wall, and CPU of the worker processes, summed)."""
+
+    tasks: int = 0
+    box_bytes_out: int = 0
+    box_bytes_back: int = 0
+    local_seconds: float = 0.0
+    task_seconds: float = 0.0
+    task_cpu_seconds: float = 0.0
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
 
 
 SCATTER_TRIES = 5               # scatters of a job retried when a worker dies meanwhile

@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import RunStats
+
 LOCAL_SECONDS = 0.25        # in-process search before the cluster is used
 TASK_SECONDS = 0.5          # a task's work budget
 TASKS_PER_THREAD = 2        # tasks in flight per worker thread
@@ -38,21 +40,10 @@ MIN_TASK_BOXES = 64         # boxes per task, at least (where the pool has them)
 
 
 @dataclass
-class Stats:
-    """How a distributed search ran: tasks sent (0: in process), bytes of boxes shipped
-    out and back, the setup's pickled bytes, seconds in process first and inside tasks
-    (wall, and CPU of the worker process, summed)."""
+class Stats(RunStats):
+    """How a distributed search ran (:class:`RunStats`), and the setup's pickled bytes."""
 
-    tasks: int = 0
-    box_bytes_out: int = 0
-    box_bytes_back: int = 0
     setup_bytes: int = 0
-    local_seconds: float = 0.0
-    task_seconds: float = 0.0
-    task_cpu_seconds: float = 0.0
-
-    def as_dict(self) -> dict:
-        return dict(self.__dict__)
 
 
 def lsq_task(cfg, f, best_ub: float, best_x, local_ends: list, max_local: int,

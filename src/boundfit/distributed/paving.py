@@ -40,6 +40,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from . import RunStats
 from ..contract.tape import Side, Tape, pave
 
 LOCAL_SECONDS = 0.1         # in-process work before the cluster is used (measured, see above)
@@ -177,22 +178,12 @@ def _host(address: str) -> str:
 
 
 @dataclass
-class Stats:
-    """How a distributed paving ran: tasks sent (0: it stayed in process), bytes of boxes
-    shipped out and back, the job's pickled bytes, seconds in process before and after (the
-    hull), and inside tasks (wall, and CPU of the worker process, summed)."""
+class Stats(RunStats):
+    """How a distributed paving ran (:class:`RunStats`), the job's pickled bytes and the
+    seconds of the hull refinement in the driver after the tasks."""
 
-    tasks: int = 0
-    box_bytes_out: int = 0
-    box_bytes_back: int = 0
     job_bytes: int = 0
-    local_seconds: float = 0.0
     hull_seconds: float = 0.0
-    task_seconds: float = 0.0
-    task_cpu_seconds: float = 0.0
-
-    def as_dict(self) -> dict:
-        return dict(self.__dict__)
 
 
 def distributed_loop(client, job: PaveJob, box0: np.ndarray, budget, threads: int,
