@@ -25,17 +25,88 @@ NO_FLOAT_VALUE = ("an IntervalArray has no single float value per element; "
 class IntervalArray:
     """An array of intervals [lo, hi] with numpy broadcasting and rigorous arithmetic.
 
-    ``IntervalArray(lo, hi)`` broadcasts ``lo`` and ``hi`` together; ``IntervalArray(x)``
-    gives point intervals. ``empty`` (booleans, broadcast with the bounds) marks the
-    elements that are the empty set; the bounds given there are not read. Raises ValueError
-    for NaN, lo > hi, lo = +inf or hi = -inf elsewhere; TypeError for non-numeric data. Use
-    :func:`empty` for arrays of empty sets.
+    Every operation returns, element by element, an interval that contains the exact set
+    result {x op y : x in X, y in Y} (lower bounds rounded down, upper bounds up, without
+    changing the process's rounding mode). Arrays are immutable values.
 
-    It takes part in numpy's protocols: the ufuncs of :mod:`.ufuncs` (``np.sin(x)``,
-    ``np.add(x, 1)``) and the functions of :mod:`.protocol` (``np.sum``, ``np.dot``,
-    ``np.concatenate``, ``np.stack``, ``np.where``, ``np.shape``, ...) return
-    IntervalArrays; any other numpy function raises a TypeError that names it.
-    ``repr`` is Python text that evaluates back to an equal array (docs/interval_array.md).
+    Parameters
+    ----------
+    lo : array_like
+        The lower bounds; with ``hi`` omitted, the values of which each element is the
+        tightest enclosure (a point interval where the value is a double). Numbers a double
+        may not hold (ints beyond 2**53, ``Fraction``, ``Decimal``, ``np.longdouble``,
+        also inside lists) are rounded outward, never to nearest: down as lower bounds, and
+        to the enclosing pair of doubles when ``hi`` is omitted. Text is refused: decimal
+        text such as ``"0.1"`` goes through :func:`~boundfit.interval.enclose`.
+    hi : array_like, optional
+        The upper bounds (exact numbers rounded up), broadcast with ``lo``. Default None:
+        point intervals, or enclosures, of ``lo``.
+    empty : array_like of bool, optional
+        True where the element is the empty set, broadcast with the bounds; the bounds
+        given there are not read (they may be NaN). Default None: no element is empty.
+        :func:`~boundfit.interval.empty` makes arrays of empty sets.
+
+    Attributes
+    ----------
+    lo, hi : numpy.ndarray
+        The bounds, read-only float64 arrays (+inf, -inf for an empty element).
+    shape, ndim, size : tuple of int, int, int
+        As for the bounds' arrays.
+    dtype : numpy.dtype
+        float64, the type of the bounds.
+
+    Raises
+    ------
+    ValueError
+        A NaN bound, lo > hi, lo = +inf or hi = -inf (outside ``empty``), or shapes of
+        ``lo``, ``hi`` and ``empty`` that do not broadcast together.
+    TypeError
+        Bounds that are not real numbers (text, booleans, objects), or an ``empty`` that
+        is not booleans.
+
+    See Also
+    --------
+    interval : One interval (a 0-d array).
+    enclose : The enclosures of exact values, decimal text included.
+
+    Notes
+    -----
+    An element is a nonempty interval [lo, hi] with lo <= hi, lo < +inf, hi > -inf
+    (unbounded ends allowed) or the empty set: the bare intervals of IEEE 1788-2015's
+    set-based flavour over binary64. The array takes part in numpy's protocols: the ufuncs
+    of :mod:`boundfit.interval.ufuncs` (``np.sin(x)``, ``np.add(x, 1)``) and the functions
+    of :mod:`boundfit.interval.protocol` (``np.sum``, ``np.dot``, ``np.concatenate``,
+    ``np.stack``, ``np.where``, ``np.shape``, ...) return IntervalArrays; any other numpy
+    function raises a TypeError that names it. ``repr`` is Python text that evaluates back
+    to an equal array (docs/interval_array.md).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boundfit.interval import IntervalArray
+    >>> x = IntervalArray([1, 2], [3, 4])
+    >>> x
+    IntervalArray([1, 2], [3, 4])
+    >>> x * x - x            # each occurrence of x ranges on its own: wider than the range
+    IntervalArray([-2,  0], [ 8, 14])
+    >>> np.sqrt(IntervalArray([1, 4], [4, 9]))
+    IntervalArray([1, 2], [2, 3])
+    >>> x.contains([2, 5])
+    array([ True, False])
+
+    Exact numbers enter as their enclosures, never rounded to nearest:
+
+    >>> IntervalArray([1, 2**53 + 1])
+    IntervalArray([               1, 9007199254740992],
+                  [               1, 9007199254740994])
+    >>> IntervalArray([0.0, 0.0], [1.0, 1.0], empty=[False, True])
+    IntervalArray([            0,  float('inf')],
+                  [            1, float('-inf')],
+                  empty=[False, True])
+    >>> IntervalArray([0.0, 1.0], [1.0, float("nan")])
+    Traceback (most recent call last):
+    ...
+    ValueError: interval bounds must not be NaN
     """
 
     __slots__ = ("_lo", "_hi", "_may_be_empty")
@@ -92,6 +163,7 @@ class IntervalArray:
 
     @property
     def shape(self) -> tuple[int, ...]:
+        """The array's shape (that of ``lo`` and ``hi``)."""
         return self._lo.shape
 
     @property
@@ -101,10 +173,12 @@ class IntervalArray:
 
     @property
     def ndim(self) -> int:
+        """The number of dimensions (0 for one interval)."""
         return self._lo.ndim
 
     @property
     def size(self) -> int:
+        """The number of intervals."""
         return self._lo.size
 
     def __len__(self) -> int:
@@ -124,21 +198,68 @@ class IntervalArray:
         return IntervalArray._make(self._lo[key], self._hi[key], self._may_be_empty)
 
     def reshape(self, *shape: Any) -> "IntervalArray":
+        """The same intervals in another shape, as :meth:`numpy.ndarray.reshape`.
+
+        Parameters
+        ----------
+        *shape : int or tuple of int
+            The new shape, as one tuple or as separate ints; one dimension may be -1
+            (inferred).
+
+        Returns
+        -------
+        IntervalArray
+            The intervals in ``shape`` (C order).
+
+        Examples
+        --------
+        >>> from boundfit.interval import IntervalArray
+        >>> IntervalArray([1, 2, 3, 4], [5, 6, 7, 8]).reshape(2, 2)
+        IntervalArray([[1, 2],
+                       [3, 4]],
+                      [[5, 6],
+                       [7, 8]])
+        """
         return IntervalArray._make(self._lo.reshape(*shape), self._hi.reshape(*shape),
                                    self._may_be_empty)
 
     def ravel(self) -> "IntervalArray":
+        """The intervals as a 1-d array (C order)."""
         return self.reshape(-1)
 
     @property
     def T(self) -> "IntervalArray":
+        """The transposed array (axes reversed)."""
         return IntervalArray._make(self._lo.T, self._hi.T, self._may_be_empty)
 
     def copy(self) -> "IntervalArray":
+        """An equal array with bounds of its own (read-only like these)."""
         return IntervalArray._make(self._lo.copy(), self._hi.copy(), self._may_be_empty)
 
     def sum(self, axis: Any = None, keepdims: bool = False) -> "IntervalArray":
-        """The rigorous sum over ``axis`` (all axes by default), as :func:`.summation.sum`."""
+        """The rigorous sum over ``axis``, as :func:`boundfit.interval.sum` (``np.sum``).
+
+        Parameters
+        ----------
+        axis : int, tuple of int or None, optional
+            The axes summed over. Default None: all of them.
+        keepdims : bool, optional
+            Keep the summed axes with length 1. Default False.
+
+        Returns
+        -------
+        IntervalArray
+            An interval per remaining element that holds sum_i x_i for every choice of
+            reals x_i in the terms summed (each partial sum rounded outward).
+
+        Examples
+        --------
+        >>> from boundfit.interval import IntervalArray
+        >>> IntervalArray([0.1, 0.2]).sum()     # the exact sum of the two doubles, enclosed
+        interval(0.3, 0.30000000000000004)
+        >>> IntervalArray([[1, 2], [3, 4]], 5).sum(axis=0)
+        IntervalArray([ 4,  6], [10, 10])
+        """
         from .summation import sum as interval_sum
         return interval_sum(self, axis=axis, keepdims=keepdims)
 
@@ -148,14 +269,17 @@ class IntervalArray:
     # --- numeric properties (IEEE 1788 inf, sup, mid, wid, rad, mag, mig) -------------
     @property
     def is_empty(self) -> np.ndarray:
+        """Booleans: True where the element is the empty set."""
         return self._lo > self._hi
 
     @property
     def is_entire(self) -> np.ndarray:
+        """Booleans: True where the element is [-inf, inf]."""
         return (self._lo == -INF) & (self._hi == INF)
 
     @property
     def is_point(self) -> np.ndarray:
+        """Booleans: True where the element is a single double [x, x]."""
         return self._lo == self._hi
 
     @property
@@ -200,9 +324,31 @@ class IntervalArray:
         return np.where(self.is_empty, np.nan, m)
 
     def contains(self, points: Any) -> np.ndarray:
-        """Elementwise (broadcast): is the real number in the interval. Exact numbers are
-        compared exactly (2**53 + 1 is not in [2**53, 2**53]); infinities are not real
-        numbers and are in no interval."""
+        """Elementwise (broadcast): is the real number in the interval.
+
+        Parameters
+        ----------
+        points : array_like
+            Real numbers, broadcast with the array. Exact numbers (ints of any size,
+            ``Fraction``, ``Decimal``, ``np.longdouble``) are compared exactly, not as
+            their nearest double; infinities are not real numbers and are in no interval.
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            True where the number lies in the interval (never in an empty one).
+
+        Examples
+        --------
+        >>> from fractions import Fraction
+        >>> from boundfit.interval import IntervalArray, interval
+        >>> IntervalArray([0, 1], [1, 2]).contains(1)
+        array([ True,  True])
+        >>> interval(2**53).contains([2**53, 2**53 + 1])   # 2**53 + 1 is not a double
+        array([ True, False])
+        >>> bool(interval(0, 0.3).contains(Fraction(3, 10)))   # the double 0.3 < 3/10
+        False
+        """
         return _setops.contains(self, points)
 
     # --- operators -------------------------------------------------------------------
@@ -325,26 +471,128 @@ def _restore(lo: np.ndarray, hi: np.ndarray, may_be_empty: bool) -> IntervalArra
 
 
 def as_interval(x: Any) -> IntervalArray:
-    """An IntervalArray as it is, or numbers and arrays as point intervals."""
+    """An IntervalArray as it is, or numbers and arrays as their enclosures.
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        An IntervalArray (returned as it is), or numbers, each becoming the tightest
+        interval holding it: a point where it is a double, else its two neighbouring
+        doubles (``IntervalArray(x)``).
+
+    Returns
+    -------
+    IntervalArray
+        ``x`` itself, or the enclosures of its numbers.
+
+    Examples
+    --------
+    >>> from boundfit.interval import as_interval, interval
+    >>> as_interval([1.5, 2])
+    IntervalArray([1.5,   2], [1.5,   2])
+    >>> x = interval(0, 1)
+    >>> as_interval(x) is x
+    True
+    """
     if isinstance(x, IntervalArray):
         return x
     return IntervalArray(x)
 
 
 def interval(lo: Any, hi: Any = None) -> IntervalArray:
-    """A 0-d interval [lo, hi]; ``interval(3)`` is the point [3, 3]."""
+    """One interval [lo, hi], as a 0-d IntervalArray.
+
+    Parameters
+    ----------
+    lo : number
+        The lower bound, rounded down where a double cannot hold it (an int beyond 2**53,
+        a ``Fraction``, a ``Decimal``, an ``np.longdouble``); -inf for an unbounded one.
+        With ``hi`` omitted: the value enclosed (see ``hi``).
+    hi : number, optional
+        The upper bound, rounded up where a double cannot hold it; +inf for an unbounded
+        one. Default None: the tightest interval holding ``lo``, the point [lo, lo] where
+        ``lo`` is a double.
+
+    Returns
+    -------
+    IntervalArray
+        A 0-d array: the interval, which contains the exact [lo, hi].
+
+    Raises
+    ------
+    ValueError
+        For an array argument (use :class:`IntervalArray`), lo > hi (use
+        :func:`~boundfit.interval.empty` for the empty set), a NaN bound, lo = +inf or
+        hi = -inf.
+    TypeError
+        For bounds that are not numbers; decimal text goes through
+        :func:`~boundfit.interval.enclose`.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> from boundfit.interval import interval
+    >>> interval(1, 2) * interval(-3, 4)
+    interval(-6, 8)
+    >>> interval(3)
+    interval(3, 3)
+    >>> interval(Fraction(1, 3))           # the two doubles around 1/3
+    interval(0.3333333333333333, 0.33333333333333337)
+    >>> interval(0, float("inf"))
+    interval(0, float('inf'))
+    >>> interval([1, 2])
+    Traceback (most recent call last):
+    ...
+    ValueError: interval() makes a single interval; use IntervalArray for arrays
+    """
     if np.ndim(lo) or np.ndim(hi):
         raise ValueError("interval() makes a single interval; use IntervalArray for arrays")
     return IntervalArray(lo, hi)
 
 
 def empty(shape: Any = ()) -> IntervalArray:
-    """An array of empty sets (lo = +inf, hi = -inf)."""
+    """An array of empty sets (lo = +inf, hi = -inf).
+
+    Parameters
+    ----------
+    shape : int or tuple of int, optional
+        The array's shape. Default (): one empty set.
+
+    Returns
+    -------
+    IntervalArray
+        Every element the empty set.
+
+    Examples
+    --------
+    >>> from boundfit.interval import empty, interval
+    >>> empty()
+    empty()
+    >>> bool(empty().is_empty), bool(interval(0, 1).is_empty)
+    (True, False)
+    """
     return IntervalArray._make(np.full(shape, INF), np.full(shape, -INF), True)
 
 
 def entire(shape: Any = ()) -> IntervalArray:
-    """An array of [-inf, inf]."""
+    """An array of [-inf, inf], the whole real line.
+
+    Parameters
+    ----------
+    shape : int or tuple of int, optional
+        The array's shape. Default (): one interval.
+
+    Returns
+    -------
+    IntervalArray
+        Every element [-inf, inf].
+
+    Examples
+    --------
+    >>> from boundfit.interval import entire
+    >>> entire()
+    interval(float('-inf'), float('inf'))
+    """
     return IntervalArray._make(np.full(shape, -INF), np.full(shape, INF), False)
 
 
