@@ -65,21 +65,116 @@ from ..interval import rounding as rnd
 class Data:
     """Measurements with their error bounds, reduced to outer and inner targets.
 
-    Every number (y, error E or (e_lo, e_hi), y_lo, y_hi, inputs) may be a float, an int of
-    any size, a Fraction, a Decimal, an np.longdouble, or an IntervalArray enclosing the
-    exact value (scalars, or one per measurement): outer targets use the far end of each
-    enclosure, inner targets the near end (for a symmetric E in [E_lo, E_hi]: E_hi outer,
-    E_lo inner); an IntervalArray input is an interval input.
+    Measurement k says f(t_k, p) lies in a target F_k: [y_k - E_k, y_k + E_k] for a
+    symmetric bound, [y_k - e_hi_k, y_k - e_lo_k] for an error in [e_lo_k, e_hi_k],
+    [y_lo_k, y_hi_k] for interval data. Every number is taken as the exact real it denotes,
+    so F_k is kept twice: the outer target (rounded outward, used by the outer
+    approximation) holds F_k, the inner target (rounded inward, used by the inner one) lies
+    in it (see :mod:`boundfit.estimate.data` for the formulas).
 
-    Attributes: ``y_lo``, ``y_hi`` (outer targets, (N,) floats rounded outward),
-    ``inner_lo``, ``inner_hi`` (inner targets, rounded inward; inner_lo > inner_hi where
-    empty), ``inputs`` (name -> (N,) floats or IntervalArray), ``y`` ((N,) floats: the
-    measurements where they are doubles, else the midpoint of their enclosure; None for
-    interval data), ``y_enclosure`` (IntervalArray holding the exact y; None for interval
-    data), ``error`` ((e_lo, e_hi) IntervalArrays holding the exact bounds of y - f; None for
-    interval data and data without error bounds), ``lines`` (the file line of each row
-    where the data were read from a table file, as ``boundfit estimate`` reads them; else
-    None).
+    Parameters
+    ----------
+    inputs : dict of str to array_like, optional
+        Input name -> one value per measurement ((N,) numbers), the model's regressors
+        (an angle, a time). Values that are doubles stay a float array; one that a double
+        cannot hold makes the input the IntervalArray of its enclosures; an
+        :class:`~boundfit.interval.IntervalArray` is an interval input (errors in
+        variables: the true input lies somewhere in it). Default None: no inputs.
+    y : array_like or dict, optional
+        The measurements: (N,) numbers; for a model with m outputs an (N, m) array, or a
+        dict output name -> (N,) values (row k holds the m values taken at input row k).
+        Give it with ``error``, or alone (no error bound: least squares only).
+    error : number, array_like, dict or tuple, optional
+        The bound of y - f, in the units of ``y``: a number E >= 0 or one per measurement
+        ((N,)) for |e_k| <= E_k; a pair ``(e_lo, e_hi)`` of those for e_k in
+        [e_lo_k, e_hi_k] (``(0.0, 0.5)``: y overstates f by up to 0.5). For vector data,
+        also one per output ((m,), or a dict name -> bound or (N,) bounds), (N, m) or
+        (N, 1), in each form. Default None: no bound, which
+        :func:`~boundfit.global_lsq` accepts and :func:`~boundfit.feasible_set` refuses.
+    y_lo, y_hi : array_like or dict, optional
+        Interval-valued measurements, F_k = [y_lo_k, y_hi_k], in the shapes of ``y``;
+        both, in place of ``y`` and ``error``.
+
+    Every number (of ``y``, ``error``, ``y_lo``, ``y_hi``, ``inputs``) may be a float, an
+    int of any size, a ``Fraction``, a ``Decimal``, an ``np.longdouble``, or an
+    IntervalArray enclosing an exact value (``iv.enclose(["0.1"])`` for decimal text):
+    outer targets use the far end of each enclosure, inner targets the near end (for a
+    symmetric E in [E_lo, E_hi]: E_hi outer, E_lo inner).
+
+    Attributes
+    ----------
+    y_lo, y_hi : numpy.ndarray or None
+        The outer targets, (N,) floats ((N, m) for vector data) rounded outward; None for
+        data without an error bound.
+    inner_lo, inner_hi : numpy.ndarray or None
+        The inner targets, rounded inward (inner_lo > inner_hi where no double is provably
+        consistent); None for data without an error bound.
+    inputs : dict
+        Input name -> (N,) floats or IntervalArray.
+    y : numpy.ndarray or None
+        The measurements where they are doubles, else the midpoint of their enclosure;
+        None for interval data.
+    y_enclosure : IntervalArray or None
+        Holds the exact y; None for interval data.
+    error : tuple of IntervalArray or None
+        (e_lo, e_hi), holding the exact bounds of y - f; None for interval data and data
+        without an error bound.
+    outputs : tuple of str or None
+        The output names of dict data (matched with the model's ``outputs``); None where
+        the outputs are by position.
+    lines : list of int or None
+        The file line of each row where the data were read from a table file (as
+        ``boundfit estimate`` reads them); else None.
+
+    Raises
+    ------
+    ValueError
+        Both ``y`` and ``y_lo``/``y_hi``, or neither; ``error`` with interval data; no
+        measurements; an input or bound with another number of values than there are
+        measurements; a negative symmetric bound, e_lo > e_hi or y_lo > y_hi; a NaN or
+        infinite value; outputs that do not match between ``y``, ``error``, ``y_lo`` and
+        ``y_hi``.
+    TypeError
+        Values that are not real numbers (text included: decimal text goes through
+        :func:`~boundfit.interval.enclose`).
+
+    Examples
+    --------
+    >>> from boundfit import Data
+    >>> data = Data({"t": [1.0, 2.0, 3.0]}, y=[2.1, 3.9, 6.2], error=0.5)
+    >>> data
+    Data(n=3, inputs={t: float}, y in [1.6, 6.7])
+    >>> data.y_lo.tolist(), data.y_hi.tolist()
+    ([1.6, 3.4, 5.7], [2.6, 4.4, 6.7])
+
+    An error in [0, 0.5] (y overstates f by up to 0.5), and interval data:
+
+    >>> Data({"t": [1.0, 2.0]}, y=[1.0, 2.0], error=(0.0, 0.5)).y_lo.tolist()
+    [0.5, 1.5]
+    >>> Data({"t": [1.0, 2.0]}, y_lo=[0.9, 1.8], y_hi=[1.1, 2.2])
+    Data(n=2, inputs={t: float}, y in [0.9, 2.2])
+
+    Exact values: y = 1/10 and E = 1/20 give F = [1/20, 3/20], which no pair of doubles
+    is. The outer target holds it and the inner target lies in it:
+
+    >>> from fractions import Fraction
+    >>> exact = Data({"t": [1.0]}, y=[Fraction(1, 10)], error=Fraction(1, 20))
+    >>> exact.y_lo.tolist(), exact.inner_lo.tolist()
+    ([0.04999999999999999], [0.05000000000000001])
+    >>> Fraction(exact.y_lo[0]) < Fraction(1, 20) < Fraction(exact.inner_lo[0])
+    True
+
+    Vector data (two outputs named by a dict, an error bound per output), and point data
+    for least squares alone:
+
+    >>> xy = Data({"t": [0.0, 1.0]}, y={"x": [1.0, 2.0], "y": [0.5, 0.0]},
+    ...           error={"x": 0.1, "y": 0.2})
+    >>> xy
+    Data(n=2, outputs=2, inputs={t: float}, y in [-0.2, 2.1])
+    >>> xy.outputs, xy.y_lo.shape
+    (('x', 'y'), (2, 2))
+    >>> Data({"t": [1.0, 2.0]}, y=[1.0, 2.0]).has_error_bound
+    False
     """
 
     y: np.ndarray | None
