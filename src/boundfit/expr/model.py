@@ -28,7 +28,40 @@ class Model:
 
     Call it like the function (positionally in the order inputs then params, or by name):
     floats give numpy floats, IntervalArrays give a rigorous natural enclosure. See
-    :meth:`gradient`, :meth:`enclose` and :meth:`eval_boxes` for the other modes.
+    :meth:`gradient`, :meth:`enclose` and :meth:`eval_boxes` for the other modes. Made by
+    the :func:`model` decorator, which is the usual way.
+
+    Parameters
+    ----------
+    func : callable
+        The model function, taking exactly the inputs and params as arguments (by these
+        names, in any order) and returning an expression of them, or a tuple of
+        expressions for a vector model; it is called once, on symbols, to trace it.
+    inputs : sequence of str
+        The names of the inputs (regressors: one value per measurement, from the data).
+    params : sequence of str
+        The names of the parameters to estimate.
+    outputs : str or sequence of str, optional
+        The names of the outputs, one per element of a returned tuple. Default None: "y",
+        or "y0", "y1", ... for a tuple.
+
+    Attributes
+    ----------
+    inputs, params, outputs : tuple of str
+        The names, as given (outputs as defaulted).
+    n_outputs : int
+        The number of outputs.
+    text : str
+        The traced expression(s) as text.
+
+    Raises
+    ------
+    ValueError
+        Names repeated among inputs and params, a function that does not take exactly
+        them, or output names that are not one distinct non-empty string per output.
+    TracingError
+        Where the function does what one expression cannot record: branch on a symbol's
+        value, call the math module's functions, return neither an expression nor a number.
     """
 
     def __init__(self, func: Callable, inputs: Sequence[str], params: Sequence[str],
@@ -243,9 +276,68 @@ def model(inputs: Sequence[str] = (), params: Sequence[str] = (),
           outputs: Sequence[str] | None = None) -> Callable[[Callable], Model]:
     """Decorator: trace ``func(inputs..., params...)`` into a :class:`Model`.
 
-    ``outputs``: the names of its outputs (a model returning a tuple has one per element),
-    which name the columns of vector data (:class:`~boundfit.Data` with ``y`` a dict) and of
-    predictions; default "y", or "y0", "y1", ... for a tuple."""
+    The function is written with ``+ - * / **``, numbers and boundfit's functions
+    (:func:`~boundfit.sqrt`, :func:`~boundfit.sin`, ...; numpy's ``np.sin`` and the like
+    too). It is called once, on symbols, and recorded as an expression graph, which then
+    evaluates on floats, on intervals and with derivatives.
+
+    Parameters
+    ----------
+    inputs : sequence of str, optional
+        The names of the inputs: the regressors given with each measurement (an angle, a
+        time), which :class:`~boundfit.Data` supplies by name. Default (): none.
+    params : sequence of str
+        The names of the parameters to estimate (at least one).
+    outputs : str or sequence of str, optional
+        The names of the outputs (a model returning a tuple has one per element), which
+        name the columns of vector data (:class:`~boundfit.Data` with ``y`` a dict) and of
+        predictions. Default None: "y", or "y0", "y1", ... for a tuple.
+
+    Returns
+    -------
+    callable
+        The decorator: applied to the model function, it returns its :class:`Model`.
+        The function must take exactly the inputs and params as arguments, by name.
+
+    Raises
+    ------
+    TypeError
+        When used bare, as ``@model`` without the names.
+    ValueError
+        Without params; when decorating, as :class:`Model` raises (repeated names, a
+        function that does not take exactly the inputs and params, bad output names).
+    TracingError
+        When decorating a function that one expression cannot record (a branch on a
+        symbol's value, ``math.sin``).
+
+    Examples
+    --------
+    >>> from boundfit import model, cos, sin
+    >>> from boundfit import interval as iv
+    >>> @model(inputs=["t"], params=["a", "b"])
+    ... def line(t, a, b):
+    ...     return a * t + b
+    >>> line
+    Model(line: inputs=['t'], params=['a', 'b'], outputs=['y'], nodes=5)
+      ((a * t) + b)
+    >>> float(line(2.0, 1.0, 0.5))                     # floats: the point value
+    2.5
+    >>> line(t=2.0, a=iv.interval(1, 2), b=0.5)         # intervals: a rigorous enclosure
+    interval(2.5, 4.5)
+    >>> value, jacobian = line.gradient(2.0, 1.0, 0.5)  # d/da, d/db
+    >>> jacobian.tolist()
+    [2.0, 1.0]
+
+    A vector model returns a tuple; ``outputs`` names its elements:
+
+    >>> @model(inputs=["theta"], params=["L1", "L2"], outputs=["x", "y"])
+    ... def arm(theta, L1, L2):
+    ...     return L1 * cos(theta) + L2, L1 * sin(theta)
+    >>> arm.outputs
+    ('x', 'y')
+    >>> [float(v) for v in arm(0.0, 1.0, 2.0)]
+    [3.0, 0.0]
+    """
     if callable(inputs):
         raise TypeError("use @model(inputs=[...], params=[...]), naming the parameters")
     if not params:
