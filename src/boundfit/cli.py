@@ -190,9 +190,8 @@ def _estimate_problem(args: argparse.Namespace):
     from .io import problem as pb
     from .io.tables import InputError
     values = _problem_values(args, {"eps": args.eps, "outliers": args.outliers,
-                                    "max_boxes": args.max_boxes})
-    if args.global_lsq:
-        values["global_lsq"] = True
+                                    "max_boxes": args.max_boxes,
+                                    "global_lsq": True if args.global_lsq else None})
     prob = pb.build_problem(values, need_out=not args.json)
     model, data = _model_and_data(prob)
     if prob.global_lsq and data.y is None:
@@ -202,31 +201,17 @@ def _estimate_problem(args: argparse.Namespace):
 
 
 def _problem_values(args: argparse.Namespace, solver: dict) -> dict:
-    """The problem's option values: the --config file's, overridden by the command
-    line's (``solver``: the command's own options among them)."""
-    from .io import problem as pb
-    values: dict = {}
-    if args.config is not None:
-        values.update(pb.load_config(args.config))
-    cli = {"model": args.model, "model_file": args.model_file, "data": args.data,
-           "output": args.output, "error": args.error, "error_column": args.error_column,
-           "lo_column": args.lo_column, "hi_column": args.hi_column, "out": args.out,
-           "where": args.where, "delimiter": args.delimiter, "decimal": args.decimal,
-           **solver}
-    values.update({k: v for k, v in cli.items() if v is not None})
-    if args.model is not None:
-        values.pop("model_file", None)
-    if args.model_file is not None:
-        values.pop("model", None)
-    if args.input:
-        values["inputs"] = args.input
-    if args.input_error:
-        values["input_error"] = args.input_error
-    if args.const:
-        values["const"] = pb.const_value(args.const)
-    if args.param:
-        values["params"] = pb.params_from_options(args.param)
-    return values
+    """The problem's option values: the --config file's, overridden by the command line's
+    (``solver``: the command's own options among them; see
+    :func:`boundfit.io.problem.merge_options`)."""
+    from .io.problem import merge_options
+    return merge_options(args.config, {
+        "model": args.model, "model_file": args.model_file, "data": args.data,
+        "inputs": args.input, "output": args.output, "error": args.error,
+        "error_column": args.error_column, "lo_column": args.lo_column,
+        "hi_column": args.hi_column, "input_error": args.input_error, "const": args.const,
+        "params": args.param, "out": args.out, "where": args.where,
+        "delimiter": args.delimiter, "decimal": args.decimal, **solver})
 
 
 def _model_and_data(prob):

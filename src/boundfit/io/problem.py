@@ -490,6 +490,39 @@ def _convert_numbers(cfg: dict) -> None:
         cfg["max_boxes"] = integer("max_boxes", cfg["max_boxes"], 1)
 
 
+# --- the command line over a problem file -------------------------------------------------
+def merge_options(config: str | None, options: dict[str, Any]) -> dict:
+    """The option values of a problem, for :func:`build_problem`: the values of the TOML
+    file ``config`` (None: no file), each replaced by the command line's where it gives one.
+
+    ``options`` maps problem keys (:data:`KEYS`) to the command line's values, None for an
+    option not given; ``params`` and ``const`` as their options' texts (``["L1=0:10"]``,
+    ``["g=9.81"]``), converted here. Where both give a value, the command line wins:
+
+    - its value replaces the file's whole value: ``--param`` the whole ``[params]`` table,
+      ``--error`` every error bound, ``--input`` the inputs (lists replace, never extend);
+    - ``--model`` replaces the file's ``model_file`` too, and ``--model-file`` its ``model``;
+    - a value only the file gives stays (its paths resolved against the file's folder, see
+      :func:`load_config`).
+    """
+    unknown = sorted(set(options) - set(KEYS))
+    if unknown:
+        raise ValueError(f"merge_options: unknown problem key {unknown[0]!r} (known: "
+                         f"{', '.join(KEYS)})")
+    values: dict = {} if config is None else load_config(config)
+    given = {k: v for k, v in options.items() if v is not None}
+    values.update(given)
+    if "model" in given:
+        values.pop("model_file", None)
+    if "model_file" in given:
+        values.pop("model", None)
+    if "const" in given:
+        values["const"] = const_value(given["const"])
+    if "params" in given:
+        values["params"] = params_from_options(given["params"])
+    return values
+
+
 def build_problem(values: dict, need_bounds: bool = True, need_out: bool = True) -> Problem:
     """A checked :class:`Problem` from option values (already merged with a config).
     ``need_bounds``: the measurements must carry error bounds (a feasible set); without,
