@@ -80,6 +80,18 @@ def test_a_model_on_the_command_line_replaces_the_file_model_of_either_form(tmp_
     assert values["model"] == "a*t**2" and "model_file" not in values
 
 
+def test_both_model_forms_on_the_command_line_are_refused_as_both(config, capsys):
+    """(Before the merge moved, both were dropped and the message asked for a model.)"""
+    values = merge_options(str(config), {**none_given(), "model": "a*t",
+                                         "model_file": "m.py:f"})
+    with pytest.raises(InputError, match="give either --model or --model-file, not both"):
+        build_problem(values)
+    assert main(["estimate", "--config", str(config), "--model", "a*t", "--model-file",
+                 "m.py:f"]) == 2
+    assert capsys.readouterr().err == ("boundfit estimate: error: give either --model or "
+                                       "--model-file, not both\n")
+
+
 def test_merged_values_build_the_problem_of_the_command_line(config):
     prob = build_problem(merge_options(str(config), {
         **none_given(), "params": ["a=0:4", "b=-1:1"], "error": ["0.25"]}))

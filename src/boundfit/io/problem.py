@@ -501,7 +501,8 @@ def merge_options(config: str | None, options: dict[str, Any]) -> dict:
 
     - its value replaces the file's whole value: ``--param`` the whole ``[params]`` table,
       ``--error`` every error bound, ``--input`` the inputs (lists replace, never extend);
-    - ``--model`` replaces the file's ``model_file`` too, and ``--model-file`` its ``model``;
+    - ``--model`` replaces the file's ``model_file`` too, and ``--model-file`` its ``model``
+      (both on the command line stay both, for :func:`build_problem` to refuse);
     - a value only the file gives stays (its paths resolved against the file's folder, see
       :func:`load_config`).
     """
@@ -511,11 +512,11 @@ def merge_options(config: str | None, options: dict[str, Any]) -> dict:
                          f"{', '.join(KEYS)})")
     values: dict = {} if config is None else load_config(config)
     given = {k: v for k, v in options.items() if v is not None}
-    values.update(given)
     if "model" in given:
         values.pop("model_file", None)
     if "model_file" in given:
         values.pop("model", None)
+    values.update(given)
     if "const" in given:
         values["const"] = const_value(given["const"])
     if "params" in given:
