@@ -1,6 +1,6 @@
-"""The measured error of numpy's exp, log, sin, cos, tan, arctan, arcsin, arccos on this
-platform, and of the C library's asin, acos, exp and log (the C contractor calls those;
-Python's math module calls the same functions).
+"""The measured error of numpy's exp, log, sin, cos, tan, arctan, arcsin, arccos, sinh, cosh,
+tanh, arcsinh, arccosh, arctanh on this platform, and of the C library's asin, acos, exp and
+log (the C contractor calls those; Python's math module calls the same functions).
 
 boundfit widens every libm result by LIBM_ULPS ulps each side. sin, cos and tan are only
 called on reduced arguments |r| <= pi/4 (+ 2**-31): interval/reduction.py reduces x
@@ -8,10 +8,17 @@ modulo pi/2 itself, with a proved error bound, so libm's own argument reduction 
 relied on. This test measures, against mpmath at 200 bits above the argument's exponent,
 the error in ulps of the correct result on a few thousand fixed samples per function (for
 sin, cos, tan: the reduced range, tiny and subnormal arguments, the edges +-pi/4 and the
-reduced arguments of the hardest doubles, tests/data/trig_hard_cases.json; elsewhere the
-overflow and underflow edges), evaluated the ways boundfit calls libm (contiguous arrays,
-strided views, single elements), and fails if the widening would not cover it. Run with
-``-s`` to see the figures.
+reduced arguments of the hardest doubles, tests/data/trig_hard_cases.json; for the
+hyperbolic functions tiny and subnormal arguments, the overflow edge of sinh and cosh
+(hyperbolic.OVERFLOW_EDGE, 710.4758...), tanh where it reaches 1 (|x| from 18.5 to 20.5),
+arccosh near 1 and arctanh near +-1; elsewhere the overflow and underflow edges), evaluated
+the ways boundfit calls libm (contiguous arrays, strided views, single elements), and fails
+if the widening would not cover it. Run with ``-s`` to see the figures.
+
+The hyperbolic functions are glibc's (numpy calls libm for them on x86-64 without AVX-512;
+tanh is numpy's own SIMD code) and come closest to the widening: sinh and cosh near the
+overflow edge reach 1.89 ulps (glibc computes them as (exp(x/2) / 2) * exp(x/2) there, whose
+error is about 2 * 0.502 * sqrt(2) + 0.5 = 1.92 ulps at most).
 """
 
 import json
@@ -23,6 +30,7 @@ import numpy as np
 import pytest
 from mpmath import mpf
 
+from boundfit.interval.hyperbolic import OVERFLOW_EDGE, TANH_ONE
 from boundfit.interval.reduction import QUARTER_PI, reduce_half_pi
 from boundfit.interval.rounding import LIBM_ULPS
 
@@ -63,12 +71,41 @@ SAMPLES = {
 UNIT = np.concatenate([RNG.uniform(-1, 1, N), 1 - log_uniform(-16, -1, N, signed=False),
                        -1 + log_uniform(-16, -1, N, signed=False), log_uniform(-320, 0, 500),
                        SUBNORMALS, [1.0, -1.0, 0.0, 0.7071067811865476, -0.7071067811865476]])
+HYPERBOLIC = np.concatenate([
+    RNG.uniform(-25, 25, N), log_uniform(-320, 2.85), RNG.uniform(-OVERFLOW_EDGE, OVERFLOW_EDGE, N),
+    OVERFLOW_EDGE - log_uniform(-13, 0, N // 2, signed=False), SUBNORMALS, -SUBNORMALS,
+    [OVERFLOW_EDGE, -OVERFLOW_EDGE, 709.78, 710.4644190222069, 0.474189239545998, 2.0**-26,
+     -(2.0**-26), 0.0]])
+NEAR_ONE = 1 - log_uniform(-16, -1, N, signed=False)    # 1 - 1e-16 .. 0.9
+# the worst arguments of a 60000-sample search per function (seed 5, regions of large error)
+WORST_FOUND = {"tanh": [0.5118958486774847], "arcsinh": [0.5012574055179588],
+               "arccosh": [1.0258148504637392], "arctanh": [0.12092390211274018]}
+SAMPLES.update({
+    "sinh": HYPERBOLIC, "cosh": HYPERBOLIC,
+    "tanh": np.concatenate([RNG.uniform(-25, 25, N), log_uniform(-320, 1.5),
+                            RNG.uniform(18.5, 20.5, N // 2), -RNG.uniform(18.5, 20.5, N // 2),
+                            SUBNORMALS, -SUBNORMALS, [TANH_ONE, -TANH_ONE, 19.06, 2.0**-26, 0.0],
+                            WORST_FOUND["tanh"]]),
+    "arcsinh": np.concatenate([log_uniform(-320, 308.25, 2 * N), RNG.uniform(-3, 3, N),
+                               SUBNORMALS, -SUBNORMALS, [1.7976931348623157e308, 2.0**-26],
+                               WORST_FOUND["arcsinh"]]),
+    "arccosh": np.concatenate([2 - NEAR_ONE, 1 + log_uniform(-1, 1, N // 2, signed=False),
+                               log_uniform(0, 308.25, N, signed=False),
+                               [1.0, 1.0 + 2.0**-52, 1.0 + 2.0**-51, 1.7976931348623157e308],
+                               WORST_FOUND["arccosh"]]),
+    "arctanh": np.concatenate([RNG.uniform(-1, 1, N)[1:], NEAR_ONE, -NEAR_ONE,
+                               log_uniform(-320, 0, 500), SUBNORMALS, -SUBNORMALS,
+                               [1.0 - 2.0**-53, -1.0 + 2.0**-53, 2.0**-26, 0.0],
+                               WORST_FOUND["arctanh"]]),
+})
 SAMPLES.update({"arcsin": UNIT, "arccos": UNIT, "libc asin": UNIT, "libc acos": UNIT,
                 "libc exp": SAMPLES["exp"], "libc log": SAMPLES["log"]})
 ORACLES = {"exp": mpmath.exp, "log": mpmath.log, "sin": mpmath.sin, "cos": mpmath.cos,
            "tan": mpmath.tan, "arctan": mpmath.atan, "arcsin": mpmath.asin,
            "arccos": mpmath.acos, "libc asin": mpmath.asin, "libc acos": mpmath.acos,
-           "libc exp": mpmath.exp, "libc log": mpmath.log}
+           "libc exp": mpmath.exp, "libc log": mpmath.log, "sinh": mpmath.sinh,
+           "cosh": mpmath.cosh, "tanh": mpmath.tanh, "arcsinh": mpmath.asinh,
+           "arccosh": mpmath.acosh, "arctanh": mpmath.atanh}
 def _libc(f):
     """The C library's function (Python's math module calls it) over an array; overflow
     gives inf as in C."""
