@@ -150,3 +150,32 @@ def test_libm_error_below_the_widening(name):
     print(f"\nlibm {name}: max error {float(worst):.3f} ulps over {len(rows)} samples "
           f"(at x = {x!r})", end="")
     assert worst < LIBM_ULPS, f"{name}({x!r}) is {float(worst):.2f} ulps off"
+
+
+# atan2(y, x), numpy's and the C library's (interval/atan2.py and the C tape call them):
+# angles in every quadrant, ratios |y/x| from 1e-300 to 1e300 (results near 0, +-pi/2 and
+# +-pi), the diagonals, subnormal and huge arguments.
+_MAGNITUDES = np.concatenate([log_uniform(-300, 300, 2 * N, signed=False), RNG.uniform(0.5, 2, N),
+                              SUBNORMALS, [1.7976931348623157e308, 1.0]])
+_ATAN2_X = RNG.choice(_MAGNITUDES, 3 * N) * RNG.choice([-1.0, 1.0], 3 * N)
+_ATAN2_Y = np.concatenate([_ATAN2_X[:N] * (1 + RNG.uniform(-1e-3, 1e-3, N)),
+                           RNG.choice(_MAGNITUDES, 2 * N)]) * RNG.choice([-1.0, 1.0], 3 * N)
+ATAN2_FUNCTIONS = {"arctan2": np.arctan2, "libc atan2": np.vectorize(math.atan2, otypes=[float])}
+
+
+@pytest.mark.parametrize("name", list(ATAN2_FUNCTIONS))
+def test_libm_atan2_error_below_the_widening(name):
+    f = ATAN2_FUNCTIONS[name]
+    runs = [f(_ATAN2_Y, _ATAN2_X), f(np.repeat(_ATAN2_Y, 2)[::2], np.repeat(_ATAN2_X, 2)[::2]),
+            np.array([f(_ATAN2_Y[i:i + 1], _ATAN2_X[i:i + 1])[0] for i in range(_ATAN2_X.size)])]
+    worst, at = 0.0, None
+    for i, (y, x) in enumerate(zip(_ATAN2_Y, _ATAN2_X)):
+        with mpmath.workprec(300):
+            exact = mpmath.atan2(mpf(float(y)), mpf(float(x)))
+        ulp = mpf(2) ** (max(mpmath.frexp(exact)[1], -1021) - 53) if exact else mpf(2) ** -1074
+        error = max(abs(mpf(float(run[i])) - exact) for run in runs) / ulp
+        if error > worst:
+            worst, at = float(error), (float(y), float(x))
+    print(f"\nlibm {name}: max error {worst:.3f} ulps over {_ATAN2_X.size} samples "
+          f"(at y, x = {at!r})", end="")
+    assert worst < LIBM_ULPS, f"{name}{at!r} is {worst:.2f} ulps off"
