@@ -18,11 +18,12 @@ if TYPE_CHECKING:          # type checkers see the public names; at run time the
     from typing import Any
 
     from . import interval as interval
-    from .estimate import Data, feasible_set, rel
-    from .estimate.global_lsq import GlobalLSQResult, global_lsq
-    from .expr import TracingError, atan, cos, exp, log, pown, sin, sqr, sqrt, tan
-    from .expr.model import Model, model
-    from .paving import FeasibleSet
+    from .estimate import Data as Data, feasible_set as feasible_set, rel as rel
+    from .estimate.global_lsq import GlobalLSQResult as GlobalLSQResult
+    from .estimate.global_lsq import global_lsq as global_lsq
+    from .expr import TracingError as TracingError
+    from .expr.model import Model as Model, model as model
+    from .paving import FeasibleSet as FeasibleSet
 
 __version__: str            # read from the metadata on first use (module __getattr__)
 
@@ -32,13 +33,12 @@ _PUBLIC = {
     "global_lsq": (".estimate", "global_lsq"), "GlobalLSQResult": (".estimate", "GlobalLSQResult"),
     "rel": (".estimate", "rel"),
     "FeasibleSet": (".paving", "FeasibleSet"),
-    **{name: (".expr", name) for name in ("Model", "TracingError", "model", "sqrt", "exp", "log",
-                                          "sin", "cos", "tan", "atan", "sqr", "pown")},
+    **{name: (".expr", name) for name in ("Model", "TracingError", "model")},
 }
-
-__all__ = ["interval", "Data", "feasible_set", "rel", "FeasibleSet", "global_lsq",
-           "GlobalLSQResult", "model", "Model", "TracingError", "sqrt", "exp", "log", "sin",
-           "cos", "tan", "atan", "sqr", "pown", "c_kernels"]
+#: the public names besides the model language's functions (boundfit.sin, ...: one per
+#: public operation of boundfit.expr.operations, resolved on first use like the rest)
+_NAMES = ["interval", "Data", "feasible_set", "rel", "FeasibleSet", "global_lsq",
+          "GlobalLSQResult", "model", "Model", "TracingError", "c_kernels"]
 
 #: The C extensions, by module name (built at install where a C compiler exists).
 _C_EXTENSIONS = ("boundfit.interval._accel", "boundfit.contract._tape")
@@ -47,10 +47,14 @@ _C_EXTENSIONS = ("boundfit.interval._accel", "boundfit.contract._tape")
 def __getattr__(name: str) -> Any:
     if name == "__version__":
         value: Any = _installed_version()
+    elif name == "__all__":
+        value = _NAMES + _model_functions()
     elif name in _PUBLIC:
         module, attr = _PUBLIC[name]
         value = import_module(module, __name__)
         value = value if attr is None else getattr(value, attr)
+    elif name in _model_functions():
+        value = getattr(import_module(".expr.functions", __name__), name)
     else:
         raise AttributeError(f"module 'boundfit' has no attribute {name!r}")
     globals()[name] = value
@@ -58,7 +62,12 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__) | {"__version__"})
+    return sorted(set(globals()) | set(_NAMES) | set(_model_functions()) | {"__version__"})
+
+
+def _model_functions() -> list[str]:
+    """The model language's functions (this imports numpy: only on first use of one)."""
+    return list(import_module(".expr.functions", __name__).__all__)
 
 
 def _installed_version() -> str:

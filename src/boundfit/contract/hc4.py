@@ -24,32 +24,15 @@ import numpy as np
 from .. import interval as iv
 from ..expr.evaluate import evaluate, mean_value, varying
 from ..expr.graph import Graph
+from ..expr.operations import OPERATIONS
 from ..expr.model import Model, as_boxes
 
 
 def _backward(op: str, attr: Any, z, x, y):
-    """Narrowed (x, y) for z = op(x[, y]); y is None for unary operations."""
-    if op == "add":
-        return iv.intersect(x, z - y), iv.intersect(y, z - x)
-    if op == "sub":
-        return iv.intersect(x, z + y), iv.intersect(y, x - z)
-    if op == "mul":
-        x = iv.mul_rev(y, z, x)
-        return x, iv.mul_rev(x, z, y)
-    if op == "div":
-        x = iv.intersect(x, z * y)
-        return x, iv.mul_rev(z, x, y)
-    if op == "pow":
-        x = iv.pow_rev1(y, z, x)
-        return x, iv.pow_rev2(x, z, y)
-    if op == "neg":
-        return iv.intersect(x, -z), None
-    if op == "pown":
-        return iv.pown_rev(z, x, attr), None
-    unary = {"sqr": iv.sqr_rev, "sqrt": iv.sqrt_rev, "exp": iv.exp_rev, "log": iv.log_rev,
-             "sin": iv.sin_rev, "cos": iv.cos_rev, "tan": iv.tan_rev, "atan": iv.atan_rev,
-             "abs": iv.abs_rev}
-    return unary[op](z, x), None
+    """Narrowed (x, y) for z = op(x[, y]) (the operation's reverse rule, from its record in
+    :mod:`boundfit.expr.operations`); y is None for unary operations."""
+    narrowed = OPERATIONS[op].reverse(z, (x,) if y is None else (x, y), attr)
+    return narrowed[0], (narrowed[1] if len(narrowed) > 1 else None)
 
 
 def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],

@@ -28,6 +28,7 @@ import numpy as np
 from .. import interval as iv
 from ..expr.evaluate import varying
 from ..expr.model import Model
+from ..expr.operations import opcodes
 from ..interval import rounding as rnd
 
 try:  # built at install where a compiler exists, like interval/_accel.c
@@ -41,8 +42,7 @@ BLOCK = 16384                   # measurements per block in the C contractor (it
 GROUP_ELEMS, GROUP_MAX = 512, 64  # a group's elements and boxes, at most (tape_contract.h)
 MAX_THREADS = 64                # threads of one call, at most (tape_contract.h)
 SLOT_BYTES = 3200               # a box's state in a group (its Slot), at most
-_OPCODES = {"add": 2, "sub": 3, "mul": 4, "div": 5, "neg": 6, "sqr": 7, "sqrt": 8, "sin": 9,
-            "cos": 10, "exp": 11, "log": 12, "abs": 13}
+_OPCODES = opcodes()            # operation name -> tape.h's enum value (expr/operations.py)
 
 
 @dataclass(frozen=True)

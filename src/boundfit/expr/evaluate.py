@@ -27,35 +27,17 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import interval as iv
-from . import functions as fn
 from .graph import Graph
-
-_POINT = {
-    "add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.true_divide,
-    "pow": np.power, "neg": np.negative, "sqr": np.square, "sqrt": np.sqrt, "exp": np.exp,
-    "log": np.log, "sin": np.sin, "cos": np.cos, "tan": np.tan, "atan": np.arctan,
-    "abs": np.abs,
-}
-
-_INTERVAL = {
-    "add": iv.add, "sub": iv.sub, "mul": iv.mul, "div": iv.div, "pow": iv.pow, "neg": iv.neg,
-    "sqr": iv.sqr, "sqrt": iv.sqrt, "exp": iv.exp, "log": iv.log, "sin": iv.sin,
-    "cos": iv.cos, "tan": iv.tan, "atan": iv.atan, "abs": iv.abs,
-}
-
+from .operations import OPERATIONS, chain_rule
 
 def interval_op(op: str, values: Sequence[Any], attr: Any = None) -> iv.IntervalArray:
     """One primitive in interval arithmetic."""
-    if op == "pown":
-        return iv.pown(values[0], attr)
-    return _INTERVAL[op](*values)
+    return OPERATIONS[op].apply_interval(values, attr)
 
 
 def point_op(op: str, values: Sequence[Any], attr: Any = None) -> np.ndarray:
     """One primitive in floating point (not rigorous: the plain numpy value)."""
-    if op == "pown":
-        return np.power(values[0], float(attr))
-    return _POINT[op](*values)
+    return OPERATIONS[op].apply_point(values, attr)
 
 
 def _is_interval(values: dict) -> bool:
@@ -132,70 +114,6 @@ def static_values(graph: Graph, leaves: dict[str, Any]) -> dict[int, Any]:
 _ONE = iv.interval(1.0)      # d leaf / d leaf in interval mode
 
 
-def _scale(d, factor):
-    return None if d is None else d * factor
-
-
-def _plus(a, b):
-    if a is None:
-        return b
-    if b is None:
-        return a
-    return a + b
-
-
-def _minus(a, b):
-    if b is None:
-        return a
-    return -b if a is None else a - b
-
-
-def _combine(da, db, fa, fb):
-    """da * fa + db * fb over the tuple of partials (None is a zero partial)."""
-    return tuple(_plus(_scale(x, fa), _scale(y, fb)) for x, y in zip(da, db))
-
-
-def _sign(x):
-    if isinstance(x, iv.IntervalArray):
-        empty = x.is_empty
-        lo = np.where(x.lo > 0, 1.0, np.where(x.lo == 0, 0.0, -1.0))
-        hi = np.where(x.hi < 0, -1.0, np.where(x.hi == 0, 0.0, 1.0))
-        return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
-    return np.sign(x)
-
-
-def _derivative(op, attr, a, b, v, da, db):
-    """Partials of node value v = op(a[, b]) from those of its arguments."""
-    if op == "add":
-        return tuple(_plus(x, y) for x, y in zip(da, db))
-    if op == "sub":
-        return tuple(_minus(x, y) for x, y in zip(da, db))
-    if op == "neg":
-        return tuple(None if x is None else -x for x in da)
-    if op == "mul":
-        return _combine(da, db, b, a)
-    if op == "div":                       # (da - v db) / b
-        return tuple(None if (x is None and y is None) else _minus(x, _scale(y, v)) / b
-                     for x, y in zip(da, db))
-    if op == "pown" and attr == 0:        # x**0 = 1
-        return tuple(None for _ in da)
-    if op == "pow":                       # b a**(b-1) da + log(a) v db
-        return _combine(da, db, b * a ** (b - 1), fn.log(a) * v)
-    factor = {
-        "sqr": lambda: 2 * a,
-        "sqrt": lambda: 1 / (2 * v),
-        "exp": lambda: v,
-        "log": lambda: 1 / a,
-        "sin": lambda: fn.cos(a),
-        "cos": lambda: -fn.sin(a),
-        "tan": lambda: 1 + fn.sqr(v),
-        "atan": lambda: 1 / (1 + fn.sqr(a)),
-        "abs": lambda: _sign(a),
-        "pown": lambda: attr * fn.pown(a, attr - 1),
-    }[op]()
-    return tuple(_scale(x, factor) for x in da)
-
-
 def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
              interval: bool | None = None, values: list | None = None) -> tuple[list, list]:
     """Output values and their partial derivatives with respect to the leaves ``wrt``.
@@ -225,11 +143,9 @@ def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
             elif node.op == "const":
                 partials.append(zero)
             else:
-                a = values[node.args[0]]
-                b = values[node.args[1]] if len(node.args) > 1 else None
-                da = partials[node.args[0]]
-                db = partials[node.args[1]] if len(node.args) > 1 else zero
-                partials.append(_derivative(node.op, node.attr, a, b, values[i], da, db))
+                partials.append(chain_rule(OPERATIONS[node.op], [values[a] for a in node.args],
+                                           values[i], [partials[a] for a in node.args],
+                                           node.attr))
     return ([values[k] for k in graph.outputs], [partials[k] for k in graph.outputs])
 
 
@@ -237,22 +153,10 @@ def _inside_domain(op: str, attr: Any, args: list, differentiable: bool = True) 
     """Where the operation is defined on all of its argument intervals, and, with
     ``differentiable``, differentiable there too (the mean value theorem then applies
     through it: sqrt away from 0, abs away from its kink); True where nothing is excluded."""
-    args = [iv.as_interval(a) for a in args]
-    x = args[0]
-    if op == "sqrt":
-        return x.lo > 0 if differentiable else x.lo >= 0
-    if op in ("log", "pow"):
-        return x.lo > 0
-    if op == "div":
-        return (args[1].lo > 0) | (args[1].hi < 0)
-    if op == "pown" and attr < 0:
-        return (x.lo > 0) | (x.hi < 0)
-    if op == "abs" and differentiable:
-        return (x.lo > 0) | (x.hi < 0)
-    if op == "tan":
-        t = iv.tan(x)
-        return np.isfinite(t.lo) & np.isfinite(t.hi)
-    return True
+    domain = OPERATIONS[op].domain
+    if domain is None:
+        return True
+    return domain([iv.as_interval(a) for a in args], attr, differentiable)
 
 
 def defined_on(graph: Graph, values: list, differentiable: bool = False) -> Any:

@@ -6,6 +6,9 @@ every evaluation mode (like the `uncertainties` package's umath). An exact numbe
 double may not hold (a Fraction, a Decimal, an int beyond 2**53, a long double) gives the
 rigorous enclosure (a 0-d IntervalArray), never a rounded float: ``sqrt(Fraction(1, 3))``
 used as a model constant encloses the real square root.
+
+The functions are made from the public records of :mod:`.operations` (one per operation);
+only ``pown``, with its integer exponent, is written out here.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 
 from .. import interval as iv
 from .graph import Symbol, apply
+from .operations import Operation, public_functions
 
 
 def _is_exact_number(x: Any) -> bool:
@@ -28,29 +32,26 @@ def _is_exact_number(x: Any) -> bool:
     return isinstance(x, int) and not isinstance(x, bool) and abs(x) > 2**53
 
 
-def _unary(name: str, numpy_func, interval_func):
-    def func(x: Any):
-        if isinstance(x, Symbol):
-            return apply(name, x)
-        if isinstance(x, iv.IntervalArray):
-            return interval_func(x)
-        if _is_exact_number(x):
-            return interval_func(iv.enclose(x))
-        return numpy_func(x)
-    func.__name__ = name
-    func.__doc__ = (f"{name}(x) of a model symbol, an IntervalArray (rigorous enclosure) "
-                    f"or floats (numpy.{numpy_func.__name__}).")
+def _function(op: Operation):
+    """The model-language function of an operation record: a node on symbols, the
+    rigorous enclosure on IntervalArrays and exact numbers, numpy on floats."""
+    def func(*args: Any):
+        if len(args) != op.arity:
+            raise TypeError(f"{op.name}() takes {op.arity} argument"
+                            f"{'s' if op.arity > 1 else ''} ({len(args)} given)")
+        if any(isinstance(x, Symbol) for x in args):
+            return apply(op.name, *args)
+        if any(isinstance(x, iv.IntervalArray) or _is_exact_number(x) for x in args):
+            return op.interval(*(iv.enclose(x) if _is_exact_number(x) else x for x in args))
+        return op.point(*args)
+    names = ", ".join("xyz"[:op.arity]) if op.arity < 3 else "*args"
+    func.__name__ = func.__qualname__ = op.name
+    func.__doc__ = (f"{op.name}({names}) of model symbols, IntervalArrays (rigorous enclosure) "
+                    f"or floats (numpy.{op.point.__name__}).")
     return func
 
 
-sqrt = _unary("sqrt", np.sqrt, iv.sqrt)
-exp = _unary("exp", np.exp, iv.exp)
-log = _unary("log", np.log, iv.log)
-sin = _unary("sin", np.sin, iv.sin)
-cos = _unary("cos", np.cos, iv.cos)
-tan = _unary("tan", np.tan, iv.tan)
-atan = _unary("atan", np.arctan, iv.atan)
-sqr = _unary("sqr", np.square, iv.sqr)
+globals().update({op.name: _function(op) for op in public_functions()})
 
 
 def pown(x: Any, n: int):
@@ -64,4 +65,4 @@ def pown(x: Any, n: int):
     return np.power(x, float(n))
 
 
-__all__ = ["sqrt", "exp", "log", "sin", "cos", "tan", "atan", "sqr", "pown"]
+__all__ = [op.name for op in public_functions()] + ["pown"]

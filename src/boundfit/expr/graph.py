@@ -32,6 +32,7 @@ from .. import interval as iv
 from ..interval.convert import integers
 from ..interval.printing import format_constant
 from ..interval.printing import plain_repr
+from .operations import ufunc_names
 
 
 class TracingError(TypeError):
@@ -149,7 +150,10 @@ class Graph:
             return ["(-", node.args[0], ")"]
         if node.op == "pown":
             return [node.args[0], f"**{node.attr}"]
-        return [f"{node.op}(", node.args[0], ")"]
+        pieces: list[int | str | tuple[int]] = [f"{node.op}("]
+        for k, a in enumerate(node.args):
+            pieces += [", ", a] if k else [a]
+        return pieces + [")"]
 
 
 _INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "pow": "**"}
@@ -256,12 +260,8 @@ class Symbol:
         return f"Symbol({self.graph.text(self.id)})"
 
 
-_UFUNCS = {
-    np.add: "add", np.subtract: "sub", np.multiply: "mul", np.true_divide: "div",
-    np.negative: "neg", np.square: "sqr", np.sqrt: "sqrt", np.exp: "exp", np.log: "log",
-    np.sin: "sin", np.cos: "cos", np.tan: "tan", np.arctan: "atan", np.absolute: "abs",
-    np.power: "power",
-}
+#: numpy ufunc -> the operation it records (np.power: pown or pow, as ``**`` decides)
+_UFUNCS = {**ufunc_names(), np.power: "power"}
 
 
 def apply(op: str, *operands: Any, attr: Any = None) -> Symbol:

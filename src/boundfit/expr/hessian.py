@@ -10,9 +10,12 @@ argument:
     a * b:          g = b a' + a b',       h = b a'' + a b'' + a'_i b'_j + b'_i a'_j
     a / b:          a * (1/b)
     phi(a):         g = phi'(a) a',        h = phi'(a) a'' + phi''(a) a'_i a'_j
+    phi(a, b):      g = phi_a a' + phi_b b',
+                    h = phi_a a'' + phi_b b'' + phi_aa a'_i a'_j
+                        + phi_ab (a'_i b'_j + b'_i a'_j) + phi_bb b'_i b'_j
 
-with phi' and phi'' of sqr, sqrt, exp, log, sin, cos, tan, atan, pown, abs (and 1/x for
-the quotient) evaluated in interval arithmetic over the box, so each entry encloses the
+with the derivatives of phi from its record in :mod:`.operations` (slope and curvature; 1/x
+for the quotient) evaluated in interval arithmetic over the box, so each entry encloses the
 exact second derivative at every point of the box where f is twice differentiable
 (:func:`twice_differentiable` says where that is proved). ``x ** y`` with a variable
 exponent is not covered (:func:`hessian` returns None for such a model).
@@ -26,16 +29,20 @@ import numpy as np
 
 from .. import interval as iv
 from . import functions as fn
-from .evaluate import _inside_domain, _plus as _add, _sign, evaluate
+from .evaluate import _inside_domain, evaluate
 from .graph import Graph
+from .operations import OPERATIONS, plus as _add
 
-SUPPORTED = {"input", "param", "const", "add", "sub", "neg", "mul", "div", "sqr", "sqrt",
-             "exp", "log", "sin", "cos", "tan", "atan", "pown", "abs"}
+#: the operations handled by the structure of the rules above (the others by their
+#: registry record's slope and curvature)
+_ARITHMETIC = {"input", "param", "const", "add", "sub", "neg", "mul", "div"}
 
 
 def supports(graph: Graph) -> bool:
-    """Whether :func:`hessian` covers every operation of the graph."""
-    return all(node.op in SUPPORTED for node in graph.nodes)
+    """Whether :func:`hessian` covers every operation of the graph (the arithmetic, and
+    every operation whose record has a curvature)."""
+    return all(node.op in _ARITHMETIC or OPERATIONS[node.op].curvature is not None
+               for node in graph.nodes)
 
 
 def _mul(a, b):
@@ -44,37 +51,11 @@ def _mul(a, b):
 
 def _phi(op: str, attr: Any, a, v):
     """(phi'(a), phi''(a)) of a unary operation with value v = phi(a)."""
-    if op == "sqr":
-        return 2 * a, iv.IntervalArray(2.0)
-    if op == "sqrt":
-        d = 1 / (2 * v)
-        return d, -d / (2 * a)                       # -1 / (4 a^(3/2)) = -(1 / (2 v)) / (2 a)
-    if op == "exp":
-        return v, v
-    if op == "log":
-        return 1 / a, -1 / fn.sqr(a)
-    if op == "sin":
-        return fn.cos(a), -v
-    if op == "cos":
-        return -fn.sin(a), -v
-    if op == "tan":
-        d = 1 + fn.sqr(v)
-        return d, 2 * v * d
-    if op == "atan":
-        d = 1 / (1 + fn.sqr(a))
-        return d, -2 * a * fn.sqr(d)
-    if op == "pown":
-        n = attr
-        if n == 0:
-            return None, None
-        if n == 1:
-            return iv.IntervalArray(1.0), None
-        return n * fn.pown(a, n - 1), (n * (n - 1)) * fn.pown(a, n - 2)
-    if op == "abs":                                 # away from the kink (see twice_differentiable)
-        return _sign(a), None
-    if op == "recip":
+    if op == "recip":                           # the quotient's 1/b
         return -1 / fn.sqr(a), 2 / (fn.sqr(a) * a)
-    raise KeyError(op)
+    record = OPERATIONS[op]
+    d1 = record.slope(a, v, attr)
+    return d1, record.curvature(a, v, d1, attr)
 
 
 def _unary(op, attr, a, v, g, h, n):
@@ -87,6 +68,23 @@ def _unary(op, attr, a, v, g, h, n):
             if term is not None:
                 h2[(i, j)] = term
     return g2, h2
+
+
+def _binary(op, a, b, v, ga, gb, ha, hb, n):
+    fa, fb = OPERATIONS[op].slope(a, b, v)
+    faa, fab, fbb = OPERATIONS[op].curvature(a, b, v)
+    g = tuple(_add(_mul(fa, x), _mul(fb, y)) for x, y in zip(ga, gb))
+    h = {}
+    for i in range(n):
+        for j in range(i, n):
+            first = _add(_mul(fa, ha.get((i, j))), _mul(fb, hb.get((i, j))))
+            mixed = _add(_mul(ga[i], gb[j]), _mul(gb[i], ga[j]))
+            second = _add(_add(_mul(faa, _mul(ga[i], ga[j])), _mul(fab, mixed)),
+                          _mul(fbb, _mul(gb[i], gb[j])))
+            term = _add(first, second)
+            if term is not None:
+                h[(i, j)] = term
+    return g, h
 
 
 def _product(a, b, ga, gb, ha, hb, n):
@@ -145,6 +143,8 @@ def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]):
                 r = 1 / b
                 gr, hr = _unary("recip", None, b, r, gb, hb, n)
                 g, h = _product(a, r, ga, gr, ha, hr, n)
+            elif len(node.args) > 1:
+                g, h = _binary(node.op, a, b, values[i], ga, gb, ha, hb, n)
             else:
                 g, h = _unary(node.op, node.attr, a, values[i], ga, ha, n)
             grads.append(g)

@@ -11,14 +11,15 @@ import numpy as np
 
 
 def _table():
-    from . import arithmetic as ar, elementary as el, linalg, setops, trig
+    """The model operations' ufuncs (from their records in :mod:`boundfit.expr.operations`,
+    imported on the first ufunc call) and the array operations that are not model
+    operations."""
+    from ..expr.operations import OPERATIONS
+    from . import arithmetic as ar, elementary as el, linalg, setops
 
     return {
-        np.add: ar.add, np.subtract: ar.sub, np.multiply: ar.mul,
-        np.true_divide: ar.div, np.negative: ar.neg, np.positive: lambda x: x,
-        np.absolute: el.abs, np.fabs: el.abs, np.square: el.sqr, np.sqrt: el.sqrt,
-        np.exp: el.exp, np.log: el.log, np.power: el.power, np.reciprocal: ar.recip,
-        np.sin: trig.sin, np.cos: trig.cos, np.tan: trig.tan, np.arctan: trig.atan,
+        **{u: op.interval for op in OPERATIONS.values() if not op.exponent for u in op.ufuncs},
+        np.positive: lambda x: x, np.power: el.power, np.reciprocal: ar.recip,
         np.minimum: setops.minimum, np.maximum: setops.maximum, np.matmul: linalg.matmul,
     }
 

@@ -40,11 +40,12 @@ from ..expr import functions as fn
 from ..interval import rounding as rnd
 from ..expr.graph import TracingError
 from ..expr.model import Model
+from ..expr.operations import public_functions
 
-#: name -> (callable, number of arguments)
+#: name -> (callable, number of arguments): the model language's functions (one per public
+#: operation of :mod:`boundfit.expr.operations`), abs and pown(x, n)
 FUNCTIONS: dict[str, tuple[Any, int]] = {
-    "sqrt": (fn.sqrt, 1), "exp": (fn.exp, 1), "log": (fn.log, 1), "sin": (fn.sin, 1),
-    "cos": (fn.cos, 1), "tan": (fn.tan, 1), "atan": (fn.atan, 1), "sqr": (fn.sqr, 1),
+    **{op.name: (getattr(fn, op.name), op.arity) for op in public_functions()},
     "abs": (abs, 1), "pown": (fn.pown, 2),
 }
 MAX_LENGTH = 20_000
