@@ -28,11 +28,109 @@ _LEGEND_BEST_MAX = 2000              # legend loc="best" costs time per rectangl
 class FeasibleSet:
     """Guaranteed inner and outer approximations of a feasible parameter set.
 
-    ``inner`` (proved inside), ``boundary`` (undecided, no wider than eps) and ``outer``
-    (their union, which contains every feasible point) are (M, n, 2) float arrays of boxes
-    [lo, hi] per parameter, in the order of ``params``; ``eps`` is the width per parameter
-    it was paved to (a dict, like :meth:`hull`; a single number given is every
-    parameter's).
+    What :func:`~boundfit.feasible_set` returns (and :meth:`load` reads back). ``inner``
+    (proved inside), ``boundary`` (undecided, no wider than eps) and ``outer`` (their
+    union, which contains every feasible point) are (M, n, 2) float arrays of boxes
+    [lo, hi] per parameter, in the order of ``params``.
+
+    Parameters
+    ----------
+    params : sequence of str
+        The parameters' names, in the order of the boxes' second axis.
+    inner : array_like
+        The inner boxes, (M, n, 2) floats (or anything that reshapes to it: an empty list
+        for none): [lo, hi] of each parameter, every point proved feasible.
+    boundary : array_like
+        The boundary boxes, (M', n, 2) floats: undecided, no wider than eps.
+    status : str
+        How the paving ended: "complete", "budget_exhausted" or "eps_below_resolution"
+        (see :attr:`message`).
+    box : array_like
+        The search box, (n, 2) floats.
+    eps : float or dict of str to float
+        The width per parameter it was paved to: a dict, parameter -> finite width >= 0,
+        one per parameter, or one number > 0 for every parameter.
+    seconds : float, optional
+        The paving's duration in seconds (the ``time`` attribute). Default 0.0.
+    meta : dict, optional
+        The run's settings and counters (:func:`~boundfit.feasible_set` lists them),
+        written by :meth:`save`. Default None: empty.
+
+    Attributes
+    ----------
+    params : tuple of str
+        The parameters' names.
+    inner, boundary, outer : numpy.ndarray
+        The boxes, (M, n, 2) float arrays; ``outer`` is inner and boundary together.
+    status : str
+        "complete", "budget_exhausted" or "eps_below_resolution".
+    success : bool
+        True for status "complete" (eps reached everywhere; an empty set proved so too).
+    message : str
+        What the status means for this result, in words.
+    is_empty : bool
+        True when no box remains: the data contradict the model on the whole box (proved).
+    n_boxes : int
+        Inner plus boundary boxes.
+    box : numpy.ndarray
+        The search box, (n, 2).
+    eps : dict of str to float
+        The width per parameter (a number given becomes every parameter's).
+    time : float
+        The paving's duration in seconds.
+    meta : dict
+        The run's settings and counters.
+    model : Model or None
+        The model paved, set by :func:`~boundfit.feasible_set` (not saved: None after
+        :meth:`load`).
+
+    Raises
+    ------
+    ValueError
+        An eps that is not one finite width per parameter (>= 0) or one finite number > 0.
+
+    Examples
+    --------
+    >>> from boundfit import FeasibleSet
+    >>> res = FeasibleSet(["a", "b"], inner=[[[0, 1], [0, 1]]],
+    ...                   boundary=[[[1, 1.5], [0, 1]], [[3, 4], [3, 4]]],
+    ...                   status="complete", box=[[0, 4], [0, 4]], eps=0.5)
+    >>> res
+    FeasibleSet
+      message: every box is proved inside (inner) or no wider than eps (boundary)
+      success: True
+       status: 'complete'
+         hull: a in [0, 4]
+               b in [0, 4]
+       volume: inner 1, outer 2.5
+        boxes: 1 inner + 2 boundary
+          eps: 0.5
+         time: 0 s
+    >>> res.eps, res.n_boxes, res.outer.shape
+    ({'a': 0.5, 'b': 0.5}, 3, (3, 2, 2))
+
+    As :func:`~boundfit.feasible_set` returns it. The set is here a pentagon of area 0.4375
+    with hull a in [1.55, 2.55], b in [-0.95, 1.05] (for the decimal data; the doubles
+    2.1, 3.9, 6.2 move it by ulps): the inner and outer volumes bracket its area, the hull
+    holds its hull (the time varies):
+
+    >>> from boundfit import Data, feasible_set, model
+    >>> @model(inputs=["t"], params=["a", "b"])
+    ... def affine(t, a, b):
+    ...     return a * t + b
+    >>> data = Data({"t": [1.0, 2.0, 3.0]}, y=[2.1, 3.9, 6.2], error=0.5)
+    >>> fit = feasible_set(affine, data, {"a": (0, 5), "b": (-2, 2)}, eps=0.2)
+    >>> fit                                             # doctest: +ELLIPSIS
+    FeasibleSet
+      message: every box is proved inside (inner) or no wider than eps (boundary)
+      success: True
+       status: 'complete'
+         hull: a in [1.5499999999999998, 2.5500000000000007]
+               b in [-0.9500000000000006, 1.0500000000000003]
+       volume: inner 0.3541, outer 0.5058
+        boxes: 46 inner + 83 boundary
+          eps: 0.2
+         time: ... s
     """
 
     def __init__(self, params: Sequence[str], inner: np.ndarray, boundary: np.ndarray,
@@ -50,6 +148,8 @@ class FeasibleSet:
 
     @property
     def outer(self) -> np.ndarray:
+        """The outer approximation, inner and boundary boxes together ((M, n, 2)): it
+        contains every feasible point."""
         return np.concatenate([self.inner, self.boundary])
 
     @property
@@ -59,6 +159,7 @@ class FeasibleSet:
 
     @property
     def n_boxes(self) -> int:
+        """The number of boxes, inner plus boundary."""
         return self.inner.shape[0] + self.boundary.shape[0]
 
     @property
@@ -82,18 +183,81 @@ class FeasibleSet:
                 "holds")
 
     def contains(self, point: Any) -> bool:
-        """Whether ``point`` (a dict parameter -> value, or a sequence in ``params`` order)
-        lies in the outer approximation: False proves it inconsistent with the data; True
-        means it is not excluded (it is proved consistent where :meth:`inner_contains`)."""
+        """Whether ``point`` lies in the outer approximation.
+
+        Parameters
+        ----------
+        point : dict or sequence of float
+            Parameter name -> value (every parameter), or the values in ``params`` order:
+            finite real numbers; an exact number a double cannot hold (an int beyond
+            2**53, a ``Fraction``, a ``Decimal``) counts as its enclosure.
+
+        Returns
+        -------
+        bool
+            False proves the point inconsistent with the data; True means it is not
+            excluded (it is proved consistent where :meth:`inner_contains` is True).
+
+        Raises
+        ------
+        ValueError
+            A point that does not give one finite value per parameter.
+        TypeError
+            Values that are not numbers (text, booleans).
+
+        Examples
+        --------
+        >>> from boundfit import FeasibleSet
+        >>> res = FeasibleSet(["a", "b"], inner=[[[0, 1], [0, 1]]], boundary=[[[1, 2], [0, 1]]],
+        ...                   status="complete", box=[[0, 2], [0, 2]], eps=1)
+        >>> res.contains({"a": 1.5, "b": 0.5}), res.inner_contains([1.5, 0.5])
+        (True, False)
+        >>> res.contains([0.5, 1.5])
+        False
+        """
         return meets_boxes(point_in_params(point, self.params), self.outer)
 
     def inner_contains(self, point: Any) -> bool:
-        """Whether ``point`` lies in an inner box: proved consistent with the data."""
+        """Whether ``point`` lies in an inner box: proved consistent with the data.
+
+        Parameters
+        ----------
+        point : dict or sequence of float
+            As for :meth:`contains` (an exact number counts as its enclosure, which must
+            lie in an inner box).
+
+        Returns
+        -------
+        bool
+            True proves the point consistent with the exact data; False says nothing (it
+            may lie in a boundary box, or outside).
+
+        Raises
+        ------
+        ValueError, TypeError
+            As :meth:`contains`.
+        """
         return in_boxes(point_in_params(point, self.params), self.inner)
 
     def hull(self) -> dict[str, tuple[float, float] | None]:
-        """Guaranteed interval of each parameter: the hull of the outer approximation
-        (None for every parameter when the set is empty)."""
+        """Guaranteed interval of each parameter: the hull of the outer approximation.
+
+        Returns
+        -------
+        dict of str to tuple of float or None
+            Parameter -> (lo, hi), which holds that parameter's value at every feasible
+            point; None for every parameter when the set is empty.
+
+        Examples
+        --------
+        >>> from boundfit import FeasibleSet
+        >>> res = FeasibleSet(["a", "b"], inner=[[[0, 1], [0, 1]]], boundary=[[[1, 2], [0, 1]]],
+        ...                   status="complete", box=[[0, 2], [0, 2]], eps=1)
+        >>> res.hull()
+        {'a': (0.0, 2.0), 'b': (0.0, 1.0)}
+        >>> FeasibleSet(["a"], [], [], "complete", [[0, 1]], 0.1).hull()
+        {'a': None}
+        """
         if self.is_empty:
             return {p: None for p in self.params}
         parts = [b for b in (self.inner, self.boundary) if b.shape[0]]   # no concatenation
@@ -102,14 +266,46 @@ class FeasibleSet:
         return {p: (float(a), float(b)) for p, a, b in zip(self.params, lo, hi)}
 
     def volume(self) -> dict[str, float]:
-        """Volumes (products of widths) of the inner and outer approximations (inf where
-        they exceed the largest double, as for a range as wide as the doubles)."""
+        """Volumes (sums of the boxes' products of widths) of the approximations.
+
+        Returns
+        -------
+        dict of str to float
+            "inner", "boundary" and "outer" (their sum); inf where a volume exceeds the
+            largest double (as for a range as wide as the doubles). Rounded to nearest:
+            a measure of the paving, not a guaranteed bound.
+
+        Examples
+        --------
+        >>> from boundfit import FeasibleSet
+        >>> res = FeasibleSet(["a", "b"], inner=[[[0, 1], [0, 1]]], boundary=[[[1, 2], [0, 0.5]]],
+        ...                   status="complete", box=[[0, 2], [0, 2]], eps=1)
+        >>> res.volume()
+        {'inner': 1.0, 'boundary': 0.5, 'outer': 1.5}
+        """
         inner, boundary = box_volume(self.inner), box_volume(self.boundary)
         return {"inner": inner, "boundary": boundary, "outer": inner + boundary}
 
     def components(self) -> list[np.ndarray]:
-        """Connected components of the outer approximation (boxes touching or overlapping,
-        closed boxes), largest first, each an (M, n, 2) array."""
+        """Connected components of the outer approximation.
+
+        Boxes are closed: two that touch (share a face, an edge or a corner) or overlap are
+        in the same component.
+
+        Returns
+        -------
+        list of numpy.ndarray
+            One (M, n, 2) array of boxes per component, the one with most boxes first;
+            empty for an empty set.
+
+        Examples
+        --------
+        >>> from boundfit import FeasibleSet
+        >>> res = FeasibleSet(["a"], inner=[[[0, 1]]], boundary=[[[1, 1.5]], [[3, 4]]],
+        ...                   status="complete", box=[[0, 4]], eps=0.5)
+        >>> [part.tolist() for part in res.components()]
+        [[[[0.0, 1.0]], [[1.0, 1.5]]], [[[3.0, 4.0]]]]
+        """
         from scipy.sparse import coo_matrix     # on first use: scipy.sparse takes 0.2 s to load
         from scipy.sparse.csgraph import connected_components
         outer = self.outer
@@ -132,12 +328,45 @@ class FeasibleSet:
 
     # --- predictions -------------------------------------------------------------------
     def predict(self, inputs: dict[str, Any], model: Any = None):
-        """Guaranteed bands of the model's outputs at new inputs (name -> (M,) values): the
-        outer band holds f(t_k, p) for every p of the outer approximation, the inner band
-        only values that some inner point reaches (NaN where none); see
-        :mod:`boundfit.estimate.predict`. ``model``: the Model paved (needed after
-        :meth:`load`, which does not restore it). Returns a
-        :class:`~boundfit.estimate.predict.Prediction`."""
+        """Guaranteed bands of the model's outputs at new inputs.
+
+        Parameters
+        ----------
+        inputs : dict of str to array_like
+            Input name -> (M,) values (every input of the model), taken as exact as for
+            :class:`~boundfit.Data`; an IntervalArray is an interval input.
+        model : Model, optional
+            The Model paved. Default None: the one :func:`~boundfit.feasible_set` set,
+            which :meth:`load` does not restore (pass it after loading).
+
+        Returns
+        -------
+        Prediction
+            Per input row and output, the outer band ``lo``, ``hi``, which holds
+            f(t_k, p) for every p of the outer approximation, and the inner band
+            ``inner_lo``, ``inner_hi``, which holds only values that some inner point
+            reaches (NaN where none); see :mod:`boundfit.estimate.predict`.
+
+        Raises
+        ------
+        ValueError
+            Without a model (a loaded set), a model with other parameters, inputs that
+            are not the model's or not one value per row, an empty set.
+
+        Examples
+        --------
+        >>> from boundfit import Data, feasible_set, model
+        >>> @model(inputs=["t"], params=["p"])
+        ... def line(t, p):
+        ...     return p * t
+        >>> data = Data({"t": [1.0, 2.0, 3.0]}, y=[2.1, 3.9, 6.2], error=0.5)
+        >>> res = feasible_set(line, data, {"p": (0, 10)}, eps=1e-3)   # p in [1.9, 2.2]
+        >>> band = res.predict({"t": [4.0]})
+        >>> band.lo.tolist(), band.hi.tolist()
+        ([[7.6]], [[8.8]])
+        >>> band.inner_lo.tolist(), band.inner_hi.tolist()
+        ([[7.6000000000000005]], [[8.799999999999999]])
+        """
         from ..estimate.predict import predict
         model = model if model is not None else self.model
         if model is None:
@@ -150,7 +379,35 @@ class FeasibleSet:
 
     # --- persistence -------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:
-        """Write an .npz (boxes) with JSON metadata; atomically (temp file, then rename)."""
+        """Write the set to an .npz file (the boxes, with JSON metadata), atomically.
+
+        The file is written beside ``path`` under a temporary name, then renamed: ``path``
+        holds either its old content or the whole new file, never a part. The model is
+        not saved.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced if it exists).
+
+        Raises
+        ------
+        OSError
+            When the file cannot be written (a missing folder, no permission, a full disk).
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> from boundfit import FeasibleSet
+        >>> res = FeasibleSet(["a"], inner=[[[0, 1]]], boundary=[[[1, 1.5]]],
+        ...                   status="complete", box=[[0, 2]], eps=0.5)
+        >>> with tempfile.TemporaryDirectory() as folder:
+        ...     path = pathlib.Path(folder) / "paving.npz"
+        ...     res.save(path)
+        ...     back = FeasibleSet.load(path)
+        >>> back.hull() == res.hull(), back.status, back.eps
+        (True, 'complete', {'a': 0.5})
+        """
         path = Path(path)
         meta = dict(self.meta, params=list(self.params), status=self.status, eps=self.eps,
                     time=self.time, format_version=FORMAT_VERSION)
@@ -160,12 +417,27 @@ class FeasibleSet:
     def load(cls, path: str | os.PathLike) -> "FeasibleSet":
         """Read a file written by :meth:`save`, checking all of it.
 
-        Raises ``OSError`` (``FileNotFoundError``, ``PermissionError``, ...) when the file
-        cannot be opened, and ``ValueError`` naming the file and the problem for any content
-        that :meth:`save` would not write: not an .npz archive, truncated or corrupt
-        compressed data, a missing or unexpected array, another format version, params that
-        are not unique names matching the arrays, an unknown status, boxes that are not
-        (M, n, 2) finite float64 with lo <= hi inside the saved search box.
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The .npz file.
+
+        Returns
+        -------
+        FeasibleSet
+            The saved boxes, status, eps, time and metadata; ``model`` is None (pass the
+            model to :meth:`predict`).
+
+        Raises
+        ------
+        OSError
+            ``FileNotFoundError``, ``PermissionError``, ...: the file cannot be opened.
+        ValueError
+            Naming the file and the problem, for any content that :meth:`save` would not
+            write: not an .npz archive, truncated or corrupt compressed data, a missing or
+            unexpected array, another format version, params that are not unique names
+            matching the arrays, an unknown status, boxes that are not (M, n, 2) finite
+            float64 with lo <= hi inside the saved search box.
         """
         with open(path, "rb") as f:                  # OSError: the file cannot be opened
             try:
@@ -189,7 +461,38 @@ class FeasibleSet:
         ``max_rectangles`` inner boxes stay rectangles and every other box is drawn as the
         cells it touches of a raster at the axes' pixel size, in the boundary colour: a
         covering, so what is drawn yellow or green covers the outer approximation and what is
-        drawn green is inner. Memory stays bounded whatever the number of boxes.
+        drawn green is inner. Memory stays bounded whatever the number of boxes. Needs
+        matplotlib (``pip install 'boundfit[plot]'``).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            The axes to draw on. Default None: new axes of a new pyplot figure.
+        dims : sequence of str, optional
+            The two parameters on the x and y axes. Default None: the first two.
+        max_rectangles : int, optional
+            The most boxes drawn as rectangles, an integer >= 0. Default 100 000.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+
+        Raises
+        ------
+        ValueError
+            ``dims`` that do not name two of the parameters (a set of one parameter has no
+            plane to draw), a ``max_rectangles`` that is not an integer >= 0.
+
+        Examples
+        --------
+        >>> from matplotlib.figure import Figure
+        >>> from boundfit import FeasibleSet
+        >>> res = FeasibleSet(["a", "b"], inner=[[[0, 1], [0, 1]]], boundary=[[[1, 2], [0, 1]]],
+        ...                   status="complete", box=[[0, 2], [0, 2]], eps=1)
+        >>> ax = res.plot(ax=Figure().subplots(), dims=["b", "a"])
+        >>> ax.get_xlabel(), ax.get_ylabel()
+        ('b', 'a')
         """
         import matplotlib.pyplot as plt
         from matplotlib.patches import Rectangle
