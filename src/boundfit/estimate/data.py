@@ -72,6 +72,12 @@ class Data:
     approximation) holds F_k, the inner target (rounded inward, used by the inner one) lies
     in it (see :mod:`boundfit.estimate.data` for the formulas).
 
+    Every number (of ``y``, ``error``, ``y_lo``, ``y_hi``, ``inputs``) may be a float, an
+    int of any size, a ``Fraction``, a ``Decimal``, an ``np.longdouble``, or an
+    IntervalArray enclosing an exact value (``iv.enclose(["0.1"])`` for decimal text):
+    outer targets use the far end of each enclosure, inner targets the near end (for a
+    symmetric E in [E_lo, E_hi]: E_hi outer, E_lo inner).
+
     Parameters
     ----------
     inputs : dict of str to array_like, optional
@@ -86,7 +92,7 @@ class Data:
         Give it with ``error``, or alone (no error bound: least squares only).
     error : number, array_like, dict or tuple, optional
         The bound of y - f, in the units of ``y``: a number E >= 0 or one per measurement
-        ((N,)) for |e_k| <= E_k; a pair ``(e_lo, e_hi)`` of those for e_k in
+        ((N,)) for ``|e_k| <= E_k``; a pair ``(e_lo, e_hi)`` of those for e_k in
         [e_lo_k, e_hi_k] (``(0.0, 0.5)``: y overstates f by up to 0.5). For vector data,
         also one per output ((m,), or a dict name -> bound or (N,) bounds), (N, m) or
         (N, 1), in each form. Default None: no bound, which
@@ -94,12 +100,6 @@ class Data:
     y_lo, y_hi : array_like or dict, optional
         Interval-valued measurements, F_k = [y_lo_k, y_hi_k], in the shapes of ``y``;
         both, in place of ``y`` and ``error``.
-
-    Every number (of ``y``, ``error``, ``y_lo``, ``y_hi``, ``inputs``) may be a float, an
-    int of any size, a ``Fraction``, a ``Decimal``, an ``np.longdouble``, or an
-    IntervalArray enclosing an exact value (``iv.enclose(["0.1"])`` for decimal text):
-    outer targets use the far end of each enclosure, inner targets the near end (for a
-    symmetric E in [E_lo, E_hi]: E_hi outer, E_lo inner).
 
     Attributes
     ----------

@@ -312,13 +312,13 @@ class IntervalArray:
 
     @property
     def mag(self) -> np.ndarray:
-        """max |x| over the interval; NaN if empty."""
+        """max ``|x|`` over the interval; NaN if empty."""
         m = np.maximum(np.abs(self._lo), np.abs(self._hi))
         return np.where(self.is_empty, np.nan, m)
 
     @property
     def mig(self) -> np.ndarray:
-        """min |x| over the interval; NaN if empty."""
+        """min ``|x|`` over the interval; NaN if empty."""
         m = np.where((self._lo <= 0) & (self._hi >= 0), 0.0,
                      np.minimum(np.abs(self._lo), np.abs(self._hi)))
         return np.where(self.is_empty, np.nan, m)
