@@ -25,7 +25,18 @@ from ..interval.printing import plain_repr
 @dataclass(frozen=True)
 class rel:
     """eps as a fraction of each parameter's search range: ``eps=rel(1e-3)`` is a
-    thousandth of every range."""
+    thousandth of every range.
+
+    Parameters
+    ----------
+    fraction : float
+        f, a finite number > 0: parameter j gets eps_j = f * (hi_j - lo_j).
+
+    Raises
+    ------
+    ValueError
+        A fraction that is not a finite number > 0 (text included).
+    """
 
     fraction: float
 
