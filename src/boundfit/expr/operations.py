@@ -204,6 +204,32 @@ def _pown_curvature(a, v, d1, n):
     return None if n in (0, 1) else (n * (n - 1)) * _pown(a, n - 2)
 
 
+_sinh = _either(np.sinh, iv.sinh)
+_cosh = _either(np.cosh, iv.cosh)
+
+
+def _atan2_slope(y, x, v):
+    """(d/dy, d/dx) atan2(y, x) = (x / s, -(y / s)), s = x^2 + y^2 (tape_eval.h: the same
+    operations in the same order)."""
+    s = _square(x) + _square(y)
+    return x / s, -(y / s)
+
+
+def _atan2_curvature(y, x, v):
+    """(d2/dy2, d2/dydx, d2/dx2) atan2(y, x) = (-2xy, y^2 - x^2, 2xy) / s^2."""
+    s2 = _square(_square(x) + _square(y))
+    xy = 2 * (x * y)
+    return -xy / s2, (_square(y) - _square(x)) / s2, xy / s2
+
+
+def _atan2_domain(args, attr, differentiable):
+    """Away from the origin and from the branch cut (the negative x axis), where atan2 is
+    continuous and differentiable (also "defined", conservatively: callers rely on
+    continuity)."""
+    y, x = args
+    return (x.lo > 0) | (y.lo > 0) | (y.hi < 0)
+
+
 def _sqrt_slope(a, v, attr):
     return 1 / (2 * v)
 
@@ -254,6 +280,19 @@ OPERATIONS: dict[str, Operation] = {op.name: op for op in [
     Operation("atan", 1, np.arctan, iv.atan, _unary_rev(iv.atan_rev), slope=_atan_slope,
               curvature=lambda a, v, d1, attr: -2 * a * _square(d1), ufuncs=(np.arctan,),
               public=True),
+    Operation("sinh", 1, np.sinh, iv.sinh, _unary_rev(iv.sinh_rev),
+              slope=lambda a, v, attr: _cosh(a), curvature=lambda a, v, d1, attr: v,
+              ufuncs=(np.sinh,), public=True),
+    Operation("cosh", 1, np.cosh, iv.cosh, _unary_rev(iv.cosh_rev),
+              slope=lambda a, v, attr: _sinh(a), curvature=lambda a, v, d1, attr: v,
+              ufuncs=(np.cosh,), public=True),
+    Operation("tanh", 1, np.tanh, iv.tanh, _unary_rev(iv.tanh_rev),
+              slope=lambda a, v, attr: 1 - _square(v),
+              curvature=lambda a, v, d1, attr: -2 * v * d1, ufuncs=(np.tanh,), public=True),
+    Operation("atan2", 2, np.arctan2, iv.atan2,
+              lambda z, args, attr: iv.atan2_rev(z, *args), slope=_atan2_slope,
+              curvature=_atan2_curvature, domain=_atan2_domain, ufuncs=(np.arctan2,),
+              opcode=14, public=True),
     Operation("abs", 1, np.abs, iv.abs, _unary_rev(iv.abs_rev),
               slope=lambda a, v, attr: sign(a), curvature=lambda a, v, d1, attr: None,
               domain=lambda args, attr, d: _excludes_zero(args[0]) if d else True,

@@ -14,11 +14,13 @@ IntervalArray takes part in numpy's ufunc and function protocols (np.sin, np.sum
 np.concatenate, np.where, ...): docs/interval_array.md.
 """
 
+from .atan2 import atan2, atan2_rev
 from .arithmetic import add, div, div_extended, mul, neg, recip, sub
 from .array import IntervalArray, as_interval, empty, entire, interval
 from .combine import concatenate, stack, where
 from .convert import enclose
 from .elementary import abs, exp, log, pow, pown, sqr, sqrt
+from .hyperbolic import cosh, cosh_rev, sinh, sinh_rev, tanh, tanh_rev
 from .linalg import dot, matmul
 from .reverse import (abs_rev, atan_rev, cos_rev, exp_rev, log_rev, mul_rev, mul_rev_to_pair,
                       pow_rev1, pow_rev2, pown_rev, sin_rev, sqr_rev, sqrt_rev, tan_rev)
@@ -32,8 +34,10 @@ __all__ = [
     "enclose", "sum", "dot",
     "add", "sub", "mul", "div", "div_extended", "neg", "recip",
     "abs", "sqr", "sqrt", "exp", "log", "pown", "pow", "sin", "cos", "tan", "atan",
+    "atan2", "sinh", "cosh", "tanh",
     "minimum", "maximum", "hull", "intersect", "subset", "interior", "disjoint", "equal",
     "matmul", "check_rounding_mode", "RoundingModeError",
     "sqr_rev", "abs_rev", "pown_rev", "sqrt_rev", "exp_rev", "log_rev", "atan_rev", "sin_rev",
     "cos_rev", "tan_rev", "mul_rev", "mul_rev_to_pair", "pow_rev1", "pow_rev2",
+    "atan2_rev", "sinh_rev", "cosh_rev", "tanh_rev",
 ]
