@@ -42,6 +42,7 @@
 #endif
 #include "../interval/kernels.h"
 #include "trig.h"
+#include "atan2.h"
 #include "tape.h"
 #include "tape_loops.h"
 #include "tape_eval.h"
@@ -76,8 +77,7 @@ static int check_tape(const Tape *t, int n_data)
     int i;
     for (i = 0; i < t->n_nodes; i++) {
         int op = t->op[i], a = t->arg0[i], b = t->arg1[i];
-        int unary = op == OP_NEG || op >= OP_SQR;
-        int bad = op < OP_PARAM || op > OP_ABS;
+        int bad = op < OP_PARAM || op >= N_OPS, unary = !bad && OP_ARITY[op] == 1;
         bad |= op == OP_PARAM && (a < 0 || a >= t->n_params || !t->live[i]);
         bad |= op == OP_DATA && (a < 0 || a >= n_data);
         bad |= op <= OP_DATA && b != -1;
@@ -448,8 +448,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
 {
     static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
                                   "mul_rev", "exp", "log", "exp_rev", "log_rev", "abs",
-                                  "abs_rev", NULL};
-    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2};
+                                  "abs_rev", "atan2", "atan2_rev_y", "atan2_rev_x", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3};
     const char *name;
     PyObject *objs[8] = {NULL};
     Py_buffer v[8];
@@ -498,6 +498,15 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
         case 9: case 10: loop_explog_rev(n, which == 9, a, b, c, d, lo, hi); break;
         case 11: loop_abs(n, a, b, lo, hi); break;
         case 12: loop_abs_rev(n, a, b, c, d, lo, hi); break;
+        case 13: loop_atan2(n, a, b, c, d, lo, hi); break;
+        case 14: case 15:   /* atan2_rev(z, y, x): the narrowed y, or x */
+            for (k = 0; k < n; k++) {
+                double yl, yh, xl, xh;
+                k_atan2_rev(a[k], b[k], c[k], d[k], e[k], f[k], &yl, &yh, &xl, &xh);
+                lo[k] = which == 14 ? yl : xl;
+                hi[k] = which == 14 ? yh : xh;
+            }
+            break;
         }
     }
     for (i = 0; i < 8; i++)
@@ -521,8 +530,9 @@ static PyMethodDef methods[] = {
      "lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
      "box_lo, box_hi, y_lo, y_hi, out): global_lsq's bounds over boxes (see tape_lsq.h)"},
     {"kernel", py_kernel, METH_VARARGS,
-     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs "
-     "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev) over arrays, for "
+     "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs atan2 "
+     "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev atan2_rev_y "
+     "atan2_rev_x) over arrays, for "
      "the tests"},
     {NULL, NULL, 0, NULL},
 };

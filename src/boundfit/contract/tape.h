@@ -4,7 +4,11 @@
 #define BOUNDFIT_TAPE_H
 
 enum { OP_PARAM, OP_DATA, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_SQR, OP_SQRT, OP_SIN,
-       OP_COS, OP_EXP, OP_LOG, OP_ABS };
+       OP_COS, OP_EXP, OP_LOG, OP_ABS, OP_ATAN2 };
+#define N_OPS (OP_ATAN2 + 1)
+
+/* arguments per operation: parameters and data rows take none (arg0 is their index) */
+static const int OP_ARITY[N_OPS] = {0, 0, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 2};
 
 typedef struct {
     Py_ssize_t N;                    /* measurements (or elements) of this block or view

@@ -97,6 +97,11 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
                 for (k = 0; k < N; k++) defined[k] &= al[k] > 0;
             break;
         case OP_ABS: loop_abs(N, al, ah, vl, vh); break;
+        case OP_ATAN2:      /* atan2(y, x): arg0 is y, arg1 is x */
+            loop_atan2(N, al, ah, bl, bh, vl, vh);
+            if (defined)    /* away from the origin and the cut (also continuous there) */
+                for (k = 0; k < N; k++) defined[k] &= (bl[k] > 0) | (al[k] > 0) | (ah[k] < 0);
+            break;
         }
         if (dead) mark_empty(N, vl, vh, dead);
     }
@@ -157,6 +162,10 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
         case OP_EXP: loop_explog_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_LOG: loop_explog_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_ABS: loop_abs_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_ATAN2:      /* (y, x) = atan2_rev(z, y, x) */
+            loop_atan2_rev(N, zl, zh, al, ah, bl, bh, t->xlo, t->xhi, t->ylo, t->yhi);
+            has_y = 1;
+            break;
         }
         if (t->live[a]) {
             memcpy(lo + a * N, t->xlo, (size_t)N * sizeof(double));
@@ -208,6 +217,8 @@ static void derivatives(const Tape *t)
             for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
         if (op == OP_ABS)
             for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0 || ah[k] < 0;
+        if (op == OP_ATAN2)
+            for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || al[k] > 0 || ah[k] < 0;
         /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v),
          * sin cos a, cos -sin a, exp v, log 1 / a, abs sign a */
         if (op == OP_SQR) {
@@ -278,6 +289,7 @@ static void derivatives(const Tape *t)
             case OP_EXP:
             case OP_LOG:
             case OP_ABS: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
+            case OP_ATAN2: loop_atan2_partial(N, al, ah, bl, bh, xl, xh, yl, yh, dl, dh); break;
             }
         }
     }

@@ -195,6 +195,53 @@ static void loop_sincos_rev(Py_ssize_t n, int is_sin, const double *zl, const do
     }
 }
 
+/* atan2(y, x) (forward; empty stays empty) and its reverse rule, which narrows y into
+ * (yl', yh') and x into (xl', xh') */
+static void loop_atan2(Py_ssize_t n, const double *yl, const double *yh, const double *xl,
+                       const double *xh, double *lo, double *hi)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) k_atan2(yl[k], yh[k], xl[k], xh[k], lo + k, hi + k);
+}
+
+static void loop_atan2_rev(Py_ssize_t n, const double *zl, const double *zh, const double *yl,
+                           const double *yh, const double *xl, const double *xh,
+                           double *ryl, double *ryh, double *rxl, double *rxh)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++)
+        k_atan2_rev(zl[k], zh[k], yl[k], yh[k], xl[k], xh[k], ryl + k, ryh + k, rxl + k,
+                    rxh + k);
+}
+
+/* The partial of z = atan2(y, x) from those of y and x (either NULL where it does not
+ * depend on the parameter): dy (x / s) + dx (-(y / s)), s = sqr(x) + sqr(y), the products
+ * first, then their sum (as the numpy path's chain rule) */
+static void loop_atan2_partial(Py_ssize_t n, const double *yl, const double *yh,
+                               const double *xl, const double *xh, const double *dyl,
+                               const double *dyh, const double *dxl, const double *dxh,
+                               double *lo, double *hi)
+{
+    Py_ssize_t k;
+    for (k = 0; k < n; k++) {
+        double ql, qh, pl, ph, sl, sh, fl, fh, al = 0, ah = 0, bl = 0, bh = 0;
+        k_sqr(xl[k], xh[k], &ql, &qh);
+        k_sqr(yl[k], yh[k], &pl, &ph);
+        k_add(ql, qh, pl, ph, &sl, &sh);
+        if (dyl) {
+            k_div(xl[k], xh[k], sl, sh, &fl, &fh);
+            k_mul(dyl[k], dyh[k], fl, fh, &al, &ah);
+        }
+        if (dxl) {
+            k_div(yl[k], yh[k], sl, sh, &fl, &fh);
+            k_mul(dxl[k], dxh[k], -fh, -fl, &bl, &bh);
+        }
+        if (dyl && dxl) k_add(al, ah, bl, bh, lo + k, hi + k);
+        else if (dyl) lo[k] = al, hi[k] = ah;
+        else lo[k] = bl, hi[k] = bh;
+    }
+}
+
 /* x & (z op y) into (lo, hi), for the reverse rules of + - * and neg */
 #define MEET(name, expr)                                                                  \
     VECTOR_CLONES static void meet_##name(Py_ssize_t n, const double *zl, const double *zh, \
