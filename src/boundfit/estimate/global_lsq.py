@@ -56,6 +56,7 @@ from ..expr.evaluate import static_values
 from ..expr.hessian import hessian, supports, twice_differentiable
 from .box import parameter_box
 from ..paving.archive import finite_real, read_npz, write_npz
+from ..paving.bisection import Boxes, bisect, split_axis
 from ..paving.result_repr import attribute_repr, meets_boxes, point_in_params
 from .data import Data, _output_order
 
@@ -709,24 +710,17 @@ class _Search:
             lo, hi, lb = _residual_contraction(obj, lo, hi, lb, best_ub, cfg.mv_width)
         if obj.second_order and lo.shape[0]:
             lo, hi, lb = _newton(obj, lo, hi, lb, lo0, hi0, scale)
-        # final boxes, and bisection of the others along the widest scaled dimension
-        sw = (hi * 0.5 - lo * 0.5) / scale
-        done = sw.max(axis=1, initial=0.0) <= cfg.xtol
-        done |= (np.nextafter(lo, np.inf) >= hi).all(axis=1)     # no double to halve at
+        # final boxes (no wider than xtol, scaled, or that cannot be halved), and the
+        # others halved (paving/bisection.py), both halves keeping the box's lower bound
+        done = ((hi * 0.5 - lo * 0.5) / scale).max(axis=1, initial=0.0) <= cfg.xtol
+        done |= split_axis(lo, hi, scale, 0.0)[0] < 0
         d_lo = np.concatenate([d_lo, lo[done]])
         d_hi = np.concatenate([d_hi, hi[done]])
         d_lb = np.concatenate([d_lb, lb[done]])
-        lo, hi, lb, sw = lo[~done], hi[~done], lb[~done], sw[~done]
-        j = np.argmax(sw, axis=1)
-        rows = np.arange(lo.shape[0])
-        m = 0.5 * (lo[rows, j] + hi[rows, j])
-        m = np.clip(m, lo[rows, j], hi[rows, j])
-        left_hi, right_lo = hi.copy(), lo.copy()
-        left_hi[rows, j] = m
-        right_lo[rows, j] = m
-        f_lo = np.concatenate([f_lo, lo, right_lo])
-        f_hi = np.concatenate([f_hi, left_hi, hi])
-        f_lb = np.concatenate([f_lb, lb, lb])
+        halves, _ = bisect(Boxes(lo[~done], hi[~done]), scale, 0.0)
+        f_lo = np.concatenate([f_lo, halves.lo])
+        f_hi = np.concatenate([f_hi, halves.hi])
+        f_lb = np.concatenate([f_lb, lb[~done], lb[~done]])
         self.f, self.d = (f_lo, f_hi, f_lb), (d_lo, d_hi, d_lb)
         self.prune()
 

@@ -52,6 +52,8 @@ from ..contract.hc4 import hc4_revise, intersect_over, mean_value_revise
 from ..contract.tape import Side, Tape, compile_tape, pave, thread_count
 from ..expr.evaluate import defined_on, evaluate, static_values
 from ..expr.model import Model
+from .bisection import Boxes as _Boxes, bisect as _bisect, stack_bounds
+from .bisection import split_axis as _split_axis
 
 
 @dataclass
@@ -358,27 +360,8 @@ def restrict_inner(inner: np.ndarray, boundary: np.ndarray,
     c_lo, c_hi = np.maximum(o_lo, box_in[:, 0]), np.minimum(o_hi, box_in[:, 1])
     empty = (c_lo > c_hi).any(axis=1)          # _difference: all of such a box sticks out
     s_lo, s_hi = _difference(o_lo, o_hi, c_lo, c_hi)
-    kept = np.concatenate([inner[~out], _boxes(c_lo[~empty], c_hi[~empty])])
-    return kept, np.concatenate([boundary, _boxes(s_lo, s_hi)])
-
-
-@dataclass
-class _Boxes:
-    """A batch of boxes of the numpy loop: lo and hi, (B, n) each (the C loop's boxes also
-    carry settled bits, contract/tape_pave.h)."""
-
-    lo: np.ndarray
-    hi: np.ndarray
-
-    def __len__(self) -> int:
-        return self.lo.shape[0]
-
-    def __getitem__(self, rows) -> "_Boxes":
-        return _Boxes(self.lo[rows], self.hi[rows])
-
-    @staticmethod
-    def concat(parts: list["_Boxes"]) -> "_Boxes":
-        return _Boxes(np.concatenate([p.lo for p in parts]), np.concatenate([p.hi for p in parts]))
+    kept = np.concatenate([inner[~out], stack_bounds(c_lo[~empty], c_hi[~empty])])
+    return kept, np.concatenate([boundary, stack_bounds(s_lo, s_hi)])
 
 
 def _separate(feasible: _Constraints, infeasible: _Constraints, boxes: _Boxes, sweeps: int,
@@ -512,14 +495,14 @@ def _loop_numpy(feasible: _Constraints, infeasible: _Constraints, box0, eps, sca
         limit = budget.exceeded(n_inner + n_boundary, pending)
         if limit:
             rest = _take(frontier, pending)
-            boundary.append(_boxes(rest.lo, rest.hi))
+            boundary.append(stack_bounds(rest.lo, rest.hi))
             break
         boxes = _take(frontier, chunk)
         pending -= len(boxes)
         processed += len(boxes)
         steps += 1
         (piece_lo, piece_hi), boxes = separate(boxes, sweeps, ratio)
-        inner.append(_boxes(piece_lo, piece_hi))
+        inner.append(stack_bounds(piece_lo, piece_hi))
         n_inner += piece_lo.shape[0]
         small = ((boxes.hi - boxes.lo) <= eps).all(axis=1)
         if small.any():      # last chance to shrink: halve once more, contract to a fixpoint
@@ -528,15 +511,15 @@ def _loop_numpy(feasible: _Constraints, infeasible: _Constraints, box0, eps, sca
             halves, stuck = _bisect(last[wide], scale, 0.0)
             (piece_lo, piece_hi), left = separate(_Boxes.concat([last[~wide], stuck, halves]),
                                                   2 * sweeps, ratio / 10)
-            inner.append(_boxes(piece_lo, piece_hi))
-            boundary.append(_boxes(left.lo, left.hi))
+            inner.append(stack_bounds(piece_lo, piece_hi))
+            boundary.append(stack_bounds(left.lo, left.hi))
             n_inner += piece_lo.shape[0]
             n_boundary += len(left)
         if (~small).any():
             halves, stuck = _bisect(boxes[~small], scale, eps)
             frontier.append(halves)
             pending += len(halves)
-            boundary.append(_boxes(stuck.lo, stuck.hi))
+            boundary.append(stack_bounds(stuck.lo, stuck.hi))
             n_boundary += len(stuck)
             unsplittable += len(stuck)
         progress(steps, n_inner, n_boundary, pending, processed)
@@ -560,8 +543,9 @@ def _loop_tape(feasible: _Constraints, infeasible: _Constraints, box0, eps, scal
                sweeps, ratio, chunk, (budget.max_boxes, budget.max_memory,
                                       memory.bytes_per_box, memory.step_bytes),
                threads, progress, (tiny, budget.box_limit(), HULL_ROUNDS))
-    return (_boxes(run.inner_lo, run.inner_hi), _boxes(run.boundary_lo, run.boundary_hi),
-            run.steps, run.processed, run.unsplittable, run.limit, run.hull_separated)
+    return (stack_bounds(run.inner_lo, run.inner_hi),
+            stack_bounds(run.boundary_lo, run.boundary_hi), run.steps, run.processed,
+            run.unsplittable, run.limit, run.hull_separated)
 
 
 def _loop_cluster(client, feasible: _Constraints, infeasible: _Constraints, box0, eps, scale,
@@ -765,10 +749,10 @@ def _sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
         (p_lo, p_hi), left = separate(halves.lo, halves.hi)
         separated += len(halves)
         if p_lo.shape[0]:
-            inner = np.concatenate([inner, _boxes(p_lo, p_hi)])
+            inner = np.concatenate([inner, stack_bounds(p_lo, p_hi)])
             found = _ends(inner).min(axis=0)
             reach = found if reach is None else np.minimum(reach, found)
-        pool = np.concatenate([pool[~chosen], _boxes(left.lo, left.hi)])
+        pool = np.concatenate([pool[~chosen], stack_bounds(left.lo, left.hi)])
     return inner, np.concatenate([pool, rest]), separated
 
 
@@ -812,40 +796,6 @@ def _take(frontier: list, k: int) -> _Boxes:
         parts.append(part)
         got += len(part)
     return _Boxes.concat(parts)
-
-
-def _split_axis(lo, hi, scale, eps):
-    """Per box, the dimension to halve and its midpoint: the widest relative to the
-    initial box among the dimensions wider than eps (a width or one per dimension) whose
-    midpoint is a double strictly inside; axis -1 where there is none (the box can no
-    longer be halved)."""
-    width = hi - lo
-    with np.errstate(over="ignore"):
-        mid = 0.5 * lo + 0.5 * hi
-    ok = (width > eps) & (lo < mid) & (mid < hi)
-    score = np.where(ok, width / scale, -1.0)
-    axis = np.where(ok.any(axis=1), np.argmax(score, axis=1), -1)
-    return axis, mid[np.arange(lo.shape[0]), axis]
-
-
-def _bisect(boxes: _Boxes, scale, eps) -> tuple[_Boxes, _Boxes]:
-    """Halve each box across its widest dimension relative to the initial box (among the
-    dimensions still wider than eps): (the halves, left halves first; the boxes that cannot
-    be halved)."""
-    axis, mid = _split_axis(boxes.lo, boxes.hi, scale, eps)
-    stuck = axis < 0
-    keep, boxes, axis, mid = boxes[stuck], boxes[~stuck], axis[~stuck], mid[~stuck]
-    rows = np.arange(len(boxes))
-    left_hi = boxes.hi.copy()
-    left_hi[rows, axis] = mid
-    right_lo = boxes.lo.copy()
-    right_lo[rows, axis] = mid
-    halves = _Boxes(np.concatenate([boxes.lo, right_lo]), np.concatenate([left_hi, boxes.hi]))
-    return halves, keep
-
-
-def _boxes(lo, hi):
-    return np.stack([lo, hi], axis=-1)
 
 
 def _cat(parts: list, n: int) -> np.ndarray:
