@@ -22,7 +22,7 @@ from setuptools.errors import CCompilerError, ExecError, PlatformError
 _FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-fno-trapping-math"]
 _HEADER = "src/boundfit/interval/kernels.h"
 _TAPE_HEADERS = [f"src/boundfit/contract/{name}.h" for name in
-                 ("trig", "tape", "tape_loops", "tape_eval", "tape_contract", "tape_pave",
+                 ("trig", "atan2", "tape", "tape_loops", "tape_eval", "tape_contract", "tape_pave",
                   "tape_lsq")]
 
 EXTENSIONS = [
