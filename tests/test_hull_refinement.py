@@ -1,7 +1,7 @@
-"""The hull refinement (paving/sivia.py, step 4) makes the hull tight whatever eps, also
-with outliers (issue 16: on IBEX's circle-detection example a coarser eps gave a 10x looser
-hull, because the refinement stopped after 64 rounds with spurious boxes still at the
-bounds; it now has 256)."""
+"""The hull refinement (paving/hull_refinement.py, step 4 of paving/sivia.py) makes the
+hull tight whatever eps, also with outliers (issue 16: on IBEX's circle-detection example
+a coarser eps gave a 10x looser hull, because the refinement stopped after 64 rounds with
+spurious boxes still at the bounds; it now has 256)."""
 
 import numpy as np
 import pytest
