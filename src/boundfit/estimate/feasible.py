@@ -68,10 +68,10 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
         (:func:`~boundfit.paving.sivia.default_max_memory`).
     threads : int, optional
         The threads among which the compiled contractor shares the boxes of each step, a
-        positive integer. Default None: the cores this process may use, at most 64. The
-        boxes do not depend on it, except through ``max_memory``: each thread's scratch
-        memory counts in ``meta["step_bytes"]``, so a tight memory budget may stop a run
-        with more threads earlier.
+        positive integer (more than 64 run as 64). Default None: the cores this process
+        may run on. The boxes do not depend on it, except through ``max_memory``: each
+        thread's scratch memory counts in ``meta["step_bytes"]``, so a tight memory budget
+        may stop a run with more threads earlier.
     input_pieces : int, optional
         Interval inputs (errors in variables) are cut into about this many pieces per
         measurement, each with its own enclosure, so that the outer approximation comes
