@@ -64,8 +64,8 @@ def feasible_set(model: Model, data: Data, box: dict[str, tuple[float, float]],
     max_memory : int, optional
         The most bytes that the paving's boxes and working arrays may take (docs/feasible.md
         gives the cost of a box). Default None (or 0): half the machine's memory, the
-        physical memory or the cgroup limit where lower
-        (:func:`~boundfit.paving.sivia.default_max_memory`).
+        physical memory or the cgroup limit where lower, 4 GiB where the system does not
+        tell (:func:`~boundfit.paving.sivia.default_max_memory`).
     threads : int, optional
         The threads among which the compiled contractor shares the boxes of each step, a
         positive integer (more than 64 run as 64). Default None: the cores this process
