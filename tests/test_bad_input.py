@@ -123,7 +123,7 @@ def test_no_implicit_float_conversion():
         len(iv.interval(1))
 
 
-@pytest.mark.parametrize("ufunc", [np.arcsinh, np.sinh, np.floor, np.log10, np.expm1])
+@pytest.mark.parametrize("ufunc", [np.arcsinh, np.cbrt, np.floor, np.log10, np.expm1])
 def test_unsupported_ufunc(ufunc):
     with pytest.raises(TypeError, match=f"numpy.{ufunc.__name__} is not supported"):
         ufunc(X)

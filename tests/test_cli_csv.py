@@ -280,7 +280,8 @@ def test_relative_error_bounds_are_enclosed_outward(cell):
 
 
 @pytest.mark.parametrize("error, message", [
-    ("-5%", "must be >= 0"), ("5% + 2%", "E + P%"), ("1 + 2 + 3%", "E + P%"),
+    ("-5%", "must be a finite number >= 0, got -5"), ("5% + 2%", "E + P%"),
+    ("1 + 2 + 3%", "E + P%"),
     ("x%", "not a number"), ("0.1 + %", "not a number")])
 def test_bad_relative_error_is_refused(tmp_path, capsys, error, message):
     err = refused(capsys, "--data", str(plain(tmp_path)), "--input", "t", "--output", "y",

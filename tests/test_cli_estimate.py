@@ -183,7 +183,8 @@ BAD = {
                               "--param", "L1=0:10", "--param", "L2=0:20", "--out", t / "o"],
                 "line 3: lo > hi"),
     "negative error bound": (lambda t, c: base(c, t / "o")[:8] + ["--error", "-0.5"]
-                             + base(c, t / "o")[10:], "error bound must be >= 0"),
+                             + base(c, t / "o")[10:],
+                             "error bound must be a finite number >= 0, got -0.5"),
     "negative error in column": (
         lambda t, c: ["--model", MODEL, "--data",
                       _write(t, "a.csv", "theta,x_c,err\n0,8,0.1\n1,7,-0.1\n"), "--input",
@@ -198,14 +199,14 @@ BAD = {
     "inverted range": (lambda t, c: [a if a != "L2=0:20" else "L2=20:0"
                                      for a in base(c, t / "o")], "inverted"),
     "eps zero": (lambda t, c: [a if a != "1e-2" else "0" for a in base(c, t / "o")],
-                 "--eps must be > 0"),
+                 "--eps must be a finite number > 0, got 0.0"),
     "eps negative": (lambda t, c: [a if a != "1e-2" else "-1e-3" for a in base(c, t / "o")],
-                     "--eps must be > 0"),
+                     "--eps must be a finite number > 0, got -0.001"),
     "undefined name": (lambda t, c: base(c, t / "o", model="L1*cos(theta) + L3"),
                        "undefined name 'L3' (not a declared input or parameter: L1, L2, "
                        "theta) at column 17"),
-    "unknown function": (lambda t, c: base(c, t / "o", model="L1*cosh(theta) + L2"),
-                         "unknown function 'cosh'"),
+    "unknown function": (lambda t, c: base(c, t / "o", model="L1*sec(theta) + L2"),
+                         "unknown function 'sec'"),
     "attribute access": (lambda t, c: base(c, t / "o", model="L1*os.system(theta) + L2"),
                          "'os.system'"),
     "dunder import": (lambda t, c: base(c, t / "o", model="__import__('os') + L1 + L2"),

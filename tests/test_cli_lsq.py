@@ -109,7 +109,7 @@ def test_tolerances_and_budget(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--max-boxes", "0"], "--max-boxes: must be between 1"),
+    (["--max-boxes", "0"], "--max-boxes: must be an integer between 1 and"),
     (["--rtol", "-1"], "--rtol: must be a finite number >= 0"),
     (["--tol", "nan"], "--tol: must be a finite number >= 0"),
     (["--tol", "0", "--rtol", "0"], "give a positive tol or rtol"),

@@ -148,7 +148,7 @@ def test_bad_numbers(text):
 def test_tuning_numbers_are_plain_floats():
     assert pb.number("--eps", "0.1") == 0.1
     assert pb.positive("--eps", "1e-3") == 1e-3
-    with pytest.raises(InputError, match="--eps must be > 0"):
+    with pytest.raises(InputError, match="--eps must be a finite number > 0, got 0.0"):
         pb.positive("--eps", "0")
 
 
@@ -297,17 +297,18 @@ def test_toml_numbers_are_decimals(tmp_path):
 EPS_FORMS = ("eps must be a number, a percentage such as \"0.1%\", or a table of "
              "parameter = either, got ")
 BAD_TOML = {
-    "max_boxes zero": ("max_boxes = 0\n", None, "max_boxes must be >= 1, got 0"),
-    "max_boxes negative": ("max_boxes = -5\n", None, "max_boxes must be >= 1"),
+    "max_boxes zero": ("max_boxes = 0\n", None, "max_boxes must be a positive integer, got 0"),
+    "max_boxes negative": ("max_boxes = -5\n", None,
+                           "max_boxes must be a positive integer, got -5"),
     "max_boxes float": ("max_boxes = 10.0\n", None, "max_boxes must be an integer, got 10.0"),
     "max_boxes string": ('max_boxes = "10"\n', None, "max_boxes must be an integer, got '10'"),
     "outliers false": ("outliers = false\n", None,
                        "outliers must be an integer, got false (a boolean)"),
     "outliers true": ("outliers = true\n", None, "outliers must be an integer"),
-    "outliers negative": ("outliers = -1\n", None, "outliers must be >= 0, got -1"),
+    "outliers negative": ("outliers = -1\n", None, "outliers must be an integer >= 0, got -1"),
     "eps bool": ("eps = true\n", None, EPS_FORMS + "true (a boolean)"),
     "eps string": ('eps = "1e-3"\n', None, EPS_FORMS + "'1e-3' (a string)"),
-    "eps zero": ("eps = 0\n", None, "eps must be > 0"),
+    "eps zero": ("eps = 0\n", None, "eps must be a finite number > 0, got 0.0"),
     "eps nan": ("eps = nan\n", None, "eps: NaN is not a finite number"),
     "eps array": ("eps = [1e-3]\n", None, EPS_FORMS + "an array of 1"),
     "error string": ('error = "0.1"\n', None, "error must be a number E, a pair [lo, hi] of "
@@ -320,12 +321,13 @@ BAD_TOML = {
                                                 "P%\", or a table of output = any of them, "
                                                 "got a table"),
     "error inf": ("error = inf\n", None, "error: Infinity is not a finite number"),
-    "error negative": ("error = -0.1\n", None, "error must be >= 0, got -0.1"),
+    "error negative": ("error = -0.1\n", None, "error must be a finite number >= 0, got -0.1"),
     "error inverted": ("error = [0.2, 0.1]\n", None, "inverted"),
     "error huge": ("error = 1e400\n", None, "beyond the float64 range"),
     "input_error bool": ("input_error = {t = true}\n", None,
                          "input_error must be a number or a table of input = number"),
-    "input_error negative": ("input_error = -1\n", None, "input_error must be >= 0"),
+    "input_error negative": ("input_error = -1\n", None,
+                             "input_error must be a finite number >= 0, got -1"),
     "inputs numbers": ("inputs = [1]\n", None, "inputs must be a column name or a list"),
     "data number": ("data = 3\n", None, "data must be a string (a file name), got 3"),
     "global_lsq int": ("global_lsq = 1\n", None, "global_lsq must be true or false, got 1"),
@@ -372,16 +374,16 @@ def test_zero_and_false_are_values_not_defaults(tmp_path):
     """max_boxes = 0 or outliers = false once fell back to the defaults (`or`)."""
     base = {"model": "a", "data": "d.csv", "output": "y", "error": "0.1", "out": tmp_path / "o",
             "params": {"a": (0.0, 1.0)}}
-    with pytest.raises(InputError, match="--max-boxes must be >= 1, got 0"):
+    with pytest.raises(InputError, match="--max-boxes must be a positive integer, got 0"):
         pb.build_problem(dict(base, max_boxes=0))
-    with pytest.raises(InputError, match="--outliers must be an integer, got False"):
+    with pytest.raises(InputError, match="--outliers must be an integer >= 0, got False"):
         pb.build_problem(dict(base, outliers=False))
     assert pb.build_problem(dict(base, outliers=0, eps=None)).eps == pb.DEFAULT_EPS
 
 
 # --- through the command -----------------------------------------------------------------
 @pytest.mark.parametrize("toml, expected", [
-    ("max_boxes = 0\n", "max_boxes must be >= 1, got 0"),
+    ("max_boxes = 0\n", "max_boxes must be a positive integer, got 0"),
     ("outliers = false\n", "outliers must be an integer, got false (a boolean)"),
 ])
 def test_bad_toml_through_the_command(tmp_path, toml, expected):

@@ -528,7 +528,8 @@ def test_bad_argument_through_the_real_command():
     proc = subprocess.run([sys.executable, "-m", "boundfit.cli", "reproduce", "--out", "x",
                            "--n", "1"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr.count("\n") == 1 and "argument --n: must be between 8 and" in proc.stderr
+    assert proc.stderr.count("\n") == 1
+    assert "argument --n: must be an integer between 8 and" in proc.stderr
 
 
 def test_help_and_demo(capsys):

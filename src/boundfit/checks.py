@@ -1,42 +1,96 @@
-"""The one set of argument validators of the public functions: each checks one kind of value
-and raises a ``ValueError`` (``TypeError`` for a wrong kind of object) that names the argument.
+"""The one set of number validators: each rule (an integer, a finite number, a range) lives
+here once, for the public functions' arguments and for the numbers of the command line and
+of problem files (``io/problem.py`` and the CLI parse the text, then check the number here).
+Each raises :class:`Invalid`, a ``ValueError`` that names the argument (``TypeError`` for a
+wrong kind of object).
 
 Booleans are refused where a number is expected (``True`` is an ``int`` to Python, never a
-count or a tolerance to a user).
+count or a tolerance to a user). Numbers are compared exactly, whatever their type (int,
+float, Fraction, Decimal): a Decimal just below 0 is below 0, not the double -0.0.
 """
 
 from __future__ import annotations
 
-import math
 import numbers
+import sys
+from decimal import Decimal
+from typing import Any, Callable
+
 from .interval.printing import plain_repr
-from typing import Any
+
+#: the largest double: an exact real of at most this magnitude has a nearest double
+MAX_DOUBLE = sys.float_info.max
+_MAX_DECIMAL = Decimal(MAX_DOUBLE)                    # the same, exactly
+
+
+class Invalid(ValueError):
+    """A value that breaks a rule: "NAME must be WANT, got VALUE". ``requirement`` is the
+    message without the name ("must be a positive integer, got 0"), as an argparse type
+    says it."""
+
+    def __init__(self, name: str, want: str, value: Any):
+        self.requirement = f"must be {want}, got {shown(value)}"
+        super().__init__(f"{name} {self.requirement}")
+
+
+def shown(value: Any) -> str:
+    """A value as a message shows it: a Decimal as its digits, others by :func:`plain_repr`."""
+    return str(value) if isinstance(value, Decimal) else plain_repr(value)
 
 
 def whole_number(name: str, value: Any, low: int = 0, high: int | None = None) -> int:
-    """``value`` as an int in [low, high], else a ValueError naming ``name``."""
-    ok = (not isinstance(value, bool) and isinstance(value, numbers.Integral)
-          and value >= low and (high is None or value <= high))
-    if not ok:
+    """``value`` as an int in [low, high], else :class:`Invalid` naming ``name``."""
+    if (isinstance(value, bool) or not isinstance(value, numbers.Integral)
+            or not _in_range(value, low, high)):
         if high is not None:
-            want = f"an integer from {low} to {high}"
+            want = f"an integer between {low} and {high}"
         else:
             want = "a positive integer" if low == 1 else f"an integer >= {low}"
-        raise ValueError(f"{name} must be {want}, got {plain_repr(value)}")
+        raise Invalid(name, want, value)
     return int(value)
 
 
 def real_number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> float:
-    """``value`` as a finite float >= low (> low when ``strict``), else a ValueError."""
-    ok = not isinstance(value, bool) and isinstance(value, numbers.Real)
-    try:
-        v = float(value) if ok else math.nan
-    except OverflowError:                   # an int or Fraction beyond the doubles
-        v = math.inf
-    if not (math.isfinite(v) and (v > low if strict else v >= low)):
-        raise ValueError(f"{name} must be a finite number {'>' if strict else '>='} {low:g}, "
-                         f"got {plain_repr(value)}")
-    return v
+    """``value`` as the nearest float, where it is a real number (int, float, Fraction or
+    Decimal; not a boolean) :func:`within_doubles` whose nearest float is >= low (> low
+    when ``strict``: a tolerance 1e-400 is refused, its float is 0); else :class:`Invalid`
+    naming ``name``."""
+    _check_real(name, value, low, strict, float)
+    return float(value)
+
+
+def exact_real(name: str, value: Any, low: float = 0.0, strict: bool = False) -> Any:
+    """``value`` unchanged (data keep their exact value), where it is a real number
+    :func:`within_doubles` that is >= low (> low when ``strict``), compared exactly (a
+    Decimal -1e-400 is below 0); else :class:`Invalid` naming ``name``."""
+    _check_real(name, value, low, strict, lambda exact: exact)
+    return value
+
+
+def _check_real(name: str, value: Any, low: float, strict: bool,
+                compared: Callable[[Any], Any]) -> None:
+    """The rule of a real number: its kind, within the doubles, and ``compared(value)``
+    (the value itself or its float) at least ``low``."""
+    ok = (not isinstance(value, bool) and isinstance(value, (numbers.Real, Decimal))
+          and within_doubles(value) and _in_range(compared(value), low, strict=strict))
+    if not ok:
+        raise Invalid(name, f"a finite number {'>' if strict else '>='} {low:g}", value)
+
+
+def within_doubles(value: numbers.Real | Decimal) -> bool:
+    """Whether a real number is finite and at most the largest double in magnitude (then it
+    has a nearest double): exact for ints, Fractions and Decimals; False for NaN."""
+    if isinstance(value, Decimal):
+        return value.is_finite() and value.copy_abs() <= _MAX_DECIMAL
+    return bool(abs(value) <= MAX_DOUBLE)
+
+
+def _in_range(value: Any, low: float, high: float | None = None, strict: bool = False) -> bool:
+    """low <= value <= high (low < value when ``strict``; no upper end for None), exactly."""
+    if isinstance(value, Decimal):            # Decimal to Decimal: no float operation
+        low, high = Decimal(low), None if high is None else Decimal(high)
+    above = value > low if strict else value >= low
+    return bool(above and (high is None or value <= high))
 
 
 def model_and_data(model: Any, data: Any) -> None:

@@ -329,15 +329,25 @@ def _global_lsq_summary(res) -> dict:
 
 
 def _int(name: str, lo: int, hi: int):
+    """The argparse type of an integer option in [lo, hi] (checks.whole_number's rule)."""
     def parse(text: str) -> int:
         try:
-            v = int(text, 10)
+            value: int | str = int(text, 10)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-        if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"must be between {lo} and {hi}, got {v}")
-        return v
+            value = text                      # not digits: refused by the rule, as written
+        return _checked_argument("whole_number", name, value, lo, hi)
     return parse
+
+
+def _checked_argument(rule: str, *args):
+    """``checks.<rule>(*args)``, a validator of boundfit.checks (imported when an option
+    is parsed: it imports numpy); what it refuses an argparse error ('argument --n: must
+    be an integer between 8 and 100000, got 5')."""
+    from . import checks
+    try:
+        return getattr(checks, rule)(*args)
+    except checks.Invalid as exc:
+        raise argparse.ArgumentTypeError(exc.requirement) from None
 
 
 _SIZE = re.compile(r"^\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)\s*([kmgt]?)(?:i?b)?\s*$", re.I)
@@ -537,10 +547,10 @@ def _lsq_parser(sub) -> None:
         epilog=LSQ_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     _problem_arguments(lsq.add_argument_group("problem"))
     s = lsq.add_argument_group("solver")
-    s.add_argument("--tol", type=_real(">= 0", 0.0), default=0.0, metavar="T",
+    s.add_argument("--tol", type=_real("--tol", 0.0), default=0.0, metavar="T",
                    help="stop when the enclosure of the minimum is at most T wide "
                         "(default 0: only --rtol)")
-    s.add_argument("--rtol", type=_real(">= 0", 0.0), default=1e-8, metavar="R",
+    s.add_argument("--rtol", type=_real("--rtol", 0.0), default=1e-8, metavar="R",
                    help="... or at most R times the minimum (default 1e-8)")
     s.add_argument("--max-boxes", type=_int("--max-boxes", 1, 10**12), default=200_000,
                    metavar="M", help="budget of box evaluations (default 200000)")
@@ -590,15 +600,14 @@ def _cluster(args: argparse.Namespace) -> Iterator:
         yield client
 
 
-def _real(what: str, lo: float):
+def _real(name: str, lo: float):
+    """The argparse type of a finite number option >= lo (checks.real_number's rule)."""
     def parse(text: str) -> float:
         try:
-            v = float(text)
+            value = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-        if not lo <= v < float("inf"):
-            raise argparse.ArgumentTypeError(f"must be a finite number {what}, got {text!r}")
-        return v
+        return _checked_argument("real_number", name, value, lo)
     return parse
 
 

@@ -38,16 +38,16 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
-import numbers
 import re
 import tomllib
 from dataclasses import dataclass, field
 from decimal import MAX_EMAX, MIN_EMIN, Context, Decimal, Inexact
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
+from .. import checks
 from .. import interval as iv
 from ..estimate.data import Data
 from ..expr.graph import TracingError
@@ -113,34 +113,41 @@ class Problem:
 # --- parsing option values ---------------------------------------------------------------
 # Data numbers (error bounds, input errors, search ranges) keep their exact decimal value;
 # tuning numbers (eps) are plain floats. Text comes from the command line; TOML values are
-# type-checked first (_check_toml) and then go through the same functions.
+# type-checked first (_check_toml) and then go through the same functions. The text is
+# parsed here (tables.exact_number); the rules are boundfit.checks'.
 def number(name: str, value: Any) -> float:
     """A tuning number (not data): the nearest float."""
     return float(exact_number(name, value))
 
 
 def integer(name: str, value: Any, lo: int) -> int:
-    """An integer >= lo (or its decimal digits as text); booleans are refused."""
-    if isinstance(value, (bool, np.bool_)):
-        raise InputError(f"{name} must be an integer, got {value!r}")
+    """An integer >= lo, or its decimal digits as text (:func:`checks.whole_number`'s rule)."""
     if isinstance(value, str):
         try:
             value = int(value.strip(), 10)
         except ValueError:
-            raise InputError(f"{name} must be an integer, got {value!r}") from None
-    if not isinstance(value, numbers.Integral):
-        raise InputError(f"{name} must be an integer, got {value!r}")
-    if value < lo:
-        raise InputError(f"{name} must be >= {lo}, got {value}")
-    return int(value)
+            pass                              # not digits: refused by the rule, as written
+    return _checked(checks.whole_number, name, value, lo)
 
 
 def positive(name: str, value: Any) -> float:
-    """A tuning number > 0."""
-    v = number(name, value)
-    if v <= 0:
-        raise InputError(f"{name} must be > 0, got {v:g}")
-    return v
+    """A tuning number whose nearest float is > 0 (:func:`checks.real_number`'s rule: 1e-400
+    is refused, its float is 0)."""
+    return _checked(checks.real_number, name, number(name, value), 0, True)
+
+
+def _nonneg(name: str, value: Any) -> Decimal:
+    """A data number >= 0, exact (:func:`checks.exact_real`'s rule)."""
+    return _checked(checks.exact_real, name, exact_number(name, value), 0)
+
+
+def _checked(rule: Callable[..., Any], *args: Any) -> Any:
+    """``rule(*args)``, a validator of :mod:`boundfit.checks`; what it refuses an
+    InputError (bad input: exit status 2)."""
+    try:
+        return rule(*args)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
 
 
 def eps_spec(value: Any, name: str) -> float | rel:
@@ -329,13 +336,6 @@ def const_value(items: Any) -> dict[str, Decimal]:
             raise InputError(f"--const gives {key!r} twice")
         out[key] = exact_number(f"the constant {key!r}", value)
     return out
-
-
-def _nonneg(name: str, value: Any) -> Decimal:
-    v = exact_number(name, value)
-    if v < 0:
-        raise InputError(f"{name} must be >= 0, got {v}")
-    return v
 
 
 # --- TOML ------------------------------------------------------------------------------

@@ -24,7 +24,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import interval as iv
-from ..interval.rounding import MAX
+from ..checks import MAX_DOUBLE, within_doubles
 
 
 
@@ -161,12 +161,12 @@ def exact_number(where: str, value: Any) -> Decimal:
                     int(value) if isinstance(value, np.integer) else value)
     except InvalidOperation:
         raise InputError(f"{where}: not a number: {value!r}") from None
-    shown = repr(value) if isinstance(value, str) else str(value)
-    if not d.is_finite():
-        raise InputError(f"{where}: {shown} is not a finite number (NaN and infinity are "
+    if not within_doubles(d):
+        shown = repr(value) if isinstance(value, str) else str(value)
+        raise InputError(f"{where}: {shown} is beyond the float64 range (|x| <= "
+                         f"{MAX_DOUBLE:.17g})" if d.is_finite() else
+                         f"{where}: {shown} is not a finite number (NaN and infinity are "
                          "not allowed)")
-    if d.copy_abs() > MAX:
-        raise InputError(f"{where}: {shown} is beyond the float64 range (|x| <= {MAX:.17g})")
     return d
 
 
