@@ -24,7 +24,7 @@ from unittest import mock
 
 from hypothesis import given, strategies as st
 
-from boundfit import Data, cos, exp, feasible_set, log, model, sin, sqrt
+from boundfit import Data, atan2, cos, exp, feasible_set, log, model, sin, sqrt
 from boundfit import interval as iv
 from boundfit.contract import tape as tape_module
 from itf_records import bound_arrays, intervals
@@ -228,6 +228,58 @@ def test_with_live_exp_log_nearly_the_same_boxes_as_numpy(mv):
     data = Data(inputs={"t": t}, y=kinetics(t, *truth) + rng.uniform(-0.02, 0.02, 50),
                 error=0.02)
     _assert_nearly_the_numpy_boxes(kinetics, data, truth, mv, seed=6)
+
+
+@model(inputs=["lx", "ly"], params=["x", "y"])
+def bearing(lx, ly, x, y):
+    return atan2(ly - y, lx - x)
+
+
+@model(inputs=["t"], params=["a", "b"])
+def arm_angle(t, a, b):
+    return atan2(a * sin(t) + b, a * cos(t) - 0.3 * b)
+
+
+@needs_tape
+@pytest.mark.parametrize("mv", [False, True])
+@pytest.mark.parametrize("case", ["bearing", "arm"])
+def test_with_live_atan2_nearly_the_same_boxes_as_numpy(case, mv):
+    """atan2 of parameters (each argument depending on one parameter; both on both): the C
+    library's atan2 and numpy's may differ by an ulp, so the boxes agree to a few ulps of
+    the box width (the kernels are compared in tests/test_atan2.py)."""
+    rng = np.random.default_rng(8)
+    if case == "bearing":
+        marks = np.array([[6.0, 1.0], [-4.0, 5.0], [-5.0, -0.2], [1.0, -7.0], [3.0, 8.0]])
+        truth = np.array([0.7, -0.4])
+        mdl, inputs = bearing, {"lx": marks[:, 0], "ly": marks[:, 1]}
+    else:
+        truth = np.array([2.0, 0.5])
+        mdl, inputs = arm_angle, {"t": np.linspace(0, 2 * np.pi, 40, endpoint=False)}
+    y = mdl(*inputs.values(), *truth)
+    data = Data(inputs=inputs, y=y + rng.uniform(-0.02, 0.02, y.size), error=0.02)
+    _assert_nearly_the_numpy_boxes(mdl, data, truth, mv, seed=9)
+
+
+@needs_tape
+def test_an_atan2_node_needs_two_arguments():
+    """atan2 is binary (opcode 14, after the unary ones): a node without its second
+    argument is refused, as a unary node with one is."""
+    marks = np.array([[6.0, 1.0], [-4.0, 5.0]])
+    data = Data(inputs={"lx": marks[:, 0], "ly": marks[:, 1]}, y=np.zeros(2), error=0.1)
+    targets = [iv.IntervalArray(data.y_lo.reshape(1, -1), data.y_hi.reshape(1, -1))]
+    side = sivia._Constraints.make(bearing, data.inputs, targets, 0, np.ones(2))
+    t = side.tape
+    node = int(np.flatnonzero(t.op == 14)[0])
+    arg1 = t.arg1.copy()
+    arg1[node] = -1
+    bad = tape_module.Tape(t.op, t.arg0, arg1, t.live, t.data_lo, t.data_hi, t.n_params,
+                           t.outputs)
+    with pytest.raises(ValueError, match=f"bad node {node}"):
+        bad.contract(np.zeros((1, 2)), np.ones((1, 2)), side.sets_lo, side.sets_hi, 2, False,
+                     3, 0.1, np.ones(2))
+    got = t.contract(np.zeros((1, 2)), np.ones((1, 2)), side.sets_lo, side.sets_hi, 2, False,
+                     3, 0.1, np.ones(2))
+    assert got[0].shape == (1, 2)
 
 
 @model(inputs=["t"], params=["a", "b"])
