@@ -3,11 +3,13 @@ mpmath.
 
 * ITF1788: tests/data/itf1788_reverse.json (licences in tests/data/itf1788_reverse_NOTICE.txt)
   holds the suite's sqrRev, absRev, pownRev, sinRev, cosRev, tanRev, mulRev, mulRevToPair,
-  powRev1 and powRev2 vectors (coshRev is not copied: boundfit has no cosh). All records of
-  one op go through one vectorized call (one per exponent for pownRev; the one-input forms
-  get x = entire). Every result must contain the expected set (for the ``valid`` records,
-  which carry the tightest result in ``tightest``, that tightest result) and stay within
-  the documented distance from tightest (ALLOWED_ULPS).
+  powRev1 and powRev2 vectors; the suite's coshRev vectors are in
+  tests/data/itf1788_extra.json (tests/data/make_itf1788_extra.py) and run against
+  boundfit.interval.hyperbolic.cosh_rev. All records of one op go through one vectorized
+  call (one per exponent for pownRev; the one-input forms get x = entire). Every result must
+  contain the expected set (for the ``valid`` records, which carry the tightest result in
+  ``tightest``, that tightest result) and stay within the documented distance from tightest
+  (ALLOWED_ULPS; coshRev 2 LIBM_ULPS).
 * Random inputs: the ITF vectors are mostly exact cases, so generic ones are compared with
   the tightest enclosure of the exact preimage computed by mpmath (RANDOM_ALLOWED).
 * Properties (hypothesis): for x, a float p in x and c around f(p) (mpmath, c's bounds
@@ -34,11 +36,13 @@ from mpmath import mpf
 
 from boundfit import interval as iv
 from boundfit.interval import reverse as rev
+from boundfit.interval.hyperbolic import cosh_rev
 from boundfit.interval.rounding import LIBM_ULPS
 from itf_records import bound_arrays, intervals
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DATA_FILE = REPO_ROOT / "tests" / "data" / "itf1788_reverse.json"
+EXTRA_FILE = REPO_ROOT / "tests" / "data" / "itf1788_extra.json"      # the coshRev vectors
 REPORT_FILE = REPO_ROOT / "build" / "reverse_report.txt"
 INF = math.inf
 MAX = float(np.finfo(np.float64).max)
@@ -60,6 +64,7 @@ def _load() -> dict[str, list]:
     grouped = defaultdict(list)
     for r in json.loads(DATA_FILE.read_text()):
         grouped[r["op"]].append(r)
+    grouped["coshRev"] = [r for r in json.loads(EXTRA_FILE.read_text()) if r["op"] == "coshRev"]
     return grouped
 
 
@@ -142,7 +147,7 @@ def _write_report():
 # --- ITF1788 vectors --------------------------------------------------------------------------
 
 UNARY_ITF = {"sqrRev": rev.sqr_rev, "absRev": rev.abs_rev, "sinRev": rev.sin_rev,
-             "cosRev": rev.cos_rev, "tanRev": rev.tan_rev}
+             "cosRev": rev.cos_rev, "tanRev": rev.tan_rev, "coshRev": cosh_rev}
 
 
 def _evaluate(op: str, records: list) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -187,6 +192,15 @@ def _targets(records: list) -> list[tuple[np.ndarray, np.ndarray]]:
 
 @pytest.mark.parametrize("op", sorted(ALLOWED_ULPS))
 def test_itf1788_reverse(op):
+    _check_itf1788(op, ALLOWED_ULPS[op])
+
+
+def test_itf1788_cosh_rev():
+    """coshRev: acosh from libm, widened by LIBM_ULPS (plus libm's own error, below it)."""
+    _check_itf1788("coshRev", 2 * LIBM_ULPS)
+
+
+def _check_itf1788(op: str, allowed: int):
     records = RECORDS[op]
     assert records, f"no {op} vectors in {DATA_FILE}"
     pieces = _evaluate(op, records)
@@ -214,17 +228,10 @@ def test_itf1788_reverse(op):
     missing = [show(k) for k in range(n) if not contained[k]]
     assert not missing, (f"{len(missing)} of {n} {op} results miss the expected set:\n"
                          + "\n".join(missing))
-    allowed = ALLOWED_ULPS[op]
     too_wide = [show(k) + f"  ({wider[k]:.0f} ulps wider, allowed {allowed})"
                 for k in range(n) if wider[k] > allowed]
     too_wide += [show(k) + "  (nonempty, expected empty)" for k in range(n) if surplus[k]]
     assert not too_wide, f"{len(too_wide)} of {n} {op} results too wide:\n" + "\n".join(too_wide)
-
-
-@pytest.mark.skip(reason="coshRev: boundfit has no cosh, so no cosh_rev (its 10 vectors "
-                         "are not copied)")
-def test_itf1788_cosh_rev():
-    pass
 
 
 # --- tightness on random inputs ---------------------------------------------------------------
