@@ -113,23 +113,59 @@ def _atan2_kernel(yl, yh, xl, xh):
 
 
 def atan2(y: Any, x: Any) -> IntervalArray:
-    """atan2(Y, X): the hull of atan2(y, x) over the box minus the origin, in [-pi, pi].
+    """atan2(Y, X): the hull of atan2(y, x) over the box Y x X minus the origin.
 
-    Broadcasts like numpy. atan2([0, 0], [-2, -1]) = [pi] rounded out,
-    atan2([-1, 1], [-2, -1]) = [-pi, pi] (the box crosses the branch cut),
-    atan2([0, 0], [0, 0]) is empty.
+    Parameters
+    ----------
+    y, x : IntervalArray or array_like
+        The ordinates and the abscissae (numbers are points, exact values rounded outward),
+        broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        Enclosures in [-pi, pi] rounded outward, at most ``rounding.LIBM_ULPS`` ulps wider
+        than the tightest at each end; [-pi, pi] where the box crosses the branch cut (the
+        negative x axis); empty where an operand is empty or the box is the origin alone.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.atan2(iv.interval(0), iv.interval(-2, -1))        # pi, rounded outward
+    interval(3.141592653589793, 3.1415926535897936)
+    >>> iv.atan2(iv.interval(-1, 1), iv.interval(-2, -1))    # across the cut
+    interval(-3.1415926535897936, 3.1415926535897936)
+    >>> iv.atan2(iv.interval(1, 2), iv.interval(0, 3))       # [atan2(1, 3), pi/2]
+    interval(0.3217505543966421, 1.5707963267948968)
+    >>> iv.atan2(iv.interval(0), iv.interval(0))
+    empty()
     """
     return apply(_atan2_kernel, y, x, creates_empty=True)
 
 
 def atan2_rev(z: Any, y: Any, x: Any) -> tuple[IntervalArray, IntervalArray]:
-    """The backward rule of z = atan2(y, x): (Y', X') inside (Y, X) holding every (y, x) of
-    Y x X with (x, y) != (0, 0) and atan2(y, x) in Z (both empty where there is none).
+    """The backward rule of z = atan2(y, x): the parts of Y and X that can meet Z.
 
     With R = sqrt(X^2 + Y^2) and Z met with atan2(Y, X): Y' = Y & R sin Z, X' = X & R cos Z,
     then Y' &= X' (sin Z / cos Z) where 0 is not in cos Z and X' &= Y' (cos Z / sin Z) where
-    0 is not in sin Z. atan2_rev([0.5, 0.6], [0, 10], [1, 2]) narrows Y to about
-    [0.546, 1.369] (x tan t for x in [1, 2], t in [0.5, 0.6]).
+    0 is not in sin Z (y = r sin t, x = r cos t, y = x tan t).
+
+    Parameters
+    ----------
+    z, y, x : IntervalArray or array_like
+        The angles, the ordinates and the abscissae, broadcast together.
+
+    Returns
+    -------
+    (IntervalArray, IntervalArray)
+        (Y', X') inside (Y, X), holding every (y, x) of Y x X with (x, y) != (0, 0) and
+        atan2(y, x) in Z; both empty where there is no such point proved possible.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.atan2_rev(iv.interval(0.5, 0.6), iv.interval(0, 10), iv.interval(1, 2))
+    (interval(0.5463024898437902, 1.3682736166833855), interval(1, 2))
     """
     z, y, x = as_interval(z), as_interval(y), as_interval(x)
     angle = intersect(z, atan2(y, x))
