@@ -20,6 +20,7 @@ import pytest
 from boundfit import Data, FeasibleSet, exp, feasible_set, model, rel
 from boundfit import interval as iv
 from boundfit.cli import main
+from boundfit.paving.constraints import TapeConstraints
 from paths import crank, needs_tape, sivia
 
 
@@ -131,7 +132,7 @@ def test_every_settled_bit_is_true(case):
 def test_pavings_are_the_same_without_settled_bits(monkeypatch):
     data = crank_data(300)
     with_bits = feasible_set(crank, data, CRANK_BOX, eps=0.02)
-    monkeypatch.setattr(sivia._Constraints, "settled_bytes", property(lambda self: 0))
+    monkeypatch.setattr(TapeConstraints, "settled_bytes", property(lambda self: 0))
     without = feasible_set(crank, data, CRANK_BOX, eps=0.02)
     np.testing.assert_array_equal(with_bits.inner, without.inner)
     np.testing.assert_array_equal(with_bits.boundary, without.boundary)

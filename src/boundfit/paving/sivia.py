@@ -19,7 +19,8 @@ vectorized over boxes x measurements:
    better than eps.
 
 The contractions run in C over the model compiled to a tape (contract/tape.py) where the
-model allows it, else in numpy (contract/hc4.py). Both sweep each box until no width
+model allows it, else in numpy (contract/hc4.py): one constraint type per back end
+(paving/constraints.py, paving/numpy_constraints.py). Both sweep each box until no width
 shrinks by ``ratio`` (a box's result does not depend on the other boxes of its chunk) with
 the same rounding kernels, so both give the same boxes, bit for bit, and the same paving;
 where sin, cos, exp or log of a parameter is involved the C library's functions and
@@ -42,18 +43,17 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import partial
 from typing import Any, Callable
 
 import numpy as np
 
 from .. import interval as iv
-from ..contract.hc4 import hc4_revise, intersect_over, mean_value_revise
-from ..contract.tape import Side, Tape, compile_tape, pave, thread_count
-from ..expr.evaluate import defined_on, evaluate, static_values
+from ..contract.tape import compile_tape, pave, thread_count
 from ..expr.model import Model
 from .bisection import Boxes as _Boxes, bisect as _bisect, stack_bounds
+from .constraints import Constraints as _Constraints, TapeConstraints
 from .hull_refinement import sharpen_hull
 
 
@@ -75,212 +75,11 @@ class PavingRun:
     distributed: dict | None = None  # how a run on a cluster went (distributed.paving.Stats)
 
 
-def relaxed_hull(x: iv.IntervalArray, q: int, axis: int = 1) -> iv.IntervalArray:
-    """Hull of the points lying in at least n - q of the n intervals along ``axis``.
-
-    A point in n - q of them is above n - q lower bounds, so above the (n - q)-th
-    smallest, and below the (n - q)-th largest upper bound. q = 0 is the intersection.
-    """
-    if q == 0:
-        return intersect_over(x, axis)
-    n = x.shape[axis]
-    if q >= n:
-        raise ValueError(f"outliers={q} must be less than the number of measurements ({n})")
-    lo = np.partition(x.lo, n - q - 1, axis=axis).take(n - q - 1, axis=axis)
-    hi = -np.partition(-x.hi, n - q - 1, axis=axis).take(n - q - 1, axis=axis)
-    empty = lo > hi
-    return iv.IntervalArray._make(np.where(empty, np.inf, lo), np.where(empty, -np.inf, hi))
-
-
-@dataclass
-class _Constraints:
-    """The model with one set of targets: f(t_k, p) in target_k for at least n - q of k
-    (for a vector model, f_j(t_k, p) in target_jk for every output j: a measurement row
-    holds or fails as a whole, and q counts rows).
-
-    The same constraints twice over: for the numpy path (inputs and targets as the
-    hc4 functions take them: one target array per output) and, where the model compiles,
-    for the C contractor (the tape, T target sets over the N rows with one target per
-    output, and how many of the T*N must hold).
-    """
-
-    model: Model
-    inputs: dict
-    targets: list
-    q: int
-    known: dict
-    mv_width: np.ndarray    # boxes no wider than this (per parameter) get the MV contractor
-    tape: Tape | None
-    sets_lo: np.ndarray     # (T, m, N) targets of the tape (m outputs)
-    sets_hi: np.ndarray
-    required: int
-    complement_of: "_Constraints | None" = None   # set on the complement of a feasible set
-    pieces: int = 1         # consecutive measurements that are the pieces of one (split_inputs)
-    ways: int = 1           # a complement's ways for a row to fail (target sets, numpy path)
-
-    @classmethod
-    def make(cls, model: Model, inputs: dict, targets: list, q: int,
-             mv_width: np.ndarray, compiled: bool = True, pieces: int = 1) -> "_Constraints":
-        n = len(model.params)
-        leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, n))), inputs)
-        known = static_values(model.graph, leaves)
-        size = targets[0].size
-        tape = compile_tape(model, leaves, known, size) if compiled else None
-        return cls(model, inputs, targets, q, known, mv_width, tape,
-                   np.stack([t.lo.reshape(-1) for t in targets])[None],
-                   np.stack([t.hi.reshape(-1) for t in targets])[None],
-                   size // pieces - q, pieces=pieces)
-
-    def complement(self, inner_lo: np.ndarray, inner_hi: np.ndarray) -> "_Constraints":
-        """Points violating more than q constraints, against the inner targets ((m, N)
-        bounds, rounded inward, so that a point that violates none of these is consistent
-        with the exact data): f_jk <= inner_lo_jk or f_jk >= inner_hi_jk for at least q + 1
-        of the rows k: 2 m target sets, set (j, side) bounding output j only, are the
-        ways in which row k can fail, and a row counts once whichever ways (and pieces of
-        its split inputs: it fails for some input in its interval where one piece fails)
-        it fails in (its narrowed box is the hull of theirs). Where inner_lo_jk > inner_hi_jk
-        (no double is provably consistent) every f satisfies one side: every point is in the
-        complement for that row."""
-        m = self.sets_lo.shape[1]
-        n = self.sets_lo.shape[2]               # rows x pieces
-        lo = np.asarray(inner_lo, dtype=float).reshape(-1)
-        hi = np.asarray(inner_hi, dtype=float).reshape(-1)
-        if lo.shape != (m * n,) or hi.shape != (m * n,):
-            raise ValueError(f"the inner targets need {m * n} bounds each, got {lo.size} and "
-                             f"{hi.size}")
-        lo, hi = lo.reshape(m, n), hi.reshape(m, n)
-        entire_lo, entire_hi = np.full((m, n), -np.inf), np.full((m, n), np.inf)
-        sets_lo, sets_hi = [], []
-        for j in range(m):
-            for side_lo, side_hi in ((-np.inf, lo[j]), (hi[j], np.inf)):
-                s_lo, s_hi = entire_lo.copy(), entire_hi.copy()
-                s_lo[j], s_hi[j] = side_lo, side_hi
-                sets_lo.append(s_lo)
-                sets_hi.append(s_hi)
-        sides = dict(sets_lo=np.stack(sets_lo), sets_hi=np.stack(sets_hi),
-                     required=self.q + 1, complement_of=self, pieces=self.pieces)
-        if self.tape is not None:       # the numpy fields are not used
-            return replace(self, targets=[], known={}, q=-1, **sides)
-        copies = {name: _concat([v] * (2 * m)) for name, v in self.inputs.items()}
-        targets = [iv.IntervalArray._make(sides["sets_lo"][:, j].reshape(1, -1),
-                                          sides["sets_hi"][:, j].reshape(1, -1), False)
-                   for j in range(m)]
-        numpy_side = _Constraints.make(self.model, copies, targets,
-                                       n // self.pieces - self.q - 1, self.mv_width,
-                                       compiled=False)
-        return replace(numpy_side, ways=2 * m, **sides)
-
-    @property
-    def settled_bytes(self) -> int:
-        """Bytes per box of the settled bits (:meth:`Tape.contract`); 0 on the numpy path."""
-        return self.tape.settled_bytes() if self.tape is not None else 0
-
-    def contract(self, lo, hi, sweeps: int, ratio: float, settled: np.ndarray | None = None,
-                 threads: int = 1):
-        """HC4 sweeps on a chunk of boxes: narrowed (lo, hi), +inf rows where empty.
-        ``settled`` (the C contractor's, updated in place) and ``threads``: see
-        :meth:`Tape.contract`; the numpy path ignores both."""
-        if self.tape is not None:
-            return self.tape.contract(lo, hi, self.sets_lo, self.sets_hi, self.required,
-                                      self.complement_of is not None, sweeps, ratio,
-                                      self.mv_width, settled if self.settled_bytes else None,
-                                      threads, pieces=self.pieces)
-        return self._contract_numpy(lo, hi, sweeps, ratio)
-
-    def _contract_numpy(self, lo, hi, sweeps: int, ratio: float):
-        """Sweeps box by box, as the C contractor: a box leaves the loop once it is empty
-        or no width shrank by ``ratio`` (so a box's result does not depend on the others
-        of its chunk)."""
-        lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
-        active = np.arange(lo.shape[0])
-        for _ in range(sweeps):
-            if not active.size:
-                break
-            old_lo, old_hi = lo[active], hi[active]
-            new_lo, new_hi = self._sweep(old_lo, old_hi)
-            lo[active], hi[active] = new_lo, new_hi
-            dead = (new_lo > new_hi).any(axis=1)
-            with np.errstate(all="ignore"):
-                old_w = old_hi - old_lo
-                shrink = np.where(~dead[:, None] & (old_w > 0),
-                                  1 - (new_hi - new_lo) / old_w, 0.0)
-            shrink = np.where(np.isnan(shrink), 0.0, shrink).max(axis=1, initial=0.0)
-            active = active[~dead & (shrink >= ratio)]
-        return lo, hi
-
-    def _sweep(self, lo, hi):
-        """One sweep on boxes (lo, hi): HC4-revise, then the mean value contractor on the
-        narrow ones; empty boxes as +inf rows."""
-        box = iv.IntervalArray._make(lo, hi)
-        leaves = self.model.box_leaves(box, self.inputs)
-        values = evaluate(self.model.graph, leaves, interval=True, known=self.known)
-        frozen = self._maybe_undefined(values, lo.shape[0])
-        narrowed, _ = hc4_revise(self.model.graph, leaves, self.targets, self.known, values)
-        new_lo, new_hi = self._reduce(box, narrowed)
-        new_lo[frozen], new_hi[frozen] = lo[frozen], hi[frozen]
-        # the mean value contractor pays on small boxes (its pessimism shrinks
-        # quadratically with the width): use it there only
-        rows = ~(new_lo > new_hi).any(axis=1) & ((new_hi - new_lo) <= self.mv_width).all(axis=1)
-        rows &= ~frozen
-        if rows.any():
-            box2 = iv.IntervalArray._make(new_lo[rows], new_hi[rows])
-            narrowed = mean_value_revise(self.model.graph,
-                                         self.model.box_leaves(box2, self.inputs),
-                                         self.model.params, self.targets, self.known)
-            new_lo[rows], new_hi[rows] = self._reduce(box2, narrowed)
-        dead = (new_lo > new_hi).any(axis=1)
-        new_lo[dead] = np.inf
-        new_hi[dead] = -np.inf
-        return new_lo, new_hi
-
-    def _maybe_undefined(self, values: list, n_boxes: int) -> np.ndarray:
-        """Per box, for the complement of a feasible set: whether f may be undefined
-        somewhere on it (from the natural values of its nodes). Such points are outside
-        the feasible set, so they belong to the complement, but HC4 drops them (it
-        contracts onto where f is defined): cutting them away would call them inside.
-        Those boxes are left as they are."""
-        if self.complement_of is None:
-            return np.zeros(n_boxes, dtype=bool)
-        ok = np.broadcast_to(defined_on(self.model.graph, values),
-                             (n_boxes, self.targets[0].size))
-        return ~ok.all(axis=1)
-
-    def _reduce(self, box, narrowed):
-        """Per box: the (relaxed) intersection over the measurements of each parameter (of
-        the hulls of each measurement's pieces, where its inputs were split)."""
-        cols = [relaxed_hull(_piece_hull(_way_hull(narrowed[p], self.ways), self.pieces),
-                             self.q) if p in narrowed
-                else box[:, j] for j, p in enumerate(self.model.params)]
-        return np.stack([c.lo for c in cols], axis=1), np.stack([c.hi for c in cols], axis=1)
-
-
 def _repeat(x: iv.IntervalArray, m: int) -> iv.IntervalArray:
     """Each measurement's target m times over, for its m pieces."""
     if m == 1:
         return x
     return iv.IntervalArray._make(np.repeat(x.lo, m, axis=-1), np.repeat(x.hi, m, axis=-1), False)
-
-
-def _piece_hull(x: iv.IntervalArray, pieces: int) -> iv.IntervalArray:
-    """(B, N * pieces) narrowed intervals -> (B, N): the hull of each measurement's pieces
-    (a measurement holds where one of its pieces does; empty pieces add nothing)."""
-    if pieces == 1:
-        return x
-    b = x.shape[0]
-    lo = x.lo.reshape(b, -1, pieces).min(axis=2)
-    hi = x.hi.reshape(b, -1, pieces).max(axis=2)
-    return iv.IntervalArray._make(lo, hi, False)
-
-
-def _way_hull(x: iv.IntervalArray, ways: int) -> iv.IntervalArray:
-    """(B, ways * N) narrowed intervals, the ways sets one after the other -> (B, N): the
-    hull over the ways in which each row fails (a complement's target sets)."""
-    if ways == 1:
-        return x
-    b = x.shape[0]
-    lo = x.lo.reshape(b, ways, -1).min(axis=1)
-    hi = x.hi.reshape(b, ways, -1).max(axis=1)
-    return iv.IntervalArray._make(lo, hi, False)
 
 
 def split_inputs(inputs: dict[str, Any], pieces: int) -> tuple[dict[str, Any], int]:
@@ -321,12 +120,6 @@ def _cuts(x: iv.IntervalArray, q: int) -> tuple[np.ndarray, np.ndarray]:
     whole = (~(np.isfinite(lo) & np.isfinite(hi)) | (lo > hi)).ravel()
     p_lo[whole], p_hi[whole] = lo[whole], hi[whole]
     return p_lo, p_hi
-
-
-def _concat(parts: list):
-    if isinstance(parts[0], iv.IntervalArray):
-        return iv.concatenate(parts)
-    return np.concatenate([np.asarray(p) for p in parts])
 
 
 def _difference(out_lo, out_hi, in_lo, in_hi):
@@ -440,8 +233,10 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     n_meas = targets[0].shape[-1]
     chunk = int(max(16, min(4096, (1 << 19) // max(n_meas, 1))))
     scale = _scale(box0)
+    # the tape compiler as this module names it: patching sivia.compile_tape to return
+    # None is how the tests put a paving on the numpy path
     feasible = _Constraints.make(model, inputs, targets, outliers, mv_fraction * scale,
-                                 pieces=pieces)
+                                 pieces=pieces, compile=compile_tape)
     infeasible = feasible.complement(*inner_targets)
     budget = _Budget(int(max_boxes), int(max_memory or default_max_memory()),
                      MemoryModel.of(feasible, infeasible, chunk, threads))
@@ -532,37 +327,34 @@ def _loop_numpy(feasible: _Constraints, infeasible: _Constraints, box0, eps, sca
     return inner, boundary, steps, processed, unsplittable, limit, extra
 
 
-def _loop_tape(feasible: _Constraints, infeasible: _Constraints, box0, eps, scale,
+def _loop_tape(feasible: TapeConstraints, infeasible: TapeConstraints, box0, eps, scale,
                sweeps: int, ratio: float, chunk: int, budget: "_Budget", threads: int,
                progress: Callable, tiny: np.ndarray):
     """The same loop and hull refinement in C over the tape (contract/tape_pave.h), the
     same boxes in the same order, and the same result."""
-    sides = [Side(side.sets_lo, side.sets_hi, side.required, side.pieces,
-                  settled=bool(side.settled_bytes)) for side in (feasible, infeasible)]
     memory = budget.memory
-    run = pave(feasible.tape, box0, sides[0], sides[1], eps, scale, feasible.mv_width,
-               sweeps, ratio, chunk, (budget.max_boxes, budget.max_memory,
-                                      memory.bytes_per_box, memory.step_bytes),
+    run = pave(feasible.tape, box0, feasible.side(), infeasible.side(), eps, scale,
+               feasible.mv_width, sweeps, ratio, chunk,
+               (budget.max_boxes, budget.max_memory, memory.bytes_per_box, memory.step_bytes),
                threads, progress, (tiny, budget.box_limit(), HULL_ROUNDS))
     return (stack_bounds(run.inner_lo, run.inner_hi),
             stack_bounds(run.boundary_lo, run.boundary_hi), run.steps, run.processed,
             run.unsplittable, run.limit, run.hull_separated)
 
 
-def _loop_cluster(client, feasible: _Constraints, infeasible: _Constraints, box0, eps, scale,
-                  sweeps: int, ratio: float, chunk: int, budget: "_Budget", threads: int,
-                  progress: Callable, tiny: np.ndarray, task_threads: int | None):
+def _loop_cluster(client, feasible: TapeConstraints, infeasible: TapeConstraints, box0, eps,
+                  scale, sweeps: int, ratio: float, chunk: int, budget: "_Budget",
+                  threads: int, progress: Callable, tiny: np.ndarray,
+                  task_threads: int | None):
     """The tape loop on a Dask cluster (boundfit.distributed.paving): as :func:`_loop_tape`,
     the same boxes (in another order), plus the run's Stats. ``task_threads``: the C
     loop's threads in each task (None: each worker machine's cores shared among the task
     threads of the workers on it)."""
     from ..distributed.paving import PaveJob, distributed_loop
-    sides = [Side(side.sets_lo, side.sets_hi, side.required, side.pieces,
-                  settled=bool(side.settled_bytes)) for side in (feasible, infeasible)]
     memory = budget.memory
-    job = PaveJob(feasible.tape, sides[0], sides[1], eps, scale, feasible.mv_width, sweeps,
-                  ratio, chunk, task_threads, (budget.max_memory, memory.bytes_per_box,
-                                       memory.step_bytes), tiny)
+    job = PaveJob(feasible.tape, feasible.side(), infeasible.side(), eps, scale,
+                  feasible.mv_width, sweeps, ratio, chunk, task_threads,
+                  (budget.max_memory, memory.bytes_per_box, memory.step_bytes), tiny)
     return distributed_loop(client, job, box0, budget, threads, progress, HULL_ROUNDS)
 
 
@@ -660,7 +452,7 @@ def _working_bytes(side: "_Constraints", chunk: int, threads: int = 1) -> int:
     (chunk, N) arrays (interval values, backward narrowings and the mean value
     contractor's gradients: measured in tests/test_feasible.py)."""
     n = side.mv_width.size
-    if side.tape is not None:
+    if isinstance(side, TapeConstraints):
         scratch = side.tape.scratch_bytes(side.sets_lo.shape[0], side.required)
         return scratch * min(thread_count(threads), chunk) + 64 * n * chunk
     n_nodes = len(side.model.graph.nodes)
