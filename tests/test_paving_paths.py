@@ -507,3 +507,53 @@ def test_progress_is_reported_after_every_step_and_its_exception_stops_the_pavin
 
     with pytest.raises(Stop):
         feasible_set(crank, data, CRANK_BOX, eps=0.05, callback=stop_at_three)
+
+
+# --- atan2 on the C path: settled bits and threads ---------------------------------------------
+
+@model(inputs=["lx", "ly"], params=["x", "y"])
+def bearing(lx, ly, x, y):
+    return np.arctan2(ly - y, lx - x)
+
+
+def bearing_data(seed: int = 4) -> Data:
+    marks = np.array([[6.0, 1.0], [-4.0, 5.0], [-5.0, -0.2], [1.0, -7.0], [3.0, 8.0]])
+    y = bearing(marks[:, 0], marks[:, 1], 0.7, -0.4)
+    y = y + np.random.default_rng(seed).uniform(-0.02, 0.02, y.size)
+    return Data(inputs={"lx": marks[:, 0], "ly": marks[:, 1]}, y=y, error=0.02)
+
+
+@needs_tape
+def test_atan2_settled_bits_are_true_and_inherited_bits_change_no_box():
+    """A bearing model (atan2 of both parameters, the C tape's binary opcode 14): children
+    contracted with their parents' bits give the boxes of a fresh contraction, and every
+    bit set holds on the contracted box by the numpy interval evaluation."""
+    data = bearing_data()
+    checked = 0
+    for side, inside in zip(_sides(bearing, data, 0),
+                            (lambda f: (f.lo >= data.y_lo) & (f.hi <= data.y_hi),
+                             lambda f: (f.lo > data.inner_lo) & (f.hi < data.inner_hi))):
+        lo, hi = _boxes_near(np.random.default_rng(6), np.array([0.7, -0.4]), 300, 0.2)
+        bits = np.zeros((lo.shape[0], side.settled_bytes), np.uint8)
+        lo, hi = side.contract(lo, hi, 3, 0.1, bits)
+        alive = ~(lo > hi).any(axis=1)
+        for b in np.flatnonzero(alive & _bits(bits, data.n).any(axis=1)):
+            f = bearing(*data.inputs.values(), iv.IntervalArray(lo[b, 0], hi[b, 0]),
+                        iv.IntervalArray(lo[b, 1], hi[b, 1]))
+            assert np.all(inside(f)[_bits(bits, data.n)[b]]), b
+            checked += 1
+        lo, hi, bits = _halves(lo[alive], hi[alive], bits[alive])
+        got = side.contract(lo, hi, 3, 0.1, bits.copy())
+        fresh = side.contract(lo, hi, 3, 0.1, np.zeros_like(bits))
+        np.testing.assert_array_equal(got[0], fresh[0])
+        np.testing.assert_array_equal(got[1], fresh[1])
+    assert checked > 0
+
+
+def test_atan2_pavings_do_not_depend_on_threads():
+    data = bearing_data()
+    box = {"x": (-3.0, 3.0), "y": (-3.0, 3.0)}
+    runs = [feasible_set(bearing, data, box, eps=0.01, threads=t) for t in (1, 3)]
+    np.testing.assert_array_equal(runs[0].inner, runs[1].inner)
+    np.testing.assert_array_equal(runs[0].boundary, runs[1].boundary)
+    assert len(runs[0].inner) > 50
