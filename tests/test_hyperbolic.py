@@ -11,10 +11,10 @@ vectors and mpmath.
   points of X (mpmath point functions) lies in f(X), and each bound is within ALLOWED_ULPS
   of the tightest bound of the exact hull.
 * Reverse properties: every sampled point p of X with f(p) in C (decided with mpmath),
-  endpoints included, lies in f_rev(C, X), the result lies in X, and its bounds are within
-  ALLOWED_ULPS of the tightest enclosure of the exact preimage hull where that is nonempty
-  (an empty preimage may come out as a rounded-out point: cosh_rev([c, c], [1, 1]) with
-  c = fl(cosh 1) is [1, 1], while acosh c < 1).
+  endpoints included, and the ends of the exact preimage hull lie in f_rev(C, X); the result
+  lies in X and in the hull of X meeting each piece of the preimage rounded out by
+  ALLOWED_ULPS doubles (so a piece that misses X by less may show: cosh_rev([c, c], [1, 1])
+  with c = fl(cosh 1) is [1, 1], while acosh c < 1).
 * The constants OVERFLOW_EDGE and TANH_ONE, checked with mpmath.
 
 ALLOWED_ULPS is 2 LIBM_ULPS: the widening plus libm's own error (below LIBM_ULPS, measured
@@ -112,8 +112,9 @@ def exact_image(name: str, x):
     return exact(name, x[0]), exact(name, x[1])
 
 
-def exact_preimage(name: str, c, x):
-    """The exact hull of {x' in x : f(x') in c} (mpf pair; None when empty)."""
+def exact_preimage(name: str, c, x, widen: int = 0):
+    """The exact hull of {x' in x : f(x') in c} (mpf pair; None when empty); with widen > 0,
+    the hull of x meeting each piece of the preimage rounded out by ``widen`` doubles."""
     if is_empty(c) or is_empty(x):
         return None
     if name == "sinh":
@@ -128,6 +129,8 @@ def exact_preimage(name: str, c, x):
             return None
         r_lo, r_hi = inverse("cosh", max(c[0], 1.0)), inverse("cosh", c[1])
         pieces = [(-r_hi, -r_lo), (r_lo, r_hi)]
+    if widen:
+        pieces = [(mpf(steps(down(a), -widen)), mpf(steps(up(b), widen))) for a, b in pieces]
     met = [(max(a, mpf(x[0])), min(b, mpf(x[1]))) for a, b in pieces]
     met = [(a, b) for a, b in met if a <= b]
     return (min(a for a, _ in met), max(b for _, b in met)) if met else None
@@ -337,7 +340,8 @@ def test_reverse_contains_the_preimage(name, data):
             if c[0] <= v <= c[1]:
                 assert lo <= p <= hi, f"{shown} misses {p!r} ({name} = {v})"
         hull = exact_preimage(name, c, x)
-        if hull is None:     # may still hold a rounded-out point: acosh(fl(cosh 1)) < 1
-            continue
-        beyond = max(ulps_beyond(lo, down(hull[0]), True), ulps_beyond(hi, up(hull[1]), False))
-        assert beyond <= ALLOWED_ULPS, f"{shown}: {beyond} ulps beyond tightest"
+        if hull is not None:
+            assert lo <= hull[0] and hull[1] <= hi, f"{shown} misses the exact hull {hull}"
+        loose = exact_preimage(name, c, x, widen=ALLOWED_ULPS)
+        assert lo > hi or (loose is not None and loose[0] <= lo and hi <= loose[1]), (
+            f"{shown}: more than {ALLOWED_ULPS} ulps beyond x meeting the preimage's pieces")

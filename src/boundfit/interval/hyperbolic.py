@@ -69,17 +69,22 @@ _ABOVE_ONE = 1.0 + 2.0**-52          # the double above 1
 
 # --- bounds of the point functions ----------------------------------------------------
 
-def _small(x):
-    return (np.abs(x) < SMALL) & (x != 0)
+def _neighbour_where_small(up, x, positive: bool):
+    """up, lowered to succ(x) where 0 < x < SMALL (positive) or -SMALL < x < 0 (not
+    positive): where the value lies between x and succ(x)."""
+    small = ((x > 0) & (x < SMALL)) if positive else ((x < 0) & (x > -SMALL))
+    if small.any():
+        up[small] = np.minimum(up[small], rnd.succ(x[small]))
+    return up
 
 
 def _sinh_up(x):
-    """An upper bound of sinh x (sinh x <= x for x <= 0; < succ x for 0 < x < SMALL)."""
-    up = rnd.libm_up(np.sinh(x))
-    up = np.where(x <= 0, np.minimum(up, x), up)
-    up = np.where(_small(x) & (x > 0), np.minimum(up, rnd.succ(x)), up)
-    beyond = np.where(x < -OVERFLOW_EDGE, -MAX, np.where(x <= OVERFLOW_EDGE, MAX, INF))
-    return np.minimum(up, beyond)
+    """An upper bound of sinh x: <= x for x <= 0, -MAX below -OVERFLOW_EDGE, MAX up to
+    OVERFLOW_EDGE, succ x for 0 < x < SMALL."""
+    cap = np.where(x <= 0, np.where(x < -OVERFLOW_EDGE, -MAX, x),
+                   np.where(x <= OVERFLOW_EDGE, MAX, INF))
+    up = np.minimum(rnd.libm_up(np.sinh(x)), cap)
+    return _neighbour_where_small(up, x, positive=True)
 
 
 def _sinh_down(x):
@@ -87,27 +92,25 @@ def _sinh_down(x):
 
 
 def _cosh_up(m):
-    """An upper bound of cosh m for m >= 0: 1 at 0, succ(1) below SMALL, <= MAX up to
+    """An upper bound of cosh m for m >= 0: 1 at 0, succ(1) below SMALL, MAX up to
     OVERFLOW_EDGE."""
-    up = np.minimum(rnd.libm_up(np.cosh(m)), np.where(m <= OVERFLOW_EDGE, MAX, INF))
-    up = np.where(m < SMALL, np.minimum(up, _ABOVE_ONE), up)
-    return np.where(m == 0, 1.0, up)
+    cap = np.where(m <= OVERFLOW_EDGE, np.where(m < SMALL, np.where(m == 0, 1.0, _ABOVE_ONE),
+                                                MAX), INF)
+    return np.minimum(rnd.libm_up(np.cosh(m)), cap)
 
 
 def _cosh_down(m):
     """A lower bound of cosh m for m >= 0: at least 1, MAX beyond OVERFLOW_EDGE."""
-    down = np.maximum(rnd.libm_down(np.cosh(m)), 1.0)
-    return np.where(m > OVERFLOW_EDGE, MAX, down)
+    return np.maximum(rnd.libm_down(np.cosh(m)), np.where(m > OVERFLOW_EDGE, MAX, 1.0))
 
 
 def _tanh_up(x):
-    """An upper bound of tanh x: <= 1, <= x for x >= 0, <= succ x for -SMALL < x < 0,
-    <= -(1 - 2**-53) for x <= -TANH_ONE (-1 at -inf)."""
-    up = np.minimum(rnd.libm_up(np.tanh(x)), 1.0)
-    up = np.where(x >= 0, np.minimum(up, x), up)
-    up = np.where(_small(x) & (x < 0), np.minimum(up, rnd.succ(x)), up)
-    up = np.where(x <= -TANH_ONE, np.minimum(up, -_BELOW_ONE), up)
-    return np.where(x == -INF, -1.0, up)
+    """An upper bound of tanh x: <= min(x, 1) for x >= 0, <= 0 for x < 0, -(1 - 2**-53)
+    from -TANH_ONE down (-1 at -inf), succ x for -SMALL < x < 0."""
+    cap = np.where(x >= 0, np.minimum(x, 1.0),
+                   np.where(x <= -TANH_ONE, np.where(x == -INF, -1.0, -_BELOW_ONE), 0.0))
+    up = np.minimum(rnd.libm_up(np.tanh(x)), cap)
+    return _neighbour_where_small(up, x, positive=False)
 
 
 def _tanh_down(x):
@@ -115,10 +118,9 @@ def _tanh_down(x):
 
 
 def _asinh_up(y):
-    """An upper bound of asinh y: <= y for y >= 0, <= succ y for -SMALL < y < 0."""
-    up = rnd.libm_up(np.arcsinh(y))
-    up = np.where(y >= 0, np.minimum(up, y), up)
-    return np.where(_small(y) & (y < 0), np.minimum(up, rnd.succ(y)), up)
+    """An upper bound of asinh y: <= y for y >= 0, <= 0 below, succ y for -SMALL < y < 0."""
+    up = np.minimum(rnd.libm_up(np.arcsinh(y)), np.where(y >= 0, y, 0.0))
+    return _neighbour_where_small(up, y, positive=False)
 
 
 def _asinh_down(y):
@@ -126,12 +128,10 @@ def _asinh_down(y):
 
 
 def _atanh_up(y):
-    """An upper bound of atanh y for -1 < y < 1 (inf for y >= 1): <= y for y <= 0,
-    <= succ y for 0 < y < SMALL."""
-    up = rnd.libm_up(np.arctanh(y))
-    up = np.where(y <= 0, np.minimum(up, y), up)
-    up = np.where(_small(y) & (y > 0), np.minimum(up, rnd.succ(y)), up)
-    return np.where(y >= 1, INF, up)
+    """An upper bound of atanh y for -1 <= y <= 1 (inf at 1, numpy's value): <= y for
+    y <= 0, succ y for 0 < y < SMALL."""
+    up = np.minimum(rnd.libm_up(np.arctanh(y)), np.where(y <= 0, y, INF))
+    return _neighbour_where_small(up, y, positive=True)
 
 
 def _atanh_down(y):
