@@ -491,8 +491,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
             break;
         case 2: loop_sqr_rev(n, a, b, c, d, lo, hi); break;
         case 3: loop_sqrt_rev(n, a, b, c, d, lo, hi); break;
-        case 4: loop_sincos_rev(n, 1, a, b, c, d, lo, hi); break;
-        case 5: loop_sincos_rev(n, 0, a, b, c, d, lo, hi); break;
+        case 4: loop_sincos_rev(n, 1, a, b, NULL, NULL, c, d, lo, hi); break;
+        case 5: loop_sincos_rev(n, 0, a, b, NULL, NULL, c, d, lo, hi); break;
         case 6: loop_mul_rev(n, a, b, c, d, e, f, lo, hi); break;
         case 7: case 8: loop_explog(n, which == 7, a, b, lo, hi); break;
         case 9: case 10: loop_explog_rev(n, which == 9, a, b, c, d, lo, hi); break;

@@ -110,6 +110,24 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
 /* One backward sweep from the outputs, each met with its targets of set s, over the rows
  * (lo, hi) (a copy of the forward values); dead[k] set where a narrowed value is empty
  * (as hc4.hc4_revise and hc4._backward). */
+/* Whether z still holds its forward enclosure at every element (z only shrinks from it). */
+static int unnarrowed(Py_ssize_t N, const double *zl, const double *zh, const double *fl,
+                      const double *fh)
+{
+    Py_ssize_t k;
+    for (k = 0; k < N; k++)
+        if (zl[k] > fl[k] || zh[k] < fh[k]) return 0;
+    return 1;
+}
+
+/* The operations defined at every real argument. Where such a node's value is still its
+ * forward enclosure, every point of its (current) arguments is a solution, so their
+ * reverse operations would return the arguments as they are: the node is skipped. (sqrt,
+ * log, / and atan2 are not: their reverse also removes the points outside the domain.) */
+static const unsigned char OP_TOTAL[N_OPS] = {
+    [OP_ADD] = 1, [OP_SUB] = 1, [OP_MUL] = 1, [OP_NEG] = 1, [OP_SQR] = 1, [OP_SIN] = 1,
+    [OP_COS] = 1, [OP_EXP] = 1, [OP_ABS] = 1};
+
 static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char *dead)
 {
     Py_ssize_t N = t->N;
@@ -126,6 +144,7 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
         const double *al, *ah, *bl = NULL, *bh = NULL;
         int has_y = 0;
         if (op == OP_PARAM || op == OP_DATA || !t->live[i]) continue;
+        if (OP_TOTAL[op] && unnarrowed(N, zl, zh, t->flo + i * N, t->fhi + i * N)) continue;
         al = row_lo(t, lo, a);
         ah = row_hi(t, hi, a);
         if (b >= 0) {
@@ -157,8 +176,11 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
         case OP_NEG: meet_neg(N, zl, zh, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_SQR: loop_sqr_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_SQRT: loop_sqrt_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;
-        case OP_SIN: loop_sincos_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
-        case OP_COS: loop_sincos_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
+        case OP_SIN:
+        case OP_COS:
+            loop_sincos_rev(N, op == OP_SIN, zl, zh, t->flo + i * N, t->fhi + i * N, al, ah,
+                            t->xlo, t->xhi);
+            break;
         case OP_EXP: loop_explog_rev(N, 1, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_LOG: loop_explog_rev(N, 0, zl, zh, al, ah, t->xlo, t->xhi); break;
         case OP_ABS: loop_abs_rev(N, zl, zh, al, ah, t->xlo, t->xhi); break;

@@ -182,13 +182,20 @@ static void loop_explog_rev(Py_ssize_t n, int is_exp, const double *zl, const do
 }
 
 static void loop_sincos_rev(Py_ssize_t n, int is_sin, const double *zl, const double *zh,
-                            const double *xl, const double *xh, double *lo, double *hi)
+                            const double *fl, const double *fh, const double *xl,
+                            const double *xh, double *lo, double *hi)
 {
     Py_ssize_t k;
     for (k = 0; k < n; k++) {
         if (zl[k] > zh[k] || xl[k] > xh[k]) {
             lo[k] = INFINITY;
             hi[k] = -INFINITY;
+        } else if (fl && zl[k] <= fl[k] && zh[k] >= fh[k]) {
+            /* z still holds the forward enclosure of sin (cos) over the forward x, which
+             * the current x lies in: every point of x is a solution, and the reverse
+             * operation would return x itself */
+            lo[k] = xl[k];
+            hi[k] = xh[k];
         } else {
             k_sincos_rev(is_sin, zl[k], zh[k], xl[k], xh[k], lo + k, hi + k);
         }

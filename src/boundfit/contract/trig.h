@@ -327,20 +327,18 @@ static void k_sincos_both(double lo, double hi, double *sl, double *sh, double *
 /* asin(v) = N pi/2 + T, |T| <= pi/4, v in [-1, 1]: N and a bound of T (upper when up) */
 static void asin_parts(double v, int up, double *n, double *t)
 {
-    double a = fabs(v), as = asin(v), ac = acos(a), t_mid, t_pos, t_neg;
-    if (up) {
-        t_mid = libm_up(as);
-        t_pos = fmin(-libm_down(ac), 0.0);
-        t_neg = libm_up(ac);
+    double a = fabs(v);
+    if (v > SQRT_HALF || v < -SQRT_HALF) {   /* T from acos |v| (only: half the calls) */
+        double ac = acos(a);
+        *n = v > 0 ? 1.0 : -1.0;
+        if (v > 0) *t = up ? fmin(-libm_down(ac), 0.0) : -libm_up(ac);
+        else *t = up ? libm_up(ac) : fmax(libm_down(ac), 0.0);
+        if (a == 1.0) *t = 0.0;
     } else {
-        t_mid = libm_down(as);
-        t_pos = -libm_up(ac);
-        t_neg = fmax(libm_down(ac), 0.0);
+        double as = asin(v);
+        *n = 0.0;
+        *t = v == 0.0 ? 0.0 : up ? libm_up(as) : libm_down(as);
     }
-    if (v == 0.0) t_mid = 0.0;
-    if (a == 1.0) t_pos = t_neg = 0.0;
-    *n = v > SQRT_HALF ? 1.0 : v < -SQRT_HALF ? -1.0 : 0.0;
-    *t = v > SQRT_HALF ? t_pos : v < -SQRT_HALF ? t_neg : t_mid;
 }
 
 /* a lower (upper, when up) bound of the real n pi/2 + t, n integer-valued */
