@@ -60,7 +60,7 @@ ring = np.abs(idx / side - 0.5).max(axis=1) > 0.4
 res = FeasibleSet([f"p{i}" for i in range(dims)], boxes[~ring], boxes[ring], "complete",
                   np.array([[0.0, 1.0]] * dims), 1.0 / side)
 del idx, boxes, ring
-from boundfit.io.output import paving_png
+from boundfit.io.estimate_files import paving_png
 holding = rss("VmRSS")
 with open("/proc/self/clear_refs", "w") as f:     # the peak so far was the building
     f.write("5")

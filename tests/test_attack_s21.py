@@ -502,7 +502,7 @@ def test_kill_9_while_writing_leaves_the_previous_set_and_the_next_run_completes
     import os
     import signal
     import time
-    from boundfit.io.output import WRITE_DELAY_ENV
+    from boundfit.io.estimate_files import WRITE_DELAY_ENV
     out = tmp_path / "out"
     argv = [sys.executable, "-m", "boundfit"] + _small_problem(tmp_path)
     first = subprocess.run(argv + ["--eps", "2%", "--out", str(out)], capture_output=True,
@@ -857,7 +857,7 @@ def test_prediction_band_over_a_covering_of_many_boxes_contains_the_model(tmp_pa
     """With more boxes than ROW_BAND_CELLS / N (N = 300 rows), the band at the data rows
     is computed over a Z-order covering of the outer boxes (hulls of neighbours): it must
     still contain f(t_k, p) at points of random outer boxes (mpmath, exact decimal t)."""
-    from boundfit.io.output import ROW_BAND_CELLS
+    from boundfit.io.estimate_files import ROW_BAND_CELLS
     rng = np.random.default_rng(17)
     t_text = [f"{k / 100:.2f}" for k in range(300)]
     y_text = [f"{2 * math.exp(-0.7 * t) + 0.05 * math.sin(3 * t) + 0.02 * noise:.4f}"

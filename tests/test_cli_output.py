@@ -18,7 +18,7 @@ import pytest
 
 from boundfit import FeasibleSet
 from boundfit.cli import main
-from boundfit.io import output as io_out
+from boundfit.io import estimate_files as io_out
 from terminal import stderr_on_a_terminal
 
 MODEL = "L1*cos(theta) + sqrt(L2**2 - (L1*sin(theta))**2)"

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from boundfit import FeasibleSet
-from boundfit.io.output import WRITE_DELAY_ENV
+from boundfit.io.estimate_files import WRITE_DELAY_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "slider_crank.csv"

@@ -1,4 +1,4 @@
-"""OutputSet (boundfit.files): an output folder is written as a whole.
+"""OutputSet (boundfit.io.output_set): an output folder is written as a whole.
 
 * a run that ends well replaces the folder's previous set wholesale (both switch schemes:
   the atomic exchange and the two-rename fallback); one that raises leaves it as it was,
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import pytest
 
-from boundfit import files
-from boundfit.files import OutputError, OutputSet
+from boundfit.io import output_set
+from boundfit.io.output_set import OutputError, OutputSet
 
 
 def write_set(folder: Path, tag: str, names=("a.txt", "b.txt")) -> None:
@@ -64,7 +64,7 @@ def test_a_new_folder_gets_the_whole_set(tmp_path):
 @pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "two-renames"])
 def test_a_run_replaces_the_previous_set_wholesale(previous, monkeypatch, exchange):
     if not exchange:
-        monkeypatch.setattr(files, "_exchange", lambda a, b: False)
+        monkeypatch.setattr(output_set, "_exchange", lambda a, b: False)
     with OutputSet(previous) as staging:
         assert sorted(os.listdir(staging)) == []
         write_set(staging, "new")
@@ -271,13 +271,13 @@ def test_a_symlinked_folder_is_written_through_the_link(previous, tmp_path):
 
 def test_a_signal_during_the_switch_waits_until_the_switch_is_done(previous, monkeypatch):
     import signal
-    real_exchange = files._exchange
+    real_exchange = output_set._exchange
 
     def exchange_interrupted(a, b):
         os.kill(os.getpid(), signal.SIGINT)                  # arrives during the switch
         return real_exchange(a, b)
 
-    monkeypatch.setattr(files, "_exchange", exchange_interrupted)
+    monkeypatch.setattr(output_set, "_exchange", exchange_interrupted)
     with pytest.raises(KeyboardInterrupt):
         with OutputSet(previous) as staging:
             write_set(staging, "new")

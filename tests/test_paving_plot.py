@@ -110,10 +110,10 @@ def test_limits_and_labels_unchanged_by_the_raster():
     assert lean.get_xlabel() == "p0" and lean.get_ylabel() == "p1"
 
 
-# --- paving.png of boundfit estimate (io/output.py) ---------------------------------------
+# --- paving.png of boundfit estimate (io/estimate_files.py) -------------------------------
 @pytest.mark.parametrize("n", [2, 3])
 def test_paving_png_draws_a_bounded_number_of_rectangles_and_no_legend_on_the_set(n):
-    from boundfit.io import output as io_out
+    from boundfit.io import estimate_files as io_out
     res = random_set(3 * io_out.PAVING_MAX_RECTANGLES, n)
     fig = io_out._paving_figure(res)
     limit = io_out.PAVING_MAX_RECTANGLES if n == 2 else io_out.PAIRS_MAX_RECTANGLES

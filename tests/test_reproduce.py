@@ -33,7 +33,7 @@ from boundfit.models import x_c
 from boundfit.reproduce import Config, Noise, Scenario
 from boundfit.reproduce import methods as M
 from boundfit.reproduce import studies as S
-from boundfit.reproduce.output import read_csv
+from boundfit.reproduce.result_files import read_csv
 
 SEED = 3
 FIGURES = ["fig3a_mechanism.png", "fig3b_c2_path.png", "fig3c_slider_position.png",

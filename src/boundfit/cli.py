@@ -85,7 +85,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .files import OutputError
+    from .io.output_set import OutputError
     from .reproduce import Config
     from .reproduce.runner import run
     if not _has_matplotlib():
@@ -128,7 +128,7 @@ def _bad(command: str, message: str) -> int:
 
 
 def _estimate(args: argparse.Namespace) -> int:
-    from .io import output as io_out
+    from .io import estimate_files as io_out
     from .io import problem as pb
     from .io.tables import InputError
 
@@ -164,7 +164,7 @@ def _solve_and_write(command: str, args: argparse.Namespace, prob, files: tuple,
     (client None: in process) and the output set of --out (staging None: nothing written);
     its summary, or the exit status of a failure after its one line on stderr (2: bad input,
     an unusable --out or cluster, a full disk; 1: an internal error)."""
-    from .files import OutputError, OutputSet
+    from .io.output_set import OutputError, OutputSet
     from .io.tables import InputError
     try:
         with _cluster(args) as client, \
@@ -248,7 +248,7 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
     --predict, predictions.csv; with --no-plots no PNG); the summary. ``client``: the
     Dask cluster of --scheduler / --local-workers (None: in process)."""
     from .estimate import feasible_set, global_lsq
-    from .io import output as io_out
+    from .io import estimate_files as io_out
     from .io.json_text import to_json
     from .io.progress import Progress
     from .io.tables import InputError
@@ -301,7 +301,7 @@ def _estimate_into(args: argparse.Namespace, prob, model, data, rows,
 
 
 def _print_estimate(args: argparse.Namespace, summary: dict, out: Path) -> None:
-    from .io import output as io_out
+    from .io import estimate_files as io_out
     from .io.json_text import to_json
     if args.json:
         sys.stdout.write(to_json(summary))
@@ -641,9 +641,9 @@ def _lsq_into(args: argparse.Namespace, prob, model, data, staging: Path | None,
     """Solve; write lsq.npz and summary.json into ``staging`` (None: nothing); the
     summary."""
     from .estimate import global_lsq
-    from .files import atomic_write
+    from .io.output_set import atomic_write
     from .io.json_text import to_json
-    from .io.output import versions
+    from .io.estimate_files import versions
     from .io.progress import Progress
     from .io.tables import InputError
     progress = Progress("lsq", enabled=sys.stderr.isatty() and not args.quiet, live=True)

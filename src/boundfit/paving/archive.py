@@ -13,7 +13,7 @@ from typing import BinaryIO, Sequence
 import numpy as np
 
 from .._metadata import installed_version
-from ..files import atomic_file
+from ..io.output_set import atomic_file
 from ..interval.rounding import MAX
 
 _UNREADABLE = (EOFError, OSError, zlib.error, zipfile.BadZipFile, zipfile.LargeZipFile,

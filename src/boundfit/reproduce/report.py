@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .output import atomic_write
+from ..io.output_set import atomic_write
 from .report_template import REPORT
 
 

@@ -11,13 +11,13 @@ from typing import TextIO
 import numpy as np
 
 from .._metadata import installed_version
-from ..files import OutputSet
+from ..io.output_set import OutputSet, atomic_write
 from . import armcal as A
 from . import figures as F
 from . import studies as S
 from .config import Config
 from ..io.progress import Progress
-from .output import atomic_write, md_table, save_figure, write_csv, write_json
+from .result_files import md_table, save_figure, write_csv, write_json
 from .report import write_report
 
 TABLE1_COLUMNS = ["method", "parameter", "nominal", "fit_lower_data", "fit_upper_data",
@@ -40,8 +40,8 @@ def run(cfg: Config, out, stream: TextIO | None = None, progress: bool = True,
         force: bool = False) -> dict:
     """Run the whole reproduction into the folder ``out``; returns the summary (also
     written as summary.json). The folder gets the whole set of files at once when the run
-    ends well and stays as it was otherwise (see :class:`boundfit.files.OutputSet`);
-    :class:`boundfit.files.OutputError` before any work if it cannot be used."""
+    ends well and stays as it was otherwise (see :class:`boundfit.io.output_set.OutputSet`);
+    :class:`boundfit.io.output_set.OutputError` before any work if it cannot be used."""
     with OutputSet(out, force=force) as staging:
         summary = _run_into(cfg, Path(out), staging, stream, progress)
     return summary

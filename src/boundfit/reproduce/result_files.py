@@ -1,5 +1,7 @@
-"""Writing the results: atomic files (temp file, then rename), CSV and Markdown tables,
-PNG figures (progress on stderr: :class:`boundfit.io.progress.Progress`)."""
+"""The reproduction's result files (``boundfit reproduce``): CSV and Markdown tables, PNG
+figures and JSON, each written atomically (:func:`boundfit.io.output_set.atomic_write`);
+progress on stderr: :class:`boundfit.io.progress.Progress`. (The estimate command's files
+are :mod:`boundfit.io.estimate_files`'.)"""
 
 from __future__ import annotations
 
@@ -11,7 +13,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..files import atomic_write
+from ..io.output_set import atomic_write
 from ..io.json_text import to_json
 
 

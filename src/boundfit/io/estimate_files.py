@@ -1,6 +1,7 @@
-"""The results of ``boundfit estimate``: paving.npz, summary.json, paving.png,
+"""The result files of ``boundfit estimate``: paving.npz, summary.json, paving.png,
 residuals.png and predictions.csv, written by the command into one output set (see
-:class:`boundfit.files.OutputSet`).
+:class:`boundfit.io.output_set.OutputSet`; the reproduction's files are
+:mod:`boundfit.reproduce.result_files`').
 
 Whatever the number of boxes, the work after the solve is bounded: the prediction bands
 that summary.json and residuals.png show are computed over a *covering* of the outer
@@ -29,7 +30,7 @@ from .. import interval as iv
 from .._metadata import installed_version
 from ..estimate.data import Data
 from ..estimate.predict import Prediction, predict
-from ..files import atomic_write
+from .output_set import atomic_write
 from ..interval.printing import format_bound
 from ..paving.resolution import describe
 from ..paving.result import BOUNDARY_COLOR, INNER_COLOR, FeasibleSet, box_volume
