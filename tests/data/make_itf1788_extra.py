@@ -37,7 +37,10 @@ infinities ``"inf"``/``"-inf"``), ``expected``, ``args_hex``/``expected_hex`` (f
 ``source`` (file:line), ``testcase``, ``itl`` (the line as written), ``itl_op``, ``accuracy``
 (``tightest``), ``license``, ``upstream`` (repository and commit); ``duplicate_of`` where a
 record repeats an earlier one (same op and arguments). atan2's arguments are ``[Y, X]``, as
-the suite writes them (atan2(y, x)). Literals are read exactly; each must be a double.
+the suite writes them (atan2(y, x)). Literals are read exactly. An expected bound must be a
+double; an argument's decimal literal that is none (the 48 atan2 records with 0.1) means
+the nearest double, as in the shared records, and its record carries
+``inexact_decimal_literal: "args"`` (the expected results agree with mpmath so read).
 
 Cross-check: every expected interval must equal the tightest binary64 enclosure of the exact
 set result, computed with mpmath at 2300 bits and rounded outward (sinh, tanh increasing,
