@@ -41,23 +41,15 @@ OPTIONS = doctest.NORMALIZE_WHITESPACE
 # helpers are editing now (remove a name when its docstring is done: the test then passes
 # for it, and an XPASS here fails, so that this set cannot go stale).
 NOT_YET_DOCUMENTED = {
-    # estimate/global_lsq.py: its numpydoc sections are being written by another helper.
-    "boundfit.global_lsq", "boundfit.GlobalLSQResult",
-    # expr/functions.py, made from expr/operations.py's records (the operation registry,
-    # being built by another helper, which adds sinh, cosh, tanh, atan2): one-line
-    # docstrings without Parameters, and signatures (*args).
-    *(f"boundfit.{name}" for name in (
-        "sqrt", "exp", "log", "sin", "cos", "tan", "atan", "sqr", "pown",
-        "sinh", "cosh", "tanh", "atan2")),
     # interval/ outside array.py (arithmetic, elementary, trig, hyperbolic, setops, linalg,
     # combine, convert, summation, reverse), edited by other helpers.
     *(f"boundfit.interval.{name}" for name in (
         "stack", "concatenate", "where", "enclose", "sum", "dot", "add", "sub", "mul", "div",
         "div_extended", "neg", "recip", "abs", "sqr", "sqrt", "exp", "log", "pown", "pow",
-        "sin", "cos", "tan", "atan", "atan2", "sinh", "cosh", "tanh", "minimum", "maximum",
+        "sin", "cos", "tan", "atan", "sinh", "cosh", "tanh", "minimum", "maximum",
         "hull", "intersect", "subset", "interior", "disjoint", "equal", "matmul", "sqr_rev",
         "abs_rev", "pown_rev", "sqrt_rev", "exp_rev", "log_rev", "atan_rev", "sin_rev",
-        "cos_rev", "tan_rev", "atan2_rev", "sinh_rev", "cosh_rev", "tanh_rev", "mul_rev",
+        "cos_rev", "tan_rev", "sinh_rev", "cosh_rev", "tanh_rev", "mul_rev",
         "mul_rev_to_pair", "pow_rev1", "pow_rev2")),
 }
 

@@ -13,6 +13,7 @@ only ``pown``, with its integer exponent, is written out here.
 
 from __future__ import annotations
 
+import inspect
 from decimal import Decimal
 from fractions import Fraction
 from typing import Any
@@ -44,18 +45,61 @@ def _function(op: Operation):
         if any(isinstance(x, iv.IntervalArray) or _is_exact_number(x) for x in args):
             return op.interval(*(iv.enclose(x) if _is_exact_number(x) else x for x in args))
         return op.point(*args)
-    names = ", ".join("xyz"[:op.arity]) if op.arity < 3 else "*args"
     func.__name__ = func.__qualname__ = op.name
-    func.__doc__ = (f"{op.name}({names}) of model symbols, IntervalArrays (rigorous enclosure) "
-                    f"or floats (numpy.{op.point.__name__}).")
+    func.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        [inspect.Parameter(name, inspect.Parameter.POSITIONAL_ONLY) for name in op.arguments])
+    func.__doc__ = _docstring(op)
     return func
+
+
+_ARGUMENT = """Symbol, IntervalArray, float, array or exact number
+    A traced model symbol (records a node), an IntervalArray (the rigorous enclosure), an
+    exact number (Fraction, Decimal, big int: enclosed outward first) or floats (numpy)."""
+
+
+def _docstring(op: Operation) -> str:
+    names = ", ".join(op.arguments)
+    arguments = "".join(f"\n{name} : {_ARGUMENT}" for name in op.arguments)
+    return f"""{op.name}({names}): numpy.{op.point.__name__} in every evaluation mode.
+
+Parameters
+----------{arguments}
+
+Returns
+-------
+Symbol, IntervalArray or ndarray
+    A node of the model graph where an argument is a symbol; else the enclosure of the
+    exact result (an IntervalArray) where an argument is an interval or an exact number;
+    else numpy.{op.point.__name__}'s floats (broadcast like numpy).
+"""
 
 
 globals().update({op.name: _function(op) for op in public_functions()})
 
 
 def pown(x: Any, n: int):
-    """x**n for an integer n, defined for negative x."""
+    """x**n for an integer n, defined for negative x (x**n with n integral is pown too).
+
+    Parameters
+    ----------
+    x : Symbol, IntervalArray, float, array or exact number
+        As for the other functions of the model language (:func:`sqrt`).
+    n : int
+        The exponent.
+
+    Returns
+    -------
+    Symbol, IntervalArray or ndarray
+        A node, the enclosure of x**n (tight: one rounding per product), or numpy's power.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> pown(iv.interval(-2, 1), 2)
+    interval(0, 4)
+    >>> pown(np.array([-2.0, 3.0]), 3)
+    array([-8., 27.])
+    """
     if isinstance(x, Symbol):
         return x ** int(n)
     if isinstance(x, iv.IntervalArray):

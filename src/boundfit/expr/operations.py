@@ -47,7 +47,7 @@ class Operation:
     an integer (pown's n) in its node's attr. ``opcode``: its code in the C tape
     (``contract/tape.h``), None where the tape does not run it (the numpy path then does).
     ``public``: a function of the model language, ``boundfit.NAME`` and the command line's
-    model text.
+    model text; ``arg_names``: its arguments' names there (default x, y).
     """
 
     name: str
@@ -63,6 +63,12 @@ class Operation:
     exponent: bool = False
     opcode: int | None = None
     public: bool = False
+    arg_names: tuple[str, ...] = ()
+
+    @property
+    def arguments(self) -> tuple[str, ...]:
+        """The arguments' names, as the public function's signature shows them."""
+        return self.arg_names or ("x", "y")[:self.arity]
 
     def apply_point(self, values, attr: Any = None):
         """The plain numpy value (not rigorous)."""
@@ -292,7 +298,7 @@ OPERATIONS: dict[str, Operation] = {op.name: op for op in [
     Operation("atan2", 2, np.arctan2, iv.atan2,
               lambda z, args, attr: iv.atan2_rev(z, *args), slope=_atan2_slope,
               curvature=_atan2_curvature, domain=_atan2_domain, ufuncs=(np.arctan2,),
-              opcode=14, public=True),
+              opcode=14, public=True, arg_names=("y", "x")),
     Operation("abs", 1, np.abs, iv.abs, _unary_rev(iv.abs_rev),
               slope=lambda a, v, attr: sign(a), curvature=lambda a, v, d1, attr: None,
               domain=lambda args, attr, d: _excludes_zero(args[0]) if d else True,
