@@ -5,7 +5,8 @@ run through ``boundfit.cli.main`` in a folder holding the examples/ files and th
 the docs show (the first plain block under "## Real data files" is growth.csv; a ``$ cat
 FILE`` of a file that does not exist yet shows an input, of one the run wrote an output);
 the lines each prints must equal the docs' lines, timings aside. Commands with ``...`` are
-elisions, not commands.
+elisions, not commands, except the model-text errors (``--model "TEXT" ...``), which are run
+on the slider-crank problem and must print the docs' line on stderr.
 """
 
 from __future__ import annotations
@@ -91,3 +92,27 @@ def test_every_console_block_is_checked_or_an_elision():
     elided = [s for s in all_sessions if any("..." in c for c, _ in s)]
     assert len(BLOCKS) + len(elided) == len(all_sessions)
     assert len(BLOCKS) >= 5
+
+
+MODEL_ERRORS = [(command, shown) for block in console_blocks(DOC) for command, shown in
+                sessions(block) if re.fullmatch(r'boundfit estimate --model "[^"]*" \.\.\.',
+                                                command)]
+SLIDER_CRANK = ["--data", "slider_crank.csv", "--input", "theta", "--output", "x_c",
+                "--error", "0.1", "--param", "L1=0:10", "--param", "L2=0:20"]
+
+
+@pytest.mark.parametrize("command, shown", MODEL_ERRORS, ids=[c for c, _ in MODEL_ERRORS])
+def test_the_documented_model_text_errors_are_the_commands(command, shown, tmp_path,
+                                                            capsys, monkeypatch):
+    """The elided model-text sessions ('--model "TEXT" ...'), run on the slider-crank
+    problem of examples/ whose names the docs' messages use: the same line on stderr."""
+    shutil.copy(ROOT / "examples" / "slider_crank.csv", tmp_path)
+    monkeypatch.chdir(tmp_path)
+    model = shlex.split(command)[3]
+    assert main(["estimate", "--model", model, *SLIDER_CRANK, "--out", "o"]) == 2
+    assert capsys.readouterr().err.splitlines() == shown
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_model_text_errors_are_checked():
+    assert len(MODEL_ERRORS) >= 2

@@ -7,6 +7,7 @@ import os
 import re
 import signal
 import sys
+import textwrap
 import threading
 import time
 from contextlib import ExitStack, contextmanager, nullcontext
@@ -45,8 +46,7 @@ examples:
                           a vector model: one output column per tuple element; a row
                           holds where all of them do (--outliers counts rows)
 
-Model text: numbers, the --input and --param names, pi, + - * / **, unary minus and the
-functions sqrt exp log sin cos tan atan sqr abs pown(x, n); nothing is eval'd.
+{model_text}
 Writes paving.npz (first), paving.png, residuals.png (not with --no-plots), summary.json
 (the hull, the guaranteed band at each data row, the rows no parameter fits) and with
 --predict predictions.csv (the guaranteed band of each output at each row of that file) in
@@ -59,14 +59,55 @@ docs/cli.md.
 """
 
 
+def _estimate_epilog() -> str:
+    """The estimate command's epilog, its model-text paragraph naming the functions of
+    :data:`boundfit.io.expression.FUNCTIONS`."""
+    return ESTIMATE_EPILOG.format(model_text=textwrap.fill(
+        "Model text: numbers, the --input and --param names, pi, + - * / **, unary minus "
+        f"and the functions {_function_list()}; nothing is eval'd.", width=91))
+
+
+def _function_list() -> str:
+    """The model text's functions as the help names them: 'sqrt exp ... pown(x, n)', the
+    functions of more than one argument last, with their arguments' names."""
+    from .io.expression import FUNCTIONS
+    one = [name for name, (_, arity) in FUNCTIONS.items() if arity == 1]
+    several = []
+    for name, (function, arity) in FUNCTIONS.items():
+        if arity > 1:
+            names = _argument_names(function)
+            if len(names) != arity:                   # *args: no names to show
+                names = list("abcdefgh"[:arity])
+            several.append(f"{name}({', '.join(names)})")
+    return " ".join(one + several)
+
+
+def _argument_names(function: Callable) -> list[str]:
+    """The names of a function's positional parameters ([] where it has no signature)."""
+    import inspect
+    try:
+        parameters = inspect.signature(function).parameters.values()
+    except (TypeError, ValueError):                   # a builtin without a signature
+        return []
+    return [p.name for p in parameters
+            if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors: 'boundfit: error: ...' on stderr, exit status 2.
     ``arguments``: a function that adds this parser's arguments when it first parses (the
-    reproduce presets import the reproduction code, which other commands do not need)."""
+    reproduce presets import the reproduction code, which other commands do not need).
+    ``epilog`` may be a function, called when the help is first shown (the estimate
+    command's lists the model functions, whose module imports numpy)."""
 
     def __init__(self, *args, arguments=None, **kwargs):
         super().__init__(*args, **kwargs)
         self._arguments = arguments
+
+    def format_help(self) -> str:
+        if callable(self.epilog):
+            self.epilog = self.epilog()
+        return super().format_help()
 
     def parse_known_args(self, args=None, namespace=None):
         if self._arguments is not None:
@@ -487,7 +528,7 @@ def _estimate_parser(sub) -> None:
         description="The guaranteed set of parameters consistent with bounded-error "
                     "measurements: a CSV/TSV table, a model (safe expression text or a "
                     "Python file) and a range per parameter.",
-        epilog=ESTIMATE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=_estimate_epilog, formatter_class=argparse.RawDescriptionHelpFormatter)
     _problem_arguments(est.add_argument_group("problem"))
     s = est.add_argument_group("solver")
     s.add_argument("--eps", action="append", metavar="EPS|P%|NAME=EPS",
