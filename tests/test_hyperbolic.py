@@ -13,12 +13,13 @@ vectors and mpmath.
 * Reverse properties: every sampled point p of X with f(p) in C (decided with mpmath),
   endpoints included, and the ends of the exact preimage hull lie in f_rev(C, X); the result
   lies in X and in the hull of X meeting each piece of the preimage rounded out by
-  ALLOWED_ULPS doubles (so a piece that misses X by less may show: cosh_rev([c, c], [1, 1])
+  2 LIBM_ULPS doubles (so a piece that misses X by less may show: cosh_rev([c, c], [1, 1])
   with c = fl(cosh 1) is [1, 1], while acosh c < 1).
 * The constants OVERFLOW_EDGE and TANH_ONE, checked with mpmath.
 
-ALLOWED_ULPS is 2 LIBM_ULPS: the widening plus libm's own error (below LIBM_ULPS, measured
-by tests/test_libm_accuracy.py). How far the results are from tightest is printed with -s.
+ALLOWED_ULPS is the widening plus libm's own error (below LIBM_ULPS, measured by
+tests/test_libm_accuracy.py): 2 LIBM_ULPS, for tanh TANH_ULPS + LIBM_ULPS. How far the
+results are from tightest is printed with -s.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from strategies import (EMPTY, ENTIRE, INF, MAX, batch, examples, finite_floats,
 
 DATA_FILE = Path(__file__).resolve().parent / "data" / "itf1788_extra.json"
 LGPL_FILE = os.environ.get("BOUNDFIT_ITF1788_LGPL_EXTRA")
-ALLOWED_ULPS = 2 * LIBM_ULPS
+ALLOWED_ULPS = {"sinh": 2 * LIBM_ULPS, "cosh": 2 * LIBM_ULPS, "tanh": hy.TANH_ULPS + LIBM_ULPS}
 FORWARD = {"sinh": hy.sinh, "cosh": hy.cosh, "tanh": hy.tanh}
 REVERSE = {"sinh": hy.sinh_rev, "cosh": hy.cosh_rev, "tanh": hy.tanh_rev}
 BELOW_ONE = 1.0 - 2.0**-53
@@ -169,7 +170,7 @@ def test_itf1788_vectors(name):
         beyond.append(max(ulps_beyond(lo, t_lo[k], True), ulps_beyond(hi, t_hi[k], False)))
     print(f"\nITF1788 {name}: {len(records)} vectors, {beyond.count(0)} tightest, "
           f"max {max(beyond)} ulps beyond", end="")
-    assert max(beyond) <= ALLOWED_ULPS
+    assert max(beyond) <= ALLOWED_ULPS[name]
 
 
 # --- constants and exact cases ----------------------------------------------------------------
@@ -306,7 +307,7 @@ def test_forward_contains_the_exact_image(name, cases):
             v = exact(name, p)
             assert lo <= v <= hi, f"{name}({p!r}) = {v} not in {name}{x} = [{lo!r}, {hi!r}]"
         beyond = max(ulps_beyond(lo, down(image[0]), True), ulps_beyond(hi, up(image[1]), False))
-        assert beyond <= ALLOWED_ULPS, f"{name}{x} = [{lo!r}, {hi!r}]: {beyond} ulps beyond"
+        assert beyond <= ALLOWED_ULPS[name], f"{name}{x} = [{lo!r}, {hi!r}]: {beyond} ulps beyond"
         FORWARD_BEYOND[name].append(beyond)
 
 
@@ -342,6 +343,6 @@ def test_reverse_contains_the_preimage(name, data):
         hull = exact_preimage(name, c, x)
         if hull is not None:
             assert lo <= hull[0] and hull[1] <= hi, f"{shown} misses the exact hull {hull}"
-        loose = exact_preimage(name, c, x, widen=ALLOWED_ULPS)
+        loose = exact_preimage(name, c, x, widen=2 * LIBM_ULPS)
         assert lo > hi or (loose is not None and loose[0] <= lo and hi <= loose[1]), (
-            f"{shown}: more than {ALLOWED_ULPS} ulps beyond x meeting the preimage's pieces")
+            f"{shown}: more than {2 * LIBM_ULPS} ulps beyond x meeting the preimage's pieces")

@@ -1,6 +1,7 @@
 """The measured error of numpy's exp, log, sin, cos, tan, arctan, arcsin, arccos, sinh, cosh,
-tanh, arcsinh, arccosh, arctanh on this platform, and of the C library's asin, acos, exp and
-log (the C contractor calls those; Python's math module calls the same functions).
+tanh, arcsinh, arccosh, arctanh on this platform, and of the C library's asin, acos, exp,
+log, sinh, cosh, tanh, asinh, acosh, atanh (the C contractor calls those; Python's math
+module calls the same functions).
 
 boundfit widens every libm result by LIBM_ULPS ulps each side. sin, cos and tan are only
 called on reduced arguments |r| <= pi/4 (+ 2**-31): interval/reduction.py reduces x
@@ -30,7 +31,7 @@ import numpy as np
 import pytest
 from mpmath import mpf
 
-from boundfit.interval.hyperbolic import OVERFLOW_EDGE, TANH_ONE
+from boundfit.interval.hyperbolic import OVERFLOW_EDGE, TANH_ONE, TANH_ULPS
 from boundfit.interval.reduction import QUARTER_PI, reduce_half_pi
 from boundfit.interval.rounding import LIBM_ULPS
 
@@ -78,7 +79,9 @@ HYPERBOLIC = np.concatenate([
      -(2.0**-26), 0.0]])
 NEAR_ONE = 1 - log_uniform(-16, -1, N, signed=False)    # 1 - 1e-16 .. 0.9
 # the worst arguments of a 60000-sample search per function (seed 5, regions of large error)
-WORST_FOUND = {"tanh": [0.5118958486774847], "arcsinh": [0.5012574055179588],
+# (libc tanh: of 450000 samples in [1e-4, 2]; glibc documents 2 ulps at most for it)
+WORST_FOUND = {"tanh": [0.5118958486774847, 0.2281292362721975, 0.24616563566022454],
+               "arcsinh": [0.5012574055179588],
                "arccosh": [1.0258148504637392], "arctanh": [0.12092390211274018]}
 SAMPLES.update({
     "sinh": HYPERBOLIC, "cosh": HYPERBOLIC,
@@ -119,6 +122,20 @@ def _libc(f):
 
 FUNCTIONS = {"libc asin": _libc(math.asin), "libc acos": _libc(math.acos),
              "libc exp": _libc(math.exp), "libc log": _libc(math.log)}
+# the C library's hyperbolic functions (for the C tape), on numpy's samples: numpy's tanh is
+# its own SIMD code, the other five are glibc's
+for _name, (_numpy_name, _f) in {
+        "libc sinh": ("sinh", math.sinh), "libc cosh": ("cosh", math.cosh),
+        "libc tanh": ("tanh", math.tanh), "libc asinh": ("arcsinh", math.asinh),
+        "libc acosh": ("arccosh", math.acosh), "libc atanh": ("arctanh", math.atanh)}.items():
+    SAMPLES[_name], ORACLES[_name], FUNCTIONS[_name] = (SAMPLES[_numpy_name],
+                                                      ORACLES[_numpy_name], _libc(_f))
+
+
+#: Functions widened by more than LIBM_ULPS: tanh (hyperbolic.TANH_ULPS), because numpy falls
+#: back to the C library's tanh, which errs by more than 2 ulps (a C kernel calling tanh
+#: needs the same margin).
+MARGINS = {"tanh": TANH_ULPS, "libc tanh": TANH_ULPS}
 
 
 def libm_values(f, x):
@@ -149,7 +166,8 @@ def test_libm_error_below_the_widening(name):
     x, _, _, worst = max(rows, key=lambda r: r[3])
     print(f"\nlibm {name}: max error {float(worst):.3f} ulps over {len(rows)} samples "
           f"(at x = {x!r})", end="")
-    assert worst < LIBM_ULPS, f"{name}({x!r}) is {float(worst):.2f} ulps off"
+    margin = MARGINS.get(name, LIBM_ULPS)
+    assert worst < margin, f"{name}({x!r}) is {float(worst):.2f} ulps off (margin {margin})"
 
 
 # atan2(y, x), numpy's and the C library's (interval/atan2.py and the C tape call them):

@@ -17,9 +17,12 @@ hull of ``{x' in x : f(x') in c}`` (``x`` defaults to the entire line):
 How the bounds are made rigorous
 --------------------------------
 Every function value comes from numpy (np.sinh, np.cosh, np.tanh, np.arcsinh, np.arccosh,
-np.arctanh), widened by ``rounding.LIBM_ULPS`` ulps on its side; the error of these six on
-this platform is measured against mpmath by tests/test_libm_accuracy.py (below 1.9 ulps,
-docs/rounding.md). The widened value is then intersected with what is known exactly:
+np.arctanh), widened by ``rounding.LIBM_ULPS`` ulps on its side (tanh by ``TANH_ULPS``);
+the error of these six on this platform is measured against mpmath by
+tests/test_libm_accuracy.py (below 1.9 ulps, docs/rounding.md). numpy's tanh is its own SIMD
+code where the CPU has it and the C library's elsewhere, and glibc's tanh errs by more than
+2 ulps (2.12 measured, at x = 0.2281292362721975), hence its wider margin. The widened value
+is then intersected with what is known exactly:
 
 * signs and fixed points: sinh, tanh, asinh, atanh are odd with the sign of ``x`` and are
   exactly 0 at 0; cosh >= 1 with cosh 0 = 1; acosh >= 0 with acosh 1 = 0; ``|tanh x| <= 1``.
@@ -63,6 +66,9 @@ OVERFLOW_EDGE = float.fromhex("0x1.633ce8fb9f87dp+9")
 TANH_ONE = float.fromhex("0x1.2b708872320e2p+4")
 #: Below this magnitude a function's value and its argument are at most one ulp apart.
 SMALL = 2.0**-26
+#: The margin of numpy's tanh: numpy's SIMD tanh stays below 1.2 ulps, the C library's
+#: (glibc 2.36), which numpy calls on CPUs without those kernels, reaches 2.12.
+TANH_ULPS = rnd.LIBM_ULPS + 1
 _BELOW_ONE = 1.0 - 2.0**-53          # the double below 1
 _ABOVE_ONE = 1.0 + 2.0**-52          # the double above 1
 
@@ -109,7 +115,7 @@ def _tanh_up(x):
     from -TANH_ONE down (-1 at -inf), succ x for -SMALL < x < 0."""
     cap = np.where(x >= 0, np.minimum(x, 1.0),
                    np.where(x <= -TANH_ONE, np.where(x == -INF, -1.0, -_BELOW_ONE), 0.0))
-    up = np.minimum(rnd.libm_up(np.tanh(x)), cap)
+    up = np.minimum(rnd.succ_n(np.tanh(x), TANH_ULPS), cap)
     return _neighbour_where_small(up, x, positive=False)
 
 
