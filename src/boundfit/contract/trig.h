@@ -208,7 +208,8 @@ static inline int between(double n_lo, double n_hi, double residue)
     return floor((n_hi - residue) / 4.0) > floor((n_lo - residue) / 4.0);
 }
 
-typedef struct { int q; double r, d_lo, d_hi; } Reduced;
+/* x = n pi/2 + r (q = n mod 4, the error of r in [d_lo, d_hi]), with libm's sin r, cos r */
+typedef struct { int q; double r, d_lo, d_hi, sin_r, cos_r; } Reduced;
 
 /* floor(x / (pi/2)), exact for |x| < 2**50 */
 static inline double floor_index(double x, const Reduced *red)
@@ -242,7 +243,7 @@ static inline void indices(double lo, double hi, const Reduced *a, const Reduced
 static inline void sin_or_cos_of_r(int odd, const Reduced *red, double x, double *lo,
                                    double *hi)
 {
-    double r = red->r, s = sin(r), c = cos(r);
+    double r = red->r, s = red->sin_r, c = red->cos_r;
     double up_part = fmax(red->d_hi, 0.0), down_part = fmin(red->d_lo, 0.0);
     int flip = odd && r > 0, tiny = odd && fabs(r) <= 0x1p-120;
     double u_lo = flip ? -up_part : down_part, u_hi = flip ? -down_part : up_part;
@@ -279,10 +280,18 @@ typedef struct {
     int small, full;
 } TrigArg;
 
+static inline void reduce_end(double x, Reduced *red)
+{
+    red->q = reduce_half_pi(x, &red->r, &red->d_lo, &red->d_hi);
+    red->sin_r = sin(red->r);          /* once per end: sin and cos of the interval use both */
+    red->cos_r = cos(red->r);
+}
+
 static inline void trig_reduce(double lo, double hi, TrigArg *g)
 {
-    g->a.q = reduce_half_pi(lo, &g->a.r, &g->a.d_lo, &g->a.d_hi);
-    g->b.q = reduce_half_pi(hi, &g->b.r, &g->b.d_lo, &g->b.d_hi);
+    reduce_end(lo, &g->a);
+    if (hi == lo) g->b = g->a;         /* a point: one reduction */
+    else reduce_end(hi, &g->b);
     indices(lo, hi, &g->a, &g->b, &g->n_lo, &g->n_hi, &g->small, &g->full);
 }
 
