@@ -486,3 +486,20 @@ def test_the_second_order_bound_is_below_s_everywhere_in_the_box(seed):
                 f = [Fraction(a) * Fraction(math.exp(-k * tk)) for tk in t]
                 s_float = float(sum((Fraction(yk) - fk) ** 2 for yk, fk in zip(y, f)))
                 assert t_lb[b] <= s_float * (1 + 1e-9) + 1e-12, (width, b, a, k)
+
+
+def test_a_parameter_range_one_double_wide_does_not_stall_the_bisection():
+    """L1 in [2, 2 + ulp]: no double lies strictly inside, so L1 cannot be halved and the
+    shared bisection (paving/bisection.py) halves L2 instead. global_lsq's own rule picked
+    L1 (its widest scaled dimension) every time and split it into [2, 2] and the whole box
+    again, until the budget was spent (budget_exhausted after 3000 evaluations, 1501
+    copies of two boxes left)."""
+    theta = np.linspace(0.1, 6.0, 40)
+    y = np.asarray(x_c.func(theta=theta, L1=2.0, L2=6.0))
+    res = global_lsq(x_c, Data({"theta": theta}, y=y), {"L1": (2.0, 2.0 + 4e-16), "L2": (5, 7)},
+                     n_local=0, max_boxes=3000, xtol=1e-12)
+    assert res.status == "complete" and res.n_boxes < 100
+    assert len(np.unique(res.minimizers.reshape(len(res.minimizers), -1), axis=0)) == \
+        len(res.minimizers)                                 # no box twice
+    assert res.contains({"L1": 2.0, "L2": 6.0})
+    assert float(res.minimum.lo) == 0.0 and float(res.minimum.hi) < 1e-20

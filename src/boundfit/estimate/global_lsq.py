@@ -24,7 +24,8 @@ over a parameter box, and every point where it is reached, with no initial guess
   face;
 * contraction: with the best upper bound U, every minimiser has |y_k - f(t_k, p)| <= sqrt(U)
   for all k, a bounded-error constraint the forward-backward contractor narrows boxes with;
-* bisection of the rest along the widest scaled dimension, many boxes at a time.
+* bisection of the rest along the widest scaled dimension, many boxes at a time (the
+  paving's rule, paving/bisection.py).
 
 Every discarded box is proven free of global minimisers, so the boxes left when the search
 stops (tolerance reached or budget exhausted) always enclose every global minimiser, and
@@ -40,9 +41,8 @@ from __future__ import annotations
 import contextlib
 import inspect
 import math
-import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -54,212 +54,17 @@ from ..contract.tape import compile_tape
 from ..expr import evaluate as ev
 from ..expr.evaluate import static_values
 from ..expr.hessian import hessian, supports, twice_differentiable
+from ..paving.bisection import Boxes, bisect, split_axis, stack_bounds
 from .box import parameter_box
-from ..paving.archive import finite_real, read_npz, write_npz
-from ..paving.bisection import Boxes, bisect, split_axis
-from ..paving.result_repr import attribute_repr, meets_boxes, point_in_params
 from .data import Data, _output_order
+from .lsq_result import GlobalLSQResult
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
 
-RESULT_FORMAT = "boundfit.global_lsq/1"
-MESSAGES = {"complete": "the global minimum and every minimiser are enclosed to the tolerance",
-            "budget_exhausted": "max_boxes was reached: the enclosures hold, but are wider "
-                                "than the tolerance",
-            "stopped": "the callback stopped the search: the enclosures hold, but are wider "
-                       "than the tolerance",
-            "empty": "the model is defined nowhere in the box"}
 CONTRACT_SWEEPS, CONTRACT_RATIO = 3, 0.1   # the residual contraction's fixpoint
 MV_FRACTION = 0.01          # boxes narrower than this (of the search box) get the mean value form
 NEWTON_WIDTH = 0.05         # boxes no wider than this (scaled) get Krawczyk steps
 NEWTON_STEPS = 4            # Krawczyk steps per box and iteration, at most
-
-
-@dataclass
-class GlobalLSQResult:
-    """What :func:`global_lsq` proved, in the style of ``scipy.optimize.OptimizeResult``.
-
-    ``minimum``: 0-d IntervalArray enclosing min S over the box; ``minimizers``: (M, n, 2)
-    float array of boxes (rows: parameters in ``params`` order, columns lo, hi) whose union
-    encloses every global minimiser; ``x``: the best point found, ``fun`` (= ``fx``): an
-    upper bound of S(x) computed in interval arithmetic (S(x) <= fun; x is where the
-    best upper bound was proved, and need not lie in a minimiser box); ``status``:
-    "complete" (tolerance reached), "budget_exhausted" (``max_boxes`` reached: the
-    enclosures still hold, only looser), "stopped" (the callback asked to stop) or "empty"
-    (the model is defined nowhere in the box); ``success`` (status "complete"),
-    ``message`` (for a complete search whose boxes all reached ``xtol`` before the
-    minimum's enclosure reached ``tol``/``rtol``, it says so: ``tol_reached``); ``nit``
-    (= ``n_iter``) iterations, ``nfev`` (= ``n_boxes``) box
-    evaluations, ``n_local`` local LM runs, ``time`` seconds. :meth:`save` / :meth:`load`.
-    """
-
-    minimum: iv.IntervalArray
-    minimizers: np.ndarray
-    x: np.ndarray | None
-    fx: float
-    status: str
-    n_boxes: int
-    n_iter: int
-    n_local: int
-    time: float
-    params: tuple = ()
-    box: np.ndarray | None = field(default=None, repr=False)
-    tol: float = 0.0
-    rtol: float = 0.0
-    distributed: dict | None = field(default=None, repr=False)   # a cluster run's Stats
-
-    def __post_init__(self):
-        n = len(self.params)
-        self.minimizers = np.asarray(self.minimizers, dtype=float).reshape(-1, n, 2)
-
-    fun = property(lambda self: self.fx, doc="An upper bound of S(x) (as fx).")
-    nit = property(lambda self: self.n_iter, doc="Iterations (as n_iter).")
-    nfev = property(lambda self: self.n_boxes, doc="Box evaluations (as n_boxes).")
-
-    @property
-    def success(self) -> bool:
-        return self.status == "complete"
-
-    @property
-    def tol_reached(self) -> bool:
-        """Whether the enclosure of the minimum is as narrow as tol and rtol asked (a
-        complete search can also end with every box left narrower than xtol and a wider
-        enclosure)."""
-        lo, hi = float(self.minimum.lo), float(self.minimum.hi)
-        return bool(hi - lo <= max(self.tol, self.rtol * abs(hi)))
-
-    @property
-    def message(self) -> str:
-        if self.status != "complete" or bool(self.minimum.is_empty) or self.tol_reached:
-            return MESSAGES[self.status]
-        lo, hi = float(self.minimum.lo), float(self.minimum.hi)
-        return (f"every box left is narrower than xtol; the enclosure of the minimum, "
-                f"[{lo:.17g}, {hi:.17g}] (relative width {(hi - lo) / abs(hi):.2g}), is "
-                f"wider than tol/rtol asked: the lower bound is first order in the box "
-                f"width")
-
-    def hull(self) -> dict[str, tuple[float, float] | None]:
-        """The hull of the minimiser boxes per parameter, as :meth:`FeasibleSet.hull
-        <boundfit.paving.result.FeasibleSet.hull>` gives it (None for every parameter when
-        there are none)."""
-        if not len(self.minimizers):
-            return {p: None for p in self.params}
-        arr = self.minimizers
-        return {p: (float(lo), float(hi)) for p, lo, hi in
-                zip(self.params, arr[:, :, 0].min(axis=0), arr[:, :, 1].max(axis=0))}
-
-    def contains(self, point: Any) -> bool:
-        """Whether ``point`` (a dict parameter -> value, or a sequence in ``params`` order)
-        lies in one of the minimiser boxes: False proves it is not a global minimiser."""
-        return meets_boxes(point_in_params(point, self.params), self.minimizers)
-
-    # --- persistence -------------------------------------------------------------------
-    def save(self, path: str | os.PathLike) -> None:
-        """Write an .npz (minimiser boxes, search box, best point) with JSON metadata;
-        atomically (a temporary file, then a rename)."""
-        hi = float(self.minimum.hi)
-        meta = {"format": RESULT_FORMAT, "params": list(self.params), "status": self.status,
-                "minimum": [float(self.minimum.lo), hi if math.isfinite(hi) else None]
-                if not bool(self.minimum.is_empty) else None,
-                "fx": self.fx if math.isfinite(self.fx) else None, "n_boxes": self.n_boxes,
-                "n_iter": self.n_iter, "n_local": self.n_local, "time": self.time,
-                "tol": self.tol, "rtol": self.rtol}
-        n = len(self.params)
-        write_npz(path, meta, minimizers=self.minimizers,
-                  box=np.asarray(self.box, dtype=float).reshape(n, 2),
-                  x=np.full(n, np.nan) if self.x is None else np.asarray(self.x, dtype=float))
-
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> "GlobalLSQResult":
-        """Read a file written by :meth:`save`, checking all of it: ``OSError`` when it
-        cannot be opened, ``ValueError`` naming the file and the problem for anything
-        :meth:`save` would not write."""
-        with open(path, "rb") as f:
-            try:
-                return cls._from(*read_npz(f, ("minimizers", "box", "x", "meta")))
-            except KeyError as exc:
-                raise ValueError(f"{os.fspath(path)}: not a boundfit global_lsq file: meta "
-                                 f"has no {exc}") from None
-            except (ValueError, TypeError) as exc:
-                raise ValueError(f"{os.fspath(path)}: not a boundfit global_lsq file: "
-                                 f"{exc}") from None
-
-    @classmethod
-    def _from(cls, meta: dict, arrays: dict) -> "GlobalLSQResult":
-        if meta.get("format") != RESULT_FORMAT:
-            raise ValueError(f"format {meta.get('format')!r}, not {RESULT_FORMAT!r}")
-        params = meta["params"]
-        if (not isinstance(params, list) or not params or len(set(params)) != len(params)
-                or not all(isinstance(p, str) and p for p in params)):
-            raise ValueError(f"params must be distinct names, got {params!r}")
-        n = len(params)
-        if meta["status"] not in MESSAGES:
-            raise ValueError(f"status {meta['status']!r} is not one of {list(MESSAGES)}")
-        box, mins, x = arrays["box"], arrays["minimizers"], arrays["x"]
-        for name, arr, shape in (("box", box, (n, 2)), ("x", x, (n,))):
-            if arr.dtype != np.float64 or arr.shape != shape:
-                raise ValueError(f"{name} must be float64 of shape {shape}")
-        if mins.dtype != np.float64 or mins.ndim != 3 or mins.shape[1:] != (n, 2):
-            raise ValueError(f"minimizers must be float64 of shape (M, {n}, 2)")
-        if not (np.isfinite(box).all() and np.isfinite(mins).all()):
-            raise ValueError("the boxes hold NaN or infinite bounds")
-        if (box[:, 0] > box[:, 1]).any() or (mins[..., 0] > mins[..., 1]).any():
-            raise ValueError("a box holds an inverted interval (lo > hi)")
-        if ((mins[..., 0] < box[:, 0]) | (mins[..., 1] > box[:, 1])).any():
-            raise ValueError("a minimiser box lies outside the search box")
-        empty = meta["status"] == "empty"
-        if (meta["minimum"] is None) != empty or (empty and len(mins)):
-            raise ValueError("an empty result has no minimum and no minimiser boxes, and only "
-                             "an empty one")
-        fx = math.inf if meta["fx"] is None else finite_real(meta, "fx", 0.0, True)
-        if empty:
-            minimum = iv.empty(())
-        else:
-            bounds = meta["minimum"]
-            if not isinstance(bounds, list) or len(bounds) != 2:
-                raise ValueError(f"minimum must be [lo, hi], got {bounds!r}")
-            lo = finite_real({"minimum": bounds[0]}, "minimum", 0.0, True)
-            hi = math.inf if bounds[1] is None else \
-                finite_real({"minimum": bounds[1]}, "minimum", lo, True)
-            if hi != fx:
-                raise ValueError(f"fx {fx!r} is not the minimum's upper bound {hi!r}")
-            minimum = iv.IntervalArray(np.float64(lo), np.float64(hi))
-        nan = np.isnan(x)
-        if nan.any() and not nan.all():
-            raise ValueError("x is partly NaN")
-        if not nan.any() and not (np.isfinite(x).all() and (box[:, 0] <= x).all()
-                                  and (x <= box[:, 1]).all()):
-            raise ValueError("x is not a point of the search box")
-        n_boxes, n_iter, n_local = (_count(meta, k) for k in ("n_boxes", "n_iter", "n_local"))
-        return cls(minimum, mins, None if nan.all() else x, fx, meta["status"],
-                   n_boxes, n_iter, n_local, finite_real(meta, "time", 0.0, True),
-                   tuple(params), box,
-                   finite_real(meta, "tol", 0.0, True), finite_real(meta, "rtol", 0.0, True))
-
-    def __repr__(self) -> str:
-        m = self.minimum
-        hull = "\n".join(f"{p} in [{b[0]:.12g}, {b[1]:.12g}]" for p, b in self.hull().items()
-                         if b is not None) or "none"
-        fields = [("message", self.message), ("success", repr(self.success)),
-                  ("status", repr(self.status)),
-                  ("minimum", "empty" if bool(m.is_empty) else
-                   f"[{float(m.lo):.17g}, {float(m.hi):.17g}]"),
-                  ("fun", f"{self.fun:.17g}"),
-                  ("x", "none" if self.x is None else
-                   ", ".join(f"{p}={v:.12g}" for p, v in zip(self.params, self.x))),
-                  ("minimizers", f"{len(self.minimizers)} box(es)"),
-                  ("hull", hull),
-                  ("nit", str(self.nit)), ("nfev", str(self.nfev)),
-                  ("n_local", str(self.n_local)), ("time", f"{self.time:.3f} s")]
-        return attribute_repr("GlobalLSQResult", fields)
-
-
-def _count(meta: dict, key: str) -> int:
-    """meta[key], checked: a whole number of boxes or runs (0 to 2**63)."""
-    v = meta[key]
-    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < 2**63:
-        raise ValueError(f"{key} must be a whole number >= 0, got {v!r}")
-    return v
 
 
 # --- rigorous pieces ----------------------------------------------------------------------
@@ -611,16 +416,36 @@ class _Setup:
     batch: int
     n_local: int
 
+    @classmethod
+    def of(cls, obj: "_Objective", box0: np.ndarray, box_in: np.ndarray, tol: float,
+           rtol: float, xtol: float, batch: int, n_local: int) -> "_Setup":
+        """The setup for the search box ``box0`` ((n, 2), outward) and the exact range's
+        doubles ``box_in`` (inward; empty where the range holds none)."""
+        lo0, hi0 = box0[:, 0], box0[:, 1]
+        lo_in, hi_in = box_in[:, 0], box_in[:, 1]
+        # half widths: hi - lo overflows for a box such as [-1e308, 1e308]
+        scale = np.where(hi0 > lo0, hi0 * 0.5 - lo0 * 0.5, 1.0)
+        return cls(obj, lo0, hi0, lo_in, hi_in, bool((lo_in <= hi_in).all()), scale,
+                   MV_FRACTION * 2 * scale, float(tol), float(rtol), float(xtol), batch,
+                   n_local)
+
 
 def _no_boxes(n: int):
     return np.empty((0, n)), np.empty((0, n)), np.empty(0)
 
 
 class _Search:
-    """The state of a branch and bound: live boxes ``f`` = (lo, hi, lb) to evaluate,
-    finished boxes ``d`` (no wider than xtol) with their lower bounds, the best upper bound
-    and its point, the LM end points, and the counters. :meth:`step` is one iteration; a
-    distributed search runs steps on part of the boxes in each task (distributed/lsq.py)."""
+    """A branch and bound's frontier and what it has proved so far.
+
+    The frontier ``f`` = (lo, hi, lb): the live boxes, (M, n) bounds each, with a lower
+    bound of S over each; the finished boxes ``d`` (no wider than xtol, or that cannot be
+    halved), likewise; the best upper bound of the minimum ``best_ub`` and the point
+    ``best_x`` where it was proved; the end points of the LM runs, and the counters.
+    :meth:`step` is one iteration: take the live boxes of smallest lower bound, bound S
+    over them, discard those proved free of global minimisers, narrow the others, and
+    finish or halve them (paving/bisection.py); :meth:`prune` drops every box whose lower
+    bound exceeds the best upper bound. A distributed search runs steps on part of the
+    boxes in each task (distributed/lsq.py)."""
 
     def __init__(self, cfg: _Setup, f, d, best_ub: float = math.inf, best_x=None,
                  local_ends: list | None = None, max_local: int = 0):
@@ -673,55 +498,14 @@ class _Search:
     def step(self, room: int):
         """One iteration on the (at most batch, at most ``room``) live boxes of smallest
         lower bound."""
-        cfg, obj = self.cfg, self.cfg.obj
-        lo0, hi0, lo_in, hi_in, scale = cfg.lo0, cfg.hi0, cfg.lo_in, cfg.hi_in, cfg.scale
-        f_lo, f_hi, f_lb = self.f
-        d_lo, d_hi, d_lb = self.d
-        order = np.argsort(f_lb, kind="stable")
-        take = order[:min(cfg.batch, room)]
-        rest = order[take.size:]
-        lo, hi = f_lo[take], f_hi[take]
-        f_lo, f_hi, f_lb = f_lo[rest], f_hi[rest], f_lb[rest]
-        res = obj.boxes(lo, hi)
+        lo, hi = self._take(min(self.cfg.batch, room))
+        res = self.cfg.obj.boxes(lo, hi)
         self.n_boxes += lo.shape[0]
-        lb = res["lb"]
-        # upper bounds at the midpoints (those in the exact range)
-        ub_in = np.where(np.all((lo_in <= res["mid"]) & (res["mid"] <= hi_in), axis=1),
-                         res["ub"], np.inf)
-        i = int(np.argmin(ub_in))
-        if np.isfinite(ub_in[i]):
-            self.offer(res["mid"][i], ub_in[i])
+        self.offer_midpoints(res)
         self._local_runs(lo, hi, res)
-        best_ub = self.best_ub
-        keep = (lb <= best_ub) & res["defined"]
-        # monotonicity: where dS/dp_j = -2 g_j excludes 0, minimisers only on the face of
-        # the initial box that S decreases towards; elsewhere in the box, none.
-        g_lo, g_hi = res["g_lo"], res["g_hi"]
-        dec_up = g_lo > 0          # dS/dp_j < 0: S decreases as p_j grows -> upper face
-        dec_down = g_hi < 0        # dS/dp_j > 0 -> lower face
-        at_hi = hi >= hi0
-        at_lo = lo <= lo0
-        keep &= ~np.any((dec_up & ~at_hi) | (dec_down & ~at_lo), axis=1)
-        # the exact range's face lies between its inward and outward rounded bounds
-        lo = np.where(dec_up, np.maximum(lo, np.minimum(hi_in, hi0)), lo)
-        hi = np.where(dec_down, np.minimum(hi, np.maximum(lo_in, lo0)), hi)
-        lo, hi, lb = lo[keep], hi[keep], lb[keep]
-        if np.isfinite(best_ub) and lo.shape[0]:
-            lo, hi, lb = _residual_contraction(obj, lo, hi, lb, best_ub, cfg.mv_width)
-        if obj.second_order and lo.shape[0]:
-            lo, hi, lb = _newton(obj, lo, hi, lb, lo0, hi0, scale)
-        # final boxes (no wider than xtol, scaled, or that cannot be halved), and the
-        # others halved (paving/bisection.py), both halves keeping the box's lower bound
-        done = ((hi * 0.5 - lo * 0.5) / scale).max(axis=1, initial=0.0) <= cfg.xtol
-        done |= split_axis(lo, hi, scale, 0.0)[0] < 0
-        d_lo = np.concatenate([d_lo, lo[done]])
-        d_hi = np.concatenate([d_hi, hi[done]])
-        d_lb = np.concatenate([d_lb, lb[done]])
-        halves, _ = bisect(Boxes(lo[~done], hi[~done]), scale, 0.0)
-        f_lo = np.concatenate([f_lo, halves.lo])
-        f_hi = np.concatenate([f_hi, halves.hi])
-        f_lb = np.concatenate([f_lb, lb[~done], lb[~done]])
-        self.f, self.d = (f_lo, f_hi, f_lb), (d_lo, d_hi, d_lb)
+        lo, hi, lb = self._discard(lo, hi, res)
+        lo, hi, lb = self._narrow(lo, hi, lb)
+        self._finish_or_halve(lo, hi, lb)
         self.prune()
 
     def prune(self):
@@ -730,6 +514,77 @@ class _Search:
         self.f = tuple(a[k] for a in self.f)
         k = self.d[2] <= self.best_ub
         self.d = tuple(a[k] for a in self.d)
+
+    def offer_midpoints(self, res: dict):
+        """Offer the least upper bound of S at the midpoints of boxes bounded by
+        :meth:`_Objective.boxes` (``res``), among those in the exact range."""
+        cfg, mid = self.cfg, res["mid"]
+        ub_in = np.where(np.all((cfg.lo_in <= mid) & (mid <= cfg.hi_in), axis=1), res["ub"],
+                         np.inf)
+        i = int(np.argmin(ub_in))
+        if np.isfinite(ub_in[i]):
+            self.offer(mid[i], ub_in[i])
+
+    def boxes_left(self, max_boxes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every box held, live then finished, as (lo, hi, lb); where the batch and the
+        budget (``max_boxes`` evaluations) leave room, bounded once more as they are now
+        (narrowed since they were bounded), S at their midpoints offered."""
+        lo, hi, lb = (np.concatenate([a, b]) for a, b in zip(self.f, self.d))
+        if 0 < lo.shape[0] <= min(self.cfg.batch, max_boxes - self.n_boxes):
+            res = self.cfg.obj.boxes(lo, hi)
+            self.n_boxes += lo.shape[0]
+            lb = np.maximum(lb, res["lb"])
+            self.offer_midpoints(res)
+        return lo, hi, lb
+
+    def _take(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Remove the k live boxes of smallest lower bound (of equal ones, the first) from
+        the frontier: their (lo, hi)."""
+        f_lo, f_hi, f_lb = self.f
+        order = np.argsort(f_lb, kind="stable")
+        take, rest = order[:k], order[k:]
+        self.f = (f_lo[rest], f_hi[rest], f_lb[rest])
+        return f_lo[take], f_hi[take]
+
+    def _discard(self, lo, hi, res: dict):
+        """The boxes (lo, hi) not proved free of global minimisers, with their lower bounds
+        (``res``: their :meth:`_Objective.boxes`): those with a lower bound above the best
+        upper bound, or where S is defined nowhere, go; where dS/dp_j = -2 g_j excludes 0
+        (monotonicity), minimisers lie only on the face of the initial box that S
+        decreases towards: a box that does not touch it goes, one that does is reduced to
+        it (the exact range's face lies between its inward and outward rounded bounds)."""
+        cfg, lb = self.cfg, res["lb"]
+        keep = (lb <= self.best_ub) & res["defined"]
+        dec_up = res["g_lo"] > 0       # dS/dp_j < 0: S decreases as p_j grows -> upper face
+        dec_down = res["g_hi"] < 0     # dS/dp_j > 0 -> lower face
+        keep &= ~np.any((dec_up & ~(hi >= cfg.hi0)) | (dec_down & ~(lo <= cfg.lo0)), axis=1)
+        lo = np.where(dec_up, np.maximum(lo, np.minimum(cfg.hi_in, cfg.hi0)), lo)
+        hi = np.where(dec_down, np.minimum(hi, np.maximum(cfg.lo_in, cfg.lo0)), hi)
+        return lo[keep], hi[keep], lb[keep]
+
+    def _narrow(self, lo, hi, lb):
+        """The boxes contracted against the residual bound the best upper bound gives, then
+        (where S is twice differentiable) narrowed by Krawczyk steps, with their lower
+        bounds (raised by the second-order bound where it holds)."""
+        cfg, obj = self.cfg, self.cfg.obj
+        if np.isfinite(self.best_ub) and lo.shape[0]:
+            lo, hi, lb = _residual_contraction(obj, lo, hi, lb, self.best_ub, cfg.mv_width)
+        if obj.second_order and lo.shape[0]:
+            lo, hi, lb = _newton(obj, lo, hi, lb, cfg.lo0, cfg.hi0, cfg.scale)
+        return lo, hi, lb
+
+    def _finish_or_halve(self, lo, hi, lb):
+        """The boxes no wider than xtol (scaled), or that cannot be halved, to the finished
+        ones; the others halved (paving/bisection.py) into the frontier, both halves with
+        their box's lower bound."""
+        cfg = self.cfg
+        done = ((hi * 0.5 - lo * 0.5) / cfg.scale).max(axis=1, initial=0.0) <= cfg.xtol
+        done |= split_axis(lo, hi, cfg.scale, 0.0)[0] < 0
+        self.d = tuple(np.concatenate([a, b[done]]) for a, b in zip(self.d, (lo, hi, lb)))
+        halves, _ = bisect(Boxes(lo[~done], hi[~done]), cfg.scale, 0.0)
+        f_lo, f_hi, f_lb = self.f
+        self.f = (np.concatenate([f_lo, halves.lo]), np.concatenate([f_hi, halves.hi]),
+                  np.concatenate([f_lb, lb[~done], lb[~done]]))
 
     def _local_runs(self, lo, hi, res):
         """LM runs from the most promising boxes of an iteration."""
@@ -772,37 +627,95 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
                callback: Callable | None = None, batch: int = 2048,
                n_local: int = 3, max_local: int = 60,
                client: Any = None) -> GlobalLSQResult:
-    """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``.
+    """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``, and
+    every point where it is reached.
 
-    ``model``: a :class:`boundfit.Model` (for m outputs, S sums the squares of all N x m
-    residuals: :func:`stack_outputs`); ``data``: :class:`boundfit.Data` with point
-    measurements y; ``box``: parameter name -> (lo, hi), finite, one entry per parameter.
-    The search stops (status "complete") when the enclosure of the minimum is narrow
-    enough, best upper bound - smallest lower bound <= max(``tol``, ``rtol`` * best upper
-    bound) (absolute and relative tolerances), or when every box left is final: no wider
-    than ``xtol`` times the initial box in every dimension (or unsplittable).
-    ``max_boxes``: budget of box evaluations. ``callback(state)``: called once per iteration
-    with a dict (iteration, n_boxes, n_live, lower, upper, x); a true return value stops the
-    search. ``batch``: boxes evaluated per vectorized pass; ``n_local``: LM runs per
-    iteration (from the midpoints of the boxes with the smallest lower bounds that contain no
-    earlier LM end point); ``max_local``: LM runs in all.
+    A batched interval branch and bound (the module's docstring, docs/global_lsq.md): no
+    initial guess; every box it discards is proved free of global minimisers, so the
+    boxes left always hold every global minimiser, and the minimum lies in
+    [smallest lower bound left, best upper bound], whichever way the search stops.
 
-    ``client``: a ``dask.distributed.Client`` or a scheduler address runs the search on
-    that cluster (docs/distributed.md): tasks of boxes searched for a bounded time each,
-    every task pruning with the best upper bound found so far; a search that ends within
-    its first LOCAL_SECONDS stays in process. The guarantee is the same; the boxes and
-    counters depend on the order in which tasks finish. None: in process.
+    Parameters
+    ----------
+    model : Model
+        The traced model (:func:`~boundfit.model`); its inputs must be the data's inputs.
+        For m outputs, S sums the squares of all N x m residuals (:func:`stack_outputs`).
+    data : Data
+        The measurements, point values y (an error bound, if given, is not used).
+    box : dict of str to tuple of float
+        Parameter name -> (lo, hi): the search range of every parameter, finite. Exact
+        bounds (ints of any size, ``Fraction``, ``Decimal``, decimal text) are rounded
+        outward for the search; upper bounds of the minimum are taken at points of the
+        exact range only.
+    tol : float, optional
+        Absolute tolerance: the search is complete once best upper bound - smallest lower
+        bound <= max(``tol``, ``rtol`` * best upper bound). Default 0.
+    rtol : float, optional
+        Relative tolerance (see ``tol``; one of the two must be positive). Default 1e-8.
+    xtol : float, optional
+        Boxes no wider than ``xtol`` times the search box in every dimension (or that
+        cannot be halved) are final: a search whose boxes are all final is complete too.
+        Positive. Default 1e-8.
+    max_boxes : int, optional
+        The budget of box evaluations, a positive integer; the status is
+        "budget_exhausted" when it is spent. Default 200000.
+    callback : callable, optional
+        ``callback(state)`` once per iteration, ``state`` a dict ("iteration", "n_boxes",
+        "n_live", "lower", "upper", "x"); a true return value stops the search (status
+        "stopped"). Default None.
+    batch : int, optional
+        Boxes evaluated per vectorized pass, a positive integer. Default 2048.
+    n_local : int, optional
+        Local Levenberg-Marquardt runs per iteration, from the midpoints of the boxes with
+        the smallest lower bounds that contain no earlier end point. Default 3.
+    max_local : int, optional
+        Local runs in all. Default 60.
+    client : dask.distributed.Client or str, optional
+        A Client, or a scheduler address, to run the search on that cluster
+        (docs/distributed.md): tasks of boxes searched for a bounded time each, every task
+        pruning with the best upper bound found so far; a search that ends within its
+        first LOCAL_SECONDS stays in process. The guarantee is the same; the boxes and
+        counters depend on the order in which tasks finish. Default None: in process.
+
+    Returns
+    -------
+    GlobalLSQResult
+        ``minimum`` (an interval enclosing min S), ``minimizers`` (boxes whose union holds
+        every global minimiser), ``x`` and ``fun`` (the best point found, S(x) <= fun),
+        ``status`` ("complete", "budget_exhausted", "stopped", or "empty" where the model
+        is defined nowhere in the box), ``success``, ``message`` and the counters.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boundfit import Data, global_lsq, model
+    >>> @model(inputs=["t"], params=["a", "b"])
+    ... def line(t, a, b):
+    ...     return a * t + b
+    >>> t = np.array([0.0, 1.0, 2.0, 3.0])
+    >>> res = global_lsq(line, Data({"t": t}, y=[1.1, 2.9, 5.1, 6.9]), {"a": (-5, 5),
+    ...                                                                  "b": (-5, 5)})
+    >>> res.status, res.success
+    ('complete', True)
+
+    The least-squares line through these points is a = 1.96, b = 1.06, where S = 0.032
+    (residuals 0.04, -0.12, 0.12, -0.04): the minimum's enclosure and the minimiser boxes
+    hold them.
+
+    >>> lo, hi = float(res.minimum.lo), float(res.minimum.hi)
+    >>> bool(lo <= 0.032 <= hi and hi - lo <= 1e-8 * hi)
+    True
+    >>> res.contains({"a": 1.96, "b": 1.06}), res.contains({"a": 2.0, "b": 1.0})
+    (True, False)
     """
     t0 = time.perf_counter()
     checks.model_and_data(model, data)
     params = model.params
     if model.is_vector:
         model, data = stack_outputs(model, data)
-    # B_in, the exact range's doubles: upper bounds of the minimum come from points in it
+    # box_in, the exact range's doubles: upper bounds of the minimum come from points in it
     # only (a point of the outward box outside the exact range may lie below the minimum)
-    B0, B_in = parameter_box(model, box)
-    lo_in, hi_in = B_in[:, 0], B_in[:, 1]
-    has_points = bool((lo_in <= hi_in).all())
+    box0, box_in = parameter_box(model, box)
     tol, rtol = checks.real_number("tol", tol), checks.real_number("rtol", rtol)
     xtol = checks.real_number("xtol", xtol, strict=True)
     if not (tol > 0 or rtol > 0):
@@ -812,46 +725,29 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     n_local = checks.whole_number("n_local", n_local, 0)
     max_local = checks.whole_number("max_local", max_local, 0)
     checks.callback_or_none(callback)
-    obj = _Objective(model, data)
-    n = len(params)
-    lo0, hi0 = B0[:, 0], B0[:, 1]
-    # half widths: hi - lo overflows for a box such as [-1e308, 1e308]
-    scale = np.where(hi0 > lo0, hi0 * 0.5 - lo0 * 0.5, 1.0)
-    mv_width = MV_FRACTION * 2 * scale
+    cfg = _Setup.of(_Objective(model, data), box0, box_in, tol, rtol, xtol, batch, n_local)
+    search = _Search(cfg, (cfg.lo0[None].copy(), cfg.hi0[None].copy(), np.array([-np.inf])),
+                     _no_boxes(len(params)), max_local=max_local)
+    status, dist = _search_in_process_or_on(client, search, max_boxes, callback)
+    lo, hi, lb = search.boxes_left(max_boxes)
+    if lo.shape[0] == 0:
+        minimum, status = iv.empty(()), "empty"
+    else:
+        minimum = iv.IntervalArray(np.float64(max(0.0, float(lb.min()))),
+                                   np.float64(search.best_ub))
+    return GlobalLSQResult(minimum=minimum, minimizers=stack_bounds(lo, hi), x=search.best_x,
+                           fx=search.best_ub, status=status, n_boxes=search.n_boxes,
+                           n_iter=search.n_iter, n_local=search.n_loc,
+                           time=time.perf_counter() - t0, params=params, box=box0,
+                           tol=cfg.tol, rtol=cfg.rtol, distributed=dist)
 
-    cfg = _Setup(obj, lo0, hi0, lo_in, hi_in, has_points, scale, mv_width, float(tol),
-                 float(rtol), float(xtol), batch, n_local)
-    search = _Search(cfg, (lo0[None].copy(), hi0[None].copy(), np.array([-np.inf])),
-                     _no_boxes(n), max_local=max_local)
-    dist = None
+
+def _search_in_process_or_on(client: Any, search: _Search, max_boxes: int,
+                             callback: Callable | None) -> tuple[str, dict | None]:
+    """Run the search in process (``client`` None) or on the cluster of ``client``
+    (distributed/lsq.py): its status, and how a cluster run went (Stats as a dict)."""
     with _cluster_client(client) as dask_client:
         if dask_client is None:
-            status = search.run(max_boxes, callback)
-        else:
-            from ..distributed.lsq import distributed_search
-            status, dist = distributed_search(dask_client, search, max_boxes, callback)
-    all_lo, all_hi, all_lb = (np.concatenate([a, b]) for a, b in zip(search.f, search.d))
-    n_boxes = search.n_boxes
-    # the bounds of the boxes left as they are now (narrowed since they were evaluated), and
-    # S at their centres, where the budget leaves room
-    if 0 < all_lo.shape[0] <= min(batch, max_boxes - n_boxes):
-        final = obj.boxes(all_lo, all_hi)
-        n_boxes += all_lo.shape[0]
-        all_lb = np.maximum(all_lb, final["lb"])
-        ub_in = np.where(np.all((lo_in <= final["mid"]) & (final["mid"] <= hi_in), axis=1),
-                         final["ub"], np.inf)
-        i = int(np.argmin(ub_in))
-        if np.isfinite(ub_in[i]):
-            search.offer(final["mid"][i], ub_in[i])
-    best_ub, best_x, n_iter, n_loc = search.best_ub, search.best_x, search.n_iter, search.n_loc
-    if all_lo.shape[0] == 0:
-        minimum = iv.empty(())
-        status = "empty"
-    else:
-        minimum = iv.IntervalArray(np.float64(max(0.0, float(all_lb.min()))),
-                                   np.float64(best_ub))
-    minimizers = np.stack([all_lo, all_hi], axis=-1)
-    return GlobalLSQResult(minimum=minimum, minimizers=minimizers, x=best_x, fx=best_ub,
-                           status=status, n_boxes=n_boxes, n_iter=n_iter, n_local=n_loc,
-                           time=time.perf_counter() - t0, params=params, box=B0,
-                           tol=float(tol), rtol=float(rtol), distributed=dist)
+            return search.run(max_boxes, callback), None
+        from ..distributed.lsq import distributed_search
+        return distributed_search(dask_client, search, max_boxes, callback)
