@@ -226,10 +226,8 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     eps = np.broadcast_to(np.asarray(eps, dtype=float), (n,))
     task_threads = None if threads is None else max(1, int(threads))   # a cluster's tasks'
     threads = default_threads() if threads is None else max(1, int(threads))
-    inputs, pieces = split_inputs(inputs, input_pieces)
-    targets = [_repeat(t, pieces) for t in targets]
-    inner_targets = tuple(np.repeat(np.asarray(b, dtype=float).reshape(len(targets), -1),
-                                    pieces, axis=1) for b in inner_targets)
+    inputs, targets, inner_targets, pieces = _in_pieces(inputs, targets, inner_targets,
+                                                        input_pieces)
     n_meas = targets[0].shape[-1]
     chunk = int(max(16, min(4096, (1 << 19) // max(n_meas, 1))))
     scale = _scale(box0)
@@ -247,20 +245,10 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
                       "frontier": pending, "processed": processed,
                       "seconds": time.perf_counter() - start})
 
-    tiny = eps / 2**HULL_DEPTH
-    loop = _loop_tape if feasible.tape is not None else _loop_numpy
-    stats = None
-    if client is not None and feasible.tape is not None:
-        inner, boundary, steps, processed, unsplittable, limit, extra, stats = _loop_cluster(
-            client, feasible, infeasible, box0, eps, scale, sweeps, ratio, chunk, budget,
-            threads, progress, tiny, task_threads)
-        stats = stats.as_dict()
-    else:
-        if client is not None:
-            stats = {"tasks": 0, "in_process": "the model does not compile to the tape"}
-        inner, boundary, steps, processed, unsplittable, limit, extra = loop(
-            feasible, infeasible, box0, eps, scale, sweeps, ratio, chunk, budget, threads,
-            progress, tiny)
+    loop_args = (feasible, infeasible, box0, eps, scale, sweeps, ratio, chunk, budget,
+                 threads, progress, eps / 2**HULL_DEPTH)
+    inner, boundary, steps, processed, unsplittable, limit, extra, stats = _run_loop(
+        client, loop_args, task_threads)
     status = "budget_exhausted" if limit else "complete"
     if status == "complete" and unsplittable:
         status = "eps_below_resolution"
@@ -271,6 +259,35 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     return PavingRun(inner, boundary, status, steps, processed, time.perf_counter() - start,
                      unsplittable, limit, budget.max_memory, budget.memory.bytes_per_box,
                      budget.memory.step_bytes, stats)
+
+
+def _in_pieces(inputs: dict, targets: list, inner_targets: tuple,
+               input_pieces: int) -> tuple[dict, list, tuple, int]:
+    """The problem with its interval inputs cut into pieces (:func:`split_inputs`): the
+    inputs, each measurement's outer and inner targets repeated for its pieces, and the
+    pieces per measurement."""
+    inputs, pieces = split_inputs(inputs, input_pieces)
+    targets = [_repeat(t, pieces) for t in targets]
+    inner_targets = tuple(np.repeat(np.asarray(b, dtype=float).reshape(len(targets), -1),
+                                    pieces, axis=1) for b in inner_targets)
+    return inputs, targets, inner_targets, pieces
+
+
+def _run_loop(client: Any, loop_args: tuple, task_threads: int | None) -> tuple:
+    """The loop for these constraints (``loop_args``: :func:`_loop_numpy`'s arguments): on
+    the cluster of ``client`` where the model compiles to the tape, else in process, in C
+    over the tape or in numpy. Returns the loop's (inner, boundary, steps, processed,
+    unsplittable, limit, boxes the hull refinement separated) and how a cluster run went
+    (its Stats as a dict; None without a client)."""
+    feasible = loop_args[0]
+    if feasible.tape is None:
+        stats = None if client is None else {"tasks": 0, "in_process": "the model does not "
+                                             "compile to the tape"}
+        return (*_loop_numpy(*loop_args), stats)
+    if client is None:
+        return (*_loop_tape(*loop_args), None)
+    *run, stats = _loop_cluster(client, *loop_args, task_threads)
+    return (*run, stats.as_dict())
 
 
 def _loop_numpy(feasible: _Constraints, infeasible: _Constraints, box0, eps, scale,
