@@ -75,14 +75,14 @@ UNIT = np.concatenate([RNG.uniform(-1, 1, N), 1 - log_uniform(-16, -1, N, signed
 HYPERBOLIC = np.concatenate([
     RNG.uniform(-25, 25, N), log_uniform(-320, 2.85), RNG.uniform(-OVERFLOW_EDGE, OVERFLOW_EDGE, N),
     OVERFLOW_EDGE - log_uniform(-13, 0, N // 2, signed=False), SUBNORMALS, -SUBNORMALS,
-    [OVERFLOW_EDGE, -OVERFLOW_EDGE, 709.78, 710.4644190222069, 0.474189239545998, 2.0**-26,
-     -(2.0**-26), 0.0]])
+    [OVERFLOW_EDGE, -OVERFLOW_EDGE, 709.78, 710.4644190222069, 0.474189239545998,
+     0.6946952887293733, 2.0**-26, -(2.0**-26), 0.0]])
 NEAR_ONE = 1 - log_uniform(-16, -1, N, signed=False)    # 1 - 1e-16 .. 0.9
-# the worst arguments of a 60000-sample search per function (seed 5, regions of large error)
-# (libc tanh: of 450000 samples in [1e-4, 2]; glibc documents 2 ulps at most for it)
+# the worst arguments of searches of 60000 to 300000 samples per function over the regions
+# of large error (libc tanh: 450000 samples of [1e-4, 2]; glibc documents 2 ulps for it)
 WORST_FOUND = {"tanh": [0.5118958486774847, 0.2281292362721975, 0.24616563566022454],
-               "arcsinh": [0.5012574055179588],
-               "arccosh": [1.0258148504637392], "arctanh": [0.12092390211274018]}
+               "arcsinh": [0.5012574055179588], "arccosh": [1.0258148504637392],
+               "arctanh": [0.12092390211274018, 0.23377800792285722]}
 SAMPLES.update({
     "sinh": HYPERBOLIC, "cosh": HYPERBOLIC,
     "tanh": np.concatenate([RNG.uniform(-25, 25, N), log_uniform(-320, 1.5),
