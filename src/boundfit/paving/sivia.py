@@ -52,6 +52,7 @@ import numpy as np
 from .. import interval as iv
 from ..contract.tape import compile_tape, pave, thread_count
 from ..expr.model import Model
+# private names here (the tests reach them as sivia._Boxes, sivia._bisect, sivia._Constraints)
 from .bisection import Boxes as _Boxes, bisect as _bisect, stack_bounds
 from .constraints import Constraints as _Constraints, TapeConstraints
 from .hull_refinement import sharpen_hull
