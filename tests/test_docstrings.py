@@ -32,6 +32,19 @@ EXAMPLE_MODULES = {
     "boundfit.interval.array": ["interval", "IntervalArray", "IntervalArray.contains",
                                 "IntervalArray.sum", "IntervalArray.reshape", "empty",
                                 "entire", "as_interval"],
+    "boundfit.interval.arithmetic": ["add", "sub", "neg", "mul", "div", "div_extended",
+                                     "recip"],
+    "boundfit.interval.elementary": ["abs", "sqr", "sqrt", "exp", "log", "pown", "pow"],
+    "boundfit.interval.trig": ["sin", "cos", "tan", "atan"],
+    "boundfit.interval.setops": ["hull", "intersect", "minimum", "maximum", "subset",
+                                 "interior", "disjoint", "equal"],
+    "boundfit.interval.linalg": ["matmul", "dot"],
+    "boundfit.interval.summation": ["sum"],
+    "boundfit.interval.combine": ["concatenate", "stack", "where"],
+    "boundfit.interval.convert": ["enclose"],
+    "boundfit.interval.reverse": ["sqr_rev", "abs_rev", "pown_rev", "sqrt_rev", "exp_rev",
+                                  "log_rev", "atan_rev", "sin_rev", "cos_rev", "tan_rev",
+                                  "mul_rev", "mul_rev_to_pair", "pow_rev1", "pow_rev2"],
 }
 
 # Doctests compare text; only the time of a run is elided (with ELLIPSIS where it is shown).
@@ -41,16 +54,9 @@ OPTIONS = doctest.NORMALIZE_WHITESPACE
 # helpers are editing now (remove a name when its docstring is done: the test then passes
 # for it, and an XPASS here fails, so that this set cannot go stale).
 NOT_YET_DOCUMENTED = {
-    # interval/ outside array.py (arithmetic, elementary, trig, hyperbolic, setops, linalg,
-    # combine, convert, summation, reverse), edited by other helpers.
+    # interval/hyperbolic.py, edited by another helper.
     *(f"boundfit.interval.{name}" for name in (
-        "stack", "concatenate", "where", "enclose", "sum", "dot", "add", "sub", "mul", "div",
-        "div_extended", "neg", "recip", "abs", "sqr", "sqrt", "exp", "log", "pown", "pow",
-        "sin", "cos", "tan", "atan", "sinh", "cosh", "tanh", "minimum", "maximum",
-        "hull", "intersect", "subset", "interior", "disjoint", "equal", "matmul", "sqr_rev",
-        "abs_rev", "pown_rev", "sqrt_rev", "exp_rev", "log_rev", "atan_rev", "sin_rev",
-        "cos_rev", "tan_rev", "sinh_rev", "cosh_rev", "tanh_rev", "mul_rev",
-        "mul_rev_to_pair", "pow_rev1", "pow_rev2")),
+        "sinh", "cosh", "tanh", "sinh_rev", "cosh_rev", "tanh_rev")),
 }
 
 SECTION = re.compile(r"^([A-Z][A-Za-z ]*)\n-{3,}\n", re.MULTILINE)

@@ -104,38 +104,178 @@ def _zero_divisor_pieces(al, ah, bl, bh):
 
 
 def add(a: Any, b: Any) -> IntervalArray:
-    """[a] + [b] = [a_lo + b_lo rounded down, a_hi + b_hi rounded up]."""
+    """``A + B = [a.lo + b.lo, a.hi + b.hi]``, the lower bound rounded down, the upper up.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The tightest binary64 enclosure of {x + y : x in A, y in B} (the exact error of
+        each bound decides its rounding); empty where an operand is empty. A bound that
+        overflows becomes +-inf (outward), [-inf, x] + [y, inf] is entire.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.add(iv.interval(0.1), iv.interval(0.2))     # the exact sum of the two doubles
+    interval(0.3, 0.30000000000000004)
+    >>> iv.add(iv.interval(1, 2), iv.IntervalArray([0, 10], [1, 20]))
+    IntervalArray([ 1, 11], [ 3, 22])
+    """
     return apply(_add_kernel, a, b, accel=accelerated("add"))
 
 
 def sub(a: Any, b: Any) -> IntervalArray:
-    """[a] - [b] = [a_lo - b_hi, a_hi - b_lo], rounded outward."""
+    """``A - B = [a.lo - b.hi, a.hi - b.lo]``, the lower bound rounded down, the upper up.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The tightest binary64 enclosure of {x - y : x in A, y in B}; empty where an
+        operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sub(iv.interval(1, 2), iv.interval(0.5, 3))
+    interval(-2, 1.5)
+    >>> x = iv.interval(0, 1)
+    >>> iv.sub(x, x)                # each occurrence ranges on its own: not [0, 0]
+    interval(-1, 1)
+    """
     return apply(_sub_kernel, a, b, accel=accelerated("sub"))
 
 
 def neg(a: Any) -> IntervalArray:
+    """``-A = [-a.hi, -a.lo]`` (exact: no rounding).
+
+    Parameters
+    ----------
+    a : IntervalArray or array_like
+        The operand (anything :func:`as_interval` takes).
+
+    Returns
+    -------
+    IntervalArray
+        {-x : x in A}; empty where A is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.neg(iv.interval(1, float("inf")))
+    interval(float('-inf'), -1)
+    """
     return apply(_neg_kernel, a)
 
 
 def mul(a: Any, b: Any) -> IntervalArray:
-    """[a] * [b]: min and max of the four bound products, rounded outward (0 * inf = 0)."""
+    """``A * B = {x y : x in A, y in B}``: [min, max] of the products of bounds, rounded outward.
+
+    Each bound is the better of two products chosen by the signs of the bounds of A, so
+    only the needed products are rounded. 0 * inf counts as 0: the bounds are limits of
+    real products, and every real times 0 is 0.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The tightest binary64 enclosure of {x y : x in A, y in B} (one ulp wider where a
+        product's exact error is not available: tiny or huge operands, below
+        ``rounding.TINY`` or above ``rounding.HUGE``); empty where an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.mul(iv.interval(-1, 2), iv.interval(3, 4))
+    interval(-4, 8)
+    >>> iv.mul(iv.interval(0.1), iv.interval(3))        # 3 times the double 0.1
+    interval(0.3, 0.30000000000000004)
+    >>> iv.mul(iv.interval(0), iv.interval(1, float("inf")))
+    interval(0, 0)
+    """
     return apply(_mul_kernel, a, b, accel=accelerated("mul"))
 
 
 def div(a: Any, b: Any) -> IntervalArray:
-    """[a] / [b]: the hull of {x / y : x in a, y in b, y != 0}.
+    """``A / B = hull {x / y : x in A, y in B, y != 0}`` (IEEE 1788 set-based division).
 
-    [1, 2] / [-1, 1] is entire, [1, 2] / [0, 1] is [1, inf], x / [0, 0] is empty.
+    A divisor interval containing 0 is no error: its zero is left out of the set, so
+    [1, 2] / [0, 1] = [1, inf], [1, 2] / [-1, 1] is entire (the hull of
+    [-inf, -1] and [1, inf]: :func:`div_extended` keeps the two pieces) and A / [0, 0] is
+    empty.
+
+    Parameters
+    ----------
+    a : IntervalArray or array_like
+        The dividend (anything :func:`as_interval` takes).
+    b : IntervalArray or array_like
+        The divisor, broadcast with ``a`` like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, rounded outward (tightest wherever the quotients' remainders are
+        exact, as for :func:`mul`); empty where an operand is empty or B = [0, 0].
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.div(iv.interval(1), iv.interval(3))
+    interval(0.3333333333333333, 0.33333333333333337)
+    >>> iv.div(iv.interval(1, 2), iv.interval(0, 1))
+    interval(1, float('inf'))
+    >>> iv.div(iv.interval(1, 2), iv.interval(-1, 1))
+    interval(float('-inf'), float('inf'))
+    >>> iv.div(iv.interval(1, 2), iv.interval(0))
+    empty()
     """
     return apply(_div_kernel, a, b, creates_empty=True, accel=accelerated("div"))
 
 
 def div_extended(a: Any, b: Any) -> tuple[IntervalArray, IntervalArray]:
-    """The quotient set {x / y : y != 0} as two intervals (lower piece first).
+    """The quotient set ``{x / y : x in A, y in B, y != 0}`` as two intervals (the division
+    of IEEE 1788 mulRevToPair).
 
-    Where b contains 0 in its interior and a excludes 0, the set has two unbounded
-    pieces, e.g. [1, 2] / [-1, 1] = [-inf, -1] and [1, inf]; elsewhere the first piece is
+    Where B contains 0 in its interior and A excludes 0, the set has two unbounded pieces,
+    e.g. [1, 2] / [-1, 1] = [-inf, -1] and [1, inf]; elsewhere the first piece is
     ``div(a, b)`` and the second is empty (a single piece always comes first).
+
+    Parameters
+    ----------
+    a : IntervalArray or array_like
+        The dividend (anything :func:`as_interval` takes).
+    b : IntervalArray or array_like
+        The divisor, broadcast with ``a`` like numpy arrays.
+
+    Returns
+    -------
+    lower, upper : IntervalArray
+        The two pieces, bounds rounded outward, ``lower`` below ``upper`` where both are
+        nonempty; both empty where an operand is empty or B = [0, 0].
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.div_extended(iv.interval(1, 2), iv.interval(-1, 1))
+    (interval(float('-inf'), -1), interval(1, float('inf')))
+    >>> iv.div_extended(iv.interval(1, 2), iv.interval(4, 8))
+    (interval(0.125, 0.5), empty())
     """
     return (apply(_div_piece_kernel(0), a, b, creates_empty=True),
             apply(_div_piece_kernel(1), a, b, creates_empty=True))
@@ -159,5 +299,25 @@ def _div_piece_kernel(piece: int):
 
 
 def recip(a: Any) -> IntervalArray:
-    """1 / [a], with the same zero rules as :func:`div`."""
+    """``1 / A = hull {1 / x : x in A, x != 0}``, with the zero rules of :func:`div`.
+
+    Parameters
+    ----------
+    a : IntervalArray or array_like
+        The operand (anything :func:`as_interval` takes).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, rounded outward; [1/a.hi, inf] for A = [0, a.hi], entire where 0 is
+        inside A, empty for A = [0, 0] or empty A.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.recip(iv.interval(2, 4))
+    interval(0.25, 0.5)
+    >>> iv.recip(iv.interval(0, 2))
+    interval(0.5, float('inf'))
+    """
     return div(1.0, a)

@@ -235,10 +235,41 @@ def _int_array(items: list[int]) -> np.ndarray:
 
 
 def enclose(values: Any):
-    """The tightest IntervalArray holding each exact value (numbers or decimal text).
+    """The tightest IntervalArray holding each exact value: [v rounded down, v rounded up].
 
-    >>> enclose(["0.1", "0.5"])     # doctest: +SKIP
-    [[0.09999999999999999, 0.1], [0.5, 0.5]]
+    The one entry for decimal text (read from a file, say), which :func:`as_interval` and
+    :func:`interval` refuse: ``"0.1"`` means the real 1/10, which no double holds, so it
+    becomes the two doubles around it; a value that is a double stays a point.
+
+    Parameters
+    ----------
+    values : number, str or array_like
+        Numbers of any exact type (floats, ints of any size, ``Fraction``, ``Decimal``,
+        ``np.longdouble``) or decimal text, or arrays and nested lists of them; beyond the
+        double range a value becomes [MAX, inf] (or [-inf, -MAX]).
+
+    Returns
+    -------
+    IntervalArray
+        Of the shape of ``values`` (0-d for a single value).
+
+    Raises
+    ------
+    TypeError
+        For text that is not a decimal number, booleans and non-numbers.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> from boundfit import interval as iv
+    >>> iv.enclose("0.1")
+    interval(0.09999999999999999, 0.1)
+    >>> iv.enclose(["0.1", "0.5"])
+    IntervalArray([0.09999999999999999,                 0.5],
+                  [                0.1,                 0.5])
+    >>> iv.enclose([Fraction(1, 3), 2**53 + 1])
+    IntervalArray([ 0.3333333333333333,    9007199254740992],
+                  [0.33333333333333337,    9007199254740994])
     """
     from .array import IntervalArray
     return IntervalArray(*outward(values, "values", text=True))

@@ -152,35 +152,190 @@ def _odd_power(lo, hi, m):
 
 
 def abs(x: Any) -> IntervalArray:  # noqa: A001  (the interval counterpart of abs)
-    """|X| = [mig X, mag X]."""
+    """``|X| = {|x| : x in X} = [mig X, mag X]`` (exact: no rounding).
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        [0, mag X] where 0 is in X, else ``[min(|x.lo|, |x.hi|), max(|x.lo|, |x.hi|)]``;
+        empty where X is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.abs(iv.interval(-3, 2))
+    interval(0, 3)
+    >>> iv.abs(iv.interval(-3, -2))
+    interval(2, 3)
+    """
     return apply(_abs_kernel, x)
 
 
 def sqr(x: Any) -> IntervalArray:
-    """X**2 as one occurrence of X: sqr([-1, 1]) = [0, 1] (while [-1,1]*[-1,1] = [-1, 1])."""
+    """``X**2 = {x**2 : x in X} = [mig(X)**2, mag(X)**2]``, rounded outward.
+
+    One occurrence of X, so tighter than X * X, where the two factors range independently:
+    sqr([-1, 1]) = [0, 1] while [-1, 1] * [-1, 1] = [-1, 1].
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        The tightest binary64 enclosure (each bound a product with its exact error term);
+        empty where X is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sqr(iv.interval(-1, 1))
+    interval(0, 1)
+    >>> iv.sqr(iv.interval(0.1))        # the square of the double 0.1, enclosed
+    interval(0.01, 0.010000000000000002)
+    """
     return apply(_sqr_kernel, x, accel=accelerated("sqr"))
 
 
 def sqrt(x: Any) -> IntervalArray:
-    """sqrt of X intersected with [0, inf]; sqrt([-1, 4]) = [0, 2], sqrt([-2, -1]) is empty."""
+    """``sqrt X = {sqrt x : x in X, x >= 0}`` (X meets sqrt's domain [0, inf]).
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        [sqrt max(x.lo, 0), sqrt x.hi], each bound the correctly rounded root rounded
+        outward (decided by the exact remainder): the tightest binary64 enclosure; empty
+        where X lies below 0 or is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sqrt(iv.interval(2))
+    interval(1.414213562373095, 1.4142135623730951)
+    >>> iv.sqrt(iv.interval(-1, 4))     # only the part in the domain
+    interval(0, 2)
+    >>> iv.sqrt(iv.interval(-2, -1))
+    empty()
+    """
     return apply(_sqrt_kernel, x, creates_empty=True, accel=accelerated("sqrt"))
 
 
 def exp(x: Any) -> IntervalArray:
+    """``exp X = {e**x : x in X} = [exp x.lo, exp x.hi]`` (exp is increasing).
+
+    Each bound is libm's value widened by ``rounding.LIBM_ULPS`` ulps, with the known
+    signs imposed (exp x >= 1 for x >= 0, exp x <= 1 for x <= 0), so exp [0, 0] = [1, 1]
+    exactly and exp [-inf, 0] = [0, 1].
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, at most ``LIBM_ULPS`` ulps wider than the tightest at each end;
+        an overflowing upper bound is inf; empty where X is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.exp(iv.interval(0, 1))
+    interval(1, 2.718281828459046)
+    >>> iv.exp(iv.interval(float("-inf"), 0))
+    interval(0, 1)
+    """
     return apply(_exp_kernel, x)
 
 
 def log(x: Any) -> IntervalArray:
-    """Natural log of X intersected with (0, inf]; log([0, 1]) = [-inf, 0], log([-2, 0]) empty."""
+    """``log X = {ln x : x in X, x > 0}`` (X meets log's domain (0, inf]).
+
+    Each bound is libm's value widened by ``rounding.LIBM_ULPS`` ulps, with the known
+    signs imposed (log x >= 0 for x >= 1, log x <= 0 for x <= 1), so log [1, 1] = [0, 0]
+    exactly. A lower bound of X at or below 0 gives -inf (the limit of log at 0).
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, at most ``LIBM_ULPS`` ulps wider than the tightest at each end;
+        empty where X lies at or below 0 (log [-2, 0] is empty) or is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.log(iv.interval(1, 2))
+    interval(0, 0.6931471805599455)
+    >>> iv.log(iv.interval(0, 1))
+    interval(float('-inf'), 0)
+    >>> iv.log(iv.interval(-2, 0))
+    empty()
+    """
     return apply(_log_kernel, x, creates_empty=True)
 
 
 def pown(x: Any, n: Any) -> IntervalArray:
-    """X**n for an integer n (IEEE 1788 pown): defined for negative x; x**0 = 1.
+    """``X**n = {x**n : x in X, x != 0 if n < 0}`` for an integer n (IEEE 1788 pown).
 
-    n may be an integer array (broadcast with X, one exponent per element). Negative n
-    gives 1 / X**|n| with the division's zero rules: pown([0, 0], -1) is empty,
-    pown([-1, 1], -2) = [1, inf].
+    Defined for negative x (unlike :func:`pow`); x**0 = 1 for every x. Odd n is increasing,
+    even n depends on ``|x|`` only, and each bound comes from binary powering with every
+    product rounded outward. A negative n gives ``1 / X**|n|`` with the zero rules of
+    :func:`~boundfit.interval.div`: pown([0, 0], -1) is empty, pown([-1, 1], -2) = [1, inf].
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The base (anything :func:`as_interval` takes).
+    n : int or array_like of int
+        The exponent: a Python or numpy integer of any size (not a float, not a bool), or
+        an integer array broadcast with ``x``, one exponent per element.
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, rounded outward: exact up to one rounding per multiplication
+        (sqr's tightest bounds for n = 2); empty where X is empty or X = [0, 0] and n < 0.
+
+    Raises
+    ------
+    TypeError
+        If ``n`` is not an integer or an integer array.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boundfit import interval as iv
+    >>> iv.pown(iv.interval(-2, 1), 3)
+    interval(-8, 1)
+    >>> iv.pown(iv.interval(-2, 1), np.array([2, 3]))
+    IntervalArray([ 0, -8], [ 4,  1])
+    >>> iv.pown(iv.interval(-1, 1), -2)
+    interval(1, float('inf'))
+    >>> iv.pown(iv.interval(0), -1)
+    empty()
     """
     n = _integer_exponent(n)
     x = as_interval(x)
@@ -260,10 +415,39 @@ def power(x: Any, y: Any) -> IntervalArray:
 
 
 def pow(x: Any, y: Any) -> IntervalArray:  # noqa: A001  (IEEE 1788 pow)
-    """X**Y = hull{x**y : x in X, x >= 0, y in Y, and y > 0 where x = 0}.
+    """``X**Y = hull {x**y : x in X, y in Y, x > 0, or x = 0 and y > 0}`` (IEEE 1788 pow).
 
-    Computed as exp(Y * log X) with 0 added where 0 is in X and Y has positive members;
-    pow([-2, -1], Y) is empty (use pown for integer powers of negative numbers).
+    The real power is defined for nonnegative bases only: the negative part of X is left
+    out (pow([-2, -1], Y) is empty; use :func:`pown` for integer powers of negative
+    numbers), and 0**y only for y > 0 (pow([0, 0], [0, 0]) is empty). The operator
+    ``**`` calls :func:`pown` where its exponent is an integer number, and pow for an
+    IntervalArray exponent, even a point [2, 2].
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The base (anything :func:`as_interval` takes).
+    y : IntervalArray or array_like
+        The exponent, a set of reals, broadcast with ``x`` like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        exp(Y * log X) (each step rounded outward, so some ulps wider than the tightest),
+        with 0 added where 0 is in X and Y has positive members; empty where an operand
+        is empty or no pair (x, y) is in the domain.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.pow(iv.interval(0, 4), iv.interval(0.5))
+    interval(0, 2.0000000000000013)
+    >>> iv.pow(iv.interval(-2, 4), iv.interval(0.5))    # the negative bases are left out
+    interval(0, 2.0000000000000013)
+    >>> iv.pow(iv.interval(-2, -1), iv.interval(2))
+    empty()
+    >>> iv.pow(iv.interval(0), iv.interval(-1, 1))      # 0**y only for y > 0
+    interval(0, 0)
     """
     from .arithmetic import mul
     x = as_interval(x)

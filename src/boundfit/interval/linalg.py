@@ -23,8 +23,38 @@ PRODUCTS_PER_BLOCK = 1 << 16
 
 
 def matmul(a: Any, b: Any) -> IntervalArray:
-    """A @ B with numpy's matmul shape rules (1-d operands are vectors, the leading
-    dimensions broadcast)."""
+    """A @ B: entry (i, j) encloses {sum_k a_ik b_kj : a_ik in A[i, k], b_kj in B[k, j]}.
+
+    numpy's matmul shape rules: 1-d operands are vectors (a row on the left, a column on
+    the right, that axis dropped from the result) and the leading dimensions broadcast.
+    Each product is rounded outward (:func:`mul`) and the products are summed pairwise
+    with outward rounding (:func:`sum`).
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The factors, at least 1-d (anything :func:`as_interval` takes: numbers are
+        points, exact values enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        Shape ``batch + (a.shape[-2], b.shape[-1])`` (less the vector axes); an entry is
+        empty where one of its factors is.
+
+    Raises
+    ------
+    ValueError
+        For a 0-d operand (use ``*``), inner dimensions that differ or leading dimensions
+        that do not broadcast.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> m = iv.IntervalArray([[1, 0], [0, 1]], [[2, 0], [0, 1]])    # diag([1, 2], 1)
+    >>> iv.matmul(m, [1, -1])
+    IntervalArray([ 1, -1], [ 2, -1])
+    """
     a, b = as_interval(a), as_interval(b)
     if a.ndim == 0 or b.ndim == 0:
         raise ValueError("matmul: operands must be at least 1-d (use * for scalars)")
@@ -54,10 +84,37 @@ def matmul(a: Any, b: Any) -> IntervalArray:
 
 
 def dot(a: Any, b: Any) -> IntervalArray:
-    """np.dot's rules: a product for a 0-d operand; else the sum over the last axis of
+    """np.dot for intervals: sums of interval products, each entry enclosing the real
+    dot products of every choice of reals in the factors.
+
+    np.dot's rules: a product for a 0-d operand; else the sum over the last axis of
     ``a`` and the second-to-last of ``b`` (its only axis when 1-d), so that
-    ``dot(a, b)[i, j, k, m] = sum(a[i, j, :] * b[k, :, m])``; the result has shape
-    ``a.shape[:-1] + b.shape[:-2] + b.shape[-1:]``."""
+    ``dot(a, b)[i, j, k, m] = sum(a[i, j, :] * b[k, :, m])``. Each product is rounded
+    outward (:func:`mul`) and the products are summed pairwise with outward rounding.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The factors (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        Shape ``a.shape[:-1] + b.shape[:-2] + b.shape[-1:]``; an entry is empty where one
+        of its factors is; a sum over an axis of length 0 is [0, 0].
+
+    Raises
+    ------
+    ValueError
+        If the summed axes differ in length.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.dot(iv.IntervalArray([1, 2], [2, 3]), [0.1, 1])    # [1, 2] 0.1 + [2, 3] 1
+    interval(2.0999999999999996, 3.2)
+    """
     a, b = as_interval(a), as_interval(b)
     if a.ndim == 0 or b.ndim == 0:
         return arithmetic.mul(a, b)

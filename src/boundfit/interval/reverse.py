@@ -25,8 +25,8 @@ operations), with no Python loop per element. Empty operands give empty results.
 ======================  ===========================================================
 
 ``add`` and ``sub`` need no function of their own: the reverse of ``z = x + y`` for ``x`` is
-``intersect(x, sub(z, y))``, of ``z = x - y`` it is ``intersect(x, add(z, y))``. There is
-no ``cosh_rev`` (boundfit has no cosh).
+``intersect(x, sub(z, y))``, of ``z = x - y`` it is ``intersect(x, add(z, y))``. The
+reverses of sinh, cosh, tanh and atan2 are in hyperbolic.py and atan2.py.
 
 How the results are made rigorous
 ---------------------------------
@@ -551,10 +551,34 @@ def _atan_rev_kernel(cl, ch, xl, xh):
 # --- public functions ---------------------------------------------------------------------
 
 def sqr_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : x'**2 in c}: x meets [-sqrt c.hi, -sqrt c.lo] or [sqrt c.lo, sqrt c.hi].
+    """``hull {x' in x : x'**2 in c}``: x met with [-sqrt c.hi, -sqrt c.lo] and with
+    [sqrt c.lo, sqrt c.hi], piece by piece, before the hull is taken.
 
-    sqr_rev([0, 4]) = [-2, 2]; sqr_rev([1, 4], [0, 5]) = [1, 2]; sqr_rev([-2, -1]) is empty.
-    The roots are sqrt's directed, correctly rounded bounds.
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values ``x'**2`` must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (the tightest: the roots are
+        sqrt's correctly rounded directed bounds); empty where no point qualifies or an operand
+        is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sqr_rev(iv.interval(0, 4))
+    interval(-2, 2)
+    >>> iv.sqr_rev(iv.interval(1, 4), iv.interval(0, 5))    # not [-2, 2]
+    interval(1, 2)
+    >>> iv.sqr_rev(iv.interval(-2, -1))
+    empty()
     """
     root = sqrt(c)
     xs = _entire_default(x)
@@ -562,17 +586,77 @@ def sqr_rev(c: Any, x: Any = None) -> IntervalArray:
 
 
 def abs_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : |x'| in c} (exact): abs_rev([1, 2]) = [-2, 2]."""
+    """``hull {x' in x : |x'| in c}``: x met with [-c.hi, -c.lo] and with [c.lo, c.hi]
+    (c's part below 0 left out), piece by piece (exact: no rounding).
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values ``|x'|`` must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward; empty where no point
+        qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.abs_rev(iv.interval(1, 2))
+    interval(-2, 2)
+    >>> iv.abs_rev(iv.interval(1, 2), iv.interval(0, 5))
+    interval(1, 2)
+    """
     return apply(_abs_rev_kernel, c, _entire_default(x), creates_empty=True)
 
 
 def pown_rev(c: Any, x: Any, n: int) -> IntervalArray:
-    """Hull of {x' in x : x'**n in c} for an integer n (IEEE 1788 pownRev); x = None is
-    the entire line.
+    """``hull {x' in x : x'**n in c}`` for an integer n (IEEE 1788 pownRev).
 
-    n = 0: x where 1 is in c, else empty. n < 0: x = 0 is outside the domain
-    (pown_rev([0, 0], x, -1) is empty) but the hull is closed:
-    pown_rev([-inf, 0], [-1, 1], -1) = [-1, 0].
+    Odd n > 0: x met with [root c.lo, root c.hi]; even n > 0: with the two pieces
+    +-[root c.lo, root c.hi] of c's part at or above 0; n = 0: x where 1 is in c, else
+    empty; n < 0: x' = 0 is outside the domain (pown_rev([0, 0], x, -1) is empty) but the
+    hull is closed: pown_rev([-inf, 0], [-1, 1], -1) = [-1, 0]. The roots are decided
+    exactly (a candidate is kept only where its power is proved on the right side of c's
+    bound), not taken from libm.
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values ``x'**n`` must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like or None
+        The argument's prior enclosure, broadcast with ``c``; None: the entire line.
+    n : int
+        The exponent (a Python or numpy integer, not a bool or a float).
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (the tightest for ``|n| <= 400``);
+        empty where no point qualifies or an operand is empty.
+
+    Raises
+    ------
+    TypeError
+        If ``n`` is not an integer.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.pown_rev(iv.interval(8), None, 3)
+    interval(2, 2)
+    >>> iv.pown_rev(iv.interval(2), None, 3)            # the cube root of 2, enclosed
+    interval(1.259921049894873, 1.2599210498948732)
+    >>> iv.pown_rev(iv.interval(1, 4), iv.interval(0, 5), 2)
+    interval(1, 2)
+    >>> iv.pown_rev(iv.interval(0), iv.interval(-5, 5), -1)
+    empty()
     """
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"pown exponent must be an integer, got {type(n).__name__}")
@@ -580,43 +664,234 @@ def pown_rev(c: Any, x: Any, n: int) -> IntervalArray:
 
 
 def sqrt_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : sqrt(x') in c} = x intersected with sqr(c & [0, inf])."""
+    """``hull {x' in x : sqrt(x') in c}`` = x met with ``[max(c.lo, 0)**2, c.hi**2]``.
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values ``sqrt(x')`` must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (the squares' exact error
+        terms decide the rounding: the tightest, but for one ulp where c.lo or c.hi is tiny
+        or huge); empty where no point qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sqrt_rev(iv.interval(1, 2))
+    interval(1, 4)
+    >>> iv.sqrt_rev(iv.interval(-2, -1))
+    empty()
+    """
     return apply(_sqrt_rev_kernel, c, _entire_default(x), creates_empty=True)
 
 
 def exp_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : exp(x') in c} = x intersected with log(c)."""
+    """``hull {x' in x : exp(x') in c}`` = x met with log(c) (c's part above 0).
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values exp(x') must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (:func:`log`'s ``LIBM_ULPS``
+        widening); empty where no point qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.exp_rev(iv.interval(0, 1))
+    interval(float('-inf'), 0)
+    >>> iv.exp_rev(iv.interval(-1, 0))
+    empty()
+    """
     return intersect(_entire_default(x), log(c))
 
 
 def log_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : log(x') in c} = x intersected with exp(c) (empty where that is
-    [0, 0]: x' = 0 is outside log's domain, only the limit of exp(-inf))."""
+    """``hull {x' in x : log(x') in c}`` = x met with exp(c), empty where that is [0, 0]
+    (x' = 0 is outside log's domain, only the limit of exp at -inf).
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values log(x') must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (:func:`exp`'s ``LIBM_ULPS``
+        widening); empty where no point qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.log_rev(iv.interval(0, 1))
+    interval(1, 2.718281828459046)
+    >>> iv.log_rev(iv.interval(0), iv.interval(2, 3))
+    empty()
+    """
     r = intersect(_entire_default(x), exp(c))
     return _masked(r, (r.lo == 0) & (r.hi == 0))
 
 
 def atan_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : atan(x') in c} = x meets tan(c & (-pi/2, pi/2))."""
+    """``hull {x' in x : atan(x') in c}`` = x met with tan(c), c's part in (-pi/2, pi/2);
+    an end of c beyond +-pi/2 leaves that side of x unbounded.
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values atan(x') must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (libm's tan widened by
+        ``LIBM_ULPS`` ulps); empty where no point qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.atan_rev(iv.interval(0, 1))              # [0, tan 1]
+    interval(0, 1.5574077246549027)
+    >>> iv.atan_rev(iv.interval(-2, 2))             # atan takes all of (-pi/2, pi/2)
+    interval(float('-inf'), float('inf'))
+    >>> iv.atan_rev(iv.interval(2, 3))
+    empty()
+    """
     return apply(_atan_rev_kernel, c, _entire_default(x), creates_empty=True)
 
 
 def sin_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : sin(x') in c}, for x of any width.
+    """``hull {x' in x : sin(x') in c}``, for x of any width.
 
-    sin_rev([-1, 1]) is entire, sin_rev([0, 0], [3, 3.5]) = [pi] rounded out,
-    sin_rev([2, 3]) is empty.
+    The preimage is a periodic union of branches bounded by asin, acos or atan values
+    and multiples of pi/2 (enclosed from a three-part pi/2): the lower bound is the start
+    of the first branch that reaches x.lo, the upper bound the end of the last one that
+    starts at or below x.hi, so an x of any width or magnitude costs the same.
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values sin(x') must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (at most ``LIBM_ULPS + 1`` ulps
+        wider than the tightest where a bound is not an end of x); empty where no point
+        qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sin_rev(iv.interval(0), iv.interval(3, 3.5))      # pi, rounded outward
+    interval(3.141592653589793, 3.1415926535897936)
+    >>> iv.sin_rev(iv.interval(1), iv.interval(0, 10))       # [pi/2, 5 pi/2]
+    interval(1.5707963267948966, 7.853981633974484)
+    >>> iv.sin_rev(iv.interval(-1, 1))
+    interval(float('-inf'), float('inf'))
+    >>> iv.sin_rev(iv.interval(2, 3))
+    empty()
     """
     return apply(_sincos_rev_kernel("sin"), c, _entire_default(x), creates_empty=True)
 
 
 def cos_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : cos(x') in c}, for x of any width."""
+    """``hull {x' in x : cos(x') in c}``, for x of any width.
+
+    The preimage is a periodic union of branches bounded by asin, acos or atan values
+    and multiples of pi/2 (enclosed from a three-part pi/2): the lower bound is the start
+    of the first branch that reaches x.lo, the upper bound the end of the last one that
+    starts at or below x.hi, so an x of any width or magnitude costs the same.
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values cos(x') must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (at most ``LIBM_ULPS + 1`` ulps
+        wider than the tightest where a bound is not an end of x); empty where no point
+        qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.cos_rev(iv.interval(1), iv.interval(-1, 7))       # [0, 2 pi]
+    interval(0, 6.283185307179587)
+    >>> iv.cos_rev(iv.interval(-1, 0.5), iv.interval(0, 3))  # [pi/3, 3]
+    interval(1.0471975511965974, 3)
+    """
     return apply(_sincos_rev_kernel("cos"), c, _entire_default(x), creates_empty=True)
 
 
 def tan_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : tan(x') in c} (poles excluded, the hull is closed)."""
+    """``hull {x' in x : tan(x') in c}``, the poles pi/2 + k pi excluded (the hull is
+    closed), for x of any width.
+
+    The preimage is a periodic union of branches bounded by asin, acos or atan values
+    and multiples of pi/2 (enclosed from a three-part pi/2): the lower bound is the start
+    of the first branch that reaches x.lo, the upper bound the end of the last one that
+    starts at or below x.hi, so an x of any width or magnitude costs the same.
+
+    Parameters
+    ----------
+    c : IntervalArray or array_like
+        The values tan(x') must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (at most ``LIBM_ULPS + 1`` ulps
+        wider than the tightest where a bound is not an end of x); empty where no point
+        qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.tan_rev(iv.interval(1), iv.interval(0, 1))        # pi/4
+    interval(0.7853981633974481, 0.7853981633974485)
+    >>> iv.tan_rev(iv.interval(0), iv.interval(-1, 4))       # [0, pi]
+    interval(0, 3.1415926535897936)
+    """
     return apply(_tan_rev_kernel, c, _entire_default(x), creates_empty=True)
 
 
@@ -647,11 +922,32 @@ def _drop_lone_point(piece: IntervalArray, point: float, in_set: np.ndarray) -> 
 
 
 def mul_rev_to_pair(b: Any, c: Any) -> tuple[IntervalArray, IntervalArray]:
-    """{x : x*b' in c for some b' in b} as two intervals (IEEE mulRevToPair): the
-    two-piece quotient c / b, entire where 0 is in both b and c (x*0 = 0). When the set is
-    one interval it is the first, the second is empty.
+    """``{x : x b' in c for some b' in b}`` as two intervals (IEEE 1788 mulRevToPair).
 
-    mul_rev_to_pair([-2, 1.1], [-2.1, -0.4]) = ([-inf, -0.4/1.1], [0.2, inf]).
+    The set is the quotient c / b of :func:`div_extended` (two unbounded pieces where 0 is
+    inside b and not in c), and the entire line where 0 is in both b and c (x 0 = 0).
+
+    Parameters
+    ----------
+    b : IntervalArray or array_like
+        The other factor (anything :func:`as_interval` takes).
+    c : IntervalArray or array_like
+        The values the product must take, broadcast with ``b``.
+
+    Returns
+    -------
+    lower, upper : IntervalArray
+        The pieces, rounded outward (the tightest, as :func:`div_extended`); where the set
+        is one interval it is ``lower`` and ``upper`` is empty; both empty where the set
+        is (b = [0, 0] and 0 not in c, or an operand empty).
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.mul_rev_to_pair(iv.interval(-2, 1.1), iv.interval(-2.1, -0.4))
+    (interval(float('-inf'), -0.3636363636363636), interval(0.2, float('inf')))
+    >>> iv.mul_rev_to_pair(iv.interval(2, 4), iv.interval(1, 2))
+    (interval(0.25, 1), empty())
     """
     b, c = as_interval(b), as_interval(c)
     p1, p2 = _fix_zero_factor(b, c, div_extended(c, b))
@@ -663,9 +959,39 @@ def mul_rev_to_pair(b: Any, c: Any) -> tuple[IntervalArray, IntervalArray]:
 
 
 def mul_rev(b: Any, c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : x'*b' in c for some b' in b} (each piece of c / b meets x first).
+    """``hull {x' in x : x' b' in c for some b' in b}`` (IEEE 1788 mulRev).
 
-    mul_rev([-2, 1.1], [-2.1, -0.4], [-1, 0.1]) = [-1, -0.4/1.1] (not [-1, 0.1]).
+    Each piece of :func:`mul_rev_to_pair` meets x before the hull is taken, so the gap
+    between two unbounded pieces is not filled in; a piece that meets x only in a limit
+    point not in the set is dropped: mul_rev([-inf, -0.1], [-2.1, -0.4], [-1, 0]) is
+    empty (x' = c'/b' tends to 0 as b' -> -inf but never reaches it).
+
+    Parameters
+    ----------
+    b : IntervalArray or array_like
+        The other factor (anything :func:`as_interval` takes).
+    c : IntervalArray or array_like
+        The values the product x' b' must take (anything :func:`as_interval` takes: numbers are
+        points, exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (the tightest, as
+        :func:`div_extended`); empty where no point qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.mul_rev(iv.interval(2, 4), iv.interval(1, 2))
+    interval(0.25, 1)
+    >>> iv.mul_rev(iv.interval(-2, 1.1), iv.interval(-2.1, -0.4), iv.interval(-1, 0.1))
+    interval(-1, -0.3636363636363636)
+    >>> iv.mul_rev(iv.interval(0), iv.interval(-1, 2))     # x' 0 = 0 is in c for every x'
+    interval(float('-inf'), float('inf'))
     """
     b, c = as_interval(b), as_interval(c)
     xs = _entire_default(x)
@@ -722,13 +1048,37 @@ def _where_point(mask: np.ndarray, lo: Any, hi: Any) -> IntervalArray:
 
 
 def pow_rev1(b: Any, c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : x'**y in c for some y in b} (IEEE 1788 powRev1, the base).
+    """``hull {x' in x : x'**y in c for some y in b}`` (IEEE 1788 powRev1, the base).
 
-    pow's domain is x' >= 0, with 0**y = 0 only for y > 0. For x' > 0, x'**y in c iff
-    log(x') * y lies in log(c): log(x') is in mul_rev_to_pair(b, log(c)), mapped back by exp
-    (x' = 1, log x' = 0, belongs iff 1 is in c; x' = 0 iff 0 is in c and b has y > 0).
-    A valid enclosure built from log, division and exp, so some ulps wider than tightest
-    (more where |log c| is large: exp amplifies the absolute error of its argument).
+    pow's domain: x' >= 0, and ``0**y = 0`` only for y > 0. For x' > 0, ``x'**y in c`` iff
+    log(x') y lies in log(c), so log(x') is in mul_rev_to_pair(b, log(c)), mapped back
+    by exp (x' = 1 belongs iff 1 is in c; x' = 0 iff 0 is in c and b has a y > 0).
+
+    Parameters
+    ----------
+    b : IntervalArray or array_like
+        The exponents (anything :func:`as_interval` takes).
+    c : IntervalArray or array_like
+        The values ``x'**y`` must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The argument's prior enclosure, broadcast with the others; default None: the entire
+        line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (built from log, division and
+        exp: some ulps wider than the tightest, more where ``|log c|`` is large); empty where no
+        point qualifies or an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.pow_rev1(iv.interval(2), iv.interval(4, 9))       # [2, 3], rounded outward
+    interval(1.9999999999999991, 3.0000000000000027)
+    >>> iv.pow_rev1(iv.interval(2), iv.interval(-4, -1))     # no negative bases
+    empty()
     """
     b, c, xs = as_interval(b), as_interval(c), _entire_default(x)
     p1, p2 = mul_rev_to_pair(b, log(c))
@@ -741,11 +1091,37 @@ def pow_rev1(b: Any, c: Any, x: Any = None) -> IntervalArray:
 
 
 def pow_rev2(a: Any, c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {y in x : a'**y in c for some a' in a} (IEEE 1788 powRev2, the exponent).
+    """``hull {y in x : a'**y in c for some a' in a}`` (IEEE 1788 powRev2, the exponent).
 
-    For a' > 0, a'**y in c iff y * log(a') lies in log(c): y is in
+    For a' > 0, ``a'**y in c`` iff y log(a') lies in log(c): y is in
     mul_rev_to_pair(log(a), log(c)) (y = 0 belongs iff 1 is in c); a' = 0 adds every
-    y > 0 when 0 is in c.
+    y > 0 when 0 is in c; negative a' are outside pow's domain.
+
+    Parameters
+    ----------
+    a : IntervalArray or array_like
+        The bases (anything :func:`as_interval` takes).
+    c : IntervalArray or array_like
+        The values ``a'**y`` must take (anything :func:`as_interval` takes: numbers are points,
+        exact values enclosed outward).
+    x : IntervalArray or array_like, optional
+        The exponent's prior enclosure, broadcast with the others; default None: the
+        entire line.
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of the hull within ``x``, rounded outward (a few ulps wider than the
+        tightest: log, log and a division); empty where no point qualifies or an operand is
+        empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.pow_rev2(iv.interval(2), iv.interval(4, 8))       # [2, 3], rounded outward
+    interval(1.9999999999999987, 3.000000000000002)
+    >>> iv.pow_rev2(iv.interval(1), iv.interval(2))          # 1**y = 1 for every y
+    empty()
     """
     a, c, xs = as_interval(a), as_interval(c), _entire_default(x)
     p1, p2 = mul_rev_to_pair(log(a), log(c))

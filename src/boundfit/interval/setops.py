@@ -19,7 +19,28 @@ from .kernel import accelerated, apply
 
 
 def hull(a: Any, b: Any) -> IntervalArray:
-    """The smallest interval containing both (elementwise)."""
+    """The interval hull of A union B: [min(a.lo, b.lo), max(a.hi, b.hi)] (no rounding).
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: a number becomes its tightest
+        enclosure), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The smallest interval containing both, elementwise; the empty set is the identity
+        (hull(A, empty) = A).
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.hull(iv.interval(1, 2), iv.interval(4, 5))
+    interval(1, 5)
+    >>> iv.hull(iv.interval(1, 2), iv.empty())
+    interval(1, 2)
+    """
     a, b = as_interval(a), as_interval(b)
     lo = np.minimum(a.lo, b.lo)
     hi = np.maximum(a.hi, b.hi)
@@ -27,7 +48,27 @@ def hull(a: Any, b: Any) -> IntervalArray:
 
 
 def intersect(a: Any, b: Any) -> IntervalArray:
-    """A intersected with B (empty where they are disjoint)."""
+    """A intersected with B: [max(a.lo, b.lo), min(a.hi, b.hi)] (no rounding).
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: a number becomes its tightest
+        enclosure), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The common part, elementwise; empty where A and B are disjoint or one is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.intersect(iv.interval(1, 3), iv.interval(2, 5))
+    interval(2, 3)
+    >>> iv.intersect(iv.interval(1, 2), iv.interval(3, 4))
+    empty()
+    """
     def kernel(al, ah, bl, bh):
         lo, hi = np.maximum(al, bl), np.minimum(ah, bh)
         return lo, hi, lo > hi
@@ -35,12 +76,48 @@ def intersect(a: Any, b: Any) -> IntervalArray:
 
 
 def minimum(a: Any, b: Any) -> IntervalArray:
-    """{min(x, y)}: [min(a_lo, b_lo), min(a_hi, b_hi)]."""
+    """``{min(x, y) : x in A, y in B} = [min(a.lo, b.lo), min(a.hi, b.hi)]`` (no rounding).
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: a number becomes its tightest
+        enclosure), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The elementwise minimum; empty where an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.minimum(iv.interval(1, 4), iv.interval(2, 3))
+    interval(1, 3)
+    """
     return apply(lambda al, ah, bl, bh: (np.minimum(al, bl), np.minimum(ah, bh)), a, b)
 
 
 def maximum(a: Any, b: Any) -> IntervalArray:
-    """{max(x, y)}: [max(a_lo, b_lo), max(a_hi, b_hi)]."""
+    """``{max(x, y) : x in A, y in B} = [max(a.lo, b.lo), max(a.hi, b.hi)]`` (no rounding).
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands (anything :func:`as_interval` takes: a number becomes its tightest
+        enclosure), broadcast together like numpy arrays.
+
+    Returns
+    -------
+    IntervalArray
+        The elementwise maximum; empty where an operand is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.maximum(iv.interval(1, 4), iv.interval(2, 3))
+    interval(2, 4)
+    """
     return apply(lambda al, ah, bl, bh: (np.maximum(al, bl), np.maximum(ah, bh)), a, b)
 
 
@@ -122,14 +199,61 @@ def _neg_inf(e: _End) -> np.ndarray:
 
 
 def subset(a: Any, b: Any) -> np.ndarray:
-    """A is a subset of B (the empty set is a subset of every set). Numbers are exact
-    points: subset(2**53, 2**53 + 1) is false though both round to 2**53."""
+    """Whether A is a subset of B: b.lo <= a.lo and a.hi <= b.hi, or A empty.
+
+    The empty set is a subset of every set. Numbers are exact points:
+    ``subset(2.0**53, 2**53 + 1)`` is false though both round to 2**53.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands, broadcast together like numpy arrays; a number is the exact point
+        it denotes (an int beyond 2**53, a ``Fraction`` or a ``Decimal`` is compared
+        exactly, not through its enclosure).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One answer per element, of the broadcast shape (0-d for two single intervals).
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.subset(iv.IntervalArray([1, 0], [2, 5]), iv.interval(0, 3))
+    array([ True, False])
+    >>> iv.subset([2.0**53, 0], 2**53 + 1)
+    array([False, False])
+    >>> iv.subset(iv.empty(2), iv.interval(0))
+    array([ True,  True])
+    """
     (al, ah, a), (bl, bh, _), shape = _pair(a, b)
     return _shaped(_empty(a) | (_less(bl, al, True) & _less(ah, bh, True)), shape)
 
 
 def interior(a: Any, b: Any) -> np.ndarray:
-    """A lies in the interior of B (unbounded ends count as interior)."""
+    """Whether A lies in the interior of B: b.lo < a.lo and a.hi < b.hi, or A empty.
+
+    An infinite end of B holds the same infinite end of A in its interior
+    (interior([0, inf], [-1, inf]) is true), as in IEEE 1788.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands, broadcast together like numpy arrays; a number is the exact point
+        it denotes (an int beyond 2**53, a ``Fraction`` or a ``Decimal`` is compared
+        exactly, not through its enclosure).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One answer per element, of the broadcast shape (0-d for two single intervals).
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.interior(iv.IntervalArray([1, 0], [2, 2]), iv.interval(0, 3))
+    array([ True, False])
+    """
     (al, ah, a), (bl, bh, _), shape = _pair(a, b)
     left = _less(bl, al, False) | (_neg_inf(bl) & _neg_inf(al))
     right = _less(ah, bh, False) | ((ah.f == np.inf) & (bh.f == np.inf))
@@ -137,13 +261,54 @@ def interior(a: Any, b: Any) -> np.ndarray:
 
 
 def disjoint(a: Any, b: Any) -> np.ndarray:
-    """A and B have no common point."""
+    """Whether A and B have no common point: a.hi < b.lo or b.hi < a.lo, or one is empty.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands, broadcast together like numpy arrays; a number is the exact point
+        it denotes (an int beyond 2**53, a ``Fraction`` or a ``Decimal`` is compared
+        exactly, not through its enclosure).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One answer per element, of the broadcast shape (0-d for two single intervals).
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.disjoint(iv.IntervalArray([3, 2], [4, 4]), iv.interval(1, 2))   # [1, 2] meets [2, 4]
+    array([ True, False])
+    """
     (al, ah, a), (bl, bh, b), shape = _pair(a, b)
     return _shaped(_empty(a) | _empty(b) | _less(ah, bl, False) | _less(bh, al, False), shape)
 
 
 def equal(a: Any, b: Any) -> np.ndarray:
-    """A and B are the same set (numbers compared exactly)."""
+    """Whether A and B are the same set: a.lo = b.lo and a.hi = b.hi, or both empty.
+
+    Parameters
+    ----------
+    a, b : IntervalArray or array_like
+        The operands, broadcast together like numpy arrays; a number is the exact point
+        it denotes (an int beyond 2**53, a ``Fraction`` or a ``Decimal`` is compared
+        exactly, not through its enclosure).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One answer per element, of the broadcast shape (0-d for two single intervals).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> from boundfit import interval as iv
+    >>> iv.equal(iv.IntervalArray([1, 0], [2, 2]), iv.interval(1, 2))
+    array([ True, False])
+    >>> iv.equal([0.1, 0.5], Fraction(1, 10))       # the double 0.1 is not 1/10
+    array([False, False])
+    """
     (al, ah, _), (bl, bh, _), shape = _pair(a, b)
     return _shaped(_same(al, bl) & _same(ah, bh), shape)
 

@@ -29,12 +29,49 @@ from .array import IntervalArray, as_interval
 
 
 def sum(x: Any, axis: Any = None, keepdims: bool = False) -> IntervalArray:
-    """The rigorous sum of the intervals of ``x`` over ``axis``.
+    """The rigorous sum over ``axis``: ``sum_i [a_i, b_i] = [sum_i a_i, sum_i b_i]``, every
+    partial sum of lower bounds rounded down and of upper bounds rounded up.
 
-    ``axis`` is None (every axis), an int or a tuple of ints (negative counting from the
-    end), as for ``np.sum``; ``keepdims`` keeps the summed axes with length 1. Numbers and
-    float arrays are point intervals (exact values enclosed outward first). The result
-    contains sum_i x_i for every choice of reals x_i in the terms.
+    The terms are added pairwise (a balanced tree of vectorized interval additions), so
+    each bound is within about ``ceil(log2 n) 2**-52 sum_i |bound_i|`` of the exact one.
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The terms (anything :func:`as_interval` takes: numbers are points, exact values
+        enclosed outward).
+    axis : None, int or tuple of int, optional
+        The axes summed, as for ``np.sum`` (negative ones count from the end); default
+        None: every axis.
+    keepdims : bool, optional
+        Keep the summed axes, with length 1 (default False: drop them).
+
+    Returns
+    -------
+    IntervalArray
+        An enclosure of sum_i x_i for every choice of reals x_i in the terms; empty
+        where a term is empty, [0, 0] for a sum of no terms, and entire where
+        [-inf, x] meets [y, inf].
+
+    Raises
+    ------
+    numpy.exceptions.AxisError
+        For an axis out of range (ValueError for a repeated one, TypeError for one that is
+        not an integer).
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sum([0.1, 0.2, 0.3])             # the exact sum of the three doubles
+    interval(0.6, 0.6000000000000001)
+    >>> x = iv.IntervalArray([[1, 2], [3, 4]], [[2, 3], [4, 5]])
+    >>> iv.sum(x, axis=0)
+    IntervalArray([4, 6], [6, 8])
+    >>> iv.sum(x, axis=1, keepdims=True)
+    IntervalArray([[3],
+                   [7]],
+                  [[5],
+                   [9]])
     """
     x = as_interval(x)
     axes = normalize_axes(axis, x.ndim)

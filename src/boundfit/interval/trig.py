@@ -217,18 +217,121 @@ def _atan_kernel(lo, hi):
 
 
 def sin(x: Any) -> IntervalArray:
-    """sin X, exact in the sense of containing every extremum: sin([0, 4]) = [sin 4, 1]."""
+    """``sin X = {sin x : x in X}``: the hull of the values at the ends and of every
+    extremum (+-1 at pi/2 + k pi) inside X.
+
+    Each finite end is reduced by a proved argument reduction (x = n pi/2 + r, n mod 4
+    exact, r enclosed), so the result holds for every double, 1e22 included; sin [0, 0]
+    = [0, 0] exactly and the sign of sin is imposed on [-pi, pi].
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument in radians, of any magnitude and width (anything :func:`as_interval`
+        takes: numbers are points, exact values enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure within [-1, 1], at most ``trig.REDUCED_ULPS`` ulps wider than the
+        tightest at each end (``rounding.LIBM_ULPS`` where ``|x| <= fl(pi/4)``); [-1, 1] for X
+        unbounded or wider than a period; empty where X is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.sin(iv.interval(0, 4))        # [sin 4, 1]: the maximum at pi/2 is inside
+    interval(-0.7568024953079285, 1)
+    >>> iv.sin(iv.interval(1e22))
+    interval(-0.8522008497671891, -0.8522008497671886)
+    """
     return apply(_sincos_kernel("sin"), x)
 
 
 def cos(x: Any) -> IntervalArray:
+    """``cos X = {cos x : x in X}``: the hull of the values at the ends and of every
+    extremum (+1 at 2k pi, -1 at (2k + 1) pi) inside X.
+
+    Evaluated as :func:`sin` is, by the same proved reduction; cos [0, 0] = [1, 1]
+    exactly.
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument in radians, of any magnitude and width (anything :func:`as_interval`
+        takes: numbers are points, exact values enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure within [-1, 1], at most ``trig.REDUCED_ULPS`` ulps wider than the
+        tightest at each end; [-1, 1] for X unbounded or wider than a period; empty where
+        X is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.cos(iv.interval(0, 1))
+    interval(0.5403023058681394, 1)
+    >>> iv.cos(iv.interval(1, 4))        # the minimum at pi is inside
+    interval(-1, 0.54030230586814)
+    """
     return apply(_sincos_kernel("cos"), x)
 
 
 def tan(x: Any) -> IntervalArray:
-    """tan X; entire when X contains a pole (pi/2 + k pi, never a double)."""
+    """``tan X = hull {tan x : x in X, x not a pole}``, the poles pi/2 + k pi.
+
+    No double is a pole, so X holds one exactly when a pole lies between its ends: the
+    result is then entire (the hull of the two unbounded branches). Elsewhere tan is
+    increasing and the bounds are those of the ends, reduced as for :func:`sin`
+    (tan r, or -1 / tan r in odd quadrants); tan [0, 0] = [0, 0] exactly.
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument in radians, of any magnitude and width (anything :func:`as_interval`
+        takes: numbers are points, exact values enclosed outward).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, at most ``trig.TAN_REDUCED_ULPS`` ulps wider than the tightest at
+        each end; entire where X contains a pole or is unbounded; empty where X is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.tan(iv.interval(0, 1))
+    interval(0, 1.557407724654903)
+    >>> iv.tan(iv.interval(1, 2))        # pi/2 is inside
+    interval(float('-inf'), float('inf'))
+    """
     return apply(_tan_kernel, x)
 
 
 def atan(x: Any) -> IntervalArray:
+    """``atan X = {atan x : x in X} = [atan x.lo, atan x.hi]`` (atan is increasing), in
+    (-pi/2, pi/2).
+
+    Parameters
+    ----------
+    x : IntervalArray or array_like
+        The argument (anything :func:`as_interval` takes), infinite ends included.
+
+    Returns
+    -------
+    IntervalArray
+        libm's bounds widened by ``rounding.LIBM_ULPS`` ulps, clamped to pi/2 rounded
+        outward, with the sign of x imposed (atan [0, 0] = [0, 0] exactly); empty where X
+        is empty.
+
+    Examples
+    --------
+    >>> from boundfit import interval as iv
+    >>> iv.atan(iv.interval(0, 1))
+    interval(0, 0.7853981633974485)
+    >>> iv.atan(iv.interval(float("-inf"), float("inf")))     # +-pi/2, rounded outward
+    interval(-1.5707963267948968, 1.5707963267948968)
+    """
     return apply(_atan_kernel, x)
