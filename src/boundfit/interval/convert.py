@@ -257,6 +257,8 @@ def enclose(values: Any):
     ------
     TypeError
         For text that is not a decimal number, booleans and non-numbers.
+    ValueError
+        For NaN (``"nan"`` included).
 
     Examples
     --------
