@@ -125,3 +125,88 @@ def test_paving_png_draws_a_bounded_number_of_rectangles_and_no_legend_on_the_se
     assert len(fig.legends) == 1                                     # below the axes
     assert plt.get_fignums() == []                                   # not pyplot's figure
     assert io_out.paving_png(res)[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- one parameter: intervals on a line ---------------------------------------------------
+def line_set(m: int, width: float = 0.01, seed: int = 0) -> FeasibleSet:
+    rng = np.random.default_rng(seed)
+    lo = np.sort(rng.uniform(0, 1, m))
+    boxes = np.stack([lo, lo + rng.uniform(width / 100, width, m)], axis=-1)[:, None, :]
+    inner = rng.random(m) < 0.4
+    return FeasibleSet(["p"], boxes[inner], boxes[~inner], "complete", [[0.0, 2.0]], 1e-3)
+
+
+def test_one_parameter_is_drawn_as_intervals_on_a_line():
+    res = line_set(300)
+    ax = res.plot()
+    colls = collections(ax)
+    assert set(colls) == {"inner", "boundary"} and not ax.images      # one collection each
+    for name, boxes in (("inner", res.inner), ("boundary", res.boundary)):
+        bars = np.stack([boxes[:, 0], np.broadcast_to([0.0, 1.0], boxes[:, 0].shape)], axis=1)
+        assert np.array_equal(drawn(colls[name]), corners(bars, 0, 1))
+    assert tuple(colls["inner"].get_facecolor()[0]) == matplotlib.colors.to_rgba(INNER_COLOR)
+    assert tuple(colls["boundary"].get_facecolor()[0]) == matplotlib.colors.to_rgba(
+        BOUNDARY_COLOR)
+    (lo, hi), = res.hull().values()
+    pad = 0.1 * (hi - lo)
+    assert ax.get_xlim() == (lo - pad, hi + pad) and ax.get_ylim() == (0.0, 1.0)
+    assert ax.get_xlabel() == "p" and ax.get_ylabel() == "" and len(ax.get_yticks()) == 0
+
+
+def test_one_parameter_many_boxes_raster_covers_them():
+    res = line_set(600, width=1e-3)
+    limit = 100
+    ax = res.plot(max_rectangles=limit)
+    colls = collections(ax)
+    assert "boundary" not in colls and len(ax.images) == 1
+    assert len(colls["inner"].get_paths()) == limit
+    image = ax.images[0]
+    rgba = np.asarray(image.get_array())
+    x0, x1, _, _ = image.get_extent()
+    columns = rgba[..., 3].any(axis=0)
+    assert (rgba[..., 3].any(axis=0) == rgba[..., 3].all(axis=0)).all()  # whole columns
+    dx = (x1 - x0) / rgba.shape[1]
+    largest = np.argsort(-(res.inner[:, 0, 1] - res.inner[:, 0, 0]), kind="stable")[:limit]
+    rest = np.ones(res.inner.shape[0], bool)
+    rest[largest] = False
+    touched = np.zeros(rgba.shape[1], bool)
+    for box in np.concatenate([res.boundary, res.inner[rest]]):
+        i0, i1 = np.clip(np.floor((box[0] - x0) / dx), 0, rgba.shape[1] - 1).astype(int)
+        touched[i0:i1 + 1] = True
+    assert np.array_equal(columns, touched) and touched.any() and not touched.all()
+
+
+def test_one_dim_of_several_is_their_projection_on_a_line():
+    res = random_set(200, 3)
+    ax = res.plot(dims=["p2"])
+    bars = drawn(collections(ax)["inner"])
+    assert np.array_equal(bars[:, :, 0], res.inner[:, 2][:, [0, 1, 1, 0]])
+    assert ax.get_xlabel() == "p2" and ax.get_ylim() == (0.0, 1.0)
+
+
+def test_an_empty_one_parameter_set_draws_nothing():
+    ax = FeasibleSet(["p"], [], [], "complete", [[0.0, 1.0]], 0.1).plot()
+    assert all(len(c.get_paths()) == 0 for c in collections(ax).values())
+
+
+@pytest.mark.parametrize("dims", [("p0", "p1", "p2"), ("q",), ()])
+def test_dims_must_name_one_or_two_parameters(dims):
+    with pytest.raises(ValueError, match=r"dims must name one or two of \['p0', 'p1', 'p2'\]"):
+        random_set(10, 3).plot(dims=dims or ["p0", "p0", "p1", "p1"])
+
+
+def test_estimate_writes_the_paving_png_of_a_one_parameter_model(tmp_path):
+    from boundfit.cli import main
+    from boundfit.io import estimate_files as io_out
+    data = tmp_path / "line.csv"
+    data.write_text("t,y\n1,2.1\n2,3.9\n3,6.2\n")
+    out = tmp_path / "res"
+    assert main(["estimate", "--model", "p*t", "--data", str(data), "--input", "t",
+                 "--output", "y", "--error", "0.5", "--param", "p=0:10", "--eps", "1e-3",
+                 "--out", str(out)]) == 0
+    png = (out / "paving.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    res = FeasibleSet.load(out / "paving.npz")
+    assert len(res.params) == 1 and not res.is_empty
+    assert io_out.paving_png(res)[:8] == b"\x89PNG\r\n\x1a\n"
+    assert res.plot().get_xlabel() == "p"

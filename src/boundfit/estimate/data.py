@@ -321,9 +321,11 @@ def _input(name: str, value: Any):
     return x.lo.copy() if np.array_equal(x.lo, x.hi) else x
 
 
-def _enclosure(name: str, value: Any) -> iv.IntervalArray:
+def _enclosure(name: str, value: Any, not_finite: str | None = None) -> iv.IntervalArray:
     """The 1-d IntervalArray holding each exact value (a point where it is a double),
-    with a clear error for anything that is not finite real numbers."""
+    with a clear error for anything that is not finite real numbers (for a NaN, an
+    infinity or a value beyond the float range: ``not_finite`` where given, else a
+    message naming the value and its measurement)."""
     if isinstance(value, iv.IntervalArray):
         lo, hi = value.lo, value.hi
         if value.is_empty.any():
@@ -334,22 +336,22 @@ def _enclosure(name: str, value: Any) -> iv.IntervalArray:
     lo, hi = np.atleast_1d(lo), np.atleast_1d(hi)
     if lo.ndim != 1:
         raise ValueError(f"{name} must be 1-d (one value per measurement), got shape {lo.shape}")
-    _check_finite(name, lo, hi)
+    _check_finite(name, lo, hi, not_finite)
     return iv.IntervalArray._make(lo, hi, False)
 
 
-class _NotFinite(ValueError):
-    """A value that is NaN, infinite or beyond the float range."""
-
-
-def _check_finite(name: str, lo: np.ndarray, hi: np.ndarray) -> None:
+def _check_finite(name: str, lo: np.ndarray, hi: np.ndarray, message: str | None) -> None:
+    """ValueError (``message``, else one naming the first bad value) where a bound is NaN
+    or infinite: a NaN or infinite value, or one beyond the float range (one finite end)."""
     bad = np.flatnonzero(~(np.isfinite(lo) & np.isfinite(hi)))
     if not bad.size:
         return
     k = int(bad[0])
+    if message is not None:
+        raise ValueError(message)
     if np.isfinite(lo[k]) or np.isfinite(hi[k]):
-        raise _NotFinite(f"{name} has a value beyond the float range at measurement {k}")
-    raise _NotFinite(f"{name} has a non-finite value ({float(lo[k])!r}) at measurement {k}")
+        raise ValueError(f"{name} has a value beyond the float range at measurement {k}")
+    raise ValueError(f"{name} has a non-finite value ({float(lo[k])!r}) at measurement {k}")
 
 
 def _error_bounds(error: Any, n: int) -> tuple[iv.IntervalArray, iv.IntervalArray]:
@@ -374,11 +376,9 @@ def _error_bounds(error: Any, n: int) -> tuple[iv.IntervalArray, iv.IntervalArra
 def _enclosure_of_bound(name: str, value: Any) -> iv.IntervalArray:
     """An error bound: a number or one per measurement, finite."""
     try:
-        return _enclosure(name, value)
+        return _enclosure(name, value, not_finite=f"{name} must be finite")
     except TypeError:
         raise TypeError(f"{name} must be a number or an array of numbers") from None
-    except _NotFinite:
-        raise ValueError(f"{name} must be finite") from None
 
 
 def _broadcast(x: iv.IntervalArray, n: int) -> iv.IntervalArray:

@@ -10,11 +10,20 @@ For new inputs t_1 .. t_M and a feasible set with outer boxes O and inner boxes 
   values at any two points a, b of B, so it holds [min(A_hi, B_hi), max(A_lo, B_lo)] for
   enclosures A of f_j(t_k, a) and B of f_j(t_k, b) (rounded inward by construction). a and
   b are the corners of B that the gradient at its centre points down and up (any points are
-  rigorous; these make the interval wide). The intervals of all inner boxes that overlap
-  chain into one; the widest chain is the band, NaN where there are no inner boxes (and
-  where an input is an interval: the value reached then depends on the unknown input). f is
-  continuous on B at t_k only where it is proved defined on the whole of B there
-  (``defined_on``: no pole, no gap of a domain): a box where it is not gives no interval.
+  rigorous; these make the interval wide). f is continuous on B at t_k only where it is
+  proved defined on the whole of B there (``defined_on``: no pole, no gap of a domain): a
+  box where it is not gives no interval.
+
+  Inner boxes where f is continuous chain by ADJACENCY in parameter space: on a connected
+  union C of such closed boxes (boxes that touch, sharing at least a boundary point:
+  :func:`~boundfit.paving.result.touching_pairs`) f is continuous (it is on each of the
+  finitely many closed pieces), so f_j(t_k, C) is an interval; it holds each box's
+  interval, hence their hull [min lo_B, max hi_B]. Chaining the inward value intervals by
+  their overlap instead would break where two boxes share a face: each is rounded inward,
+  and they miss each other by an ulp. The hulls of the components then chain where they
+  overlap (a union of overlapping intervals of reached values is reached); the widest
+  chain is the band, NaN where there are no inner boxes (and where an input is an
+  interval: the value reached then depends on the unknown input).
 
 Tolerance analysis of a calibrated arm: the outer band is where the end effector may be, the
 inner band where it provably can be.
@@ -30,6 +39,7 @@ import numpy as np
 from .. import interval as iv
 from ..expr import evaluate as ev
 from ..expr.model import Model
+from ..paving.result import component_labels, touching_pairs
 
 CHUNK_ELEMENTS = 1 << 17        # boxes x rows evaluated at a time
 
@@ -80,6 +90,7 @@ def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
         raise ValueError("the feasible set is empty: there is nothing to predict")
     lo, hi = np.full((M, model.n_outputs), np.inf), np.full((M, model.n_outputs), -np.inf)
     in_lo, in_hi = np.full_like(lo, np.nan), np.full_like(hi, np.nan)
+    components = _Components(inner)
     for sl in _row_chunks(M, outer.shape[0]):
         cols = {k: v[sl] for k, v in rows.items()}
         for b0 in range(0, outer.shape[0], CHUNK_ELEMENTS):
@@ -90,8 +101,8 @@ def predict(model: Model, inner: np.ndarray, boundary: np.ndarray,
                 lo[sl, j] = np.minimum(lo[sl, j], v.lo.min(axis=0))
                 hi[sl, j] = np.maximum(hi[sl, j], v.hi.max(axis=0))
         if inner.shape[0] and not any(isinstance(v, iv.IntervalArray) for v in cols.values()):
-            in_lo[sl], in_hi[sl] = _widest_chain(*_inner_of_boxes(model, inner, cols,
-                                                                  sl.stop - sl.start))
+            in_lo[sl], in_hi[sl] = components.widest_chain(
+                *_inner_of_boxes(model, inner, cols, sl.stop - sl.start))
     return Prediction(model.outputs, lo, hi, in_lo, in_hi)
 
 
@@ -106,11 +117,11 @@ def _outputs(result) -> list:
 
 
 def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict, M: int):
-    """(m, B, M) inner intervals of f_j(t_k, B) for each box B and row k of the M rows of
-    ``inputs`` (NaN where the
-    two ends give none, or where f is not proved defined, hence continuous, on the whole
-    box at t_k: a pole or a gap of the domain between the two ends would make the values
-    between them unreached)."""
+    """(lo, hi, continuous): (m, B, M) inner intervals of f_j(t_k, B) for each box B and
+    row k of the M rows of ``inputs`` (NaN where the two ends give none, or where f is not
+    proved defined, hence continuous, on the whole box at t_k: a pole or a gap of the
+    domain between the two ends would make the values between them unreached), and the
+    (B, M) mask of where it is."""
     leaves = {k: v.reshape(1, -1) if isinstance(v, iv.IntervalArray) else np.asarray(v)[None, :]
               for k, v in inputs.items()}
     B = boxes.shape[0]
@@ -135,12 +146,52 @@ def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict, M: int):
         ok = continuous & (l <= h)
         lo.append(np.where(ok, l, np.nan))
         hi.append(np.where(ok, h, np.nan))
-    return np.stack(lo), np.stack(hi)
+    return np.stack(lo), np.stack(hi), continuous
+
+
+class _Components:
+    """The inner boxes' adjacency (:func:`~boundfit.paving.result.touching_pairs`, found
+    once), and its connected components restricted to the boxes where f is continuous at
+    a row (one labelling per distinct mask, kept: most rows share one)."""
+
+    def __init__(self, boxes: np.ndarray):
+        self.n_boxes = boxes.shape[0]
+        self.pairs = touching_pairs(boxes)
+        self._groups: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def widest_chain(self, lo: np.ndarray, hi: np.ndarray, continuous: np.ndarray):
+        """Per (output, row), the widest chain of overlapping component hulls, from (m, B,
+        M) box intervals lo, hi (NaN where none) and the (B, M) mask of where f is
+        continuous on each box: (M, m) lo and hi, NaN where there is none at all."""
+        m, _, M = lo.shape
+        band_lo, band_hi = np.full((M, m), np.nan), np.full((M, m), np.nan)
+        masks, which = np.unique(continuous, axis=1, return_inverse=True)
+        for g in range(masks.shape[1]):
+            rows = np.flatnonzero(which.reshape(-1) == g)
+            order, starts = self._grouping(masks[:, g])
+            with np.errstate(invalid="ignore"):         # fmin/fmax of NaN only: NaN, quietly
+                hull_lo = np.fmin.reduceat(lo[:, order][:, :, rows], starts, axis=1)
+                hull_hi = np.fmax.reduceat(hi[:, order][:, :, rows], starts, axis=1)
+            band_lo[rows], band_hi[rows] = _widest_chain(hull_lo, hull_hi)
+        return band_lo, band_hi
+
+    def _grouping(self, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(order, starts): the boxes sorted by component (of the adjacency among the boxes
+        in ``mask``; each box outside it alone) and where each component starts."""
+        key = mask.tobytes()
+        if key not in self._groups:
+            i, j = self.pairs
+            keep = mask[i] & mask[j]
+            labels = component_labels(self.n_boxes, i[keep], j[keep])
+            order = np.argsort(labels, kind="stable")
+            starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
+            self._groups[key] = order, starts
+        return self._groups[key]
 
 
 def _widest_chain(lo: np.ndarray, hi: np.ndarray):
-    """Per (output, row), the widest union of overlapping intervals over the boxes ((m, B,
-    M) lo and hi, NaN where none): (M, m) lo and hi, NaN where there is none at all."""
+    """Per (output, row), the widest union of overlapping intervals ((m, B, M) lo and hi,
+    NaN where none): (M, m) lo and hi, NaN where there is none at all."""
     m, B, M = lo.shape
     lo_k = np.where(np.isnan(lo), np.inf, lo)
     order = np.argsort(lo_k, axis=1, kind="stable")

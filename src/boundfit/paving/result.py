@@ -9,6 +9,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..checks import Invalid, real_number
+from ..interval import convert
 from ..interval.printing import format_bound
 from .archive import finite_real, read_npz, write_npz
 from .resolution import describe
@@ -23,6 +25,7 @@ PLOT_MAX_RECTANGLES = 100_000        # more boxes than this are partly drawn as 
 _PLOT_CHUNK = 1 << 16                # boxes rasterized at a time
 _RASTER_MAX = 2048                   # raster cells per side, at most
 _LEGEND_BEST_MAX = 2000              # legend loc="best" costs time per rectangle drawn
+_PAIR_BLOCK = 1 << 20                # candidate pairs of boxes tested at a time
 
 
 class FeasibleSet:
@@ -136,13 +139,19 @@ class FeasibleSet:
     def __init__(self, params: Sequence[str], inner: np.ndarray, boundary: np.ndarray,
                  status: str, box: np.ndarray, eps: float | dict[str, float],
                  seconds: float = 0.0, meta: dict | None = None):
-        self.params = tuple(params)
-        self.inner = np.asarray(inner, dtype=float).reshape(-1, len(self.params), 2)
-        self.boundary = np.asarray(boundary, dtype=float).reshape(-1, len(self.params), 2)
+        self.params = _checked_params(params)
+        n = len(self.params)
+        self.inner = _checked_boxes("inner", inner, n, inward=True)
+        self.boundary = _checked_boxes("boundary", boundary, n)
+        self.box = _checked_boxes("box", box, n)
+        _check_boxes(n, {"inner": self.inner, "boundary": self.boundary, "box": self.box})
+        if not isinstance(status, str) or status not in STATUSES:
+            raise Invalid("status", "one of " + ", ".join(map(repr, STATUSES)), status)
         self.status = status
-        self.box = np.asarray(box, dtype=float)
         self.eps = checked_eps(eps, self.params)
-        self.time = float(seconds)
+        self.time = real_number("seconds", seconds)
+        if meta is not None and not isinstance(meta, dict):
+            raise TypeError(f"meta must be a dict or None, got {type(meta).__name__}")
         self.meta = dict(meta or {})
         self.model: Any = None          # the Model paved (set by feasible_set; not saved)
 
@@ -306,23 +315,11 @@ class FeasibleSet:
         >>> [part.tolist() for part in res.components()]
         [[[[0.0, 1.0]], [[1.0, 1.5]]], [[[3.0, 4.0]]]]
         """
-        from scipy.sparse import coo_matrix     # on first use: scipy.sparse takes 0.2 s to load
-        from scipy.sparse.csgraph import connected_components
         outer = self.outer
-        m = outer.shape[0]
-        if m == 0:
+        if outer.shape[0] == 0:
             return []
-        order = np.argsort(outer[:, 0, 0], kind="stable")
-        boxes = outer[order]
-        lo0, hi0 = boxes[:, 0, 0], boxes[:, 0, 1]
-        ends = np.searchsorted(lo0, hi0, side="right")      # candidates j in (i, ends_i)
-        counts = np.maximum(ends - np.arange(m) - 1, 0)
-        i = np.repeat(np.arange(m), counts)
-        j = i + 1 + (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts))
-        touch = np.all((boxes[i, :, 0] <= boxes[j, :, 1]) & (boxes[j, :, 0] <= boxes[i, :, 1]),
-                       axis=1)
-        graph = coo_matrix((np.ones(int(touch.sum())), (i[touch], j[touch])), shape=(m, m))
-        _, labels = connected_components(graph, directed=False)
+        boxes = outer[np.argsort(outer[:, 0, 0], kind="stable")]
+        labels = component_labels(boxes.shape[0], *touching_pairs(boxes))
         groups = [boxes[labels == k] for k in np.unique(labels)]
         return sorted(groups, key=lambda g: -g.shape[0])
 
@@ -455,21 +452,25 @@ class FeasibleSet:
     # --- display -----------------------------------------------------------------------
     def plot(self, ax: Any = None, dims: Sequence[str] | None = None,
              max_rectangles: int = PLOT_MAX_RECTANGLES):
-        """Draw the paving projected on two parameters: inner green, boundary yellow.
+        """Draw the paving projected on two parameters, or on one as intervals on a line:
+        inner green, boundary yellow.
 
-        Up to ``max_rectangles`` boxes are drawn as rectangles. Beyond that, the largest
-        ``max_rectangles`` inner boxes stay rectangles and every other box is drawn as the
-        cells it touches of a raster at the axes' pixel size, in the boundary colour: a
-        covering, so what is drawn yellow or green covers the outer approximation and what is
-        drawn green is inner. Memory stays bounded whatever the number of boxes. Needs
-        matplotlib (``pip install 'boundfit[plot]'``).
+        Up to ``max_rectangles`` boxes are drawn as rectangles (on a line: bars of height
+        1, the y axis without ticks). Beyond that, the largest ``max_rectangles`` inner
+        boxes stay rectangles and every other box is drawn as the cells it touches of a
+        raster at the axes' pixel size, in the boundary colour: a covering, so what is drawn
+        yellow or green covers the outer approximation and what is drawn green is inner.
+        Memory stays bounded whatever the number of boxes. Needs matplotlib
+        (``pip install 'boundfit[plot]'``).
 
         Parameters
         ----------
         ax : matplotlib.axes.Axes, optional
             The axes to draw on. Default None: new axes of a new pyplot figure.
         dims : sequence of str, optional
-            The two parameters on the x and y axes. Default None: the first two.
+            The parameters on the x and y axes, or one parameter (on the x axis): its
+            intervals on a line. Default None: the first two (the one of a set of one
+            parameter).
         max_rectangles : int, optional
             The most boxes drawn as rectangles, an integer >= 0. Default 100 000.
 
@@ -481,8 +482,8 @@ class FeasibleSet:
         Raises
         ------
         ValueError
-            ``dims`` that do not name two of the parameters (a set of one parameter has no
-            plane to draw), a ``max_rectangles`` that is not an integer >= 0.
+            ``dims`` that do not name one or two of the parameters, a ``max_rectangles``
+            that is not an integer >= 0.
 
         Examples
         --------
@@ -493,40 +494,55 @@ class FeasibleSet:
         >>> ax = res.plot(ax=Figure().subplots(), dims=["b", "a"])
         >>> ax.get_xlabel(), ax.get_ylabel()
         ('b', 'a')
+
+        A set of one parameter is drawn on a line:
+
+        >>> line = FeasibleSet(["p"], inner=[[[1.0, 1.5]]], boundary=[[[0.9, 1.0]], [[1.5, 1.6]]],
+        ...                    status="complete", box=[[0, 2]], eps=0.1)
+        >>> ax = line.plot(ax=Figure().subplots())
+        >>> ax.get_xlabel(), len(ax.get_yticks())
+        ('p', 0)
         """
         import matplotlib.pyplot as plt
         from matplotlib.patches import Rectangle
 
         dims = tuple(dims or self.params[:2])
-        if len(dims) != 2 or any(d not in self.params for d in dims):
-            raise ValueError(f"dims must name two of {list(self.params)}, got {list(dims)}")
-        a, b = (self.params.index(d) for d in dims)
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 5))
+        if len(dims) not in (1, 2) or any(d not in self.params for d in dims):
+            raise ValueError(f"dims must name one or two of {list(self.params)}, got "
+                             f"{list(dims)}")
         if isinstance(max_rectangles, bool) or not isinstance(max_rectangles, numbers.Integral) \
                 or max_rectangles < 0:
             raise ValueError(f"max_rectangles must be an integer >= 0, got {max_rectangles!r}")
-        hull = self.hull()
-        kept = _largest(self.inner, a, b, max_rectangles)
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 5) if len(dims) == 2 else (6, 2))
+        inner, boundary, (a, b), extent = self._plane(dims)
+        kept = _largest(inner, a, b, max_rectangles)
         if self.n_boxes <= max_rectangles:
-            _draw_rectangles(ax, self.boundary, a, b, BOUNDARY_COLOR, "boundary")
+            _draw_rectangles(ax, boundary, a, b, BOUNDARY_COLOR, "boundary")
         else:
-            dropped = np.ones(self.inner.shape[0], dtype=bool)
+            dropped = np.ones(inner.shape[0], dtype=bool)
             dropped[kept] = False
-            _draw_covering(ax, [(self.boundary, None), (self.inner, dropped)], a, b,
-                           (hull[dims[0]], hull[dims[1]]), BOUNDARY_COLOR)
-        _draw_rectangles(ax, self.inner[kept], a, b, INNER_COLOR, "inner")
-        if not self.is_empty:
-            (x0, x1), (y0, y1) = hull[dims[0]], hull[dims[1]]
-            pad_x, pad_y = 0.1 * (x1 - x0) or 1e-9, 0.1 * (y1 - y0) or 1e-9
-            ax.set_xlim(x0 - pad_x, x1 + pad_x)
-            ax.set_ylim(y0 - pad_y, y1 + pad_y)
-        ax.set_xlabel(dims[0])
-        ax.set_ylabel(dims[1])
+            _draw_covering(ax, [(boundary, None), (inner, dropped)], a, b, extent,
+                           BOUNDARY_COLOR)
+        _draw_rectangles(ax, inner[kept], a, b, INNER_COLOR, "inner")
+        _set_limits(ax, dims, extent)
         ax.legend(handles=[Rectangle((0, 0), 1, 1, color=INNER_COLOR, label="inner"),
                            Rectangle((0, 0), 1, 1, color=BOUNDARY_COLOR, label="boundary")],
                   loc="best" if self.n_boxes <= _LEGEND_BEST_MAX else "upper right")
         return ax
+
+    def _plane(self, dims: tuple[str, ...]):
+        """(inner, boundary, (a, b), extent) to draw: the boxes, the indices of the plane's
+        x and y parameters in them and the hull over x and y (None where empty). Two
+        parameters: the boxes themselves. One: (M, 2, 2) boxes [lo, hi] x [0, 1]."""
+        hull = self.hull()
+        if len(dims) == 2:
+            a, b = (self.params.index(d) for d in dims)
+            return self.inner, self.boundary, (a, b), (hull[dims[0]], hull[dims[1]])
+        a = self.params.index(dims[0])
+        inner, boundary = (np.stack([boxes[:, a], np.broadcast_to([0.0, 1.0], boxes[:, a].shape)],
+                                    axis=1) for boxes in (self.inner, self.boundary))
+        return inner, boundary, (0, 1), (hull[dims[0]], (0.0, 1.0))
 
     def __repr__(self) -> str:
         if self.is_empty:
@@ -541,6 +557,44 @@ class FeasibleSet:
             ("volume", f"inner {v['inner']:.4g}, outer {v['outer']:.4g}"),
             ("boxes", f"{self.inner.shape[0]} inner + {self.boundary.shape[0]} boundary"),
             ("eps", describe(self.eps)), ("time", f"{self.time:.3g} s")])
+
+
+def touching_pairs(boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i, j), i < j, of the (M, n, 2) boxes that touch or overlap.
+
+    Boxes are closed: B_i and B_j touch where lo_i <= hi_j and lo_j <= hi_i in every
+    parameter (they share a face, an edge, a corner, or more), compared exactly. A sweep
+    over the first parameter's lower bounds proposes the candidates (the boxes whose first
+    interval meets B_i's), tested _PAIR_BLOCK at a time: memory stays bounded whatever
+    their number.
+    """
+    order = np.argsort(boxes[:, 0, 0], kind="stable")
+    lo0, m = boxes[order, 0, 0], boxes.shape[0]
+    ends = np.searchsorted(lo0, boxes[order, 0, 1], side="right")  # sorted k: (k, ends_k)
+    counts = np.maximum(ends - np.arange(m) - 1, 0)
+    total = np.cumsum(counts)
+    found_i, found_j = [np.zeros(0, dtype=np.intp)], [np.zeros(0, dtype=np.intp)]
+    start = 0
+    while start < m:
+        done = int(total[start - 1]) if start else 0
+        stop = max(start + 1, int(np.searchsorted(total, done + _PAIR_BLOCK, side="right")))
+        c = counts[start:stop]
+        k = np.repeat(np.arange(start, stop), c)
+        i, j = order[k], order[k + 1 + np.arange(k.size) - np.repeat(np.cumsum(c) - c, c)]
+        touch = np.all((boxes[i, :, 0] <= boxes[j, :, 1]) & (boxes[j, :, 0] <= boxes[i, :, 1]),
+                       axis=1)
+        found_i.append(np.minimum(i, j)[touch])
+        found_j.append(np.maximum(i, j)[touch])
+        start = stop
+    return np.concatenate(found_i), np.concatenate(found_j)
+
+
+def component_labels(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """The connected component (0, 1, ...) of each of m nodes, linked by the pairs (i, j)."""
+    from scipy.sparse import coo_matrix     # on first use: scipy.sparse takes 0.2 s to load
+    from scipy.sparse.csgraph import connected_components
+    graph = coo_matrix((np.ones(i.size), (i, j)), shape=(m, m))
+    return connected_components(graph, directed=False)[1]
 
 
 def box_volume(boxes: np.ndarray) -> float:
@@ -575,6 +629,33 @@ def _check_meta(meta: dict) -> tuple[list[str], str, float]:
 def _eps(meta: dict, params: list[str]) -> dict[str, float]:
     """eps from metadata (see :func:`checked_eps`)."""
     return checked_eps(meta["eps"], params)
+
+
+def _checked_params(params: Any) -> tuple[str, ...]:
+    """The parameters' names: a sequence (not one str) of distinct non-empty strings."""
+    names = () if isinstance(params, (str, bytes)) else tuple(params)
+    if (not names or not all(isinstance(p, str) and p for p in names)
+            or len(set(names)) != len(names)):
+        raise Invalid("params", "a sequence of distinct non-empty names", params)
+    return names
+
+
+def _checked_boxes(name: str, value: Any, n: int, inward: bool = False) -> np.ndarray:
+    """Boxes (the last axis [lo, hi]) as float64: exact bounds (big ints, Fractions,
+    Decimals) rounded outward, or with ``inward`` (inner boxes) inward, so that every point
+    of the stored box lies in the exact one; doubles are kept as they are (no copy). No
+    boxes (an empty list) is (0, n, 2); shapes and values: :func:`_check_boxes`."""
+    try:
+        down, up = convert.outward(value, name)
+    except ValueError:                          # a ragged nesting of lists
+        shape = f"({n}, 2)" if name == "box" else f"(M, {n}, 2)"
+        raise ValueError(f"{name} must be an {shape} array of numbers") from None
+    if down.size == 0 and name != "box":
+        return down.reshape(0, n, 2)
+    if np.array_equal(down, up, equal_nan=True) or down.ndim == 0 or down.shape[-1] != 2:
+        return down                             # doubles, or a shape _check_boxes refuses
+    lo, hi = (up, down) if inward else (down, up)
+    return np.stack([lo[..., 0], hi[..., 1]], axis=-1)
 
 
 def checked_eps(eps: Any, params: Sequence[str]) -> dict[str, float]:
@@ -671,6 +752,21 @@ def _draw_covering(ax: Any, sources: list[tuple[np.ndarray, np.ndarray | None]],
     image[marks[:height, :width] > 0] = np.round(np.array(to_rgba(color)) * 255)
     ax.imshow(image, extent=(x0, x0 + width * dx, y0, y0 + height * dy), origin="lower",
               interpolation="nearest", aspect="auto", zorder=1)
+
+
+def _set_limits(ax: Any, dims: tuple[str, ...], extent: tuple) -> None:
+    """Limits 10 % beyond the hull ``extent`` (None: an empty set, left as they are) and
+    the labels; on a line (one of ``dims``), y in [0, 1] without ticks."""
+    if extent[0] is not None:
+        for (lo, hi), set_lim in zip(extent[:len(dims)], (ax.set_xlim, ax.set_ylim)):
+            pad = 0.1 * (hi - lo) or 1e-9
+            set_lim(lo - pad, hi + pad)
+    ax.set_xlabel(dims[0])
+    if len(dims) == 2:
+        ax.set_ylabel(dims[1])
+    else:
+        ax.set_ylim(0.0, 1.0)
+        ax.set_yticks([])
 
 
 def _cells(bounds: np.ndarray, origin: float, step: float, count: int):
