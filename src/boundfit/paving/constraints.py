@@ -43,14 +43,14 @@ class Constraints(ABC):
     @classmethod
     def make(cls, model: Model, inputs: dict, targets: list, q: int, mv_width: np.ndarray,
              compiled: bool = True, pieces: int = 1,
-             compile: Callable[..., Tape | None] = compile_tape) -> "Constraints":
+             compiler: Callable[..., Tape | None] = compile_tape) -> "Constraints":
         """The constraints f(t_k, p) in targets (one (1, N) IntervalArray per output) for at
-        least N / pieces - q of the measurements: on the C contractor where ``compile``
+        least N / pieces - q of the measurements: on the C contractor where ``compiler``
         (:func:`~boundfit.contract.tape.compile_tape`) compiles the model to the tape (and
         ``compiled``), else on numpy."""
         leaves, known = static_leaves(model, inputs)
         size = targets[0].size
-        tape = compile(model, leaves, known, size) if compiled else None
+        tape = compiler(model, leaves, known, size) if compiled else None
         if tape is None:
             from .numpy_constraints import NumpyConstraints
             return NumpyConstraints(model, inputs, targets, q, known, mv_width, pieces)

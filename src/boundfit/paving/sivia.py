@@ -235,7 +235,7 @@ def sivia(model: Model, inputs: dict[str, Any], targets: list, box0: np.ndarray,
     # the tape compiler as this module names it: patching sivia.compile_tape to return
     # None is how the tests put a paving on the numpy path
     feasible = _Constraints.make(model, inputs, targets, outliers, mv_fraction * scale,
-                                 pieces=pieces, compile=compile_tape)
+                                 pieces=pieces, compiler=compile_tape)
     infeasible = feasible.complement(*inner_targets)
     budget = _Budget(int(max_boxes), int(max_memory or default_max_memory()),
                      MemoryModel.of(feasible, infeasible, chunk, threads))
