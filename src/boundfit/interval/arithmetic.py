@@ -15,7 +15,7 @@ import numpy as np
 
 from . import rounding as rnd
 from .array import IntervalArray
-from .kernel import accelerated, apply
+from .elementwise import accelerated, apply
 
 INF = rnd.INF
 

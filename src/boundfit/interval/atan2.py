@@ -54,7 +54,7 @@ from .arithmetic import div, mul
 from .array import IntervalArray, as_interval
 from .combine import where
 from .elementary import sqr, sqrt
-from .kernel import apply
+from .elementwise import apply
 from .setops import intersect
 from .trig import cos, sin
 

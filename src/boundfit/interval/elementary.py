@@ -16,7 +16,7 @@ import numpy as np
 
 from . import convert, rounding as rnd
 from .array import IntervalArray, as_interval
-from .kernel import accelerated, apply
+from .elementwise import accelerated, apply
 
 INF = rnd.INF
 

@@ -54,7 +54,7 @@ import numpy as np
 from . import rounding as rnd
 from .array import IntervalArray, as_interval, entire
 from .elementary import _mig_mag
-from .kernel import apply
+from .elementwise import apply
 from .setops import hull, intersect
 
 INF = rnd.INF

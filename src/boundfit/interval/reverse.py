@@ -84,7 +84,7 @@ from . import rounding as rnd
 from .arithmetic import div, div_extended
 from .array import IntervalArray, as_interval, entire
 from .elementary import exp, log, power_down, power_up, sqrt
-from .kernel import apply
+from .elementwise import apply
 from .reduction import reduce_enclosed
 from .setops import hull, intersect
 from .trig import cos, sin, tan

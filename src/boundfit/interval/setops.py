@@ -15,7 +15,7 @@ import numpy as np
 
 from .array import IntervalArray, as_interval
 from .convert import exact_points
-from .kernel import accelerated, apply
+from .elementwise import accelerated, apply
 
 
 def hull(a: Any, b: Any) -> IntervalArray:

@@ -39,7 +39,7 @@ import numpy as np
 
 from . import rounding as rnd
 from .array import IntervalArray
-from .kernel import apply
+from .elementwise import apply
 from .reduction import INV_HALF_PI, QUARTER_PI, reduce_half_pi
 
 INF = rnd.INF

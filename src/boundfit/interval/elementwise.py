@@ -1,4 +1,5 @@
-"""Plumbing shared by every interval operation: coercion, broadcasting, empty sets.
+"""Applying a kernel elementwise, the plumbing of every interval operation: coercion,
+broadcasting, empty sets (the C kernels themselves are kernels.h, called through _accel.c).
 
 An operation is written as a kernel on float arrays of nonempty intervals (at least 1-d,
 already broadcast); ``apply`` coerces operands, silences IEEE warnings (inf - inf and
