@@ -241,7 +241,7 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
     max_memory, bytes_per_box, step_bytes (see sivia._Budget); ``progress(step, inner,
     boundary, frontier, processed)`` after every step. Signals (Ctrl-C) and the progress
     function's exceptions stop it and propagate. ``hull``: (tiny, max_boxes, rounds) of the
-    hull refinement that follows (as sivia._sharpen_hull), unless a budget or ``stop``
+    hull refinement that follows (as hull_refinement.sharpen_hull), unless a budget or ``stop``
     ended the loop (rounds 0: none). ``preset``: (inner, boundary) boxes ((M, n, 2)) the
     run starts with (with an empty frontier: the hull refinement of boxes paved
     elsewhere). ``stop``: (boxes, seconds), a work budget (0: none): before each step after

@@ -756,7 +756,7 @@ static void centre(const Tape *t, Slot *b)
 }
 
 /* G boxes (pl[g], ph[g], settled bits st[g] or NULL) each to a fixpoint of the sweeps (as
- * sivia._Constraints.contract, one row each): per box, per sweep, an HC4 pass, then a
+ * paving/constraints.Constraints.contract, one row each): per box, per sweep, an HC4 pass, then a
  * mean value pass where the box is no wider than mv_width; the boxes still sweeping go
  * through each pass together. */
 static void contract_group(Crew *crew, int G, double *const *pl, double *const *ph,

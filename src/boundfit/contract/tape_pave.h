@@ -112,7 +112,7 @@ typedef struct {
     Py_ssize_t in_cap;
 } Pave;
 
-/* The dimension to halve and its midpoint (as sivia._split_axis): the widest relative to
+/* The dimension to halve and its midpoint (as bisection.split_axis): the widest relative to
  * the initial box among the dimensions wider than eps whose midpoint is a double strictly
  * inside; -1 where there is none. eps NULL: 0 in every dimension. */
 static int split_axis(const Pave *pv, const double *lo, const double *hi, const double *eps,
@@ -133,7 +133,7 @@ static int split_axis(const Pave *pv, const double *lo, const double *hi, const 
     return best >= 0 ? axis : -1;
 }
 
-/* Halves of the boxes of src (as sivia._bisect: every left half, then every right half,
+/* Halves of the boxes of src (as bisection.bisect: every left half, then every right half,
  * each with its box's bits) into halves, and the boxes that cannot be halved into stuck */
 static int bisect(Pave *pv, const Boxes *src, const double *eps, Boxes *halves, Boxes *stuck)
 {
@@ -365,7 +365,7 @@ static int pave_loop(Pave *pv, const Budget *bg, Py_ssize_t chunk, PyObject *cal
     return 0;
 }
 
-/* ---- the hull refinement (as sivia._sharpen_hull, step for step) --------------------- */
+/* ---- the hull refinement (as paving/hull_refinement.py, step for step) ---------------- */
 
 /* Bound b of box i as a minimum: its low in dimension b, or minus its high in b - n */
 static inline double end_of(const Boxes *x, Py_ssize_t i, int b)
@@ -389,7 +389,7 @@ static int box_before(const Boxes *x, Py_ssize_t i, Py_ssize_t k)
     return 0;
 }
 
-/* The pool of boxes near the bounds (see sivia._hull_pool): the boxes of src within
+/* The pool of boxes near the bounds (see hull_refinement._hull_pool): the boxes of src within
  * margin (the widest box's width) of some bound of their hull go to pool, the others to
  * rest (both in order); start: those bounds. */
 static int hull_pool(const Boxes *src, Boxes *pool, Boxes *rest, double *start, double *margin)
