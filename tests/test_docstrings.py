@@ -45,19 +45,19 @@ EXAMPLE_MODULES = {
     "boundfit.interval.reverse": ["sqr_rev", "abs_rev", "pown_rev", "sqrt_rev", "exp_rev",
                                   "log_rev", "atan_rev", "sin_rev", "cos_rev", "tan_rev",
                                   "mul_rev", "mul_rev_to_pair", "pow_rev1", "pow_rev2"],
+    "boundfit.interval.hyperbolic": ["sinh", "cosh", "tanh", "sinh_rev", "cosh_rev",
+                                     "tanh_rev"],
+    "boundfit.interval.atan2": ["atan2", "atan2_rev"],
+    "boundfit.expr.functions": ["pown"],
+    "boundfit.estimate.global_lsq": ["global_lsq"],
 }
 
 # Doctests compare text; only the time of a run is elided (with ELLIPSIS where it is shown).
 OPTIONS = doctest.NORMALIZE_WHITESPACE
 
-# (b) Public objects whose Parameters sections are not complete yet, all in files that other
-# helpers are editing now (remove a name when its docstring is done: the test then passes
-# for it, and an XPASS here fails, so that this set cannot go stale).
-NOT_YET_DOCUMENTED = {
-    # interval/hyperbolic.py, edited by another helper.
-    *(f"boundfit.interval.{name}" for name in (
-        "sinh", "cosh", "tanh", "sinh_rev", "cosh_rev", "tanh_rev")),
-}
+# (b) Public objects whose Parameters sections are not complete yet (none now: a name here
+# is a strict xfail, so that the set cannot go stale).
+NOT_YET_DOCUMENTED: set[str] = set()
 
 SECTION = re.compile(r"^([A-Z][A-Za-z ]*)\n-{3,}\n", re.MULTILINE)
 

@@ -192,18 +192,76 @@ def _acosh_kernel(lo, hi):
 # --- public functions -----------------------------------------------------------------
 
 def sinh(x: Any) -> IntervalArray:
-    """sinh X = [sinh X.lo, sinh X.hi] rounded outward: sinh([0, inf]) = [0, inf]."""
+    """sinh X = [sinh X.lo, sinh X.hi] (sinh is increasing), rounded outward.
+
+    Parameters
+    ----------
+    x : IntervalArray or anything ``as_interval`` takes
+        The argument intervals (broadcast like numpy).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, rounded outward (libm's value widened, the exact facts imposed:
+        docs/rounding.md); empty where x is empty.
+
+    Examples
+    --------
+    >>> from boundfit.interval import interval
+    >>> sinh(interval(0, 1))
+    interval(0, 1.1752011936438018)
+    >>> sinh(interval(0, float("inf")))
+    interval(0, float('inf'))
+    """
     return apply(_sinh_kernel, x)
 
 
 def cosh(x: Any) -> IntervalArray:
-    """cosh X = [cosh mig X, cosh mag X] rounded outward: cosh([-1, 2]) = [1, cosh 2]."""
+    """cosh X = [cosh mig X, cosh mag X], rounded outward (cosh >= 1, cosh 0 = 1).
+
+    Parameters
+    ----------
+    x : IntervalArray or anything ``as_interval`` takes
+        The argument intervals (broadcast like numpy).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, rounded outward (libm's value widened, the exact facts imposed:
+        docs/rounding.md); empty where x is empty.
+
+    Examples
+    --------
+    >>> from boundfit.interval import interval
+    >>> cosh(interval(-1, 2))
+    interval(1, 3.7621956910836323)
+    """
     return apply(_cosh_kernel, x)
 
 
 def tanh(x: Any) -> IntervalArray:
-    """tanh X = [tanh X.lo, tanh X.hi] rounded outward, inside [-1, 1]:
-    tanh(entire) = [-1, 1], tanh([20, 30]) = [1 - 2**-53, 1]."""
+    """tanh X = [tanh X.lo, tanh X.hi] rounded outward, inside [-1, 1] (widened by
+    TANH_ULPS: the C library's tanh errs by more than LIBM_ULPS).
+
+    Parameters
+    ----------
+    x : IntervalArray or anything ``as_interval`` takes
+        The argument intervals (broadcast like numpy).
+
+    Returns
+    -------
+    IntervalArray
+        The enclosure, rounded outward (libm's value widened, the exact facts imposed:
+        docs/rounding.md); empty where x is empty.
+
+    Examples
+    --------
+    >>> from boundfit.interval import interval
+    >>> tanh(interval(20, 30))
+    interval(0.9999999999999999, 1)
+    >>> tanh(entire(()))
+    interval(-1, 1)
+    """
     return apply(_tanh_kernel, x)
 
 
@@ -212,7 +270,26 @@ def _entire_default(x: Any) -> IntervalArray:
 
 
 def sinh_rev(c: Any, x: Any = None) -> IntervalArray:
-    """Hull of {x' in x : sinh(x') in c} = x intersected with [asinh c.lo, asinh c.hi]."""
+    """Hull of {x' in x : sinh(x') in c} = x intersected with [asinh c.lo, asinh c.hi].
+
+    Parameters
+    ----------
+    c : IntervalArray or anything ``as_interval`` takes
+        The intervals the function's values must lie in.
+    x : IntervalArray, optional
+        Where x' is sought (default: the whole real line).
+
+    Returns
+    -------
+    IntervalArray
+        The hull, rounded outward (every solution kept); empty where there is none.
+
+    Examples
+    --------
+    >>> from boundfit.interval import interval
+    >>> sinh_rev(interval(-1, 1))
+    interval(-0.8813735870195433, 0.8813735870195433)
+    """
     return apply(_sinh_rev_kernel, c, _entire_default(x), creates_empty=True)
 
 
@@ -220,8 +297,27 @@ def cosh_rev(c: Any, x: Any = None) -> IntervalArray:
     """Hull of {x' in x : cosh(x') in c}: x meets [-acosh c.hi, -acosh c.lo] or
     [acosh c.lo, acosh c.hi] (c cut to [1, inf]).
 
-    cosh_rev([1, 1]) = [0, 0]; cosh_rev([1, cosh 2], [0, 5]) = [0, 2] (rounded out);
-    cosh_rev([0, 0.5]) is empty.
+    Parameters
+    ----------
+    c : IntervalArray or anything ``as_interval`` takes
+        The intervals the function's values must lie in.
+    x : IntervalArray, optional
+        Where x' is sought (default: the whole real line).
+
+    Returns
+    -------
+    IntervalArray
+        The hull, rounded outward (every solution kept); empty where there is none.
+
+    Examples
+    --------
+    >>> from boundfit.interval import interval
+    >>> cosh_rev(interval(1, 1))
+    interval(0, 0)
+    >>> cosh_rev(interval(1, 2), interval(0, 5))
+    interval(0, 1.316957896924817)
+    >>> cosh_rev(interval(0, 0.5))
+    empty()
     """
     root = apply(_acosh_kernel, c, creates_empty=True)
     xs = _entire_default(x)
@@ -231,6 +327,24 @@ def cosh_rev(c: Any, x: Any = None) -> IntervalArray:
 def tanh_rev(c: Any, x: Any = None) -> IntervalArray:
     """Hull of {x' in x : tanh(x') in c} = x intersected with atanh(c & (-1, 1)).
 
-    tanh_rev([0, 1]) = [0, inf]; tanh_rev([1, 1]) and tanh_rev([-3, -1]) are empty.
+    Parameters
+    ----------
+    c : IntervalArray or anything ``as_interval`` takes
+        The intervals the function's values must lie in.
+    x : IntervalArray, optional
+        Where x' is sought (default: the whole real line).
+
+    Returns
+    -------
+    IntervalArray
+        The hull, rounded outward (every solution kept); empty where there is none.
+
+    Examples
+    --------
+    >>> from boundfit.interval import interval
+    >>> tanh_rev(interval(0, 1))
+    interval(0, float('inf'))
+    >>> tanh_rev(interval(1, 1))
+    empty()
     """
     return apply(_tanh_rev_kernel, c, _entire_default(x), creates_empty=True)
