@@ -50,11 +50,11 @@ def whole_number(name: str, value: Any, low: int = 0, high: int | None = None) -
     return int(value)
 
 
-def real_number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> float:
+def real_number(name: str, value: Any, low: float | None = 0.0, strict: bool = False) -> float:
     """``value`` as the nearest float, where it is a real number (int, float, Fraction or
     Decimal; not a boolean) :func:`within_doubles` whose nearest float is >= low (> low
-    when ``strict``: a tolerance 1e-400 is refused, its float is 0); else :class:`Invalid`
-    naming ``name``."""
+    when ``strict``: a tolerance 1e-400 is refused, its float is 0; any finite number where
+    low is None); else :class:`Invalid` naming ``name``."""
     _check_real(name, value, low, strict, float)
     return float(value)
 
@@ -67,14 +67,16 @@ def exact_real(name: str, value: Any, low: float = 0.0, strict: bool = False) ->
     return value
 
 
-def _check_real(name: str, value: Any, low: float, strict: bool,
+def _check_real(name: str, value: Any, low: float | None, strict: bool,
                 compared: Callable[[Any], Any]) -> None:
     """The rule of a real number: its kind, within the doubles, and ``compared(value)``
-    (the value itself or its float) at least ``low``."""
+    (the value itself or its float) at least ``low`` (None: no lower end)."""
     ok = (not isinstance(value, bool) and isinstance(value, (numbers.Real, Decimal))
-          and within_doubles(value) and _in_range(compared(value), low, strict=strict))
+          and within_doubles(value)
+          and (low is None or _in_range(compared(value), low, strict=strict)))
     if not ok:
-        raise Invalid(name, f"a finite number {'>' if strict else '>='} {low:g}", value)
+        bound = "" if low is None else f" {'>' if strict else '>='} {low:g}"
+        raise Invalid(name, f"a finite number{bound}", value)
 
 
 def within_doubles(value: numbers.Real | Decimal) -> bool:

@@ -10,11 +10,11 @@ cluster raises an ImportError that says so.
 from __future__ import annotations
 
 import contextlib
-import math
 from dataclasses import dataclass
-import numbers
 import time
 from typing import Any, Iterator
+
+from .. import checks
 
 __all__ = ["SchedulerUnreachable", "cluster", "connect", "require_distributed"]
 
@@ -83,10 +83,8 @@ def cluster(scheduler: str | None = None, local_workers: int | None = None,
         with client:
             yield client
         return
-    if (isinstance(local_workers, bool) or not isinstance(local_workers, numbers.Integral)
-            or local_workers < 1):
-        raise ValueError(f"local_workers must be a positive integer, got {local_workers!r}")
-    with distributed.LocalCluster(n_workers=int(local_workers), processes=True,
+    workers = checks.whole_number("local_workers", local_workers, 1)
+    with distributed.LocalCluster(n_workers=workers, processes=True,
                                   threads_per_worker=threads_per_worker,
                                   dashboard_address=None) as local, \
             distributed.Client(local, timeout=_seconds(timeout)) as client:
@@ -147,7 +145,4 @@ def worker_count(client: Any) -> int:
 
 
 def _seconds(value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
-            not (0 < float(value) < math.inf):
-        raise ValueError(f"timeout must be a positive number of seconds, got {value!r}")
-    return float(value)
+    return checks.real_number("timeout (seconds)", value, 0.0, strict=True)

@@ -30,11 +30,11 @@ radians.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .. import checks
 from .. import interval as iv
 from ..expr import cos, model, sin, sqrt
 from ..interval.printing import plain_repr
@@ -130,10 +130,7 @@ class Mechanism:
 
     def __post_init__(self):
         for name in ("L1", "L2", "dL", "e", "theta0"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
-                    or not math.isfinite(v):
-                raise ValueError(f"Mechanism.{name} must be a finite number, got {plain_repr(v)}")
+            checks.real_number(f"Mechanism.{name}", getattr(self, name), None)
         if self.dL < 0:
             raise ValueError(f"the tolerance dL must be >= 0, got {plain_repr(self.dL)}")
         if self.L1 - self.dL <= 0:

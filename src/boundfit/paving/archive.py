@@ -4,7 +4,6 @@ back with every part checked (``FeasibleSet.save/load``, ``GlobalLSQResult.save/
 from __future__ import annotations
 
 import json
-import numbers
 import os
 import zipfile
 import zlib
@@ -13,8 +12,8 @@ from typing import BinaryIO, Sequence
 import numpy as np
 
 from .._metadata import installed_version
+from .. import checks
 from ..io.output_set import atomic_file
-from ..interval.rounding import MAX
 
 _UNREADABLE = (EOFError, OSError, zlib.error, zipfile.BadZipFile, zipfile.LargeZipFile,
                KeyError, TypeError, NotImplementedError, MemoryError)
@@ -72,11 +71,6 @@ def _json_object(arr: np.ndarray) -> dict:
 
 
 def finite_real(meta: dict, key: str, lo: float, lo_allowed: bool) -> float:
-    """meta[key], checked: a finite number >= lo (> lo unless ``lo_allowed``)."""
-    v = meta[key]
-    ok = (isinstance(v, numbers.Real) and not isinstance(v, bool)
-          and -MAX <= v <= MAX and (v >= lo if lo_allowed else v > lo))
-    if not ok:
-        raise ValueError(f"{key} must be a finite number {'>=' if lo_allowed else '>'} {lo:g}, "
-                         f"got {v!r}")
-    return float(v)
+    """meta[key], checked (:func:`boundfit.checks.real_number`): a finite number >= lo
+    (> lo unless ``lo_allowed``)."""
+    return checks.real_number(key, meta[key], lo, strict=not lo_allowed)

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import checks
 from .. import interval as iv
 from ..models.slider_crank import Mechanism, slider_position
-from ..interval.printing import plain_repr
 
 STREAMS = ("truth", "table1", "point", "fig4", "mse", "initial_guess", "calibration", "c2",
            "arm")          # new names go at the end: the others keep their draws
@@ -45,9 +45,7 @@ class Noise:
         if self.kind not in ("uniform", "gaussian"):
             raise ValueError(f"noise kind must be 'uniform' or 'gaussian', got {self.kind!r}")
         for name in ("bound", "sigma", "k"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"noise {name} must be a positive number, got {plain_repr(v)}")
+            checks.real_number(f"noise {name}", getattr(self, name), 0.0, strict=True)
 
     @property
     def guaranteed(self) -> bool:
@@ -107,10 +105,7 @@ class Scenario:
     seed: int = 1
 
     def __post_init__(self):
-        if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 4:
-            raise ValueError(f"the number of angles n must be an integer >= 4, got "
-                             f"{plain_repr(self.n)}")
-        self.theta = angles(int(self.n))
+        self.theta = angles(checks.whole_number("the number of angles n", self.n, 4))
         self.truth = self.mechanism.sample(stream(self.seed, "truth"))
 
     def rng(self, name: str) -> np.random.Generator:
