@@ -143,7 +143,8 @@ class _Objective:
                              for k, v in data.inputs.items()}
         self.data = data
         leaves = model.box_leaves(iv.IntervalArray(np.zeros((1, len(self.params)))), data.inputs)
-        self.tape = compile_tape(model, leaves, static_values(model.graph, leaves), self.N)
+        self.static = static_values(model.graph, leaves)   # the nodes no box changes
+        self.tape = compile_tape(model, leaves, self.static, self.N)
         self.use_tape = True            # the bounds over boxes in C (tests compare both paths)
         self.second_order = supports(model.graph)
 
@@ -286,11 +287,11 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
     box = iv.IntervalArray(lo, hi)
     leaves = obj.model.box_leaves(box, obj.inputs)
     with np.errstate(all="ignore"):
-        out = hessian(obj.graph, leaves, obj.params)
+        values = ev.evaluate(obj.graph, leaves, interval=True, known=obj.static)
+        out = hessian(obj.graph, leaves, obj.params, values)
         if out is None:
             return keep
         (f,), (grad,), (hess,) = out
-        values = ev.evaluate(obj.graph, leaves, interval=True)
         ok = np.broadcast_to(twice_differentiable(obj.graph, values), (B, obj.N)).all(axis=1)
         shape = (B, obj.N)
         r = iv.sub(obj.y_iv, _full(f, shape))
@@ -309,7 +310,9 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
                                      else iv.IntervalArray(np.zeros(B)))
         c = np.clip(0.5 * (lo + hi), lo, hi)
         c_leaves = obj.model.box_leaves(iv.IntervalArray(c, c), obj.inputs)
-        (fc,), (gc,) = ev.gradient(obj.graph, c_leaves, obj.params, interval=True)
+        (fc,), (gc,) = ev.gradient(obj.graph, c_leaves, obj.params, interval=True,
+                                   values=ev.evaluate(obj.graph, c_leaves, interval=True,
+                                                      known=obj.static))
         rc = iv.sub(obj.y_iv, _full(fc, shape))
         g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
                iv.neg(iv.sum(iv.mul(rc, _full(p, shape)), axis=-1)) for p in gc]

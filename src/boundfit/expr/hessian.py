@@ -99,16 +99,21 @@ def _product(a, b, ga, gb, ha, hb, n):
     return g, h
 
 
-def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]):
+def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
+            values: list | None = None):
     """(values, gradients, hessians) of the outputs over the interval leaves: per output
     its value, a tuple of len(wrt) partials and a dict (i, j) -> second partial (i <= j),
     all IntervalArrays (None / missing: identically zero); None where the model has an
-    operation this module does not cover."""
+    operation this module does not cover. ``values``: the interval values of all nodes for
+    these leaves, if already computed. A node that depends on no leaf of ``wrt`` (sin of a
+    data column) has no derivatives, and none of its rules is evaluated."""
     if not supports(graph):
         return None
     n = len(wrt)
-    leaves = {k: iv.as_interval(v) for k, v in leaves.items()}
-    values = [iv.as_interval(v) for v in evaluate(graph, leaves, interval=True)]
+    if values is None:
+        leaves = {k: iv.as_interval(v) for k, v in leaves.items()}
+        values = evaluate(graph, leaves, interval=True)
+    values = [iv.as_interval(v) for v in values]
     one = iv.IntervalArray(1.0)
     grads: list = []
     hess: list = []
@@ -118,7 +123,8 @@ def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str]):
                 grads.append(tuple(one if node.attr == w else None for w in wrt))
                 hess.append({})
                 continue
-            if node.op == "const":
+            if node.op == "const" or all(
+                    not hess[k] and all(x is None for x in grads[k]) for k in node.args):
                 grads.append((None,) * n)
                 hess.append({})
                 continue
