@@ -196,14 +196,16 @@ def worker(args) -> dict:
         if res.time > args.long or res.status == "stopped":
             break
     lo, hi = float(res.minimum.lo), float(res.minimum.hi)
-    hull = res.hull()
+    # hull(): parameter -> (lo, hi); older sources (the old table) had an (n, 2) array property
+    hull = res.hull() if callable(res.hull) else dict(zip(m.params, np.asarray(res.hull)))
     out = {"key": args.worker, "name": name, "params": list(m.params), "N": fdata.n,
            "times": times, "cpu": cpu,
            "status": res.status, "n_boxes": res.n_boxes, "n_iter": res.n_iter,
            "n_local": res.n_local, "min_lo": lo, "min_hi": hi,
            "n_minimizers": len(res.minimizers),
-           "x": None if res.x is None else [float(v) for v in res.x],
-           "hull": None if not len(res.minimizers) else [list(hull[p]) for p in m.params],
+           "x": None if getattr(res, "x", None) is None else [float(v) for v in res.x],
+           "hull": None if not len(res.minimizers) else [[float(v) for v in hull[p]]
+                                                         for p in m.params],
            "box": [[float(box[k][0]), float(box[k][1])] for k in m.params],
            "source": os.path.dirname(os.path.dirname(inspect.getfile(global_lsq)))}
     if nist_p is not None:
