@@ -28,7 +28,7 @@ import numpy as np
 
 from .. import interval as iv
 from .graph import Graph
-from .operations import OPERATIONS, chain_rule
+from .operations import OPERATIONS, chain_rule, partner_nodes, partner_slope
 
 def interval_op(op: str, values: Sequence[Any], attr: Any = None) -> iv.IntervalArray:
     """One primitive in interval arithmetic."""
@@ -135,6 +135,7 @@ def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
         values = [iv.as_interval(v) for v in values]
     one = _ONE if interval else 1.0
     zero = (None,) * len(wrt)
+    partners = partner_nodes(graph.nodes)
     partials: list = []
     with np.errstate(all="ignore"):
         for i, node in enumerate(graph.nodes):
@@ -143,9 +144,10 @@ def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
             elif node.op == "const":
                 partials.append(zero)
             else:
-                partials.append(chain_rule(OPERATIONS[node.op], [values[a] for a in node.args],
-                                           values[i], [partials[a] for a in node.args],
-                                           node.attr))
+                op = OPERATIONS[node.op]
+                partials.append(chain_rule(op, [values[a] for a in node.args], values[i],
+                                           [partials[a] for a in node.args], node.attr,
+                                           partner_slope(op, i, values, partners)))
     return ([values[k] for k in graph.outputs], [partials[k] for k in graph.outputs])
 
 

@@ -31,7 +31,7 @@ from .. import interval as iv
 from . import functions as fn
 from .evaluate import _inside_domain, evaluate
 from .graph import Graph
-from .operations import OPERATIONS, plus as _add
+from .operations import OPERATIONS, partner_nodes, partner_slope, plus as _add
 
 #: the operations handled by the structure of the rules above (the others by their
 #: registry record's slope and curvature)
@@ -49,17 +49,19 @@ def _mul(a, b):
     return None if a is None or b is None else a * b
 
 
-def _phi(op: str, attr: Any, a, v):
-    """(phi'(a), phi''(a)) of a unary operation with value v = phi(a)."""
+def _phi(op: str, attr: Any, a, v, d1=None):
+    """(phi'(a), phi''(a)) of a unary operation with value v = phi(a); ``d1``: phi'(a)
+    where already known (from a partner node)."""
     if op == "recip":                           # the quotient's 1/b
         return -1 / fn.sqr(a), 2 / (fn.sqr(a) * a)
     record = OPERATIONS[op]
-    d1 = record.slope(a, v, attr)
+    if d1 is None:
+        d1 = record.slope(a, v, attr)
     return d1, record.curvature(a, v, d1, attr)
 
 
-def _unary(op, attr, a, v, g, h, n):
-    d1, d2 = _phi(op, attr, a, v)
+def _unary(op, attr, a, v, g, h, n, d1=None):
+    d1, d2 = _phi(op, attr, a, v, d1)
     g2 = tuple(_mul(d1, x) for x in g)
     h2 = {}
     for i in range(n):
@@ -115,6 +117,7 @@ def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
         values = evaluate(graph, leaves, interval=True)
     values = [iv.as_interval(v) for v in values]
     one = iv.IntervalArray(1.0)
+    partners = partner_nodes(graph.nodes)
     grads: list = []
     hess: list = []
     with np.errstate(all="ignore"):
@@ -152,7 +155,8 @@ def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
             elif len(node.args) > 1:
                 g, h = _binary(node.op, a, b, values[i], ga, gb, ha, hb, n)
             else:
-                g, h = _unary(node.op, node.attr, a, values[i], ga, ha, n)
+                g, h = _unary(node.op, node.attr, a, values[i], ga, ha, n,
+                              partner_slope(OPERATIONS[node.op], i, values, partners))
             grads.append(g)
             hess.append(h)
     return ([values[k] for k in graph.outputs], [grads[k] for k in graph.outputs],

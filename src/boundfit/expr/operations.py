@@ -47,7 +47,10 @@ class Operation:
     an integer (pown's n) in its node's attr. ``opcode``: its code in the C tape
     (``contract/tape.h``), None where the tape does not run it (the numpy path then does).
     ``public``: a function of the model language, ``boundfit.NAME`` and the command line's
-    model text; ``arg_names``: its arguments' names there (default x, y).
+    model text; ``arg_names``: its arguments' names there (default x, y). ``partner``:
+    an operation whose value at the same argument gives the slope, ``partner_slope(value)``
+    (sin's slope is cos a, cos's is -sin a): where the graph holds both, the derivative
+    rules take it from there instead of computing it again (as the C tape does).
     """
 
     name: str
@@ -64,6 +67,8 @@ class Operation:
     opcode: int | None = None
     public: bool = False
     arg_names: tuple[str, ...] = ()
+    partner: str | None = None
+    partner_slope: Callable[[Any], Any] | None = None
 
     @property
     def arguments(self) -> tuple[str, ...]:
@@ -102,17 +107,40 @@ def minus(a, b):
     return -b if a is None else a - b
 
 
-def chain_rule(op: Operation, args: list, v, partials: list, attr: Any = None) -> tuple:
+def chain_rule(op: Operation, args: list, v, partials: list, attr: Any = None,
+               slope: Any = None) -> tuple:
     """The partials of v = op(*args) from those of its arguments (tuples, one entry per
     parameter): ``op.chain`` where it has one, else slope times partial (summed over the
-    arguments, first argument first)."""
+    arguments, first argument first). ``slope``: a unary operation's slope, where already
+    known (:func:`slope_of`)."""
     if op.chain is not None:
         return op.chain(*args, v, *partials, attr)
     if op.arity == 1:
-        factor = op.slope(args[0], v, attr)
+        factor = op.slope(args[0], v, attr) if slope is None else slope
         return tuple(None if factor is None else scale(x, factor) for x in partials[0])
     fa, fb = op.slope(*args, v)
     return tuple(plus(scale(x, fa), scale(y, fb)) for x, y in zip(*partials))
+
+
+def partner_nodes(nodes: list) -> dict[int, int]:
+    """Node index -> the index of its partner node (the same argument, the operation its
+    record names as ``partner``: cos(a) for sin(a)), for the nodes that have one."""
+    at = {(node.op, node.args): i for i, node in enumerate(nodes)}
+    found = {}
+    for i, node in enumerate(nodes):
+        record = OPERATIONS.get(node.op)
+        if record is not None and record.partner is not None:
+            k = at.get((record.partner, node.args))
+            if k is not None:
+                found[i] = k
+    return found
+
+
+def partner_slope(op: Operation, i: int, values: list, partners: dict[int, int]):
+    """The slope of node i from its partner's value (:func:`partner_nodes`), or None where
+    it has no partner (the record's slope then applies)."""
+    k = partners.get(i)
+    return None if k is None or op.partner_slope is None else op.partner_slope(values[k])
 
 
 # --- the rules of each operation -------------------------------------------------------------
@@ -276,10 +304,12 @@ OPERATIONS: dict[str, Operation] = {op.name: op for op in [
               ufuncs=(np.log,), opcode=12, public=True),
     Operation("sin", 1, np.sin, iv.sin, _unary_rev(iv.sin_rev),
               slope=lambda a, v, attr: _cos(a), curvature=lambda a, v, d1, attr: -v,
-              ufuncs=(np.sin,), opcode=9, public=True),
+              ufuncs=(np.sin,), opcode=9, public=True, partner="cos",
+              partner_slope=lambda c: c),
     Operation("cos", 1, np.cos, iv.cos, _unary_rev(iv.cos_rev),
               slope=lambda a, v, attr: -_sin(a), curvature=lambda a, v, d1, attr: -v,
-              ufuncs=(np.cos,), opcode=10, public=True),
+              ufuncs=(np.cos,), opcode=10, public=True, partner="sin",
+              partner_slope=lambda s: -s),
     Operation("tan", 1, np.tan, iv.tan, _unary_rev(iv.tan_rev), slope=_tan_slope,
               curvature=lambda a, v, d1, attr: 2 * v * d1, domain=_tan_domain,
               ufuncs=(np.tan,), public=True),
