@@ -370,19 +370,20 @@ def test_cli_error_overrides_the_config_files_error_column(bearings_csv, tmp_pat
 
 
 def test_lsq_refuses_a_negative_tolerance_below_the_doubles(bearings_csv):
-    """FINDING. checks.py's rules compare exactly 'whatever the type', but the CLI's _real
-    converts the text to a float first: --tol=-1e-400 (a negative tolerance) becomes -0.0
-    and is accepted as 0 (exit 0) instead of refused as below 0."""
+    """FINDING (minor). checks.py's module docstring: 'Numbers are compared exactly, whatever
+    their type: a Decimal just below 0 is below 0, not the double -0.0'. The CLI's _real
+    converts the text to a float first and real_number compares that float: --tol=-1e-400
+    (a negative tolerance as typed) becomes -0.0 and is accepted as 0 (exit 0)."""
     rc, err = _run_cli(["lsq", "--data", str(bearings_csv), *BEARING_ARGS, "--tol=-1e-400",
                         "-q"])
     assert rc == 2 and "--tol" in err, (rc, err)
 
 
 def test_eps_below_the_doubles_is_not_reported_as_zero(bearings_csv, tmp_path):
-    """FINDING. --eps 1e-400 is a positive number, but it is rounded before the check and
-    refused with '--eps must be a finite number > 0, got 0.0': the message reports a value
-    the user did not give (it should accept it as eps_below_resolution, like --eps 1e-320,
-    or name '1e-400' and say it underflows)."""
+    """FINDING (message). --eps 1e-400 is refused (checks.real_number: 'a tolerance 1e-400
+    is refused, its float is 0', by design) with '--eps must be a finite number > 0, got
+    0.0': the message reports a value the user did not give instead of naming '1e-400' and
+    saying that it rounds to 0 (or accepting it as eps_below_resolution, like 1e-320)."""
     rc, err = _run_cli(["estimate", "--data", str(bearings_csv), *BEARING_ARGS,
                         "--error", "0.05", "--eps", "1e-400", "--max-boxes", "50",
                         "--out", str(tmp_path / "o"), "--no-plots", "-q"])
@@ -399,3 +400,46 @@ def test_a_ufunc_keyword_is_not_reported_as_an_unsupported_ufunc():
             lambda t, a, b: np.arctan2(a, b * t, out=np.empty(1)))
     message = str(caught.value)
     assert "out" in message or "np.arctan2" not in message.split("supported:")[-1], message
+
+
+# --- global_lsq on exact ranges ----------------------------------------------------------
+
+@model(inputs=["t"], params=["a", "b"])
+def _line(t, a, b):
+    return a * t + b
+
+
+@pytest.mark.parametrize("a_range", [(Fraction(1, 3), Fraction(1, 3)), ("0.1", "0.1")],
+                         ids=["Fraction 1/3", "decimal 0.1"])
+def test_global_lsq_is_not_complete_with_an_infinite_upper_bound(a_range):
+    """FINDING. A parameter range that is one exact number no double holds (a = 1/3, or the
+    text 0.1): no upper bound can be taken at a point of the exact range, so fx = inf, x =
+    None and the minimum is [0.000694..., inf] (1/3) or [0.0249..., inf] (0.1); yet the
+    status is "complete", success True, message 'the global minimum and every minimiser
+    are enclosed to the tolerance' (rtol 1e-8): the tolerance test inf - lo <= rtol * inf
+    passes. The lower bound is right (exact minimum (1/30)^2 * 0.625 for 1/3)."""
+    t = np.linspace(0, 1, 5)
+    res = global_lsq(_line, Data(inputs={"t": t}, y=0.3 * t + 1),
+                     {"a": a_range, "b": (0.0, 2.0)})
+    assert res.status != "complete" or math.isfinite(float(res.minimum.hi)), (
+        res.status, res.minimum, res.fx)
+
+
+def test_global_lsq_on_a_range_one_subnormal_wide_warns_nothing():
+    """FINDING (minor). a in [0, 5e-324]: the result is right (the minimum holds S's exact
+    minimum at a = 0, computed in Fractions, to 3e-9 relative) but numpy RuntimeWarnings
+    ('invalid value encountered in divide', 'divide by zero') escape to the user from
+    global_lsq.py (the half-width 5e-324 * 0.5 = 0 divided by a zero scale: NaN in the
+    'done' and 'narrow' tests) and paving/bisection.py (width / scale): 1954 of them with
+    warnings shown always."""
+    import warnings
+    t = np.linspace(0, 1, 5)
+    y = 0.3 * t + 1
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = global_lsq(_line, Data(inputs={"t": t}, y=y), {"a": (0.0, 5e-324), "b": (0.0, 2.0)})
+    exact = [Fraction(v) for v in y]
+    mean = sum(exact) / len(exact)
+    at_zero = sum((v - mean) ** 2 for v in exact)
+    assert Fraction(float(res.minimum.lo)) <= at_zero
+    assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], len(caught)
