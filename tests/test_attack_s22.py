@@ -443,3 +443,40 @@ def test_global_lsq_on_a_range_one_subnormal_wide_warns_nothing():
     at_zero = sum((v - mean) ** 2 for v in exact)
     assert Fraction(float(res.minimum.lo)) <= at_zero
     assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], len(caught)
+
+
+# --- the hull at atan2's branch cut (held) ------------------------------------------------
+
+def _wedge_hull(marks, bearings, error):
+    """The exact hull of {P : |atan2(L_k - P) - y_k| <= E, k = 0, 1} for two landmarks whose
+    wedges meet in a quadrilateral: its vertices are where the wedges' edges cross, each edge
+    at angle y_k +- E clipped to [-pi, pi] (atan2 takes no value beyond)."""
+    vertices = []
+    for t0 in (max(mpf(bearings[0]) - error, -mpmath.pi), min(mpf(bearings[0]) + error, mpmath.pi)):
+        for t1 in (max(mpf(bearings[1]) - error, -mpmath.pi),
+                   min(mpf(bearings[1]) + error, mpmath.pi)):
+            a = mpmath.matrix([[-mpmath.cos(t0), mpmath.cos(t1)],
+                               [-mpmath.sin(t0), mpmath.sin(t1)]])
+            rhs = mpmath.matrix([mpf(marks[1][0]) - mpf(marks[0][0]),
+                                 mpf(marks[1][1]) - mpf(marks[0][1])])
+            u = mpmath.lu_solve(a, rhs)[0]
+            vertices.append((mpf(marks[0][0]) - u * mpmath.cos(t0),
+                             mpf(marks[0][1]) - u * mpmath.sin(t0)))
+    return {name: (min(v[i] for v in vertices), max(v[i] for v in vertices))
+            for i, name in enumerate("xy")}
+
+
+@pytest.mark.parametrize("marks", [[[-5.0, -0.4], [1.0, -7.0]], [[-5.0, -0.41], [0.5, -7.0]]],
+                         ids=["bearing pi", "bearing just above -pi"])
+def test_refined_hull_holds_the_exact_extremes_at_the_branch_cut(marks):
+    """Two landmarks, one straight to the left of (0.7, -0.4) (bearing fl(pi), or -3.1398:
+    the target reaches beyond +-pi): the refined hull of the C paving holds the exact hull of
+    the feasible quadrilateral (mpmath, 200 bits; 1e-15 tight). Held."""
+    marks = np.array(marks)
+    bearings = np.arctan2(marks[:, 1] + 0.4, marks[:, 0] - 0.7)
+    data = Data(inputs={"lx": marks[:, 0], "ly": marks[:, 1]}, y=bearings, error=0.02)
+    res = feasible_set(_bearing, data, {"x": (-1.0, 2.0), "y": (-1.5, 0.5)}, eps=0.01)
+    with mpmath.workprec(200):
+        exact = _wedge_hull(marks, bearings, mpf(0.02))
+        for name, (lo, hi) in res.hull().items():
+            assert mpf(lo) <= exact[name][0] and exact[name][1] <= mpf(hi), name
