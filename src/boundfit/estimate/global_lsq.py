@@ -426,8 +426,9 @@ class _Setup:
         doubles ``box_in`` (inward; empty where the range holds none)."""
         lo0, hi0 = box0[:, 0], box0[:, 1]
         lo_in, hi_in = box_in[:, 0], box_in[:, 1]
-        # half widths: hi - lo overflows for a box such as [-1e308, 1e308]
-        scale = np.where(hi0 > lo0, hi0 * 0.5 - lo0 * 0.5, 1.0)
+        # half widths: hi - lo overflows for a box such as [-1e308, 1e308]; a range one
+        # subnormal wide has a half width of 0 in doubles: the least positive double then
+        scale = np.where(hi0 > lo0, np.maximum(hi0 * 0.5 - lo0 * 0.5, 5e-324), 1.0)
         return cls(obj, lo0, hi0, lo_in, hi_in, bool((lo_in <= hi_in).all()), scale,
                    MV_FRACTION * 2 * scale, float(tol), float(rtol), float(xtol), batch,
                    n_local)
@@ -685,8 +686,10 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     GlobalLSQResult
         ``minimum`` (an interval enclosing min S), ``minimizers`` (boxes whose union holds
         every global minimiser), ``x`` and ``fun`` (the best point found, S(x) <= fun),
-        ``status`` ("complete", "budget_exhausted", "stopped", or "empty" where the model
-        is defined nowhere in the box), ``success``, ``message`` and the counters.
+        ``status`` ("complete", "budget_exhausted", "stopped", "no_upper_bound" where no
+        point of the exact ranges could be evaluated (a range holding no double), or
+        "empty" where the model is defined nowhere in the box), ``success``, ``message``
+        and the counters.
 
     Examples
     --------
@@ -736,6 +739,8 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     if lo.shape[0] == 0:
         minimum, status = iv.empty(()), "empty"
     else:
+        if status == "complete" and not math.isfinite(search.best_ub):
+            status = "no_upper_bound"
         minimum = iv.IntervalArray(np.float64(max(0.0, float(lb.min()))),
                                    np.float64(search.best_ub))
     return GlobalLSQResult(minimum=minimum, minimizers=stack_bounds(lo, hi), x=search.best_x,

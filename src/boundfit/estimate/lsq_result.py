@@ -20,7 +20,10 @@ MESSAGES = {"complete": "the global minimum and every minimiser are enclosed to 
                                 "than the tolerance",
             "stopped": "the callback stopped the search: the enclosures hold, but are wider "
                        "than the tolerance",
-            "empty": "the model is defined nowhere in the box"}
+            "empty": "the model is defined nowhere in the box",
+            "no_upper_bound": "S could not be bounded above at any point of the exact ranges "
+                              "(a range holds no double, e.g. the single number 1/3): the "
+                              "lower bound of the minimum holds, its upper bound is unknown"}
 
 
 @dataclass
@@ -99,7 +102,7 @@ class GlobalLSQResult:
         complete search can also end with every box left narrower than xtol and a wider
         enclosure)."""
         lo, hi = float(self.minimum.lo), float(self.minimum.hi)
-        return bool(hi - lo <= max(self.tol, self.rtol * abs(hi)))
+        return bool(math.isfinite(hi) and hi - lo <= max(self.tol, self.rtol * abs(hi)))
 
     @property
     def message(self) -> str:

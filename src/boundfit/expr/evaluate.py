@@ -161,19 +161,24 @@ def _inside_domain(op: str, attr: Any, args: list, differentiable: bool = True) 
     return domain([iv.as_interval(a) for a in args], attr, differentiable)
 
 
-def defined_on(graph: Graph, values: list, differentiable: bool = False) -> Any:
+def defined_on(graph: Graph, values: list, differentiable: bool = False,
+               varying_nodes: list[bool] | None = None) -> Any:
     """Where f is proved defined at every point of the box (and, with ``differentiable``,
     differentiable), from the natural values of its nodes: no square root or log of an
     interval reaching below its domain, no divisor or negative power of an interval
     containing 0, no pole of tan, no empty value. False means "maybe not" (the natural
-    enclosure silently leaves undefined points out)."""
+    enclosure silently leaves undefined points out). ``varying_nodes`` (see
+    :func:`varying`): differentiability in the parameters asks nothing of a node that does
+    not depend on them (abs of a data column may sit on its kink), only that it is
+    defined."""
     ok: Any = True
-    for node, value in zip(graph.nodes, values):
+    for i, (node, value) in enumerate(zip(graph.nodes, values)):
         if isinstance(value, iv.IntervalArray):
             ok = ok & ~value.is_empty
         if node.args:
+            smooth = differentiable and (varying_nodes is None or varying_nodes[i])
             ok = ok & _inside_domain(node.op, node.attr, [values[a] for a in node.args],
-                                     differentiable)
+                                     smooth)
     return ok
 
 
@@ -205,7 +210,8 @@ def mean_value(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
     over_box = dict(leaves, **boxes)
     if box_values is None:
         box_values = evaluate(graph, over_box, interval=True)
-    valid = defined_on(graph, box_values, differentiable=True)
+    valid = defined_on(graph, box_values, differentiable=True,
+                       varying_nodes=varying(graph, over_box))
     mids = {w: np.where(np.isfinite(b.mid), b.mid, 0.0) for w, b in boxes.items()}
     at_centre = dict(leaves, **{w: iv.IntervalArray(m) for w, m in mids.items()})
     centre_values = evaluate(graph, at_centre, interval=True)
