@@ -199,7 +199,7 @@ BAD = {
     "inverted range": (lambda t, c: [a if a != "L2=0:20" else "L2=20:0"
                                      for a in base(c, t / "o")], "inverted"),
     "eps zero": (lambda t, c: [a if a != "1e-2" else "0" for a in base(c, t / "o")],
-                 "--eps must be a finite number > 0, got 0.0"),
+                 "--eps must be a finite number > 0, got 0"),
     "eps negative": (lambda t, c: [a if a != "1e-2" else "-1e-3" for a in base(c, t / "o")],
                      "--eps must be a finite number > 0, got -0.001"),
     "undefined name": (lambda t, c: base(c, t / "o", model="L1*cos(theta) + L3"),

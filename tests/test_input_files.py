@@ -148,7 +148,7 @@ def test_bad_numbers(text):
 def test_tuning_numbers_are_plain_floats():
     assert pb.number("--eps", "0.1") == 0.1
     assert pb.positive("--eps", "1e-3") == 1e-3
-    with pytest.raises(InputError, match="--eps must be a finite number > 0, got 0.0"):
+    with pytest.raises(InputError, match="--eps must be a finite number > 0, got 0"):
         pb.positive("--eps", "0")
 
 
@@ -308,7 +308,7 @@ BAD_TOML = {
     "outliers negative": ("outliers = -1\n", None, "outliers must be an integer >= 0, got -1"),
     "eps bool": ("eps = true\n", None, EPS_FORMS + "true (a boolean)"),
     "eps string": ('eps = "1e-3"\n', None, EPS_FORMS + "'1e-3' (a string)"),
-    "eps zero": ("eps = 0\n", None, "eps must be a finite number > 0, got 0.0"),
+    "eps zero": ("eps = 0\n", None, "eps must be a finite number > 0, got 0"),
     "eps nan": ("eps = nan\n", None, "eps: NaN is not a finite number"),
     "eps array": ("eps = [1e-3]\n", None, EPS_FORMS + "an array of 1"),
     "error string": ('error = "0.1"\n', None, "error must be a number E, a pair [lo, hi] of "

@@ -51,9 +51,11 @@ def test_exact_real_compares_exactly(value, low, strict):
 @settings(max_examples=400, deadline=None)
 @given(reals, st.booleans())
 def test_real_number_checks_the_float_it_returns(value, strict):
-    """A tolerance that must be > 0 is never returned as 0.0 (1e-400 is refused)."""
+    """A tolerance that must be > 0 is never returned as 0.0 (1e-400 is refused), and one
+    that must be >= 0 is not negative, exactly (-1e-400 is refused)."""
     x = exact(value)
-    if x is not None and abs(x) <= MAX and (float(value) > 0 if strict else float(value) >= 0):
+    if (x is not None and abs(x) <= MAX and (x > 0 if strict else x >= 0)
+            and (float(value) > 0 if strict else float(value) >= 0)):
         assert checks.real_number("tol", value, 0.0, strict) == float(value)
     else:
         with pytest.raises(checks.Invalid):
@@ -72,7 +74,8 @@ def test_below_zero_by_less_than_any_double_is_below_zero():
     for value in (Decimal("-1e-400"), Fraction(-1, 10**400)):
         with pytest.raises(checks.Invalid, match="must be a finite number >= 0"):
             checks.exact_real("the error bound", value)
-    assert checks.real_number("tol", Fraction(-1, 10**400)) == 0.0      # a tuning number
+    with pytest.raises(checks.Invalid, match="must be a finite number >= 0"):
+        checks.real_number("tol", Fraction(-1, 10**400))                # a tuning number too
 
 
 @pytest.mark.parametrize("args, message", [
@@ -102,7 +105,8 @@ def test_the_text_layer_says_what_the_rule_says():
          lambda: checks.whole_number("outliers", -1, 0)),
         (lambda: pb.integer("max_boxes", "0", 1),
          lambda: checks.whole_number("max_boxes", 0, 1)),
-        (lambda: pb.positive("eps", "0"), lambda: checks.real_number("eps", 0.0, 0, True)),
+        (lambda: pb.positive("eps", "0"),
+         lambda: checks.real_number("eps", Decimal("0"), 0, True)),
         (lambda: pb.error_value("-0.5", "error"),
          lambda: checks.exact_real("error", Decimal("-0.5"))),
     ]
@@ -126,7 +130,7 @@ def test_integer_text_keeps_its_digits():
                                               "and 2000, got 1"),
     (["reproduce", "--out", "x", "--jobs", "two"], "argument --jobs: must be an integer "
                                                    "between 0 and 256, got 'two'"),
-    (["lsq", "--rtol", "-1"], "argument --rtol: must be a finite number >= 0, got -1.0"),
+    (["lsq", "--rtol", "-1"], "argument --rtol: must be a finite number >= 0, got -1"),
     (["lsq", "--tol", "x"], "argument --tol: must be a number, got 'x'"),
     (["lsq", "--local-workers", "0"], "argument --local-workers: must be an integer "
                                       "between 1 and 1024, got 0"),

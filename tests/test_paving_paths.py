@@ -352,7 +352,7 @@ def test_cli_eps_forms(crank_csv, tmp_path, eps, widths, echo):
     (("L3=0.1",), "eps names 'L3', which is not a --param"),
     (("1%", "2%"), "give one --eps for all parameters"),
     (("L1=0.1", "L1=0.2"), "--eps gives 'L1' twice"),
-    (("0%",), "--eps must be a finite number > 0, got 0.0"),
+    (("0%",), "--eps must be a finite number > 0, got 0"),
     (("L1=abc",), "--eps L1"),
 ])
 def test_cli_bad_eps(crank_csv, tmp_path, capsys, eps, message):

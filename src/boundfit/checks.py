@@ -14,7 +14,7 @@ from __future__ import annotations
 import numbers
 import sys
 from decimal import Decimal
-from typing import Any, Callable
+from typing import Any
 
 from .interval.printing import plain_repr
 
@@ -34,8 +34,9 @@ class Invalid(ValueError):
 
 
 def shown(value: Any) -> str:
-    """A value as a message shows it: a Decimal as its digits, others by :func:`plain_repr`."""
-    return str(value) if isinstance(value, Decimal) else plain_repr(value)
+    """A value as a message shows it: a Decimal as its digits (1e-400, as typed), others by
+    :func:`plain_repr`."""
+    return str(value).replace("E", "e") if isinstance(value, Decimal) else plain_repr(value)
 
 
 def whole_number(name: str, value: Any, low: int = 0, high: int | None = None) -> int:
@@ -52,10 +53,11 @@ def whole_number(name: str, value: Any, low: int = 0, high: int | None = None) -
 
 def real_number(name: str, value: Any, low: float | None = 0.0, strict: bool = False) -> float:
     """``value`` as the nearest float, where it is a real number (int, float, Fraction or
-    Decimal; not a boolean) :func:`within_doubles` whose nearest float is >= low (> low
-    when ``strict``: a tolerance 1e-400 is refused, its float is 0; any finite number where
-    low is None); else :class:`Invalid` naming ``name``."""
-    _check_real(name, value, low, strict, float)
+    Decimal; not a boolean) :func:`within_doubles` that is >= low (> low when ``strict``),
+    both exactly and as that float (a tolerance -1e-400 is below 0; 1e-400 is refused
+    where > 0 is asked, its float is 0; any finite number where low is None); else
+    :class:`Invalid` naming ``name``."""
+    _check_real(name, value, low, strict, exact=False)
     return float(value)
 
 
@@ -63,20 +65,21 @@ def exact_real(name: str, value: Any, low: float = 0.0, strict: bool = False) ->
     """``value`` unchanged (data keep their exact value), where it is a real number
     :func:`within_doubles` that is >= low (> low when ``strict``), compared exactly (a
     Decimal -1e-400 is below 0); else :class:`Invalid` naming ``name``."""
-    _check_real(name, value, low, strict, lambda exact: exact)
+    _check_real(name, value, low, strict, exact=True)
     return value
 
 
-def _check_real(name: str, value: Any, low: float | None, strict: bool,
-                compared: Callable[[Any], Any]) -> None:
-    """The rule of a real number: its kind, within the doubles, and ``compared(value)``
-    (the value itself or its float) at least ``low`` (None: no lower end)."""
-    ok = (not isinstance(value, bool) and isinstance(value, (numbers.Real, Decimal))
-          and within_doubles(value)
-          and (low is None or _in_range(compared(value), low, strict=strict)))
-    if not ok:
-        bound = "" if low is None else f" {'>' if strict else '>='} {low:g}"
+def _check_real(name: str, value: Any, low: float | None, strict: bool, exact: bool) -> None:
+    """The rule of a real number: its kind, within the doubles, and at least ``low``
+    (None: no lower end), exactly and, unless ``exact``, also as its nearest float."""
+    bound = "" if low is None else f" {'>' if strict else '>='} {low:g}"
+    if (isinstance(value, bool) or not isinstance(value, (numbers.Real, Decimal))
+            or not within_doubles(value)
+            or not (low is None or _in_range(value, low, strict=strict))):
         raise Invalid(name, f"a finite number{bound}", value)
+    if not exact and low is not None and not _in_range(float(value), low, strict=strict):
+        raise Invalid(name, f"a finite number{bound} (as a double: "
+                            f"{shown(value)} rounds to {float(value)!r})", value)
 
 
 def within_doubles(value: numbers.Real | Decimal) -> bool:

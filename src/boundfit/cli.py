@@ -644,9 +644,10 @@ def _cluster(args: argparse.Namespace) -> Iterator:
 def _real(name: str, lo: float):
     """The argparse type of a finite number option >= lo (checks.real_number's rule)."""
     def parse(text: str) -> float:
+        from decimal import Decimal, InvalidOperation
         try:
-            value = float(text)
-        except ValueError:
+            value = Decimal(text.strip())        # exact: -1e-400 is below 0
+        except InvalidOperation:
             raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
         return _checked_argument("real_number", name, value, lo)
     return parse

@@ -246,9 +246,15 @@ class Symbol:
 
     def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
         name = _UFUNCS.get(ufunc)
-        if name is None or method != "__call__" or kwargs:
+        if name is None:
             raise TracingError(f"numpy.{ufunc.__name__} is not supported in a model; supported: "
                                + ", ".join(sorted(f"np.{u.__name__}" for u in _UFUNCS)))
+        if method != "__call__":
+            raise TracingError(f"numpy.{ufunc.__name__}.{method} is not supported in a model "
+                               f"(only the plain call numpy.{ufunc.__name__}(...))")
+        if kwargs:
+            raise TracingError(f"numpy.{ufunc.__name__} in a model takes no keyword arguments "
+                               f"(got {', '.join(sorted(kwargs))})")
         if name == "power":
             return inputs[0] ** inputs[1]
         return apply(name, *inputs)

@@ -131,9 +131,9 @@ def integer(name: str, value: Any, lo: int) -> int:
 
 
 def positive(name: str, value: Any) -> float:
-    """A tuning number whose nearest float is > 0 (:func:`checks.real_number`'s rule: 1e-400
-    is refused, its float is 0)."""
-    return _checked(checks.real_number, name, number(name, value), 0, True)
+    """A tuning number > 0 whose nearest float is > 0 (:func:`checks.real_number`'s rule:
+    1e-400 is refused, its float is 0), as that float."""
+    return _checked(checks.real_number, name, exact_number(name, value), 0, True)
 
 
 def _nonneg(name: str, value: Any) -> Decimal:
@@ -491,6 +491,11 @@ def _convert_numbers(cfg: dict) -> None:
 
 
 # --- the command line over a problem file -------------------------------------------------
+#: problem keys that say the same thing in different ways: a command line giving one of a
+#: group replaces the file's whole group
+ALTERNATIVES = (("model", "model_file"), ("error", "error_column", "lo_column", "hi_column"))
+
+
 def merge_options(config: str | None, options: dict[str, Any]) -> dict:
     """The option values of a problem, for :func:`build_problem`: the values of the TOML
     file ``config`` (None: no file), each replaced by the command line's where it gives one.
@@ -501,8 +506,11 @@ def merge_options(config: str | None, options: dict[str, Any]) -> dict:
 
     - its value replaces the file's whole value: ``--param`` the whole ``[params]`` table,
       ``--error`` every error bound, ``--input`` the inputs (lists replace, never extend);
-    - ``--model`` replaces the file's ``model_file`` too, and ``--model-file`` its ``model``
-      (both on the command line stay both, for :func:`build_problem` to refuse);
+    - a value replaces the file's alternatives to it too (:data:`ALTERNATIVES`): ``--model``
+      the file's ``model_file`` and ``--model-file`` its ``model``; any of ``--error``,
+      ``--error-column``, ``--lo-column``, ``--hi-column`` every bound of the file's (the
+      command line then says how the measurements are bounded; what it gives together stays
+      together, for :func:`build_problem` to check);
     - a value only the file gives stays (its paths resolved against the file's folder, see
       :func:`load_config`).
     """
@@ -512,10 +520,10 @@ def merge_options(config: str | None, options: dict[str, Any]) -> dict:
                          f"{', '.join(KEYS)})")
     values: dict = {} if config is None else load_config(config)
     given = {k: v for k, v in options.items() if v is not None}
-    if "model" in given:
-        values.pop("model_file", None)
-    if "model_file" in given:
-        values.pop("model", None)
+    for group in ALTERNATIVES:
+        if any(k in given for k in group):
+            for k in group:
+                values.pop(k, None)
     values.update(given)
     if "const" in given:
         values["const"] = const_value(given["const"])
