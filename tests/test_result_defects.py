@@ -229,7 +229,7 @@ def test_touching_pairs_are_exactly_the_touching_boxes(seed):
     got = {(min(a, b), max(a, b)) for a, b in zip(i.tolist(), j.tolist())}
     want = {(a, b) for a in range(len(boxes)) for b in range(a + 1, len(boxes))
             if np.all((boxes[a, :, 0] <= boxes[b, :, 1]) & (boxes[b, :, 0] <= boxes[a, :, 1]))}
-    assert got == want and len(i) == len(got)
+    assert got == want and len(i) == len(got) and np.all(i < j)
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -292,3 +292,41 @@ def test_vector_outputs_chain_by_the_same_adjacency():
         assert t * p_lo <= lo and hi <= t * p_hi and hi - lo > t * (p_hi - p_lo) - Fraction(1e-13)
         lo, hi = map(exact, (band.inner_lo[k, 1], band.inner_hi[k, 1]))
         assert -p_hi <= lo and hi <= -p_lo and hi - lo > p_hi - p_lo - Fraction(1e-13)
+
+
+def test_rows_with_different_poles_chain_only_the_boxes_without_theirs():
+    """1 / (p - t) over touching boxes: at each row t the boxes holding p = t break the
+    union; the band lies in the exact image of one connected union of the others (1 / (p - t)
+    is monotone on each, with the image [1 / (P1 - t), 1 / (P0 - t)] of [P0, P1])."""
+    rng = np.random.default_rng(7)
+    cuts = np.unique(np.r_[-2.0, rng.uniform(-2, 2, 15), 2.0])
+    inner = np.stack([cuts[:-1], cuts[1:]], axis=-1)[:, None, :]
+    res = FeasibleSet(["p"], inner, [], "complete", [[-2, 2]], 0.1)
+    t = np.r_[rng.uniform(-2.5, 2.5, 40), cuts[3], -3.0, 3.0]
+    band = res.predict({"t": t}, model=hyperbola)
+    for k, tk in enumerate(t):
+        free = [b for b in inner if not b[0, 0] <= tk <= b[0, 1]]
+        images = []
+        for lo, hi in exact_images_1d(np.array(free), 1.0) if free else []:
+            if not lo <= exact(tk) <= hi:
+                images.append((1 / (hi - exact(tk)), 1 / (lo - exact(tk))))
+        assert inside_one(band.inner_lo[k, 0], band.inner_hi[k, 0], images), tk
+        widest = max(b - a for a, b in images)
+        assert exact(band.inner_hi[k, 0]) - exact(band.inner_lo[k, 0]) >= widest * (
+            1 - Fraction(1e-12))
+
+
+@pytest.mark.parametrize("n, block", [(1, 1 << 20), (3, 1 << 20), (4, 1 << 20), (3, 7)])
+def test_touching_pairs_on_integer_boxes_in_any_dimension(n, block, monkeypatch):
+    """Boxes on an integer lattice (widths 0 to 2): faces, edges, corners and points meet
+    exactly; the sweep, whatever parameter it picks and however it cuts the candidates
+    into blocks, finds exactly the brute-force pairs."""
+    monkeypatch.setattr("boundfit.paving.result._PAIR_BLOCK", block)
+    rng = np.random.default_rng(n)
+    lo = rng.integers(0, 5, (120, n)).astype(float)
+    boxes = np.stack([lo, lo + rng.integers(0, 3, (120, n))], axis=-1)
+    i, j = touching_pairs(boxes)
+    got = set(zip(i.tolist(), j.tolist()))
+    want = {(a, b) for a in range(len(boxes)) for b in range(a + 1, len(boxes))
+            if np.all((boxes[a, :, 0] <= boxes[b, :, 1]) & (boxes[b, :, 0] <= boxes[a, :, 1]))}
+    assert got == want and len(i) == len(got) and np.all(i < j)

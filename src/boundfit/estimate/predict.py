@@ -165,10 +165,8 @@ class _Components:
         continuous on each box: (M, m) lo and hi, NaN where there is none at all."""
         m, _, M = lo.shape
         band_lo, band_hi = np.full((M, m), np.nan), np.full((M, m), np.nan)
-        masks, which = np.unique(continuous, axis=1, return_inverse=True)
-        for g in range(masks.shape[1]):
-            rows = np.flatnonzero(which.reshape(-1) == g)
-            order, starts = self._grouping(masks[:, g])
+        for mask, rows in _distinct_columns(continuous):
+            order, starts = self._grouping(mask)
             with np.errstate(invalid="ignore"):         # fmin/fmax of NaN only: NaN, quietly
                 hull_lo = np.fmin.reduceat(lo[:, order][:, :, rows], starts, axis=1)
                 hull_hi = np.fmax.reduceat(hi[:, order][:, :, rows], starts, axis=1)
@@ -187,6 +185,17 @@ class _Components:
             starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
             self._groups[key] = order, starts
         return self._groups[key]
+
+
+def _distinct_columns(mask: np.ndarray):
+    """(column, the indices of the columns equal to it) for each distinct column of a
+    (B, M) bool array (hashed as bytes: np.unique's axis= is 100x slower)."""
+    packed = np.ascontiguousarray(np.packbits(mask, axis=0).T)          # (M, ceil(B / 8))
+    keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
+    _, first, which, counts = np.unique(keys, return_index=True, return_inverse=True,
+                                        return_counts=True)
+    groups = np.split(np.argsort(which.reshape(-1), kind="stable"), np.cumsum(counts)[:-1])
+    return [(mask[:, k], rows) for k, rows in zip(first, groups)]
 
 
 def _widest_chain(lo: np.ndarray, hi: np.ndarray):

@@ -560,18 +560,18 @@ class FeasibleSet:
 
 
 def touching_pairs(boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs (i, j), i < j, of the (M, n, 2) boxes that touch or overlap.
+    """Index pairs (i, j), i < j, of the (M, n, 2) boxes (lo <= hi) that touch or overlap.
 
     Boxes are closed: B_i and B_j touch where lo_i <= hi_j and lo_j <= hi_i in every
     parameter (they share a face, an edge, a corner, or more), compared exactly. A sweep
-    over the first parameter's lower bounds proposes the candidates (the boxes whose first
-    interval meets B_i's), tested _PAIR_BLOCK at a time: memory stays bounded whatever
-    their number.
+    over the lower bounds of one parameter (the one that proposes the fewest) proposes the
+    candidates: the boxes whose interval there meets B_i's, which the other parameters then
+    filter, _PAIR_BLOCK candidates at a time (memory stays bounded). The time grows with the
+    candidates: about M times the boxes in a slab one box wide.
     """
-    order = np.argsort(boxes[:, 0, 0], kind="stable")
-    lo0, m = boxes[order, 0, 0], boxes.shape[0]
-    ends = np.searchsorted(lo0, boxes[order, 0, 1], side="right")  # sorted k: (k, ends_k)
-    counts = np.maximum(ends - np.arange(m) - 1, 0)
+    m, n = boxes.shape[:2]
+    d, order, counts = _sweep(boxes)
+    lo, hi = boxes[order, :, 0].T.copy(), boxes[order, :, 1].T.copy()   # (n, M), sorted
     total = np.cumsum(counts)
     found_i, found_j = [np.zeros(0, dtype=np.intp)], [np.zeros(0, dtype=np.intp)]
     start = 0
@@ -579,14 +579,31 @@ def touching_pairs(boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         done = int(total[start - 1]) if start else 0
         stop = max(start + 1, int(np.searchsorted(total, done + _PAIR_BLOCK, side="right")))
         c = counts[start:stop]
-        k = np.repeat(np.arange(start, stop), c)
-        i, j = order[k], order[k + 1 + np.arange(k.size) - np.repeat(np.cumsum(c) - c, c)]
-        touch = np.all((boxes[i, :, 0] <= boxes[j, :, 1]) & (boxes[j, :, 0] <= boxes[i, :, 1]),
-                       axis=1)
-        found_i.append(np.minimum(i, j)[touch])
-        found_j.append(np.maximum(i, j)[touch])
+        i = np.repeat(np.arange(start, stop), c)
+        j = i + 1 + np.arange(i.size) - np.repeat(np.cumsum(c) - c, c)
+        for e in range(n):                      # in d they meet: lo_i <= lo_j <= hi_i
+            if e != d:
+                meet = (lo[e, i] <= hi[e, j]) & (lo[e, j] <= hi[e, i])
+                i, j = i[meet], j[meet]
+        found_i.append(np.minimum(order[i], order[j]))
+        found_j.append(np.maximum(order[i], order[j]))
         start = stop
     return np.concatenate(found_i), np.concatenate(found_j)
+
+
+def _sweep(boxes: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+    """(d, order, counts): the parameter whose sweep proposes the fewest candidates, the
+    boxes sorted by their lower bound there, and for each (in that order) the number of
+    later boxes whose lower bound is at most its upper bound."""
+    return min((_sweep_on(boxes, d) for d in range(boxes.shape[1])),
+               key=lambda sweep: int(sweep[2].sum()))
+
+
+def _sweep_on(boxes: np.ndarray, d: int) -> tuple[int, np.ndarray, np.ndarray]:
+    """(d, order, counts) of the sweep over parameter d (see :func:`_sweep`)."""
+    order = np.argsort(boxes[:, d, 0], kind="stable")
+    ends = np.searchsorted(boxes[order, d, 0], boxes[order, d, 1], side="right")
+    return d, order, np.maximum(ends - np.arange(boxes.shape[0]) - 1, 0)
 
 
 def component_labels(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
