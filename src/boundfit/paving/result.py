@@ -41,15 +41,17 @@ class FeasibleSet:
     params : sequence of str
         The parameters' names, in the order of the boxes' second axis.
     inner : array_like
-        The inner boxes, (M, n, 2) floats (or anything that reshapes to it: an empty list
-        for none): [lo, hi] of each parameter, every point proved feasible.
+        The inner boxes, (M, n, 2) numbers (an empty list for none): [lo, hi] of each
+        parameter, every point proved feasible. Exact bounds that a double cannot hold
+        (Fractions, Decimals, big ints) are rounded inward.
     boundary : array_like
-        The boundary boxes, (M', n, 2) floats: undecided, no wider than eps.
+        The boundary boxes, (M', n, 2) numbers: undecided, no wider than eps. Exact
+        bounds are rounded outward.
     status : str
         How the paving ended: "complete", "budget_exhausted" or "eps_below_resolution"
         (see :attr:`message`).
     box : array_like
-        The search box, (n, 2) floats.
+        The search box, (n, 2) numbers (rounded outward); it holds every box.
     eps : float or dict of str to float
         The width per parameter it was paved to: a dict, parameter -> finite width >= 0,
         one per parameter, or one number > 0 for every parameter.
@@ -90,7 +92,13 @@ class FeasibleSet:
     Raises
     ------
     ValueError
-        An eps that is not one finite width per parameter (>= 0) or one finite number > 0.
+        Naming the argument: params that are not distinct non-empty names; boxes that are
+        not (M, n, 2) (the search box (n, 2)) finite bounds with lo <= hi, or an inner or
+        boundary box outside the search box; a status not one of the three; an eps that is
+        not one finite width per parameter (>= 0) or one finite number > 0; seconds that
+        are not a finite number >= 0.
+    TypeError
+        Bounds that are not numbers (text, booleans), a meta that is not a dict.
 
     Examples
     --------
