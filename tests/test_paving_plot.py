@@ -151,6 +151,8 @@ def test_one_parameter_is_drawn_as_intervals_on_a_line():
     pad = 0.1 * (hi - lo)
     assert ax.get_xlim() == (lo - pad, hi + pad) and ax.get_ylim() == (0.0, 1.0)
     assert ax.get_xlabel() == "p" and ax.get_ylabel() == "" and len(ax.get_yticks()) == 0
+    named = collections(res.plot(dims=["p"]))
+    assert np.array_equal(drawn(named["inner"]), drawn(colls["inner"]))
 
 
 def test_one_parameter_many_boxes_raster_covers_them():
@@ -176,23 +178,20 @@ def test_one_parameter_many_boxes_raster_covers_them():
     assert np.array_equal(columns, touched) and touched.any() and not touched.all()
 
 
-def test_one_dim_of_several_is_their_projection_on_a_line():
-    res = random_set(200, 3)
-    ax = res.plot(dims=["p2"])
-    bars = drawn(collections(ax)["inner"])
-    assert np.array_equal(bars[:, :, 0], res.inner[:, 2][:, [0, 1, 1, 0]])
-    assert ax.get_xlabel() == "p2" and ax.get_ylim() == (0.0, 1.0)
-
-
 def test_an_empty_one_parameter_set_draws_nothing():
     ax = FeasibleSet(["p"], [], [], "complete", [[0.0, 1.0]], 0.1).plot()
     assert all(len(c.get_paths()) == 0 for c in collections(ax).values())
 
 
-@pytest.mark.parametrize("dims", [("p0", "p1", "p2"), ("q",), ()])
-def test_dims_must_name_one_or_two_parameters(dims):
-    with pytest.raises(ValueError, match=r"dims must name one or two of \['p0', 'p1', 'p2'\]"):
-        random_set(10, 3).plot(dims=dims or ["p0", "p0", "p1", "p1"])
+@pytest.mark.parametrize("n, dims, match", [
+    (3, ("p0", "p1", "p2"), r"dims must name two of \['p0', 'p1', 'p2'\], got"),
+    (3, ("p2",), r"dims must name two of \['p0', 'p1', 'p2'\], got \['p2'\]"),
+    (1, ("p0", "p0"), r"dims must name one of \['p0'\], got \['p0', 'p0'\]"),
+    (1, ("q",), r"dims must name one of \['p0'\], got \['q'\]"),
+])
+def test_dims_must_name_two_parameters_or_the_one(n, dims, match):
+    with pytest.raises(ValueError, match=match):
+        random_set(10, n).plot(dims=dims)
 
 
 def test_estimate_writes_the_paving_png_of_a_one_parameter_model(tmp_path):

@@ -460,8 +460,8 @@ class FeasibleSet:
     # --- display -----------------------------------------------------------------------
     def plot(self, ax: Any = None, dims: Sequence[str] | None = None,
              max_rectangles: int = PLOT_MAX_RECTANGLES):
-        """Draw the paving projected on two parameters, or on one as intervals on a line:
-        inner green, boundary yellow.
+        """Draw the paving projected on two parameters (a set of one parameter: its
+        intervals on a line): inner green, boundary yellow.
 
         Up to ``max_rectangles`` boxes are drawn as rectangles (on a line: bars of height
         1, the y axis without ticks). Beyond that, the largest ``max_rectangles`` inner
@@ -476,9 +476,8 @@ class FeasibleSet:
         ax : matplotlib.axes.Axes, optional
             The axes to draw on. Default None: new axes of a new pyplot figure.
         dims : sequence of str, optional
-            The parameters on the x and y axes, or one parameter (on the x axis): its
-            intervals on a line. Default None: the first two (the one of a set of one
-            parameter).
+            The two parameters on the x and y axes (a set of one parameter: that one, on
+            the x axis). Default None: the first two.
         max_rectangles : int, optional
             The most boxes drawn as rectangles, an integer >= 0. Default 100 000.
 
@@ -490,8 +489,8 @@ class FeasibleSet:
         Raises
         ------
         ValueError
-            ``dims`` that do not name one or two of the parameters, a ``max_rectangles``
-            that is not an integer >= 0.
+            ``dims`` that do not name two of the parameters (the one of a set of one
+            parameter), a ``max_rectangles`` that is not an integer >= 0.
 
         Examples
         --------
@@ -515,9 +514,9 @@ class FeasibleSet:
         from matplotlib.patches import Rectangle
 
         dims = tuple(dims or self.params[:2])
-        if len(dims) not in (1, 2) or any(d not in self.params for d in dims):
-            raise ValueError(f"dims must name one or two of {list(self.params)}, got "
-                             f"{list(dims)}")
+        if len(dims) != len(self.params[:2]) or any(d not in self.params for d in dims):
+            raise ValueError(f"dims must name {('one', 'two')[len(self.params[:2]) - 1]} of "
+                             f"{list(self.params)}, got {list(dims)}")
         if isinstance(max_rectangles, bool) or not isinstance(max_rectangles, numbers.Integral) \
                 or max_rectangles < 0:
             raise ValueError(f"max_rectangles must be an integer >= 0, got {max_rectangles!r}")
