@@ -316,15 +316,17 @@ def test_rows_with_different_poles_chain_only_the_boxes_without_theirs():
             1 - Fraction(1e-12))
 
 
-@pytest.mark.parametrize("n, block", [(1, 1 << 20), (3, 1 << 20), (4, 1 << 20), (3, 7)])
-def test_touching_pairs_on_integer_boxes_in_any_dimension(n, block, monkeypatch):
-    """Boxes on an integer lattice (widths 0 to 2): faces, edges, corners and points meet
-    exactly; the sweep, whatever parameter it picks and however it cuts the candidates
-    into blocks, finds exactly the brute-force pairs."""
+@pytest.mark.parametrize("n, block, widest", [(1, 1 << 20, 2), (3, 1 << 20, 2), (4, 1 << 20, 2),
+                                              (3, 7, 2), (2, 1 << 20, 0), (3, 1 << 20, 9)])
+def test_touching_pairs_on_integer_boxes_in_any_dimension(n, block, widest, monkeypatch):
+    """Boxes on an integer lattice (widths 0 to ``widest``: points only, or some spanning
+    many slabs): faces, edges, corners and points meet exactly; whatever parameters the
+    slabs and the sweep pick and however the candidates are cut into blocks, exactly the
+    brute-force pairs are found."""
     monkeypatch.setattr("boundfit.paving.result._PAIR_BLOCK", block)
-    rng = np.random.default_rng(n)
+    rng = np.random.default_rng(n + 10 * widest)
     lo = rng.integers(0, 5, (120, n)).astype(float)
-    boxes = np.stack([lo, lo + rng.integers(0, 3, (120, n))], axis=-1)
+    boxes = np.stack([lo, lo + rng.integers(0, widest + 1, (120, n))], axis=-1)
     i, j = touching_pairs(boxes)
     got = set(zip(i.tolist(), j.tolist()))
     want = {(a, b) for a in range(len(boxes)) for b in range(a + 1, len(boxes))

@@ -26,6 +26,7 @@ _PLOT_CHUNK = 1 << 16                # boxes rasterized at a time
 _RASTER_MAX = 2048                   # raster cells per side, at most
 _LEGEND_BEST_MAX = 2000              # legend loc="best" costs time per rectangle drawn
 _PAIR_BLOCK = 1 << 20                # candidate pairs of boxes tested at a time
+_MAX_SLABS = 1024                    # slabs the boxes are cut into to find those that touch
 
 
 class FeasibleSet:
@@ -570,47 +571,89 @@ def touching_pairs(boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Index pairs (i, j), i < j, of the (M, n, 2) boxes (lo <= hi) that touch or overlap.
 
     Boxes are closed: B_i and B_j touch where lo_i <= hi_j and lo_j <= hi_i in every
-    parameter (they share a face, an edge, a corner, or more), compared exactly. A sweep
-    over the lower bounds of one parameter (the one that proposes the fewest) proposes the
-    candidates: the boxes whose interval there meets B_i's, which the other parameters then
-    filter, _PAIR_BLOCK candidates at a time (memory stays bounded). The time grows with the
-    candidates: about M times the boxes in a slab one box wide.
+    parameter (they share a face, an edge, a corner, or more), compared exactly. The boxes
+    are cut into slabs across one parameter e (a box in every slab its interval meets:
+    two boxes that touch share the slab of a common point), and in each slab a sweep over
+    the lower bounds of another parameter d proposes the candidates (the boxes whose
+    interval there meets B_i's), which the other parameters then filter, _PAIR_BLOCK at a
+    time (memory stays bounded). The time grows with the candidates.
     """
-    m, n = boxes.shape[:2]
-    d, order, counts = _sweep(boxes)
-    lo, hi = boxes[order, :, 0].T.copy(), boxes[order, :, 1].T.copy()   # (n, M), sorted
+    m = boxes.shape[0]
+    lo, hi = boxes[:, :, 0].T.copy(), boxes[:, :, 1].T.copy()         # (n, M)
+    d = _sweep_parameter(lo, hi)
+    slabs = _slabs(lo, hi, d)
+    found = [_pairs_in(members, lo, hi, d) for members in slabs]
+    i = np.concatenate([f[0] for f in found] + [np.zeros(0, dtype=np.intp)])
+    j = np.concatenate([f[1] for f in found] + [np.zeros(0, dtype=np.intp)])
+    if len(slabs) > 1:                          # a pair may share several slabs
+        key = np.unique(i * m + j)
+        i, j = key // m, key % m
+    return i, j
+
+
+def _sweep_parameter(lo: np.ndarray, hi: np.ndarray) -> int:
+    """The parameter whose sweep proposes the fewest candidates ((n, M) bounds)."""
+    return int(np.argmin([_sweep_counts(lo[d], hi[d])[1].sum() for d in range(lo.shape[0])]))
+
+
+def _sweep_counts(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(order, counts): the intervals sorted by lower bound, and for each (in that order)
+    the number of later ones whose lower bound is at most its upper bound."""
+    order = np.argsort(lo, kind="stable")
+    ends = np.searchsorted(lo[order], hi[order], side="right")
+    return order, np.maximum(ends - np.arange(lo.size) - 1, 0)
+
+
+def _slabs(lo: np.ndarray, hi: np.ndarray, d: int) -> list[np.ndarray]:
+    """The boxes (indices) of each slab across the parameter e != d with the most median
+    box widths in its extent: slabs as wide as that median (at most _MAX_SLABS), each box
+    in every slab its [lo, hi] meets. One slab of all where there is no such e."""
+    n, m = lo.shape
+    if n == 1 or m < 2:
+        return [np.arange(m)]
+    extent = hi.max(axis=1) - lo.min(axis=1)
+    width = np.median(hi - lo, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slabs = np.where((width > 0) & (extent > 0), extent / width, 1.0)
+    slabs[d] = 0.0
+    e = int(np.argmax(slabs))
+    count = int(min(_MAX_SLABS, slabs[e]))
+    if count <= 1:
+        return [np.arange(m)]
+    origin, step = lo[e].min(), extent[e] / count
+    first, last = (np.clip(np.floor((v - origin) / step), 0, count - 1).astype(np.intp)
+                   for v in (lo[e], hi[e]))
+    spans = last - first + 1
+    box = np.repeat(np.arange(m), spans)
+    slab = (np.repeat(first, spans) + np.arange(box.size)
+            - np.repeat(np.cumsum(spans) - spans, spans))
+    order = np.argsort(slab, kind="stable")
+    return np.split(box[order], np.cumsum(np.bincount(slab, minlength=count))[:-1])
+
+
+def _pairs_in(members: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+              d: int) -> tuple[np.ndarray, np.ndarray]:
+    """The touching pairs among the boxes ``members`` (indices into the (n, M) bounds):
+    a sweep over parameter d, the other parameters filtering its candidates."""
+    order, counts = _sweep_counts(lo[d, members], hi[d, members])
+    order = members[order]
     total = np.cumsum(counts)
     found_i, found_j = [np.zeros(0, dtype=np.intp)], [np.zeros(0, dtype=np.intp)]
     start = 0
-    while start < m:
+    while start < order.size:
         done = int(total[start - 1]) if start else 0
         stop = max(start + 1, int(np.searchsorted(total, done + _PAIR_BLOCK, side="right")))
         c = counts[start:stop]
-        i = np.repeat(np.arange(start, stop), c)
-        j = i + 1 + np.arange(i.size) - np.repeat(np.cumsum(c) - c, c)
-        for e in range(n):                      # in d they meet: lo_i <= lo_j <= hi_i
+        k = np.repeat(np.arange(start, stop), c)
+        i, j = order[k], order[k + 1 + np.arange(k.size) - np.repeat(np.cumsum(c) - c, c)]
+        for e in range(lo.shape[0]):            # in d they meet: lo_i <= lo_j <= hi_i
             if e != d:
                 meet = (lo[e, i] <= hi[e, j]) & (lo[e, j] <= hi[e, i])
                 i, j = i[meet], j[meet]
-        found_i.append(np.minimum(order[i], order[j]))
-        found_j.append(np.maximum(order[i], order[j]))
+        found_i.append(np.minimum(i, j))
+        found_j.append(np.maximum(i, j))
         start = stop
     return np.concatenate(found_i), np.concatenate(found_j)
-
-
-def _sweep(boxes: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
-    """(d, order, counts): the parameter whose sweep proposes the fewest candidates, the
-    boxes sorted by their lower bound there, and for each (in that order) the number of
-    later boxes whose lower bound is at most its upper bound."""
-    return min((_sweep_on(boxes, d) for d in range(boxes.shape[1])),
-               key=lambda sweep: int(sweep[2].sum()))
-
-
-def _sweep_on(boxes: np.ndarray, d: int) -> tuple[int, np.ndarray, np.ndarray]:
-    """(d, order, counts) of the sweep over parameter d (see :func:`_sweep`)."""
-    order = np.argsort(boxes[:, d, 0], kind="stable")
-    ends = np.searchsorted(boxes[order, d, 0], boxes[order, d, 1], side="right")
-    return d, order, np.maximum(ends - np.arange(boxes.shape[0]) - 1, 0)
 
 
 def component_labels(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
