@@ -50,7 +50,7 @@ def test_interval_evaluation_is_rigorous():
 @pytest.mark.parametrize("text, message, column", [
     ("a + c", "undefined name 'c'", 5),
     ("a * theta2", "undefined name 'theta2'", 5),
-    ("cosh(a)", "unknown function 'cosh'", 1),
+    ("sec(a)", "unknown function 'sec'", 1),
     ("a + np.sin(b)", "call of 'np.sin' is not allowed", 5),
     ("a.real + b", "attribute access 'a.real'", 1),
     ("__import__('os').system('x')", "call of \"__import__('os').system\"", 1),
