@@ -151,12 +151,13 @@ def _inner_of_boxes(model: Model, boxes: np.ndarray, inputs: dict, M: int):
 
 class _Components:
     """The inner boxes' adjacency (:func:`~boundfit.paving.result.touching_pairs`, found
-    once), and its connected components restricted to the boxes where f is continuous at
-    a row (one labelling per distinct mask, kept: most rows share one)."""
+    once, on first use: not for interval inputs), and its connected components restricted
+    to the boxes where f is continuous at a row (one labelling per distinct mask, kept:
+    most rows share one)."""
 
     def __init__(self, boxes: np.ndarray):
-        self.n_boxes = boxes.shape[0]
-        self.pairs = touching_pairs(boxes)
+        self.boxes = boxes
+        self._pairs: tuple[np.ndarray, np.ndarray] | None = None
         self._groups: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
 
     def widest_chain(self, lo: np.ndarray, hi: np.ndarray, continuous: np.ndarray):
@@ -178,9 +179,11 @@ class _Components:
         in ``mask``; each box outside it alone) and where each component starts."""
         key = mask.tobytes()
         if key not in self._groups:
-            i, j = self.pairs
+            if self._pairs is None:
+                self._pairs = touching_pairs(self.boxes)
+            i, j = self._pairs
             keep = mask[i] & mask[j]
-            labels = component_labels(self.n_boxes, i[keep], j[keep])
+            labels = component_labels(self.boxes.shape[0], i[keep], j[keep])
             order = np.argsort(labels, kind="stable")
             starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
             self._groups[key] = order, starts
