@@ -400,11 +400,8 @@ def _paving_figure(res: FeasibleSet):
         axes[0, 0].text(0.5, 0.5, "feasible set: EMPTY (proved)", ha="center", va="center")
         axes[0, 0].set_axis_off()
         return fig
-    if n == 1:
-        fig, axes = _figure(1, 1, (7, 2.4))
-        _draw_line(axes[0, 0], res)
-    elif n == 2:
-        fig, axes = _figure(1, 1, (6, 5.4))
+    if n <= 2:                       # one parameter: its intervals on a line
+        fig, axes = _figure(1, 1, (7, 2.4) if n == 1 else (6, 5.4))
         res.plot(axes[0, 0], max_rectangles=PAVING_MAX_RECTANGLES)
         _lean(axes[0, 0])
     else:
@@ -414,19 +411,6 @@ def _paving_figure(res: FeasibleSet):
     _legend_below(fig, [_swatch(INNER_COLOR, "inner: proved consistent"),
                         _swatch(BOUNDARY_COLOR, "boundary: undecided, no wider than eps")])
     return fig
-
-
-def _draw_line(ax, res: FeasibleSet) -> None:
-    """A 1-parameter paving as the union of its intervals (one bar per piece)."""
-    for boxes, color in ((res.boundary, BOUNDARY_COLOR), (res.inner, INNER_COLOR)):
-        spans = _merged(boxes[:, 0, 0], boxes[:, 0, 1])
-        ax.broken_barh(list(zip(spans[0], spans[1] - spans[0])), (0, 1), color=color, lw=0)
-    ax.set_xlabel(res.params[0])
-    ax.set_ylim(0, 1)
-    ax.set_yticks([])
-    lo, hi = res.hull()[res.params[0]]
-    pad = 0.1 * (hi - lo) or 1e-9
-    ax.set_xlim(lo - pad, hi + pad)
 
 
 def _draw_pairs(axes, res: FeasibleSet) -> None:
@@ -450,18 +434,6 @@ def _lean(ax) -> None:
     ax.get_legend().remove()
     for artist in ax.collections + ax.images:
         artist.set_in_layout(False)
-
-
-def _merged(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The union of the intervals [lo_i, hi_i] as disjoint sorted intervals (what a plot
-    draws, one patch per piece instead of one per box)."""
-    if lo.size == 0:
-        return lo, hi
-    order = np.argsort(lo, kind="stable")
-    lo, hi = lo[order], np.maximum.accumulate(hi[order])
-    starts = np.flatnonzero(np.r_[True, lo[1:] > hi[:-1]])
-    ends = np.r_[starts[1:] - 1, lo.size - 1]
-    return lo[starts], hi[ends]
 
 
 def residuals_png(res: FeasibleSet, data: Data, band: Prediction | None,
