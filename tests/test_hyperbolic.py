@@ -40,6 +40,7 @@ from boundfit.interval import hyperbolic as hy
 from boundfit.interval.rounding import LIBM_ULPS
 from itf_records import bound_arrays, intervals
 from strategies import (EMPTY, ENTIRE, INF, MAX, batch, examples, finite_floats, is_empty,
+                        round_down, round_up,
                         point_in, steps, to_array)
 
 DATA_FILE = Path(__file__).resolve().parent / "data" / "itf1788_extra.json"
@@ -76,20 +77,6 @@ def inverse(name: str, y: float):
         return mpf(y)
     with mpmath.workprec(300):
         return {"sinh": mpmath.asinh, "cosh": mpmath.acosh, "tanh": mpmath.atanh}[name](mpf(y))
-
-
-def down(v) -> float:
-    """The greatest double <= the real v (MAX above MAX)."""
-    if v > MAX:
-        return INF if v == mpmath.inf else MAX
-    if v < -MAX:
-        return -INF
-    f = float(v)
-    return math.nextafter(f, -INF) if mpf(f) > v else f
-
-
-def up(v) -> float:
-    return -down(-v)
 
 
 def ulps_beyond(got: float, tight: float, lower: bool) -> int:
@@ -131,7 +118,8 @@ def exact_preimage(name: str, c, x, widen: int = 0):
         r_lo, r_hi = inverse("cosh", max(c[0], 1.0)), inverse("cosh", c[1])
         pieces = [(-r_hi, -r_lo), (r_lo, r_hi)]
     if widen:
-        pieces = [(mpf(steps(down(a), -widen)), mpf(steps(up(b), widen))) for a, b in pieces]
+        pieces = [(mpf(steps(round_down(a), -widen)), mpf(steps(round_up(b), widen)))
+                  for a, b in pieces]
     met = [(max(a, mpf(x[0])), min(b, mpf(x[1]))) for a, b in pieces]
     met = [(a, b) for a, b in met if a <= b]
     return (min(a for a, _ in met), max(b for _, b in met)) if met else None
@@ -306,7 +294,8 @@ def test_forward_contains_the_exact_image(name, cases):
         for p in points + [v for v in x if math.isfinite(v)]:
             v = exact(name, p)
             assert lo <= v <= hi, f"{name}({p!r}) = {v} not in {name}{x} = [{lo!r}, {hi!r}]"
-        beyond = max(ulps_beyond(lo, down(image[0]), True), ulps_beyond(hi, up(image[1]), False))
+        beyond = max(ulps_beyond(lo, round_down(image[0]), True),
+                     ulps_beyond(hi, round_up(image[1]), False))
         assert beyond <= ALLOWED_ULPS[name], f"{name}{x} = [{lo!r}, {hi!r}]: {beyond} ulps beyond"
         FORWARD_BEYOND[name].append(beyond)
 
@@ -320,7 +309,7 @@ def reverse_case(draw, name):
     if draw(st.booleans()) and not is_empty(x):
         part = _ordered((draw(point_in(x)), draw(point_in(x))))
         image = exact_image(name, part)
-        c = (down(image[0]), up(image[1]))
+        c = (round_down(image[0]), round_up(image[1]))
     else:
         c = draw(hyperbolic_intervals | st.tuples(st.floats(-1, 1), st.floats(-1, 1)).map(_ordered)
                  | st.tuples(st.floats(1, 3), st.floats(1, 1e10)).map(_ordered))

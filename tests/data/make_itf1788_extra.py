@@ -53,7 +53,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import re
 import subprocess
 import sys
@@ -61,6 +60,9 @@ from fractions import Fraction
 from pathlib import Path
 
 import mpmath
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # the tests' helpers
+from strategies import round_down, round_up  # noqa: E402
 from mpmath import mpf
 
 HERE = Path(__file__).resolve().parent
@@ -201,21 +203,6 @@ def mark_duplicates(records: list[dict]) -> None:
 
 # --- the mpmath reference --------------------------------------------------------------
 
-def down(v) -> float:
-    """The greatest double <= the real v (MAX above MAX, -inf below -MAX)."""
-    if v > MAX:
-        return INF if v == mpmath.inf else MAX
-    if v < -MAX:
-        return -INF
-    f = float(v)
-    return math.nextafter(f, -INF) if mpf(f) > v else f
-
-
-def up(v) -> float:
-    """The least double >= the real v."""
-    return -down(-v)
-
-
 def exact_unary(op: str, x):
     """The exact image (lo, hi) as mpf (or None) of sinh, cosh, tanh over the double interval x."""
     if x is None:
@@ -303,7 +290,7 @@ def reference(record: dict):
             exact = exact_cosh_rev(*args)
         if exact is None:
             return None
-        return down(exact[0]), up(exact[1])
+        return round_down(exact[0]), round_up(exact[1])
 
 
 def check(records: list[dict]) -> list[str]:
