@@ -55,10 +55,6 @@ EXAMPLE_MODULES = {
 # Doctests compare text; only the time of a run is elided (with ELLIPSIS where it is shown).
 OPTIONS = doctest.NORMALIZE_WHITESPACE
 
-# (b) Public objects whose Parameters sections are not complete yet (none now: a name here
-# is a strict xfail, so that the set cannot go stale).
-NOT_YET_DOCUMENTED: set[str] = set()
-
 SECTION = re.compile(r"^([A-Z][A-Za-z ]*)\n-{3,}\n", re.MULTILINE)
 
 
@@ -179,9 +175,7 @@ def _methods() -> list[tuple[str, object]]:
 
 def _cases():
     for name, obj in _public() + _methods():
-        marks = [pytest.mark.xfail(strict=True, reason="documented by another helper")] \
-            if name in NOT_YET_DOCUMENTED else []
-        yield pytest.param(name, obj, id=name, marks=marks)
+        yield pytest.param(name, obj, id=name)
 
 
 @pytest.mark.parametrize(("name", "obj"), list(_cases()))
@@ -196,12 +190,6 @@ def test_parameters_documented(name: str, obj):
     assert not unknown, f"{name}: Parameters documents {unknown}, not in {expected}"
     assert documented == expected, f"{name}: Parameters in the order {documented}, " \
                                    f"not the signature's {expected}"
-
-
-def test_exclusions_are_public_names():
-    """NOT_YET_DOCUMENTED names only public objects (a renamed one would hide nothing)."""
-    public = {name for name, _ in _public()}
-    assert NOT_YET_DOCUMENTED <= public, sorted(NOT_YET_DOCUMENTED - public)
 
 
 def test_parameter_parser():
