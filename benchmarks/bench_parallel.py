@@ -5,10 +5,13 @@ Problems (``--only`` picks some):
 * ``decay2``:  a * exp(-b t), 8 data, eps 1e-3: a small paving (well under 0.1 s), which
   must stay in process (no task) and lose at most 5 % to the cluster's bookkeeping;
 * ``slider4``: the 4-parameter slider-crank calibration (benchmarks/bench_global.py:slider4,
-  N = 30), feasible_set at eps = rel(1.2e-4);
+  N = 30), feasible_set at eps = rel(1e-4);
 * ``arm3``:    the 6-parameter 3R arm (planar_arm(3, offsets=True), benchmarks/bench_vector.py's
-  data, N = 20), eps 3.5e-3;
-* ``lsq4``:    global_lsq on the slider-crank calibration (N = 30).
+  data, N = 20), eps 3e-3;
+* ``lsq4``:    global_lsq on the slider-crank calibration (N = 60).
+
+(The sizes keep each serial run above the issue's 2 s: eps rel(1.2e-4), 3.5e-3 and N = 30
+were, until the tape's backward sweep and the Krawczyk step got faster.)
 
 Each is run in process with one thread (``threads=1``), and on a LocalCluster of 1 and of 2
 worker processes with one thread each (one C thread per task), in ``--rounds`` interleaved
@@ -73,25 +76,25 @@ def decay2():
 def slider4():
     from bench_global import slider4 as make
     _, m, data, box = make(30)
-    return "paving", m, data, box, rel(1.2e-4)
+    return "paving", m, data, box, rel(1e-4)
 
 
 def arm3():
     from bench_vector import BY_NAME, Case
-    case = Case.of(BY_NAME["3R"], 20, 3.5e-3)
-    return "paving", case.model, case.data, case.arm.box(), 3.5e-3
+    case = Case.of(BY_NAME["3R"], 20, 3e-3)
+    return "paving", case.model, case.data, case.arm.box(), 3e-3
 
 
 def lsq4():
     from bench_global import slider4 as make
-    _, m, data, box = make(30)
+    _, m, data, box = make(60)
     return "lsq", m, data, box, None
 
 
 PROBLEMS = {"decay2": ("a exp(-b t), 2 params, N=8, eps 1e-3", decay2),
-            "slider4": ("slider crank, 4 params, N=30, eps rel(1.2e-4)", slider4),
-            "arm3": ("3R arm, 6 params, N=20, eps 3.5e-3", arm3),
-            "lsq4": ("global_lsq slider crank, 4 params, N=30", lsq4)}
+            "slider4": ("slider crank, 4 params, N=30, eps rel(1e-4)", slider4),
+            "arm3": ("3R arm, 6 params, N=20, eps 3e-3", arm3),
+            "lsq4": ("global_lsq slider crank, 4 params, N=60", lsq4)}
 
 
 def solve(problem, client, cpu: list | None = None):
