@@ -30,6 +30,7 @@ from .. import interval as iv
 from .graph import Graph
 from .operations import OPERATIONS, chain_rule, partner_nodes, partner_slope
 
+
 def interval_op(op: str, values: Sequence[Any], attr: Any = None) -> iv.IntervalArray:
     """One primitive in interval arithmetic."""
     return OPERATIONS[op].apply_interval(values, attr)
@@ -141,8 +142,8 @@ def gradient(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
         for i, node in enumerate(graph.nodes):
             if node.op in ("input", "param"):
                 partials.append(tuple(one if node.attr == w else None for w in wrt))
-            elif node.op == "const":
-                partials.append(zero)
+            elif node.op == "const" or all(x is None for a in node.args for x in partials[a]):
+                partials.append(zero)        # no rule evaluated where nothing depends on wrt
             else:
                 op = OPERATIONS[node.op]
                 partials.append(chain_rule(op, [values[a] for a in node.args], values[i],

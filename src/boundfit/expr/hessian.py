@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import interval as iv
 from . import functions as fn
-from .evaluate import _inside_domain, evaluate
+from .evaluate import defined_on, evaluate
 from .graph import Graph
 from .operations import OPERATIONS, partner_nodes, partner_slope, plus as _add
 
@@ -165,13 +165,7 @@ def hessian(graph: Graph, leaves: dict[str, Any], wrt: Sequence[str],
 
 def twice_differentiable(graph: Graph, values: list) -> Any:
     """Where every operation is proved twice differentiable on the box (from the natural
-    values of the nodes): the first-order conditions of :func:`_inside_domain` (sqrt away
-    from 0, abs away from its kink, no divisor or negative power containing 0, no pole),
-    and no empty value."""
-    ok: Any = True
-    for node, value in zip(graph.nodes, values):
-        if isinstance(value, iv.IntervalArray):
-            ok = ok & ~value.is_empty
-        if node.args:
-            ok = ok & _inside_domain(node.op, node.attr, [values[a] for a in node.args], True)
-    return ok
+    values of the nodes): the first-order conditions of :func:`~.evaluate.defined_on` (sqrt
+    away from 0, abs away from its kink, no divisor or negative power containing 0, no
+    pole), which the rules above also need, and no empty value."""
+    return defined_on(graph, values, differentiable=True)

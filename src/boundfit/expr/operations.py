@@ -112,7 +112,7 @@ def chain_rule(op: Operation, args: list, v, partials: list, attr: Any = None,
     """The partials of v = op(*args) from those of its arguments (tuples, one entry per
     parameter): ``op.chain`` where it has one, else slope times partial (summed over the
     arguments, first argument first). ``slope``: a unary operation's slope, where already
-    known (:func:`slope_of`)."""
+    known (:func:`partner_slope`)."""
     if op.chain is not None:
         return op.chain(*args, v, *partials, attr)
     if op.arity == 1:
@@ -339,14 +339,6 @@ OPERATIONS: dict[str, Operation] = {op.name: op for op in [
               domain=lambda args, n, d: _excludes_zero(args[0]) if n < 0 else True,
               exponent=True),
 ]}
-
-
-def operation(name: str) -> Operation:
-    """The record of an operation by its node name (a KeyError names it otherwise)."""
-    try:
-        return OPERATIONS[name]
-    except KeyError:
-        raise KeyError(f"no operation {name!r} in boundfit.expr.operations") from None
 
 
 def public_functions() -> list[Operation]:
