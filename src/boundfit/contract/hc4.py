@@ -28,13 +28,6 @@ from ..expr.operations import OPERATIONS
 from ..expr.model import Model, as_boxes
 
 
-def _backward(op: str, attr: Any, z, x, y):
-    """Narrowed (x, y) for z = op(x[, y]) (the operation's reverse rule, from its record in
-    :mod:`boundfit.expr.operations`); y is None for unary operations."""
-    narrowed = OPERATIONS[op].reverse(z, (x,) if y is None else (x, y), attr)
-    return narrowed[0], (narrowed[1] if len(narrowed) > 1 else None)
-
-
 def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],
                known: dict[int, Any] | None = None,
                values: list | None = None) -> tuple[dict, np.ndarray]:
@@ -61,15 +54,13 @@ def hc4_revise(graph: Graph, leaves: dict[str, Any], targets: Sequence[Any],
         node = graph.nodes[i]
         if not node.args or not live[i]:
             continue
-        x = values[node.args[0]]
-        y = values[node.args[1]] if len(node.args) > 1 else None
-        new_x, new_y = _backward(node.op, node.attr, values[i], x, y)
-        if live[node.args[0]]:
-            values[node.args[0]] = new_x
-            infeasible |= new_x.is_empty
-        if new_y is not None and live[node.args[1]]:
-            values[node.args[1]] = new_y
-            infeasible |= new_y.is_empty
+        # the operation's reverse rule (its record in boundfit.expr.operations)
+        narrowed = OPERATIONS[node.op].reverse(values[i], tuple(values[a] for a in node.args),
+                                               node.attr)
+        for a, new in zip(node.args, narrowed):
+            if live[a]:
+                values[a] = new
+                infeasible |= new.is_empty
     narrowed = {}
     for k, node in enumerate(graph.nodes):
         if node.op in ("input", "param") and isinstance(leaves[node.attr], iv.IntervalArray):

@@ -107,9 +107,6 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
     }
 }
 
-/* One backward sweep from the outputs, each met with its targets of set s, over the rows
- * (lo, hi) (a copy of the forward values); dead[k] set where a narrowed value is empty
- * (as hc4.hc4_revise and hc4._backward). */
 /* Whether z still holds its forward enclosure at every element (z only shrinks from it). */
 static int unnarrowed(Py_ssize_t N, const double *zl, const double *zh, const double *fl,
                       const double *fh)
@@ -128,6 +125,9 @@ static const unsigned char OP_TOTAL[N_OPS] = {
     [OP_ADD] = 1, [OP_SUB] = 1, [OP_MUL] = 1, [OP_NEG] = 1, [OP_SQR] = 1, [OP_SIN] = 1,
     [OP_COS] = 1, [OP_EXP] = 1, [OP_ABS] = 1};
 
+/* One backward sweep from the outputs, each met with its targets of set s, over the rows
+ * (lo, hi) (a copy of the forward values); dead[k] set where a narrowed value is empty
+ * (as hc4.hc4_revise with the operations' reverse rules). */
 static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char *dead)
 {
     Py_ssize_t N = t->N;
