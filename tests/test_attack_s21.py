@@ -56,6 +56,19 @@ def _above(bound: float, exact: Fraction | float) -> bool:
     return exact != INF and Fraction(bound) >= exact
 
 
+def _summary_and_outer_boxes(out):
+    """summary.json and the outer boxes (inner, then boundary) of paving.npz in ``out``."""
+    summary = json.loads((out / "summary.json").read_text())
+    z = np.load(out / "paving.npz")
+    return summary, np.concatenate([z["inner"], z["boundary"]])
+
+
+def _corners_and_centres(boxes, rng, k: int) -> list:
+    """The low corner, high corner and centre of k boxes drawn at random (all if fewer)."""
+    chosen = boxes[rng.choice(boxes.shape[0], size=min(k, boxes.shape[0]), replace=False)]
+    return [p for box in chosen for p in (box[:, 0], box[:, 1], box.mean(axis=1))]
+
+
 @FAST
 @given(st.lists(intervals, min_size=0, max_size=40))
 def test_sum_encloses_the_exact_sum_of_the_bounds(pairs):
@@ -259,9 +272,7 @@ def test_prediction_band_contains_the_model_at_points_of_the_outer_boxes(tmp_pat
     data = tmp_path / "d.csv"
     data.write_text("t,y\n" + "".join(f"{t},{y}\n" for t, y in zip(T_TEXT, Y_TEXT)))
     assert _run_estimate(tmp_path, data, "o") == 0
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    z = np.load(tmp_path / "o" / "paving.npz")
-    boxes = np.concatenate([z["inner"], z["boundary"]])
+    summary, boxes = _summary_and_outer_boxes(tmp_path / "o")
     assert boxes.shape[0] > 10 and len(summary["prediction_band"]) == len(T_TEXT)
     rng = np.random.default_rng(21)
     chosen = boxes[rng.choice(boxes.shape[0], size=min(60, boxes.shape[0]), replace=False)]
@@ -568,12 +579,8 @@ def test_prediction_band_with_input_errors_holds_for_every_input_in_its_interval
             "t=t (h)", "--output", "y", "--error", "0.1", "--input-error", "0.05",
             "--decimal", ",", "--eps", "3%", "-q", "--no-plots", "--out", str(tmp_path / "o")]
     assert main(argv) == 0
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    z = np.load(tmp_path / "o" / "paving.npz")
-    boxes = np.concatenate([z["inner"], z["boundary"]])
-    rng = np.random.default_rng(5)
-    chosen = boxes[rng.choice(boxes.shape[0], size=min(30, boxes.shape[0]), replace=False)]
-    points = [p for box in chosen for p in (box[:, 0], box[:, 1], box.mean(axis=1))]
+    summary, boxes = _summary_and_outer_boxes(tmp_path / "o")
+    points = _corners_and_centres(boxes, np.random.default_rng(5), 30)
     for row, t_text in zip(summary["prediction_band"], T_TEXT):
         lo, hi = mpmath.mpf(row["lo"]), mpmath.mpf(row["hi"])
         t = Decimal(t_text)
@@ -671,12 +678,8 @@ def test_vector_prediction_band_contains_both_outputs(tmp_path):
             "--output", "x,y", "--error", "x=0.01", "--error", "y=0.02", "--eps", "3%", "-q",
             "--no-plots", "--out", str(tmp_path / "o")]
     assert main(argv) == 0
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    z = np.load(tmp_path / "o" / "paving.npz")
-    boxes = np.concatenate([z["inner"], z["boundary"]])
-    rng = np.random.default_rng(11)
-    chosen = boxes[rng.choice(boxes.shape[0], size=min(30, boxes.shape[0]), replace=False)]
-    points = [p for box in chosen for p in (box[:, 0], box[:, 1], box.mean(axis=1))]
+    summary, boxes = _summary_and_outer_boxes(tmp_path / "o")
+    points = _corners_and_centres(boxes, np.random.default_rng(11), 30)
     assert summary["outputs"] == ["x", "y"] and summary["consistent"]
     for row, q_text in zip(summary["prediction_band"], q):
         for p in points:
@@ -868,9 +871,7 @@ def test_prediction_band_over_a_covering_of_many_boxes_contains_the_model(tmp_pa
             "--output", "y", "--error", "0.05", "--eps", "0.2%", "-q", "--no-plots",
             "--out", str(tmp_path / "o")]
     assert main(argv) == 0
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    z = np.load(tmp_path / "o" / "paving.npz")
-    boxes = np.concatenate([z["inner"], z["boundary"]])
+    summary, boxes = _summary_and_outer_boxes(tmp_path / "o")
     assert boxes.shape[0] > ROW_BAND_CELLS // len(t_text), boxes.shape   # a covering
     chosen = boxes[rng.choice(boxes.shape[0], size=15, replace=False)]
     points = [p for box in chosen for p in (box[:, 0], box[:, 1])]
