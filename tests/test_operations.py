@@ -50,6 +50,19 @@ def test_opcodes_agree_with_the_c_enum():
     assert tape._OPCODES == from_c
 
 
+def test_the_tapes_total_operations_are_the_records_defined_everywhere():
+    """tape_eval.h's OP_TOTAL (the backward sweep skips such a node where nothing narrowed
+    it) names exactly the operations with an opcode whose record is defined on all of the
+    real line (no domain, or one that only asks differentiability)."""
+    body = re.search(r"OP_TOTAL\[N_OPS\]\s*=\s*\{([^}]*)\}",
+                     (TAPE_H.parent / "tape_eval.h").read_text()).group(1)
+    from_c = set(re.findall(r"\[OP_([A-Z0-9]+)\]\s*=\s*1", body))
+    line = iv.interval(-np.inf, np.inf)
+    total = {op.name.upper() for op in OPERATIONS.values() if op.opcode is not None
+             and (op.domain is None or np.all(op.domain((line,) * op.arity, None, False)))}
+    assert from_c == total
+
+
 def test_every_consumer_reads_the_registry():
     ufuncs = graph._UFUNCS
     table = _table()
