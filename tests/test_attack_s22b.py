@@ -38,9 +38,8 @@ def test_no_upper_bound_survives_save_and_load(tmp_path):
                      {"a": (Fraction(1, 3), Fraction(1, 3)), "b": (0.0, 2.0)})
     assert res.status == "no_upper_bound" and not res.success
     assert not math.isfinite(float(res.minimum.hi))
-    exact = sum((Fraction(1, 3) * Fraction(tt) - Fraction(0.3 * tt + 1) + 0) ** 2
-                for tt in t)  # S at b = its best value is lower; the lower bound is <= S min
-    assert Fraction(float(res.minimum.lo)) <= exact
+    at_b0 = sum((Fraction(1, 3) * Fraction(tt) - Fraction(0.3 * tt + 1)) ** 2 for tt in t)
+    assert Fraction(float(res.minimum.lo)) <= at_b0          # S(1/3, 0) >= min S
     path = tmp_path / "r.npz"
     res.save(path)
     back = GlobalLSQResult.load(path)
@@ -245,3 +244,45 @@ def test_cli_lo_hi_columns_replace_the_files_output_and_error(tmp_path, capsys):
     rc, err = _cli(tmp_path, 'output = "y"\nerror = 0.1\n', "--lo-column", "lo",
                    "--hi-column", "hi", capsys=capsys)
     assert rc == 0 or "--output" not in err, err
+
+
+@pytest.mark.parametrize("numpy_only", [False, True], ids=["C", "numpy"])
+def test_abs_of_an_interval_input_across_its_kink_keeps_every_feasible_grid_point(numpy_only):
+    """a |u| + b with interval inputs u = [c - 0.3, c + 0.3] (c = -1, 0, 0.5; the middle one
+    straddles abs's kink): every point of a 41 x 41 grid that is feasible (some u of the
+    interval fits: a |U| + b meets [y - e, y + e], decided in Fractions) is in the outer
+    boxes (a budget of 300 boxes keeps it short: the outer boxes hold S all the same)."""
+    @model(inputs=["u"], params=["a", "b"])
+    def f(u, a, b):
+        return a * abs(u) + b
+
+    c = [-1.0, 0.0, 0.5]
+    u = iv.IntervalArray(np.array([x - 0.3 for x in c]), np.array([x + 0.3 for x in c]))
+    y = np.array([0.5 * abs(x) - 0.2 for x in c])
+    data, box = Data(inputs={"u": u}, y=y, error=0.05), {"a": (-1.0, 1.0), "b": (-1.0, 1.0)}
+    if numpy_only:
+        with mock.patch.object(sivia, "compile_tape", lambda *args, **kw: None):
+            res = feasible_set(f, data, box, eps=0.1, max_boxes=300)
+    else:
+        res = feasible_set(f, data, box, eps=0.1, max_boxes=300)
+    lo_u = [Fraction(float(v)) for v in u.lo]
+    hi_u = [Fraction(float(v)) for v in u.hi]
+
+    def feasible(a, b):
+        a, b = Fraction(a), Fraction(b)
+        for lo, hi, yy in zip(lo_u, hi_u, y):
+            m_lo = Fraction(0) if lo <= 0 <= hi else min(abs(lo), abs(hi))
+            m_hi = max(abs(lo), abs(hi))
+            v = sorted([a * m_lo + b, a * m_hi + b])
+            if v[1] < Fraction(yy) - Fraction(0.05) or v[0] > Fraction(yy) + Fraction(0.05):
+                return False
+        return True
+
+    grid = np.linspace(-1, 1, 41)
+    pts = np.array([(a, b) for a in grid for b in grid])
+    want = np.array([feasible(a, b) for a, b in pts])
+    outer = np.concatenate([np.asarray(res.inner).reshape(-1, 2, 2),
+                            np.asarray(res.boundary).reshape(-1, 2, 2)])
+    got = _covered(pts, outer)
+    assert want.sum() > 5
+    assert not (want & ~got).any(), pts[want & ~got]
