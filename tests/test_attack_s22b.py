@@ -32,14 +32,15 @@ def _line(t, a, b):
 
 def test_no_upper_bound_survives_save_and_load(tmp_path):
     """a = 1/3 exactly (no double): status no_upper_bound, success False, the lower bound
-    below the exact minimum (1/30)^2 * 0.625 computed in Fractions; save/load keeps it."""
+    at most the exact minimum over b (in Fractions); save/load keeps status and message."""
     t = np.linspace(0, 1, 5)
     res = global_lsq(_line, Data(inputs={"t": t}, y=0.3 * t + 1),
                      {"a": (Fraction(1, 3), Fraction(1, 3)), "b": (0.0, 2.0)})
     assert res.status == "no_upper_bound" and not res.success
     assert not math.isfinite(float(res.minimum.hi))
-    at_b0 = sum((Fraction(1, 3) * Fraction(tt) - Fraction(0.3 * tt + 1)) ** 2 for tt in t)
-    assert Fraction(float(res.minimum.lo)) <= at_b0          # S(1/3, 0) >= min S
+    r = [Fraction(1, 3) * Fraction(tt) - Fraction(0.3 * tt + 1) for tt in t]
+    exact_min = sum((v - sum(r) / len(r)) ** 2 for v in r)    # min over b of S(1/3, b)
+    assert Fraction(float(res.minimum.lo)) <= exact_min
     path = tmp_path / "r.npz"
     res.save(path)
     back = GlobalLSQResult.load(path)
