@@ -491,9 +491,15 @@ def _convert_numbers(cfg: dict) -> None:
 
 
 # --- the command line over a problem file -------------------------------------------------
-#: problem keys that say the same thing in different ways: a command line giving one of a
-#: group replaces the file's whole group
-ALTERNATIVES = (("model", "model_file"), ("error", "error_column", "lo_column", "hi_column"))
+_BOUNDS = ("error", "error_column", "lo_column", "hi_column")
+#: a problem key given on the command line -> the file's keys it replaces besides itself: the
+#: other spelling of the model; every other way of bounding the measurements (interval data
+#: carry their bounds in lo/hi columns, without an output column, so those two exclude the
+#: file's output and the output its lo/hi columns)
+ALTERNATIVES = {"model": ("model_file",), "model_file": ("model",),
+                "error": _BOUNDS, "error_column": _BOUNDS,
+                "lo_column": (*_BOUNDS, "output"), "hi_column": (*_BOUNDS, "output"),
+                "output": ("lo_column", "hi_column")}
 
 
 def merge_options(config: str | None, options: dict[str, Any]) -> dict:
@@ -509,8 +515,9 @@ def merge_options(config: str | None, options: dict[str, Any]) -> dict:
     - a value replaces the file's alternatives to it too (:data:`ALTERNATIVES`): ``--model``
       the file's ``model_file`` and ``--model-file`` its ``model``; any of ``--error``,
       ``--error-column``, ``--lo-column``, ``--hi-column`` every bound of the file's (the
-      command line then says how the measurements are bounded; what it gives together stays
-      together, for :func:`build_problem` to check);
+      command line then says how the measurements are bounded), the lo/hi columns also the
+      file's ``output``, and ``--output`` the file's lo/hi columns; what the command line
+      gives together stays together, for :func:`build_problem` to check;
     - a value only the file gives stays (its paths resolved against the file's folder, see
       :func:`load_config`).
     """
@@ -520,10 +527,9 @@ def merge_options(config: str | None, options: dict[str, Any]) -> dict:
                          f"{', '.join(KEYS)})")
     values: dict = {} if config is None else load_config(config)
     given = {k: v for k, v in options.items() if v is not None}
-    for group in ALTERNATIVES:
-        if any(k in given for k in group):
-            for k in group:
-                values.pop(k, None)
+    for key in given:
+        for replaced in ALTERNATIVES.get(key, ()):
+            values.pop(replaced, None)
     values.update(given)
     if "const" in given:
         values["const"] = const_value(given["const"])
