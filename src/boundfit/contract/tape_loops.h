@@ -131,15 +131,42 @@ LOOP1(sqrt)
 LOOP1(abs)
 LOOP1(sign)
 
-VECTOR_CLONES static void loop_mul_rev(Py_ssize_t n, const double *bl, const double *bh,
-                                const double *cl, const double *ch, const double *xl,
-                                const double *xh, double *lo, double *hi)
+/* k_mul_rev where 0 is not in b (or an operand is empty): x & c / b, one quotient per bound */
+KERNEL void k_mul_rev_regular(double bl, double bh, double cl, double ch, double xl, double xh,
+                              double *lo, double *hi)
 {
-    Py_ssize_t k;
-    ELEMENTWISE for (k = 0; k < n; k++) k_mul_rev(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
+    double ql, qh, ol, oh;
+    k_div_regular(cl, ch, bl, bh, &ql, &qh);
+    k_intersect(xl, xh, ql, qh, &ol, &oh);
+    ol = pick(bl > bh, INFINITY, pick(cl > ch, INFINITY, pick(xl > xh, INFINITY, ol)));
+    oh = pick(bl > bh, -INFINITY, pick(cl > ch, -INFINITY, pick(xl > xh, -INFINITY, oh)));
+    *lo = pick(ol > oh, INFINITY, ol);
+    *hi = pick(ol > oh, -INFINITY, oh);
 }
 
-/* sin or cos (forward), and their reverse rules: x & sin^-1(z); empty stays empty */
+/* k_mul_rev over a row: the regular kernel everywhere (half the divisions), then the full
+ * one where 0 is in b (few elements). The outputs lo, hi are not any of the inputs. */
+VECTOR_CLONES static void loop_mul_rev(Py_ssize_t n, const double *bl, const double *bh,
+                                       const double *cl, const double *ch, const double *xl,
+                                       const double *xh, double *lo, double *hi)
+{
+    Py_ssize_t k;
+    int straddle = 0;
+    ELEMENTWISE for (k = 0; k < n; k++) {
+        k_mul_rev_regular(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
+        straddle |= (bl[k] <= 0) & (bh[k] >= 0);
+    }
+    if (straddle)
+        for (k = 0; k < n; k++)
+            if (bl[k] <= 0 && bh[k] >= 0)
+                k_mul_rev(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
+}
+
+/* sin or cos (forward), and their reverse rules: x & sin^-1(z); empty stays empty. These
+ * loops are cloned too (VECTOR_CLONES): their kernels are scalar, but compiled for the
+ * wider instruction sets (rounding instructions, FMA for libm's two_prod: the same
+ * results, since -ffp-contract=off) they cost a third less. */
+VECTOR_CLONES
 static void loop_sincos(Py_ssize_t n, int is_sin, const double *al, const double *ah,
                         double *lo, double *hi)
 {
@@ -148,6 +175,7 @@ static void loop_sincos(Py_ssize_t n, int is_sin, const double *al, const double
 }
 
 /* sin and cos of the same row at once (one argument reduction per element) */
+VECTOR_CLONES
 static void loop_sincos_both(Py_ssize_t n, const double *al, const double *ah, double *sl,
                              double *sh, double *cl, double *ch)
 {
@@ -156,6 +184,7 @@ static void loop_sincos_both(Py_ssize_t n, const double *al, const double *ah, d
 }
 
 /* exp, log over nonempty intervals; empty stays empty */
+VECTOR_CLONES
 static void loop_explog(Py_ssize_t n, int is_exp, const double *al, const double *ah,
                         double *lo, double *hi)
 {
@@ -173,6 +202,7 @@ static void loop_explog(Py_ssize_t n, int is_exp, const double *al, const double
 }
 
 /* the reverse rules of exp and log: x & log(z), x & exp(z) */
+VECTOR_CLONES
 static void loop_explog_rev(Py_ssize_t n, int is_exp, const double *zl, const double *zh,
                             const double *xl, const double *xh, double *lo, double *hi)
 {
@@ -181,6 +211,7 @@ static void loop_explog_rev(Py_ssize_t n, int is_exp, const double *zl, const do
     for (k = 0; k < n; k++) k_intersect(xl[k], xh[k], lo[k], hi[k], lo + k, hi + k);
 }
 
+VECTOR_CLONES
 static void loop_sincos_rev(Py_ssize_t n, int is_sin, const double *zl, const double *zh,
                             const double *fl, const double *fh, const double *xl,
                             const double *xh, double *lo, double *hi)
@@ -204,6 +235,7 @@ static void loop_sincos_rev(Py_ssize_t n, int is_sin, const double *zl, const do
 
 /* atan2(y, x) (forward; empty stays empty) and its reverse rule, which narrows y into
  * (yl', yh') and x into (xl', xh') */
+VECTOR_CLONES
 static void loop_atan2(Py_ssize_t n, const double *yl, const double *yh, const double *xl,
                        const double *xh, double *lo, double *hi)
 {
@@ -211,6 +243,7 @@ static void loop_atan2(Py_ssize_t n, const double *yl, const double *yh, const d
     for (k = 0; k < n; k++) k_atan2(yl[k], yh[k], xl[k], xh[k], lo + k, hi + k);
 }
 
+VECTOR_CLONES
 static void loop_atan2_rev(Py_ssize_t n, const double *zl, const double *zh, const double *yl,
                            const double *yh, const double *xl, const double *xh,
                            double *ryl, double *ryh, double *rxl, double *rxh)
@@ -224,7 +257,7 @@ static void loop_atan2_rev(Py_ssize_t n, const double *zl, const double *zh, con
 /* The partial of z = atan2(y, x) from those of y and x (either NULL where it does not
  * depend on the parameter): dy (x / s) + dx (-(y / s)), s = sqr(x) + sqr(y), the products
  * first, then their sum (as the numpy path's chain rule) */
-static void loop_atan2_partial(Py_ssize_t n, const double *yl, const double *yh,
+VECTOR_CLONES static void loop_atan2_partial(Py_ssize_t n, const double *yl, const double *yh,
                                const double *xl, const double *xh, const double *dyl,
                                const double *dyh, const double *dxl, const double *dxh,
                                double *lo, double *hi)

@@ -15,6 +15,17 @@
 #define BOUNDFIT_TRIG_H
 #include "../interval/kernels.h"
 
+/* The kernels are inlined into their loops, so that each loop's clone for a wider
+ * instruction set (VECTOR_CLONES, tape_loops.h) compiles them for it; the rare
+ * Payne-Hanek path stays out of line. */
+#if defined(__GNUC__)
+#define TRIG_KERNEL static inline __attribute__((always_inline))
+#define TRIG_RARE static __attribute__((noinline))
+#else
+#define TRIG_KERNEL static inline
+#define TRIG_RARE static
+#endif
+
 #define LIBM_ULPS 2
 #define INV_HALF_PI 0.6366197723675814 /* fl(2/pi) */
 #define INDEX_LIMIT 0x1p50
@@ -83,7 +94,7 @@ static void init_reduction_table(void)
                                                  - RED_DIGIT * (k + 1), RED_DIGIT);
 }
 
-static inline double plain_two_sum(double a, double b, double *e)
+TRIG_KERNEL double plain_two_sum(double a, double b, double *e)
 {
     double s = a + b, bb = s - a;
     *e = (a - (s - bb)) + (b - bb);
@@ -91,7 +102,7 @@ static inline double plain_two_sum(double a, double b, double *e)
 }
 
 /* Cody-Waite for fl(pi/4) < |x| < 2**20 */
-static inline int reduce_moderate(double x, double *r_hi, double *r_lo)
+TRIG_KERNEL int reduce_moderate(double x, double *r_hi, double *r_lo)
 {
     double n = rint(x * INV_HALF_PI), a = x - n * RED_C1, e, e2, s;
     s = plain_two_sum(a, -(n * RED_C2), &e);
@@ -101,7 +112,7 @@ static inline int reduce_moderate(double x, double *r_hi, double *r_lo)
 }
 
 /* Payne-Hanek for 0.5 <= ax < inf: q and r of ax */
-static inline int reduce_magnitude(double ax, double *r_hi, double *r_lo)
+TRIG_RARE int reduce_magnitude(double ax, double *r_hi, double *r_lo)
 {
     int e, c, q, up;
     double mant = frexp(ax, &e), t7, t6, t5, t4, t3, h, e1, e2, e3, sigma, fh, fl, p, ex, b2;
@@ -144,7 +155,7 @@ static inline int reduce_magnitude(double ax, double *r_hi, double *r_lo)
 }
 
 /* x = n pi/2 + r: returns q = n mod 4, r = r_hi + d with d in [*d_lo, *d_hi] */
-static inline int reduce_half_pi(double x, double *r_hi, double *d_lo, double *d_hi)
+TRIG_KERNEL int reduce_half_pi(double x, double *r_hi, double *d_lo, double *d_hi)
 {
     double ax = fabs(x), r_lo, err;
     int q;
@@ -170,7 +181,7 @@ static inline int reduce_half_pi(double x, double *r_hi, double *d_lo, double *d
 }
 
 /* reduction.reduce_enclosed: q and r_dn <= r <= r_up */
-static inline int reduce_enclosed(double x, double *r_dn, double *r_up)
+TRIG_KERNEL int reduce_enclosed(double x, double *r_dn, double *r_up)
 {
     double r, d_lo, d_hi;
     int q = reduce_half_pi(x, &r, &d_lo, &d_hi);
@@ -181,29 +192,50 @@ static inline int reduce_enclosed(double x, double *r_dn, double *r_up)
 
 /* ---- sin and cos: ports of interval/trig.py ---------------------------------------- */
 
-static inline double libm_up(double v)
+/* v moved LIBM_ULPS floats up (down): succ (pred) LIBM_ULPS times. Where every step stays
+ * on one side of zero and below infinity (|v| in [2**-1000, 2**1000]) that is the bit
+ * pattern moved by LIBM_ULPS (away from zero or towards it); elsewhere the steps one by
+ * one. */
+TRIG_KERNEL double libm_step(double v, int up)
 {
+    double z = v + 0.0, a = fabs(z);
     int i;
-    for (i = 0; i < LIBM_ULPS; i++) v = succ(v);
-    return v;
+    if (a >= 0x1p-1000 && a <= 0x1p1000) {
+        int away = (z > 0) == up;
+        uint64_t u = bits(z);
+        return from_bits(away ? u + LIBM_ULPS : u - LIBM_ULPS);
+    }
+    for (i = 0; i < LIBM_ULPS; i++) z = up ? succ(z) : pred(z);
+    return z;
 }
 
-static inline double libm_down(double v)
+TRIG_KERNEL double libm_up(double v) { return libm_step(v, 1); }
+
+TRIG_KERNEL double libm_down(double v) { return libm_step(v, 0); }
+
+/* a + b rounded up (down) where no intermediate can overflow (|a|, |b| < 2**1000, or
+ * either NaN): add_up (add_down) without its overflow guards, which never apply there */
+TRIG_KERNEL double add_up_moderate(double a, double b)
 {
-    int i;
-    for (i = 0; i < LIBM_ULPS; i++) v = pred(v);
-    return v;
+    double e, s = plain_two_sum(a, b, &e);
+    return round_up(s, e);
+}
+
+TRIG_KERNEL double add_down_moderate(double a, double b)
+{
+    double e, s = plain_two_sum(a, b, &e);
+    return round_down(s, e);
 }
 
 /* numpy's float mod: the sign of the divisor */
-static inline double mod4(double a)
+TRIG_KERNEL double mod4(double a)
 {
     double m = fmod(a, 4.0);
     return (m != 0 && m < 0) ? m + 4.0 : m;
 }
 
 /* is there j = residue (mod 4) with n_lo < j <= n_hi? */
-static inline int between(double n_lo, double n_hi, double residue)
+TRIG_KERNEL int between(double n_lo, double n_hi, double residue)
 {
     return floor((n_hi - residue) / 4.0) > floor((n_lo - residue) / 4.0);
 }
@@ -212,7 +244,7 @@ static inline int between(double n_lo, double n_hi, double residue)
 typedef struct { int q; double r, d_lo, d_hi, sin_r, cos_r; } Reduced;
 
 /* floor(x / (pi/2)), exact for |x| < 2**50 */
-static inline double floor_index(double x, const Reduced *red)
+TRIG_KERNEL double floor_index(double x, const Reduced *red)
 {
     double t = rint(x * INV_HALF_PI);
     int64_t shift = ((int64_t)red->q - (int64_t)t) & 3;
@@ -220,7 +252,7 @@ static inline double floor_index(double x, const Reduced *red)
 }
 
 /* trig._indices: floor indices exact up to a common multiple of 4; *full: holds a period */
-static inline void indices(double lo, double hi, const Reduced *a, const Reduced *b,
+TRIG_KERNEL void indices(double lo, double hi, const Reduced *a, const Reduced *b,
                            double *n_lo, double *n_hi, int *small, int *full)
 {
     *small = fabs(lo) < INDEX_LIMIT && fabs(hi) < INDEX_LIMIT;
@@ -240,25 +272,25 @@ static inline void indices(double lo, double hi, const Reduced *a, const Reduced
 }
 
 /* bounds of sin r (even) or cos r (odd) at r + d, d in [d_lo, d_hi] (trig._sin_or_cos_of_r) */
-static inline void sin_or_cos_of_r(int odd, const Reduced *red, double x, double *lo,
+TRIG_KERNEL void sin_or_cos_of_r(int odd, const Reduced *red, double x, double *lo,
                                    double *hi)
 {
     double r = red->r, s = red->sin_r, c = red->cos_r;
-    double up_part = fmax(red->d_hi, 0.0), down_part = fmin(red->d_lo, 0.0);
+    double up_part = max2(red->d_hi, 0.0), down_part = min2(red->d_lo, 0.0);
     int flip = odd && r > 0, tiny = odd && fabs(r) <= 0x1p-120;
     double u_lo = flip ? -up_part : down_part, u_hi = flip ? -down_part : up_part;
     double slope = (odd ? fabs(s) : c) + SLOPE_PAD, value = odd ? c : s;
     if (tiny) {
-        u_lo = fmin(-up_part, down_part);
-        u_hi = fmax(-down_part, up_part);
+        u_lo = min2(-up_part, down_part);
+        u_hi = max2(-down_part, up_part);
     }
-    *lo = add_down(libm_down(value), u_lo * slope * OUT);
-    *hi = add_up(libm_up(value), u_hi * slope * OUT);
+    *lo = add_down_moderate(libm_down(value), u_lo * slope * OUT);   /* |value| <= 1, u tiny */
+    *hi = add_up_moderate(libm_up(value), u_hi * slope * OUT);
     if (x == 0) *lo = *hi = odd ? 1.0 : 0.0;
 }
 
 /* sin x (shift 0) or cos x (shift 1) at an endpoint */
-static inline void sincos_endpoint(double x, const Reduced *red, int shift, double *lo,
+TRIG_KERNEL void sincos_endpoint(double x, const Reduced *red, int shift, double *lo,
                                    double *hi)
 {
     int quadrant = (red->q + shift) & 3;
@@ -280,14 +312,14 @@ typedef struct {
     int small, full;
 } TrigArg;
 
-static inline void reduce_end(double x, Reduced *red)
+TRIG_KERNEL void reduce_end(double x, Reduced *red)
 {
     red->q = reduce_half_pi(x, &red->r, &red->d_lo, &red->d_hi);
     red->sin_r = sin(red->r);          /* once per end: sin and cos of the interval use both */
     red->cos_r = cos(red->r);
 }
 
-static inline void trig_reduce(double lo, double hi, TrigArg *g)
+TRIG_KERNEL void trig_reduce(double lo, double hi, TrigArg *g)
 {
     reduce_end(lo, &g->a);
     if (hi == lo) g->b = g->a;         /* a point: one reduction */
@@ -296,7 +328,7 @@ static inline void trig_reduce(double lo, double hi, TrigArg *g)
 }
 
 /* sin (is_sin) or cos of [lo, hi], nonempty, from its reduction */
-static inline void trig_finish(int is_sin, double lo, double hi, const TrigArg *g,
+TRIG_KERNEL void trig_finish(int is_sin, double lo, double hi, const TrigArg *g,
                                double *rl, double *rh)
 {
     double ll, lh, hl, hh, low, high;
@@ -309,15 +341,15 @@ static inline void trig_finish(int is_sin, double lo, double hi, const TrigArg *
     if (full || between(g->n_lo, g->n_hi, top)) high = 1.0;
     if (full || between(g->n_lo, g->n_hi, bottom)) low = -1.0;
     if (is_sin && !full && g->small) { /* sin >= 0 on [0, pi], <= 0 on [-pi, 0] */
-        if (lo >= 0 && g->n_hi <= 1) low = fmax(low, 0.0);
-        if (hi <= 0 && g->n_lo >= -2) high = fmin(high, 0.0);
+        if (lo >= 0 && g->n_hi <= 1) low = max2(low, 0.0);
+        if (hi <= 0 && g->n_lo >= -2) high = min2(high, 0.0);
     }
-    *rl = fmax(low, -1.0);
-    *rh = fmin(high, 1.0);
+    *rl = max2(low, -1.0);       /* max2, min2: fmax, fmin where the second is not NaN */
+    *rh = min2(high, 1.0);
 }
 
 /* sin (is_sin) or cos of [lo, hi], nonempty */
-static void k_sincos(int is_sin, double lo, double hi, double *rl, double *rh)
+TRIG_KERNEL void k_sincos(int is_sin, double lo, double hi, double *rl, double *rh)
 {
     TrigArg g;
     trig_reduce(lo, hi, &g);
@@ -325,7 +357,8 @@ static void k_sincos(int is_sin, double lo, double hi, double *rl, double *rh)
 }
 
 /* sin and cos of [lo, hi] with one reduction: the same bounds as two k_sincos calls */
-static void k_sincos_both(double lo, double hi, double *sl, double *sh, double *cl, double *ch)
+TRIG_KERNEL void k_sincos_both(double lo, double hi, double *sl, double *sh, double *cl,
+                               double *ch)
 {
     TrigArg g;
     trig_reduce(lo, hi, &g);
@@ -334,7 +367,7 @@ static void k_sincos_both(double lo, double hi, double *sl, double *sh, double *
 }
 
 /* asin(v) = N pi/2 + T, |T| <= pi/4, v in [-1, 1]: N and a bound of T (upper when up) */
-static void asin_parts(double v, int up, double *n, double *t)
+TRIG_KERNEL void asin_parts(double v, int up, double *n, double *t)
 {
     double a = fabs(v);
     if (v > SQRT_HALF || v < -SQRT_HALF) {   /* T from acos |v| (only: half the calls) */
@@ -351,7 +384,7 @@ static void asin_parts(double v, int up, double *n, double *t)
 }
 
 /* a lower (upper, when up) bound of the real n pi/2 + t, n integer-valued */
-static double half_pi_multiple_plus(double n, double t, int up)
+TRIG_KERNEL double half_pi_multiple_plus(double n, double t, int up)
 {
     double e, e2, p = two_prod(n, H1, &e), s, r;
     if (up) {
@@ -365,7 +398,7 @@ static double half_pi_multiple_plus(double n, double t, int up)
 }
 
 /* end: may the branch end n pi/2 + t reach x? else: may the start lie at or below x? */
-static int compare_branch(double n, double t, double x, int end)
+TRIG_KERNEL int compare_branch(double n, double t, double x, int end)
 {
     double v = n * H1 + t, diff = v - x;
     double margin = 0x1p-49 * (fabs(n) + fabs(v) + fabs(x));
@@ -379,7 +412,7 @@ static int compare_branch(double n, double t, double x, int end)
 typedef struct { double s_n, s_t, e_n, e_t; } Branch;
 
 /* reverse._local: an end of magnitude >= 2**50 is searched relative to its quadrant */
-static inline int local_end(double x, int *q, double *r_dn, double *r_up)
+TRIG_KERNEL int local_end(double x, int *q, double *r_dn, double *r_up)
 {
     int big = fabs(x) >= PERIOD_LIMIT && isfinite(x);
     *q = 0;
@@ -389,8 +422,8 @@ static inline int local_end(double x, int *q, double *r_dn, double *r_up)
 }
 
 /* reverse._first_start: lower bound of the start of the first branch reaching xl */
-static double first_start(double xl, const Branch *br, double period, double offset,
-                          int *found)
+TRIG_KERNEL double first_start(double xl, const Branch *br, double period, double offset,
+                               int *found)
 {
     static const double down[4] = {2, 1, 0, -1};
     double r_dn, r_up, x_safe, j0, sel_n = 0.0, sel_t = 0.0, start;
@@ -414,7 +447,8 @@ static double first_start(double xl, const Branch *br, double period, double off
 }
 
 /* reverse._last_end: upper bound of the end of the last branch starting at or below xh */
-static double last_end(double xh, const Branch *br, double period, double offset, int *found)
+TRIG_KERNEL double last_end(double xh, const Branch *br, double period, double offset,
+                            int *found)
 {
     static const double upward[4] = {-2, -1, 0, 1};
     double r_dn, r_up, x_safe, j0, sel_n = 0.0, sel_t = 0.0, end;
@@ -438,8 +472,8 @@ static double last_end(double xh, const Branch *br, double period, double offset
 }
 
 /* hull of x met with the periodic union of two branches (see reverse._periodic_hull) */
-static void periodic_hull(double xl, double xh, const Branch *br, double period, double offset,
-                          double *lo, double *hi, int *unproved)
+TRIG_KERNEL void periodic_hull(double xl, double xh, const Branch *br, double period,
+                               double offset, double *lo, double *hi, int *unproved)
 {
     int found_lo, found_hi;
     double start = first_start(xl, br, period, offset, &found_lo);
@@ -451,8 +485,8 @@ static void periodic_hull(double xl, double xh, const Branch *br, double period,
 }
 
 /* hull of {x' in x : sin x' in c} (is_sin) or cos; operands nonempty */
-static void k_sincos_rev(int is_sin, double cl, double ch, double xl, double xh, double *rl,
-                         double *rh)
+TRIG_KERNEL void k_sincos_rev(int is_sin, double cl, double ch, double xl, double xh,
+                              double *rl, double *rh)
 {
     double shift = is_sin ? 0.0 : -1.0, lo_c = fmax(cl, -1.0), hi_c = fmin(ch, 1.0);
     double a_n, a_t, b_n, b_t, lo, hi;
