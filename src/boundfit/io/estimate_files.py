@@ -17,10 +17,12 @@ alone).
 from __future__ import annotations
 
 import io
+import math
 import os
 import platform
 import time
 from contextlib import contextmanager
+from decimal import ROUND_CEILING, ROUND_FLOOR, Decimal
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
@@ -301,7 +303,8 @@ def predictions_csv(pred: Prediction, rows) -> bytes:
     """predictions.csv: each row of the --predict table (its input cells as written), then
     per output its outer band (OUTPUT_lo, OUTPUT_hi: every parameter of the outer
     approximation gives a value inside) and inner band (OUTPUT_inner_lo, OUTPUT_inner_hi:
-    values some inner point reaches; empty where none), as shortest round-trip doubles."""
+    values some inner point reaches; empty where none), each bound as the shortest decimal
+    that is a bound too (:func:`_bound_text`)."""
     inputs = list(rows.table.values)
     header = inputs + [f"{o}_{part}" for o in pred.outputs
                        for part in ("lo", "hi", "inner_lo", "inner_hi")]
@@ -309,10 +312,29 @@ def predictions_csv(pred: Prediction, rows) -> bytes:
     for k in range(len(rows.table.lines)):
         cells = [str(rows.table.values[name][k]) for name in inputs]
         for j in range(len(pred.outputs)):
-            for v in (pred.lo[k, j], pred.hi[k, j], pred.inner_lo[k, j], pred.inner_hi[k, j]):
-                cells.append("" if np.isnan(v) else repr(float(v)))
+            for v, up in ((pred.lo[k, j], False), (pred.hi[k, j], True),
+                          (pred.inner_lo[k, j], True), (pred.inner_hi[k, j], False)):
+                cells.append("" if np.isnan(v) else _bound_text(float(v), up))
         lines.append(",".join(cells))
     return ("\n".join(lines) + "\n").encode()
+
+
+def _bound_text(x: float, up: bool) -> str:
+    """The double x as the shortest decimal text that reads back as x (as a double) and, as
+    an exact decimal, is still an upper (up) or lower bound of it: x's digits rounded
+    outward, to as few significant digits as keep it x (the exact expansion at worst).
+    Outer bands' lows and inner bands' highs are lower bounds, the others upper bounds."""
+    if not math.isfinite(x) or x == 0:
+        return repr(x)
+    exact = Decimal(x)
+    rounding = ROUND_CEILING if up else ROUND_FLOOR
+    digits = len(repr(abs(x)).split("e")[0].replace(".", "").lstrip("0"))
+    while True:
+        quantum = Decimal(1).scaleb(exact.adjusted() - digits + 1)
+        text = str(exact.quantize(quantum, rounding=rounding))
+        if float(text) == x:
+            return text
+        digits += 1
 
 
 # --- writing the files -------------------------------------------------------------------
