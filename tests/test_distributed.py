@@ -228,14 +228,14 @@ def test_loop_stopped_and_resumed_from_its_frontier_gives_the_same_boxes(job):
 
 def test_hull_refinement_depends_on_the_set_of_boxes_not_their_order(job):
     job, box0 = job
-    serial = job.run(fresh(job, box0[None]), 10**9, 0.0, 1, hull=(10**9, 64))
+    serial = job.run(fresh(job, box0[None]), 10**9, 0.0, 1, hull=(10**9, 64, 0.0, 1.0, 0))
     raw = job.run(fresh(job, box0[None]), 10**9, 0.0, 1)
     inner, boundary = boxes_of(raw, "inner"), boxes_of(raw, "boundary")
     rng = np.random.default_rng(0)
     for order in (np.arange(len(boundary)), rng.permutation(len(boundary)),
                   np.arange(len(boundary))[::-1]):
         refined = job.run(fresh(job, np.zeros((0,) + box0.shape)), 10**9, 0.0, 1,
-                          hull=(10**9, 64),
+                          hull=(10**9, 64, 0.0, 1.0, raw.processed),
                           preset=(inner[rng.permutation(len(inner))], boundary[order]))
         assert refined.hull_separated == serial.hull_separated > 0
         for part in ("inner", "boundary"):

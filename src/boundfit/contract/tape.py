@@ -232,7 +232,7 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
           scale: np.ndarray, mv_width: np.ndarray, sweeps: int, ratio: float, chunk: int,
           budget: tuple[int, int, int, int], threads: int,
           progress: Callable[[int, int, int, int, int], None] | None,
-          hull: tuple[np.ndarray, int, int],
+          hull: tuple[np.ndarray, int, int, float, float, int],
           preset: tuple[np.ndarray, np.ndarray] | None = None,
           stop: tuple[int, float] = (0, 0.0), bits: tuple | None = None) -> Paved:
     """The SIVIA loop of paving/sivia.py run in C (tape_pave.h): the same boxes in the same
@@ -240,10 +240,12 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
     processed in that order, its boxes without settled bits). ``budget``: max_boxes,
     max_memory, bytes_per_box, step_bytes (see sivia._Budget); ``progress(step, inner,
     boundary, frontier, processed)`` after every step. Signals (Ctrl-C) and the progress
-    function's exceptions stop it and propagate. ``hull``: (tiny, max_boxes, rounds) of the
-    hull refinement that follows (as hull_refinement.sharpen_hull), unless a budget or ``stop``
-    ended the loop (rounds 0: none). ``preset``: (inner, boundary) boxes ((M, n, 2)) the
-    run starts with (with an empty frontier: the hull refinement of boxes paved
+    function's exceptions stop it and propagate. ``hull``: (tiny, max_boxes, rounds, floor,
+    share, prior) of the hull refinement that follows (as hull_refinement.sharpen_hull, with
+    the budget of sivia.hull_budget: the larger of floor and share times the boxes
+    processed, ``prior`` before this call and this call's), unless a budget or ``stop``
+    ended the loop (rounds 0: none). ``preset``: (inner, boundary) boxes ((M, n,
+    2)) the run starts with (with an empty frontier: the hull refinement of boxes paved
     elsewhere). ``stop``: (boxes, seconds), a work budget (0: none): before each step after
     the first, the loop stops once it has processed that many boxes or run that long, and
     hands back its frontier (``Paved.frontier_lo``/``frontier_hi``, ``stopped``).
@@ -273,7 +275,8 @@ def pave(tape: "Tape", box0: np.ndarray, feasible: Side, complement: Side, eps: 
                      *(_budget_float(b) for b in budget), thread_count(threads),
                      progress if progress is not None else None,
                      np.ascontiguousarray(hull[0], dtype=np.float64), _budget_float(hull[1]),
-                     int(hull[2]), given, _budget_float(stop[0]), float(stop[1]),
+                     int(hull[2]), float(hull[3]), float(hull[4]), _budget_float(hull[5]), given,
+                     _budget_float(stop[0]), float(stop[1]),
                      *((None, None) if bits is None else
                        (np.ascontiguousarray(b, dtype=np.uint8) for b in bits)))
     boxes = [np.frombuffer(b, dtype=np.float64).reshape(-1, n) for b in out[:4] + out[9:11]]

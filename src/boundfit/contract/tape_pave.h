@@ -413,11 +413,13 @@ static int hull_pool(const Boxes *src, Boxes *pool, Boxes *rest, double *start, 
 }
 
 /* Refines the boundary boxes that carry a bound of the hull, to boxes no wider than tiny
- * (at most HULL_ROUNDS rounds, and no more boxes than max_boxes in all), contracting the
+ * (at most `rounds` rounds, no round started once `budget` boxes have been separated, and no
+ * more boxes than max_boxes in all), contracting the
  * halves against the constraints only; the boundary is replaced by the refined boxes.
  * The halves inherit their box's settled bits (the numpy path has none: the boxes are the
  * same). Returns the boxes separated, or -1 without memory. */
-static Py_ssize_t sharpen_hull(Pave *pv, const double *tiny, double max_boxes, int rounds)
+static Py_ssize_t sharpen_hull(Pave *pv, const double *tiny, double max_boxes, int rounds,
+                               double budget)
 {
     Boxes *pool = &pv->work, *rest = &pv->stuck, *left = &pv->halves, *chosen = &pv->batch;
     Py_ssize_t separated = 0, i;
@@ -434,7 +436,7 @@ static Py_ssize_t sharpen_hull(Pave *pv, const double *tiny, double max_boxes, i
         Py_ssize_t count = 0;
         int all_settled = 1;
         for (b = 0; b < 2 * n; b++) all_settled &= settled[b];
-        if (!pool->len || all_settled) break;
+        if (!pool->len || all_settled || (double)separated >= budget) break;
         for (b = 0; b < 2 * n; b++) best[b] = INFINITY;
         for (i = 0; i < pool->len; i++)
             for (b = 0; b < 2 * n; b++) best[b] = min2(best[b], end_of(pool, i, b));
@@ -576,7 +578,8 @@ static PyObject *boxes_bytes(const Boxes *b, int hi)
  *      c_target_lo, c_target_hi, c_T, c_required, c_settled,
  *      box_lo, box_hi, eps, scale, sweeps, ratio, chunk,
  *      max_boxes, max_memory, bytes_per_box, step_bytes, threads, callback,
- *      tiny, hull_max_boxes, hull_rounds, preset, stop_boxes, stop_seconds, bits_f, bits_c
+ *      tiny, hull_max_boxes, hull_rounds, hull_floor, hull_share, hull_prior, preset,
+ *      stop_boxes, stop_seconds, bits_f, bits_c
  *      [, block, thread_work])
  * -> (inner_lo, inner_hi, boundary_lo, boundary_hi, steps, processed, unsplittable, limit,
  *     hull_separated, frontier_lo, frontier_hi, stopped, frontier_bits_f, frontier_bits_c):
@@ -587,7 +590,9 @@ static PyObject *boxes_bytes(const Boxes *b, int hi)
  * (inner_lo, inner_hi, boundary_lo, boundary_hi) boxes the run starts with. stop_boxes,
  * stop_seconds: the work budget (Stop; 0: none): a loop it stopped hands back its
  * frontier. Unless a budget or the work budget stopped the loop, or hull_rounds is 0, the
- * boundary boxes carrying the hull's bounds are then refined to tiny (sharpen_hull). */
+ * boundary boxes carrying the hull's bounds are then refined to tiny (sharpen_hull), with a
+ * budget of hull_share times the boxes processed (hull_prior before this call, and this
+ * call's), or hull_floor boxes if that is more (sivia.hull_budget). */
 static PyObject *py_pave(PyObject *self, PyObject *args)
 {
     PyObject *o[8], *o_ftl, *o_fth, *o_ctl, *o_cth, *o_bl, *o_bh, *o_eps, *o_scale, *callback;
@@ -596,7 +601,7 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     int n_data, f_T, f_req, f_pieces, f_st, c_T, c_req, c_st, threads, ok, limit = 0;
     int hull_rounds;
     Py_ssize_t i;
-    double thread_work = THREAD_WORK, hull_max_boxes;
+    double thread_work = THREAD_WORK, hull_max_boxes, hull_floor, hull_share, hull_prior;
     Py_ssize_t chunk, steps = 0, processed = 0, unsplittable = 0, separated = 0, n_boxes = 0;
     Budget bg;
     Stop st = {0.0, 0.0, 0};
@@ -607,13 +612,14 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     memset(v, 0, sizeof v);
     memset(&pv, 0, sizeof pv);
     t.block = BLOCK;
-    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdiOddOO|nd", &o[0], &o[1],
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOiiiiOOiiiOOOOidnddddiOOdidddOddOO|nd", &o[0], &o[1],
                           &o[2], &o[3], &o[7], &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_ftl,
                           &o_fth, &f_T, &f_req, &f_pieces, &f_st, &o_ctl, &o_cth, &c_T, &c_req,
                           &c_st, &o_bl, &o_bh, &o_eps, &o_scale, &t.sweeps, &t.ratio, &chunk,
                           &bg.max_boxes, &bg.max_memory, &bg.bytes_per_box, &bg.step_bytes,
                           &threads, &callback, &o_tiny, &hull_max_boxes, &hull_rounds,
-                          &o_preset, &st.max_boxes, &st.max_seconds, &o_bits[0], &o_bits[1],
+                          &hull_floor, &hull_share, &hull_prior, &o_preset, &st.max_boxes,
+                          &st.max_seconds, &o_bits[0], &o_bits[1],
                           &t.block, &thread_work))
         return NULL;
     pv.feasible = calloc(1, sizeof(Side));
@@ -675,7 +681,8 @@ static PyObject *py_pave(PyObject *self, PyObject *args)
     ok = ok && !pave_loop(&pv, &bg, chunk, callback, &steps, &processed, &unsplittable, &limit,
                           &st);
     if (ok && !limit && !st.stopped && hull_rounds > 0 && pv.boundary.len) {
-        separated = sharpen_hull(&pv, v[16].buf, hull_max_boxes, hull_rounds);
+        double budget = max2(hull_floor, hull_share * (hull_prior + (double)processed));
+        separated = sharpen_hull(&pv, v[16].buf, hull_max_boxes, hull_rounds, budget);
         if (separated < 0) {
             PyErr_NoMemory();
             ok = 0;

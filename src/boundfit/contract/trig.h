@@ -344,7 +344,7 @@ TRIG_KERNEL void trig_finish(int is_sin, double lo, double hi, const TrigArg *g,
         if (lo >= 0 && g->n_hi <= 1) low = max2(low, 0.0);
         if (hi <= 0 && g->n_lo >= -2) high = min2(high, 0.0);
     }
-    *rl = max2(low, -1.0);       /* max2, min2: fmax, fmin where the second is not NaN */
+    *rl = max2(low, -1.0);       /* max2 (min2): fmax (fmin) where the second is not NaN */
     *rh = min2(high, 1.0);
 }
 
@@ -373,8 +373,8 @@ TRIG_KERNEL void asin_parts(double v, int up, double *n, double *t)
     if (v > SQRT_HALF || v < -SQRT_HALF) {   /* T from acos |v| (only: half the calls) */
         double ac = acos(a);
         *n = v > 0 ? 1.0 : -1.0;
-        if (v > 0) *t = up ? fmin(-libm_down(ac), 0.0) : -libm_up(ac);
-        else *t = up ? libm_up(ac) : fmax(libm_down(ac), 0.0);
+        if (v > 0) *t = up ? min2(-libm_down(ac), 0.0) : -libm_up(ac);
+        else *t = up ? libm_up(ac) : max2(libm_down(ac), 0.0);
         if (a == 1.0) *t = 0.0;
     } else {
         double as = asin(v);
@@ -478,8 +478,8 @@ TRIG_KERNEL void periodic_hull(double xl, double xh, const Branch *br, double pe
     int found_lo, found_hi;
     double start = first_start(xl, br, period, offset, &found_lo);
     double end = last_end(xh, br, period, offset, &found_hi);
-    *lo = found_lo ? fmax(xl, start) : xl;
-    *hi = found_hi ? fmin(xh, end) : xh;
+    *lo = found_lo ? max2(xl, start) : xl;     /* start, end: not NaN where found */
+    *hi = found_hi ? min2(xh, end) : xh;
     /* infinite or huge ends: the caller also tests the forward image */
     *unproved = !(fabs(xl) < PERIOD_LIMIT && fabs(xh) < PERIOD_LIMIT);
 }
@@ -488,7 +488,7 @@ TRIG_KERNEL void periodic_hull(double xl, double xh, const Branch *br, double pe
 TRIG_KERNEL void k_sincos_rev(int is_sin, double cl, double ch, double xl, double xh,
                               double *rl, double *rh)
 {
-    double shift = is_sin ? 0.0 : -1.0, lo_c = fmax(cl, -1.0), hi_c = fmin(ch, 1.0);
+    double shift = is_sin ? 0.0 : -1.0, lo_c = max2(cl, -1.0), hi_c = min2(ch, 1.0);
     double a_n, a_t, b_n, b_t, lo, hi;
     int no_c = lo_c > hi_c, unproved, empty;
     Branch br[2];
@@ -509,18 +509,18 @@ TRIG_KERNEL void k_sincos_rev(int is_sin, double cl, double ch, double xl, doubl
 }
 
 /* exp and log (as interval/elementary.py's kernels, with the C library's exp and log) */
-static inline void k_exp(double lo, double hi, double *rl, double *rh)
+TRIG_KERNEL void k_exp(double lo, double hi, double *rl, double *rh)
 {
-    *rl = fmax(libm_down(exp(lo)), lo >= 0 ? 1.0 : 0.0);
-    *rh = fmin(libm_up(exp(hi)), hi <= 0 ? 1.0 : INFINITY);
+    *rl = max2(libm_down(exp(lo)), lo >= 0 ? 1.0 : 0.0);
+    *rh = min2(libm_up(exp(hi)), hi <= 0 ? 1.0 : INFINITY);
 }
 
-static inline void k_log(double lo, double hi, double *rl, double *rh)
+TRIG_KERNEL void k_log(double lo, double hi, double *rl, double *rh)
 {
     double low = lo <= 0 ? -INFINITY : libm_down(log(lo));
-    double high = libm_up(log(fmax(hi, 0.0)));
-    low = fmax(low, lo >= 1 ? 0.0 : -INFINITY);
-    high = fmin(high, hi <= 1 ? 0.0 : INFINITY);
+    double high = libm_up(log(max2(hi, 0.0)));
+    low = max2(low, lo >= 1 ? 0.0 : -INFINITY);
+    high = min2(high, hi <= 1 ? 0.0 : INFINITY);
     *rl = hi <= 0 ? INFINITY : low;
     *rh = hi <= 0 ? -INFINITY : high;
 }

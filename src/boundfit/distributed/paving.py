@@ -111,16 +111,17 @@ class PaveJob:
         return self.tape.settled_bytes() if side.settled else 0
 
     def run(self, frontier: Frontier, max_boxes: int, seconds: float, threads: int,
-            hull: tuple[int, int] = (0, 0), preset=None, progress=None, stop_boxes: int = 0):
+            hull: tuple[int, int, float, float, int] = (0, 0, 0.0, 0.0, 0), preset=None,
+            progress=None, stop_boxes: int = 0):
         """The C loop (contract/tape.py:pave) on ``frontier`` under max_boxes and the
         memory model, stopping after ``seconds`` or ``stop_boxes`` boxes processed (0: not
-        before the end); ``hull``: (max_boxes, rounds) of the refinement (rounds 0:
-        none)."""
+        before the end); ``hull``: (max_boxes, rounds, floor, share, prior) of the
+        refinement (rounds 0: none; see contract/tape.py:pave)."""
         max_memory, bytes_per_box, step_bytes = self.memory
         budget = (max_boxes, max_memory, bytes_per_box, step_bytes)
         return pave(self.tape, frontier.boxes, self.feasible, self.complement, self.eps,
                     self.scale, self.mv_width, self.sweeps, self.ratio, self.chunk, budget,
-                    threads, progress, (self.tiny, hull[0], hull[1]), preset,
+                    threads, progress, (self.tiny, *hull), preset,
                     (stop_boxes, seconds), frontier.bits)
 
 
@@ -187,16 +188,17 @@ class Stats(RunStats):
 
 
 def distributed_loop(client, job: PaveJob, box0: np.ndarray, budget, threads: int,
-                     progress: Callable, hull_rounds: int):
+                     progress: Callable, hull: tuple[int, float, float]):
     """sivia's loop (as sivia._loop_tape: (inner, boundary, steps, processed, unsplittable,
     limit, boxes the hull refinement separated), plus :class:`Stats`) on the cluster of
-    ``client``; ``budget``: sivia._Budget. The work budgets are the module's LOCAL_SECONDS
-    and TASK_SECONDS at the time of the call."""
+    ``client``; ``budget``: sivia._Budget; ``hull``: the hull refinement's rounds, floor and
+    share (sivia.hull_budget). The work budgets are the module's LOCAL_SECONDS and
+    TASK_SECONDS at the time of the call."""
     local_seconds, task_seconds = LOCAL_SECONDS, TASK_SECONDS
     stats = Stats()
     start = time.perf_counter()
     first = job.run(Frontier.fresh(box0[None], job), budget.max_boxes, local_seconds, threads,
-                    (budget.box_limit(), hull_rounds), progress=progress)
+                    (budget.box_limit(), *hull, 0), progress=progress)
     stats.local_seconds = time.perf_counter() - start
     if not first.stopped:                         # the serial run, whole
         return (_stack(first.inner_lo, first.inner_hi),
@@ -213,7 +215,8 @@ def distributed_loop(client, job: PaveJob, box0: np.ndarray, budget, threads: in
     if not driver.limit and boundary.shape[0]:
         t = time.perf_counter()
         run = job.run(Frontier.fresh(np.zeros((0,) + box0.shape), job), budget.max_boxes, 0.0,
-                      threads, (budget.box_limit(), hull_rounds), preset=(inner, boundary))
+                      threads, (budget.box_limit(), *hull, driver.processed),
+                      preset=(inner, boundary))
         inner = _stack(run.inner_lo, run.inner_hi)
         boundary = _stack(run.boundary_lo, run.boundary_hi)
         separated = run.hull_separated

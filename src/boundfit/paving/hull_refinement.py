@@ -14,7 +14,8 @@ from .bisection import Boxes, bisect, split_axis, stack_bounds
 
 
 def sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
-                 scale: np.ndarray, tiny: np.ndarray, max_boxes: int, rounds: int):
+                 scale: np.ndarray, tiny: np.ndarray, max_boxes: int, rounds: int,
+                 budget: float):
     """Refine the boundary boxes that carry a bound of the outer hull.
 
     The hull of inner and boundary is the guaranteed interval estimate of each parameter;
@@ -28,8 +29,10 @@ def sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
     bound of the set itself). A box that can no longer be halved settles its bounds as
     well. ``separate(lo, hi)`` returns ((inner pieces), boxes left) as sivia's
     ``_separate`` does (the caller contracts against the constraints only: only the outer
-    set matters here). Stops after ``rounds`` rounds, or before the boxes kept would exceed
-    ``max_boxes``. Returns (inner, boundary, boxes separated).
+    set matters here). Stops after ``rounds`` rounds, before a round once ``budget`` boxes
+    have been separated (the caller's share of the paving's work: sivia.HULL_SHARE), or
+    before the boxes kept would exceed ``max_boxes``. Returns (inner, boundary, boxes
+    separated).
 
     The rounds work on a pool: the boxes within the widest boundary box's width of some
     bound. A bound only rises (halves and contracted boxes end no lower than their box),
@@ -42,7 +45,7 @@ def sharpen_hull(separate: Callable, inner: np.ndarray, boundary: np.ndarray,
     reach = _ends(inner).min(axis=0) if inner.shape[0] else None
     pool, rest, start, margin = _hull_pool(boundary)
     for _ in range(rounds):
-        if not pool.shape[0] or settled.all():
+        if not pool.shape[0] or settled.all() or separated >= budget:
             break
         ends = _ends(pool)
         best = ends.min(axis=0)

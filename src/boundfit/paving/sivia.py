@@ -341,7 +341,8 @@ def _loop_numpy(feasible: _Constraints, infeasible: _Constraints, box0, eps, sca
     if not limit and boundary.shape[0]:
         inner, boundary, extra = sharpen_hull(
             partial(_outer_only, feasible, sweeps=sweeps, ratio=ratio),
-            inner, boundary, scale, tiny, budget.box_limit(), HULL_ROUNDS)
+            inner, boundary, scale, tiny, budget.box_limit(), HULL_ROUNDS,
+            hull_budget(processed))
     return inner, boundary, steps, processed, unsplittable, limit, extra
 
 
@@ -354,7 +355,8 @@ def _loop_tape(feasible: TapeConstraints, infeasible: TapeConstraints, box0, eps
     run = pave(feasible.tape, box0, feasible.side(), infeasible.side(), eps, scale,
                feasible.mv_width, sweeps, ratio, chunk,
                (budget.max_boxes, budget.max_memory, memory.bytes_per_box, memory.step_bytes),
-               threads, progress, (tiny, budget.box_limit(), HULL_ROUNDS))
+               threads, progress,
+               (tiny, budget.box_limit(), HULL_ROUNDS, HULL_FLOOR, HULL_SHARE, 0))
     return (stack_bounds(run.inner_lo, run.inner_hi),
             stack_bounds(run.boundary_lo, run.boundary_hi), run.steps, run.processed,
             run.unsplittable, run.limit, run.hull_separated)
@@ -373,7 +375,8 @@ def _loop_cluster(client, feasible: TapeConstraints, infeasible: TapeConstraints
     job = PaveJob(feasible.tape, feasible.side(), infeasible.side(), eps, scale,
                   feasible.mv_width, sweeps, ratio, chunk, task_threads,
                   (budget.max_memory, memory.bytes_per_box, memory.step_bytes), tiny)
-    return distributed_loop(client, job, box0, budget, threads, progress, HULL_ROUNDS)
+    return distributed_loop(client, job, box0, budget, threads, progress,
+                            (HULL_ROUNDS, HULL_FLOOR, HULL_SHARE))
 
 
 def _scale(box0: np.ndarray) -> np.ndarray:
@@ -503,6 +506,17 @@ class _Budget:
 
 HULL_DEPTH = 16         # boxes carrying a bound of the hull are refined to eps / 2**HULL_DEPTH
 HULL_ROUNDS = 256       # bisection rounds per bound, at most
+HULL_SHARE = 1.0        # no round starts once the refinement has separated this many times
+HULL_FLOOR = 2048       # the boxes the loop processed, or this many if more (see hull_budget)
+
+
+def hull_budget(processed: int) -> float:
+    """The hull refinement's work budget after a loop that processed ``processed`` boxes:
+    no round starts once it has separated HULL_SHARE times as many, or HULL_FLOOR if that
+    is more. The refinement then costs at most about as much as the loop, except on small
+    pavings, where HULL_FLOOR (256 rounds of a 2-parameter refinement) costs little. The
+    C loop computes the same (contract/tape_pave.h, py_pave)."""
+    return max(HULL_SHARE * processed, float(HULL_FLOOR))
 
 
 def _take(frontier: list, k: int) -> _Boxes:
