@@ -129,13 +129,14 @@ static int setup(Tape *t)
     t->flo = malloc(d * (size_t)(rows * 6 + gathered * 2 + block * 2 + grouped * 2));
     t->dlo = malloc(d * (size_t)rows * (size_t)n * 2);
     t->xlo = malloc(d * (size_t)E * 4);
+    t->mvlo = malloc(d * (size_t)E * (size_t)n * 4);
     t->dead_f = malloc((size_t)E * 5 + (size_t)G * (size_t)t->K_all);
     t->idx = malloc(sizeof(Py_ssize_t) * ((size_t)E * 3 + (size_t)G + 1));
     t->rlo = relaxed ? malloc(d * (size_t)G * (size_t)(t->K_all * n) * 2) : NULL;
     t->slots = malloc(sizeof(Slot) * (size_t)G);
     t->empty_rows = malloc(sizeof(int) * (size_t)(t->n_data + 1));
-    if (!t->param_node || !t->partner || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->dead_f || !t->idx ||
-        !t->slots || !t->empty_rows || (relaxed && !t->rlo)) {
+    if (!t->param_node || !t->partner || !t->dep || !t->flo || !t->dlo || !t->xlo || !t->mvlo ||
+        !t->dead_f || !t->idx || !t->slots || !t->empty_rows || (relaxed && !t->rlo)) {
         PyErr_NoMemory();
         return -1;
     }
@@ -203,6 +204,7 @@ static void teardown(Tape *t)
     free(t->flo);
     free(t->dlo);
     free(t->xlo);
+    free(t->mvlo);
     free(t->dead_f);
     free(t->idx);
     free(t->rlo);

@@ -50,6 +50,8 @@ typedef struct {
     double *blo, *bhi;               /* a block's data rows and targets */
     double *olo, *ohi;               /* a group's gathered data rows, targets, parameter and
                                         centre rows */
+    double *mvlo;                    /* 4 n_params rows: the mean value step's offsets and
+                                        terms (mean_value_output) */
     unsigned char *dead_f, *dead_w, *valid, *defined;
     unsigned char *kind;             /* group * T * N_all: NONE, ALL or ACTIVE (classify),
                                         one slot per box of a group */

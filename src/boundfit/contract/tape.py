@@ -86,7 +86,7 @@ class Tape:
         k_all = n_sets * n_meas
         relaxed = required not in (k_all, 1)
         doubles = (rows * 6 + gathered * 2 + block_rows * 2 + grouped * 2 + rows * n * 2
-                   + e * 4 + (group * k_all * n * 2 if relaxed else 0))
+                   + e * 4 + e * n * 4 + (group * k_all * n * 2 if relaxed else 0))
         return (8 * doubles + 5 * e + group * k_all + 8 * (3 * e + group + 1)
                 + n_nodes * n + 4 * n + SLOT_BYTES * group + 4 * (n_data + 1))
 

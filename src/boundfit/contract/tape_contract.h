@@ -438,38 +438,81 @@ static void hc4_group(const Tape *t, int G, Acc *const *acc, double *const *pl,
     settle(t, G, acc, out);
 }
 
-/* The mean value step of output node o (the q-th output) over view v (its derivatives and
- * values at the centres computed), narrowing the parameters' rows t->wlo, t->whi of each
- * element where the mean value theorem holds (v.valid). */
-static void mean_value_output(const Tape *t, const Tape *v, int o, int q, double *const *c,
+/* T_i = J_i (p_i - c_i) of each element (ol, oh: its box minus its centre) */
+VECTOR_CLONES static void mv_terms(Py_ssize_t M, const double *jl, const double *jh,
+                                   const double *ol, const double *oh, double *tl, double *th)
+{
+    Py_ssize_t e;
+    ELEMENTWISE for (e = 0; e < M; e++) k_mul(jl[e], jh[e], ol[e], oh[e], tl + e, th + e);
+}
+
+/* s += t over M elements */
+VECTOR_CLONES static void mv_add(Py_ssize_t M, double *sl, double *sh, const double *tl,
+                                 const double *th)
+{
+    Py_ssize_t e;
+    ELEMENTWISE for (e = 0; e < M; e++) k_add(sl[e], sh[e], tl[e], th[e], sl + e, sh + e);
+}
+
+/* p_j narrowed per element: c_j + mul_rev(J_j, target - R, p_j - c_j), met with the
+ * narrowed bounds w (kept only where the element is valid) */
+VECTOR_CLONES static void mv_narrow(Py_ssize_t M, const double *gl, const double *gh,
+                                    const double *rl, const double *rh, const double *jl,
+                                    const double *jh, const double *ol, const double *oh,
+                                    const double *c, const unsigned char *valid, double *wl,
+                                    double *wh)
+{
+    Py_ssize_t e;
+    ELEMENTWISE for (e = 0; e < M; e++) {
+        double zl, zh, sl, sh;
+        k_sub(gl[e], gh[e], rl[e], rh[e], &zl, &zh);
+        k_mul_rev(jl[e], jh[e], zl, zh, ol[e], oh[e], &sl, &sh);
+        k_add(sl, sh, c[e], c[e], &sl, &sh);
+        k_intersect(wl[e], wh[e], sl, sh, &sl, &sh);
+        wl[e] = pick(valid[e], sl, wl[e]);
+        wh[e] = pick(valid[e], sh, wh[e]);
+    }
+}
+
+/* The mean value narrowing of every parameter for output node o (target q) over the view
+ * v's M elements, as hc4.mean_value_revise: with T_i = J_i (p_i - c_i),
+ * p_j in c_j + mul_rev(J_j, target - (f(c) + sum_{i != j} T_i), p_j - c_j), the sum taken
+ * in the order of i. Row by row over the elements (vectorized), the sum for each j as
+ * the prefix f(c) + T_0 + ... + T_{j-1}, kept from one j to the next, plus the T_i after
+ * j: the same additions in the same order as element by element. c[g], ol[g], oh[g]: box
+ * g's centre and its box minus the centre; cl: the view's centre rows. Scratch: t->mvlo
+ * (the offsets and the T rows), t->xlo..yhi (the sums). */
+static void mean_value_output(const Tape *t, const Tape *v, int o, int q, const double *cl,
                               double *const *ol, double *const *oh)
 {
     Py_ssize_t e, M = v->N;
     int n = t->n_params, i, j;
+    const unsigned char *dep = t->dep + (Py_ssize_t)o * n;
     const double *fl = row_lo(v, v->clo, o), *fh = row_hi(v, v->chi, o);
     const double *gl = v->tgt_lo + tgt_row(v, 0, q), *gh = v->tgt_hi + tgt_row(v, 0, q);
-    for (e = 0; e < M; e++) {
-        double tlo[64], thi[64];
-        const double *gol = ol[t->seg[e]], *goh = oh[t->seg[e]], *gc = c[t->seg[e]];
-        for (i = 0; i < n; i++)
-            if (t->dep[o * n + i])
-                k_mul(v->dlo[(o * n + i) * M + e], v->dhi[(o * n + i) * M + e], gol[i], goh[i],
-                      tlo + i, thi + i);
-        for (j = 0; j < n; j++) {
-            double rl = fl[e], rh = fh[e], sl, sh, zl, zh;
-            if (!t->dep[o * n + j]) continue;
-            for (i = 0; i < n; i++)
-                if (i != j && t->dep[o * n + i]) k_add(rl, rh, tlo[i], thi[i], &rl, &rh);
-            k_sub(gl[e], gh[e], rl, rh, &zl, &zh);
-            k_mul_rev(v->dlo[(o * n + j) * M + e], v->dhi[(o * n + j) * M + e], zl, zh,
-                      gol[j], goh[j], &sl, &sh);
-            k_add(sl, sh, gc[j], gc[j], &sl, &sh);
-            k_intersect(t->wlo[j * M + e], t->whi[j * M + e], sl, sh, &sl, &sh);
-            if (v->valid[e]) {
-                t->wlo[j * M + e] = sl;
-                t->whi[j * M + e] = sh;
-            }
+    double *offl = t->mvlo, *offh = offl + n * M, *tl = offh + n * M, *th = tl + n * M;
+    double *pl = t->ylo, *ph = t->yhi, *rl = t->xlo, *rh = t->xhi;
+    for (i = 0; i < n; i++) {
+        if (!dep[i]) continue;
+        for (e = 0; e < M; e++) {
+            offl[i * M + e] = ol[t->seg[e]][i];
+            offh[i * M + e] = oh[t->seg[e]][i];
         }
+        mv_terms(M, v->dlo + ((Py_ssize_t)o * n + i) * M, v->dhi + ((Py_ssize_t)o * n + i) * M,
+                 offl + i * M, offh + i * M, tl + i * M, th + i * M);
+    }
+    memcpy(pl, fl, (size_t)M * sizeof(double));
+    memcpy(ph, fh, (size_t)M * sizeof(double));
+    for (j = 0; j < n; j++) {
+        if (!dep[j]) continue;
+        memcpy(rl, pl, (size_t)M * sizeof(double));
+        memcpy(rh, ph, (size_t)M * sizeof(double));
+        for (i = j + 1; i < n; i++)
+            if (dep[i]) mv_add(M, rl, rh, tl + i * M, th + i * M);
+        mv_narrow(M, gl, gh, rl, rh, v->dlo + ((Py_ssize_t)o * n + j) * M,
+                  v->dhi + ((Py_ssize_t)o * n + j) * M, offl + j * M, offh + j * M,
+                  cl + j * M, v->valid, t->wlo + j * M, t->whi + j * M);
+        mv_add(M, pl, ph, tl + j * M, th + j * M);
     }
 }
 
@@ -551,7 +594,7 @@ static void mean_value_group(const Tape *t, int G, Acc *const *acc, double *cons
                 t->whi[j * M + e] = qh[j * M + e];
             }
         for (q = 0; q < t->n_out; q++)      /* each output in turn (as hc4.mean_value_revise) */
-            mean_value_output(t, &v, t->outs[q], q, c, ol, oh);
+            mean_value_output(t, &v, t->outs[q], q, cl, ol, oh);
         for (g = 0; g < G; g++) {
             Py_ssize_t e0 = t->first[g], m = t->first[g + 1] - e0;
             if (!m) continue;
