@@ -506,16 +506,16 @@ class _Budget:
 
 HULL_DEPTH = 16         # boxes carrying a bound of the hull are refined to eps / 2**HULL_DEPTH
 HULL_ROUNDS = 256       # bisection rounds per bound, at most
-HULL_SHARE = 1.0        # no round starts once the refinement has separated this many times
+HULL_SHARE = 1.5        # no round starts once the refinement has separated this many times
 HULL_FLOOR = 2048       # the boxes the loop processed, or this many if more (see hull_budget)
 
 
 def hull_budget(processed: int) -> float:
     """The hull refinement's work budget after a loop that processed ``processed`` boxes:
     no round starts once it has separated HULL_SHARE times as many, or HULL_FLOOR if that
-    is more. The refinement then costs at most about as much as the loop, except on small
-    pavings, where HULL_FLOOR (256 rounds of a 2-parameter refinement) costs little. The
-    C loop computes the same (contract/tape_pave.h, py_pave)."""
+    is more. The refinement then costs at most about 1.5 times as much as the loop, except
+    on small pavings, where HULL_FLOOR (256 rounds of a 2-parameter refinement) costs
+    little. The C loop computes the same (contract/tape_pave.h, py_pave)."""
     return max(HULL_SHARE * processed, float(HULL_FLOOR))
 
 
