@@ -23,7 +23,7 @@ _FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-fno-trapping-math"]
 _HEADER = "src/boundfit/interval/kernels.h"
 _TAPE_HEADERS = [f"src/boundfit/contract/{name}.h" for name in
                  ("trig", "atan2", "tape", "tape_loops", "tape_eval", "tape_contract", "tape_pave",
-                  "tape_lsq")]
+                  "tape_lsq", "tape_hessian")]
 
 EXTENSIONS = [
     Extension("boundfit.interval._accel", sources=["src/boundfit/interval/_accel.c"],

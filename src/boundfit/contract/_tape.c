@@ -23,7 +23,8 @@
  * Files: tape_loops.h (element kernels and their loops; sin cos exp log in trig.h),
  * tape_eval.h (forward, backward, derivatives over a row), tape_contract.h (the passes,
  * settled measurements, groups of boxes, crews of threads, a box's fixpoint), this file
- * (the call: checks, scratch, threads); tape_lsq.h (global_lsq's bounds over boxes).
+ * (the call: checks, scratch, threads); tape_lsq.h (global_lsq's bounds over boxes),
+ * tape_hessian.h (its Krawczyk step's Hessian).
  *
  * What makes it fast, besides C: the forward evaluation over the box decides most
  * constraints outright (classify): where the enclosure of f misses the target the
@@ -440,6 +441,7 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
 
 #include "tape_pave.h"
 #include "tape_lsq.h"
+#include "tape_hessian.h"
 
 /* kernel(name, out_lo, out_hi, a_lo, a_hi[, b_lo, b_hi[, c_lo, c_hi]]): one element
  * kernel of the tape over arrays of nonempty or empty intervals, for the tests (as the
@@ -529,6 +531,10 @@ static PyMethodDef methods[] = {
     {"lsq", py_lsq, METH_VARARGS,
      "lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
      "box_lo, box_hi, y_lo, y_hi, out): global_lsq's bounds over boxes (see tape_lsq.h)"},
+    {"lsq_hessian", py_lsq_hessian, METH_VARARGS,
+     "lsq_hessian(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
+     "box_lo, box_hi, centres, y_lo, y_hi, out): the Krawczyk step's H(X), g(c), S(c) over "
+     "boxes (see tape_hessian.h)"},
     {"kernel", py_kernel, METH_VARARGS,
      "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs atan2 "
      "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev atan2_rev_y "

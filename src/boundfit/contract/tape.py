@@ -177,6 +177,33 @@ class Tape:
         return {"lb": out[:, 0], "ub": out[:, 1], "defined": out[:, 2] > 0,
                 "valid": out[:, 3] > 0, "g_lo": out[:, 4:4 + n], "g_hi": out[:, 4 + n:]}
 
+    def lsq_hessian(self, lo: np.ndarray, hi: np.ndarray, centres: np.ndarray,
+                    y_lo: np.ndarray, y_hi: np.ndarray) -> dict:
+        """global_lsq's Krawczyk quantities over the boxes (lo, hi), (B, n) each, with
+        centres ``centres`` (B, n) inside them, for the measurements' enclosures
+        [y_lo_k, y_hi_k] (tape_hessian.h): "ok" (B,) where every live node is proved twice
+        differentiable on the box, "s_lo", "s_hi" (B,) the enclosure of S(c), "g_lo",
+        "g_hi" (B, n) that of g(c) = grad S(c) / 2, and "h_lo", "h_hi" (B, n, n) that of
+        H(X) = hess S / 2 over the box (NaN in S(c) and g(c) where f is undefined at c)."""
+        rnd.check_rounding_mode()
+        if self.n_outputs != 1:
+            raise ValueError("lsq_hessian needs a one-output tape")
+        lo, hi, centres = (np.ascontiguousarray(a, dtype=np.float64) for a in (lo, hi, centres))
+        n, B = self.n_params, lo.shape[0]
+        if lo.shape != (B, n) or hi.shape != (B, n) or centres.shape != (B, n):
+            raise ValueError(f"lo, hi and centres must all be (B, {n}) arrays")
+        out = np.empty((B, 3 + 2 * n + 2 * n * n))
+        if B:
+            _tape.lsq_hessian(self.op, self.arg0, self.arg1, self.live, self.outputs,
+                              self.data_lo.shape[0], self.data_lo, self.data_hi,
+                              self.n_measurements, np.ones(n), n, lo, hi, centres,
+                              np.ascontiguousarray(y_lo, dtype=np.float64),
+                              np.ascontiguousarray(y_hi, dtype=np.float64), out)
+        h = out[:, 3 + 2 * n:].reshape(B, 2, n, n)
+        return {"ok": out[:, 0] > 0, "s_lo": out[:, 1], "s_hi": out[:, 2],
+                "g_lo": out[:, 3:3 + n], "g_hi": out[:, 3 + n:3 + 2 * n],
+                "h_lo": h[:, 0], "h_hi": h[:, 1]}
+
     def _targets(self, target_lo, target_hi) -> tuple[np.ndarray, np.ndarray]:
         """Targets as (T, m, N) C-contiguous doubles ((T, N) taken as m = 1)."""
         out = []

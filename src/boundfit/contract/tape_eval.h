@@ -206,7 +206,7 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
  * whose natural values are in (flo, fhi) (as evaluate.gradient: rows of structurally
  * zero partials are skipped). Returns nothing; validity of the mean value theorem in
  * t->valid (as evaluate.mean_value). */
-static void derivatives(const Tape *t)
+VECTOR_CLONES static void derivatives(const Tape *t)
 {
     Py_ssize_t N = t->N, k;
     int i, j, n = t->n_params;

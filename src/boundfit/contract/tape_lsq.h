@@ -16,7 +16,7 @@
 /* The pairwise sum of (lo, hi)[0..n) in place, in the order of boundfit.interval.sum
  * (interval/summation.py: while more than one term is left, the first half is added to the
  * second half and an odd last term waits for the next round); returns it in (*sl, *sh). */
-static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *sh)
+VECTOR_CLONES static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *sh)
 {
     Py_ssize_t i;
     if (n == 0) {
@@ -37,10 +37,23 @@ static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *s
     *sh = hi[0];
 }
 
+/* (lo, hi) + x y over a row, the product first (as k_add(acc, k_mul(x, y))) */
+VECTOR_CLONES static void loop_mul_add(Py_ssize_t n, const double *xl, const double *xh,
+                                       const double *yl, const double *yh, double *lo,
+                                       double *hi)
+{
+    Py_ssize_t k;
+    ELEMENTWISE for (k = 0; k < n; k++) {
+        double pl, ph;
+        k_mul(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
+        k_add(lo[k], hi[k], pl, ph, lo + k, hi + k);
+    }
+}
+
 /* One box: out = lb, ub, defined, valid, then g_lo[n], g_hi[n] (see the file's comment;
  * lb = inf where some f_k is empty, ub = inf where f is not proved defined at c for every
  * k, g = [-inf, inf] where the mean value theorem does not hold for every k). */
-static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y_lo,
+VECTOR_CLONES static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y_lo,
                     const double *y_hi, double *out)
 {
     Py_ssize_t N = t->N, k;
@@ -56,18 +69,18 @@ static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y
     fh = row_hi(t, t->fhi, o);
     cl = row_lo(t, t->clo, o);
     ch = row_hi(t, t->chi, o);
-    for (k = 0; k < N; k++) {
-        double zl = fl[k], zh = fh[k], ul = cl[k], uh = ch[k];
-        if (t->valid[k]) {
-            for (j = 0; j < n; j++)
-                if (t->dep[o * n + j]) {
-                    double al, ah;
-                    k_mul(t->dlo[(o * n + j) * N + k], t->dhi[(o * n + j) * N + k], ol[j], oh[j],
-                          &al, &ah);
-                    k_add(ul, uh, al, ah, &ul, &uh);
-                }
-            k_intersect(zl, zh, ul, uh, &zl, &zh);
+    /* the centred form f(c) + sum_j J_j ([p_j] - c_j), row by row (the same additions in
+     * the same order as element by element), into (rl, rh); (ql, qh) hold [p_j] - c_j */
+    memcpy(rl, cl, (size_t)N * sizeof(double));
+    memcpy(rh, ch, (size_t)N * sizeof(double));
+    for (j = 0; j < n; j++)
+        if (t->dep[o * n + j]) {
+            fill(N, ol[j], oh[j], ql, qh);
+            loop_mul_add(N, t->dlo + (o * n + j) * N, t->dhi + (o * n + j) * N, ql, qh, rl, rh);
         }
+    for (k = 0; k < N; k++) {
+        double zl = fl[k], zh = fh[k];
+        if (t->valid[k]) k_intersect(zl, zh, rl[k], rh[k], &zl, &zh);
         dead |= t->dead_f[k] || !(zl <= zh);   /* the kernels do not carry emptiness on */
         valid &= t->valid[k];
         at_c &= !t->dead_w[k] && t->defined[k];

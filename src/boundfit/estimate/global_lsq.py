@@ -52,7 +52,7 @@ from .. import interval as iv
 from ..contract.hc4 import contract
 from ..contract.tape import compile_tape
 from ..expr import evaluate as ev
-from ..expr.evaluate import static_values
+from ..expr.evaluate import static_values, varying
 from ..expr.hessian import hessian, supports, twice_differentiable
 from ..paving.bisection import Boxes, bisect, split_axis, stack_bounds
 from .box import parameter_box
@@ -147,6 +147,7 @@ class _Objective:
         self.tape = compile_tape(model, leaves, self.static, self.N)
         self.use_tape = True            # the bounds over boxes in C (tests compare both paths)
         self.second_order = supports(model.graph)
+        self.static_smooth = _static_smooth(model.graph, leaves)
 
     def contract(self, lo: np.ndarray, hi: np.ndarray, best_ub: float, mv_width: np.ndarray):
         """Boxes contracted against |y_k - f(t_k, p)| <= sqrt(best_ub) for every k (a
@@ -221,6 +222,60 @@ class _Objective:
         return {"lb": lb, "ub": ub, "mid": mids, "g_lo": g_lo, "g_hi": g_hi,
                 "defined": defined, "valid": all_valid}
 
+    def second_order_numpy(self, lo: np.ndarray, hi: np.ndarray, c: np.ndarray):
+        """The Krawczyk step's interval quantities over the boxes (lo, hi) with centres c,
+        (B, n) each, by the numpy second-order AD of expr/hessian.py: (ok, S(c), g(c), H),
+        ok (B,) where S is proved twice differentiable on the box, S(c) = sum_k
+        sqr(r_k(c)), g(c) = -sum_k r_k(c) grad f_k(c) (n IntervalArrays (B,)) and H the
+        n x n lists of IntervalArrays (B,) enclosing sum_k (grad f_k grad f_k^T - r_k
+        hess f_k) over the box; None where hessian() does not cover the model."""
+        B, n = lo.shape
+        leaves = self.model.box_leaves(iv.IntervalArray(lo, hi), self.inputs)
+        values = ev.evaluate(self.graph, leaves, interval=True, known=self.static)
+        out = hessian(self.graph, leaves, self.params, values)
+        if out is None:
+            return None
+        (f,), (grad,), (hess,) = out
+        ok = np.broadcast_to(twice_differentiable(self.graph, values), (B, self.N)).all(axis=1)
+        shape = (B, self.N)
+        r = iv.sub(self.y_iv, _full(f, shape))
+        d = [None if g is None else _full(g, shape) for g in grad]
+        H: list[list[Any]] = [[None] * n for _ in range(n)]
+        for i in range(n):
+            for j in range(i, n):
+                term = None
+                if d[i] is not None and d[j] is not None:
+                    term = iv.mul(d[i], d[j])
+                h = hess.get((i, j))
+                if h is not None:
+                    rh = iv.mul(r, _full(h, shape))
+                    term = iv.neg(rh) if term is None else iv.sub(term, rh)
+                H[i][j] = H[j][i] = (iv.sum(term, axis=-1) if term is not None
+                                     else iv.IntervalArray(np.zeros(B)))
+        c_leaves = self.model.box_leaves(iv.IntervalArray(c, c), self.inputs)
+        (fc,), (gc,) = ev.gradient(self.graph, c_leaves, self.params, interval=True,
+                                   values=ev.evaluate(self.graph, c_leaves, interval=True,
+                                                      known=self.static))
+        rc = iv.sub(self.y_iv, _full(fc, shape))
+        g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
+               iv.neg(iv.sum(iv.mul(rc, _full(p, shape)), axis=-1)) for p in gc]
+        return ok, iv.sum(iv.sqr(rc), axis=-1), g_c, H
+
+    def second_order_c(self, lo: np.ndarray, hi: np.ndarray, c: np.ndarray):
+        """:meth:`second_order_numpy` over the compiled tape (contract/tape_hessian.h: the
+        same rules in the same order); ok also asks the box-independent nodes to be twice
+        differentiable (``static_smooth``), as twice_differentiable does."""
+        n, tape = lo.shape[1], self.tape
+        if tape is None:
+            return None
+        res = tape.lsq_hessian(lo, hi, c, self.y_iv.lo.ravel(), self.y_iv.hi.ravel())
+        h_lo, h_hi = res["h_lo"], res["h_hi"]
+        H = [[iv.IntervalArray._make(h_lo[:, i, j], h_hi[:, i, j]) for j in range(n)]
+             for i in range(n)]
+        g_c = [iv.IntervalArray._make(res["g_lo"][:, j], res["g_hi"][:, j]) for j in range(n)]
+        s_c = iv.IntervalArray._make(res["s_lo"], res["s_hi"])
+        return res["ok"] & self.static_smooth, s_c, g_c, H
+
     def at_point(self, x: np.ndarray) -> float:
         """A rigorous upper bound of S(x) (inf where x is not proven inside the domain)."""
         x = np.asarray(x, dtype=float).reshape(1, -1)
@@ -239,6 +294,23 @@ class _Objective:
             _, jac = self.model.gradient(**self.point_inputs, **dict(zip(self.params, p)))
         J = -np.broadcast_to(jac, (self.N, len(self.params)))
         return np.where(np.isfinite(J), J, 0.0)
+
+
+def _static_smooth(graph, leaves: dict) -> bool:
+    """Whether the nodes no box changes are twice differentiable at every measurement
+    (twice_differentiable's conditions on them: sqrt of a data column at 0 fails it). The
+    compiled tape checks only the live nodes (those become data rows there): with every
+    live node's value replaced by the point 1, twice_differentiable asks the static nodes
+    what it asks them on any box, and of a live node at most what the tape asks (a divisor
+    held by a data row excludes 0), so this mask and the tape's flags together are its
+    flags."""
+    live = varying(graph, leaves)
+    one = iv.interval(1.0)
+    with np.errstate(all="ignore"):
+        values = ev.evaluate(graph, leaves, interval=True)
+        smooth = twice_differentiable(graph, [one if live[i] else v
+                                              for i, v in enumerate(values)])
+    return bool(np.all(smooth))
 
 
 def _local(obj: _Objective, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray):
@@ -284,38 +356,13 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
     B, n = lo.shape
     keep = (lo.copy(), hi.copy(), np.ones(B, dtype=bool), np.zeros(B, dtype=bool),
             np.full(B, -np.inf))
-    box = iv.IntervalArray(lo, hi)
-    leaves = obj.model.box_leaves(box, obj.inputs)
+    c = np.clip(0.5 * (lo + hi), lo, hi)
     with np.errstate(all="ignore"):
-        values = ev.evaluate(obj.graph, leaves, interval=True, known=obj.static)
-        out = hessian(obj.graph, leaves, obj.params, values)
-        if out is None:
+        second = (obj.second_order_c(lo, hi, c) if obj.tape is not None and obj.use_tape
+                  else obj.second_order_numpy(lo, hi, c))
+        if second is None:
             return keep
-        (f,), (grad,), (hess,) = out
-        ok = np.broadcast_to(twice_differentiable(obj.graph, values), (B, obj.N)).all(axis=1)
-        shape = (B, obj.N)
-        r = iv.sub(obj.y_iv, _full(f, shape))
-        d = [None if g is None else _full(g, shape) for g in grad]
-        H: list[list[Any]] = [[None] * n for _ in range(n)]
-        for i in range(n):
-            for j in range(i, n):
-                term = None
-                if d[i] is not None and d[j] is not None:
-                    term = iv.mul(d[i], d[j])
-                h = hess.get((i, j))
-                if h is not None:
-                    rh = iv.mul(r, _full(h, shape))
-                    term = iv.neg(rh) if term is None else iv.sub(term, rh)
-                H[i][j] = H[j][i] = (iv.sum(term, axis=-1) if term is not None
-                                     else iv.IntervalArray(np.zeros(B)))
-        c = np.clip(0.5 * (lo + hi), lo, hi)
-        c_leaves = obj.model.box_leaves(iv.IntervalArray(c, c), obj.inputs)
-        (fc,), (gc,) = ev.gradient(obj.graph, c_leaves, obj.params, interval=True,
-                                   values=ev.evaluate(obj.graph, c_leaves, interval=True,
-                                                      known=obj.static))
-        rc = iv.sub(obj.y_iv, _full(fc, shape))
-        g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
-               iv.neg(iv.sum(iv.mul(rc, _full(p, shape)), axis=-1)) for p in gc]
+        ok, s_c, g_c, H = second
         mid = np.stack([np.stack([0.5 * (H[i][j].lo + H[i][j].hi) for j in range(n)], axis=-1)
                         for i in range(n)], axis=-2)                     # (B, n, n)
         finite = np.isfinite(mid).all(axis=(1, 2))
@@ -345,7 +392,7 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
     alive = np.asarray(~(new_lo > new_hi).any(axis=1))
     unique = ok & (k_lo > lo).all(axis=1) & (k_hi < hi).all(axis=1)
     with np.errstate(all="ignore"):
-        lb = _taylor_lower_bound(iv.sum(iv.sqr(rc), axis=-1), g_c, H, c,
+        lb = _taylor_lower_bound(s_c, g_c, H, c,
                                  np.where(alive[:, None], new_lo, lo),
                                  np.where(alive[:, None], new_hi, hi))
     lb = np.where(ok & alive, lb, -np.inf)
