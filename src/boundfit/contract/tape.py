@@ -9,7 +9,9 @@ the per-measurement results, each box until no width shrinks by ``ratio``) with 
 rounding kernels, without a Python step between operations: it returns the same boxes bit
 for bit, except where sin, cos, exp or log of a parameter is involved, where the C
 library's functions and numpy's may differ by an ulp and the boxes by a few ulps (both
-rigorous). :meth:`Tape.scratch_bytes` is the memory one call takes.
+rigorous). :meth:`Tape.scratch_bytes` is the memory one call takes. :meth:`Tape.lsq_bounds`
+and :meth:`Tape.lsq_hessian` are global_lsq's bounds and its Krawczyk step's Hessian over
+boxes.
 
 The C contractor covers + - * / neg sqr sqrt abs sin cos exp log in the live part of the
 model, with one output or several (a vector model: a measurement row then has one target

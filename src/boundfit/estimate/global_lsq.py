@@ -344,7 +344,9 @@ def _krawczyk(obj: "_Objective", lo: np.ndarray, hi: np.ndarray):
 
     With g(p) = grad S(p) / 2 = -sum_k r_k(p) grad f_k(p) (r_k = y_k - f_k), its Jacobian
     H(X) = sum_k (grad f_k grad f_k^T - r_k hess f_k) enclosed over the box X (second-order
-    interval AD, expr/hessian.py), the centre c and Y ~ mid(H)^-1 (any float matrix):
+    interval AD: over the compiled tape, contract/tape_hessian.h, where the model has one,
+    else expr/hessian.py; the same rules in the same order), the centre c and
+    Y ~ mid(H)^-1 (any float matrix):
 
         K(X) = c - Y g(c) + (I - Y H(X)) (X - c)
 
