@@ -18,6 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from boundfit import Data, atan2, cos, exp, global_lsq, log, model, sin, sqr, sqrt, tan
+from boundfit.contract import tape as tape_module
 from boundfit.estimate.global_lsq import _krawczyk, _Objective
 
 from paths import needs_tape
@@ -116,6 +117,28 @@ def test_the_krawczyk_step_is_the_same_on_both_paths():
     n_path = _krawczyk(obj, lo, hi)
     for x, y in zip(c_path, n_path):
         np.testing.assert_array_equal(x, y)
+
+
+def test_the_one_sided_product_is_k_mul_bit_for_bit():
+    """tape_lsq.h's loop_mul_sided (one product per bound where an operand lies on one side
+    of 0, k_mul where both straddle it) against loop_mul over intervals with ends at 0, -0,
+    subnormals, the underflow threshold, huge values, infinities and random magnitudes."""
+    rng = np.random.default_rng(0)
+    special = np.array([0.0, -0.0, 5e-324, -5e-324, 2.0**-960, -(2.0**-960), 2.0**-961, 1e-300,
+                        -1e-300, 1.0, -1.0, 2.0, -3.0, 2.0**1020, -(2.0**1020), 1e308,
+                        -1e308, np.finfo(float).max, -np.finfo(float).max, np.inf, -np.inf])
+    pool = np.concatenate([special,
+                           rng.standard_normal(4000) * 10.0**rng.integers(-310, 309, 4000)])
+    ends = rng.choice(pool, (4, 200_000))
+    a_lo, a_hi = np.minimum(ends[0], ends[1]), np.maximum(ends[0], ends[1])
+    b_lo, b_hi = np.minimum(ends[2], ends[3]), np.maximum(ends[2], ends[3])
+    out = [np.empty(a_lo.size) for _ in range(4)]
+    with np.errstate(all="ignore"):
+        tape_module._tape.kernel("mul", out[0], out[1], a_lo, a_hi, b_lo, b_hi)
+        tape_module._tape.kernel("mul_sided", out[2], out[3], a_lo, a_hi, b_lo, b_hi)
+    np.testing.assert_array_equal(out[2], out[0])
+    np.testing.assert_array_equal(out[3], out[1])
+    assert ((a_lo >= 0) | (a_hi < 0) | (b_lo >= 0) | (b_hi < 0)).mean() > 0.5
 
 
 # --- sin cos exp log atan2: close to numpy, and enclosing the exact values -----------------------

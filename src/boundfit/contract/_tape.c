@@ -450,8 +450,9 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
 {
     static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
                                   "mul_rev", "exp", "log", "exp_rev", "log_rev", "abs",
-                                  "abs_rev", "atan2", "atan2_rev_y", "atan2_rev_x", NULL};
-    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3};
+                                  "abs_rev", "atan2", "atan2_rev_y", "atan2_rev_x", "mul",
+                                  "mul_sided", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3, 2, 2};
     const char *name;
     PyObject *objs[8] = {NULL};
     Py_buffer v[8];
@@ -509,6 +510,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
                 hi[k] = which == 14 ? yh : xh;
             }
             break;
+        case 16: loop_mul(n, a, b, c, d, lo, hi); break;
+        case 17: loop_mul_sided(n, a, b, c, d, lo, hi); break;
         }
     }
     for (i = 0; i < 8; i++)
@@ -538,7 +541,7 @@ static PyMethodDef methods[] = {
     {"kernel", py_kernel, METH_VARARGS,
      "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs atan2 "
      "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev atan2_rev_y "
-     "atan2_rev_x) over arrays, for "
+     "atan2_rev_x mul mul_sided) over arrays, for "
      "the tests"},
     {NULL, NULL, 0, NULL},
 };

@@ -102,7 +102,7 @@ static void acc_mul(Py_ssize_t n, int *has, const double *xl, const double *xh,
                     const double *yl, const double *yh, double *lo, double *hi)
 {
     if (*has) loop_mul_add(n, xl, xh, yl, yh, lo, hi);
-    else loop_mul(n, xl, xh, yl, yh, lo, hi);
+    else loop_mul_sided(n, xl, xh, yl, yh, lo, hi);
     *has = 1;
 }
 
@@ -184,7 +184,7 @@ static void unary_rule(const Second *s, Py_ssize_t N, int has_d2, const double *
     for (j = 0; j < n; j++) {
         gdo[j] = gda[j];
         if (gda[j])
-            loop_mul(N, d1l, d1h, gal + j * N, gah + j * N, gol + j * N, goh + j * N);
+            loop_mul_sided(N, d1l, d1h, gal + j * N, gah + j * N, gol + j * N, goh + j * N);
     }
     for (j = 0; j < n; j++)
         for (l = j; l < n; l++) {
@@ -192,7 +192,7 @@ static void unary_rule(const Second *s, Py_ssize_t N, int has_d2, const double *
             double *ol = hol + q * N, *oh = hoh + q * N;
             if (hda[q]) acc_mul(N, &has, d1l, d1h, hal + q * N, hah + q * N, ol, oh);
             if (has_d2 && gda[j] && gda[l]) {
-                loop_mul(N, gal + j * N, gah + j * N, gal + l * N, gah + l * N, tl, th);
+                loop_mul_sided(N, gal + j * N, gah + j * N, gal + l * N, gah + l * N, tl, th);
                 acc_mul(N, &has, d2l, d2h, tl, th, ol, oh);
             }
             hdo[q] = (unsigned char)has;
@@ -349,13 +349,13 @@ VECTOR_CLONES static void atan2_rule(const Tape *t, const Second *s, int i, int 
                 acc_mul(N, &mixed, G_LO(s, N, b, j), G_HI(s, N, b, j), G_LO(s, N, a, l),
                         G_HI(s, N, a, l), ml, mh);
             if (gda[j] && gda[l]) {
-                loop_mul(N, G_LO(s, N, a, j), G_HI(s, N, a, j), G_LO(s, N, a, l),
+                loop_mul_sided(N, G_LO(s, N, a, j), G_HI(s, N, a, j), G_LO(s, N, a, l),
                          G_HI(s, N, a, l), tl, th);
                 acc_mul(N, &second, F_LO(s, N, 2), F_HI(s, N, 2), tl, th, sl, sh);
             }
             if (mixed) acc_mul(N, &second, F_LO(s, N, 3), F_HI(s, N, 3), ml, mh, sl, sh);
             if (gdb[j] && gdb[l]) {
-                loop_mul(N, G_LO(s, N, b, j), G_HI(s, N, b, j), G_LO(s, N, b, l),
+                loop_mul_sided(N, G_LO(s, N, b, j), G_HI(s, N, b, j), G_LO(s, N, b, l),
                          G_HI(s, N, b, l), tl, th);
                 acc_mul(N, &second, F_LO(s, N, 4), F_HI(s, N, 4), tl, th, sl, sh);
             }
@@ -456,10 +456,10 @@ VECTOR_CLONES static void hessian_box(Tape *t, Second *s, const double *pl, cons
             const double *djl = G_LO(s, N, o, j), *djh = G_HI(s, N, o, j);
             const double *hl = H_LO(s, N, o, q), *hh = H_HI(s, N, o, q);
             sl = sh = 0.0;
-            if (has_d) loop_mul(N, dil, dih, djl, djh, tl, th);
+            if (has_d) loop_mul_sided(N, dil, dih, djl, djh, tl, th);
             if (has_h) {                        /* d_i d_j - r h_ij, or -(r h_ij) */
                 double *wl = F_LO(s, N, 7), *wh = F_HI(s, N, 7);
-                loop_mul(N, rl, rh, hl, hh, wl, wh);
+                loop_mul_sided(N, rl, rh, hl, hh, wl, wh);
                 if (has_d) loop_sub(N, tl, th, wl, wh, tl, th);
                 else loop_neg(N, wl, wh, tl, th);
             }
