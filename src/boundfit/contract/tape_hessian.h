@@ -9,7 +9,7 @@
  *
  * grad f and hess f over X come from second-order forward-mode AD over the tape's nodes,
  * the rules of expr/hessian.py's module docstring in the same order, with None (a
- * structurally zero partial) kept as "absent" (the flags gdep, hdep), so that both paths
+ * structurally zero partial) kept as "absent" (the flags gd, hd), so that both paths
  * add and multiply the same intervals:
  *
  *   a +- b:  g = a' +- b',  h = a'' +- b''           neg: g = -a', h = -a''
@@ -24,7 +24,8 @@
  *            g = fy y' + fx x',  h = (fy y'' + fx x'') + ((fyy y'_i y'_j
  *            + fyx (y'_i x'_j + x'_i y'_j)) + fxx x'_i x'_j)
  *
- * every factor an outward-rounded interval kernel of ../interval/kernels.h over the node
+ * every factor an outward-rounded interval kernel of ../interval/kernels.h (products by
+ * loop_mul_sided, tape_lsq.h: the same bits as k_mul) over the node
  * values of the box (sin's cos a the value of its partner cos node where the tape holds
  * one), so every entry encloses the exact second derivative at every point of X where f is
  * twice differentiable. g(c) uses the first-order rules of tape_eval.h (derivatives) with
