@@ -23,7 +23,8 @@
  * Files: tape_loops.h (element kernels and their loops; sin cos exp log in trig.h),
  * tape_eval.h (forward, backward, derivatives over a row), tape_contract.h (the passes,
  * settled measurements, groups of boxes, crews of threads, a box's fixpoint), this file
- * (the call: checks, scratch, threads); tape_lsq.h (global_lsq's bounds over boxes).
+ * (the call: checks, scratch, threads); tape_lsq.h (global_lsq's bounds over boxes),
+ * tape_hessian.h (its Krawczyk step's Hessian).
  *
  * What makes it fast, besides C: the forward evaluation over the box decides most
  * constraints outright (classify): where the enclosure of f misses the target the
@@ -442,6 +443,7 @@ static PyObject *py_contract(PyObject *self, PyObject *args)
 
 #include "tape_pave.h"
 #include "tape_lsq.h"
+#include "tape_hessian.h"
 
 /* kernel(name, out_lo, out_hi, a_lo, a_hi[, b_lo, b_hi[, c_lo, c_hi]]): one element
  * kernel of the tape over arrays of nonempty or empty intervals, for the tests (as the
@@ -450,8 +452,9 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
 {
     static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
                                   "mul_rev", "exp", "log", "exp_rev", "log_rev", "abs",
-                                  "abs_rev", "atan2", "atan2_rev_y", "atan2_rev_x", NULL};
-    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3};
+                                  "abs_rev", "atan2", "atan2_rev_y", "atan2_rev_x", "mul",
+                                  "mul_sided", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3, 2, 2};
     const char *name;
     PyObject *objs[8] = {NULL};
     Py_buffer v[8];
@@ -509,6 +512,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
                 hi[k] = which == 14 ? yh : xh;
             }
             break;
+        case 16: loop_mul(n, a, b, c, d, lo, hi); break;
+        case 17: loop_mul_sided(n, a, b, c, d, lo, hi); break;
         }
     }
     for (i = 0; i < 8; i++)
@@ -531,10 +536,14 @@ static PyMethodDef methods[] = {
     {"lsq", py_lsq, METH_VARARGS,
      "lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
      "box_lo, box_hi, y_lo, y_hi, out): global_lsq's bounds over boxes (see tape_lsq.h)"},
+    {"lsq_hessian", py_lsq_hessian, METH_VARARGS,
+     "lsq_hessian(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
+     "box_lo, box_hi, centres, y_lo, y_hi, out): the Krawczyk step's H(X), g(c), S(c) over "
+     "boxes (see tape_hessian.h)"},
     {"kernel", py_kernel, METH_VARARGS,
      "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs atan2 "
      "sqr_rev sqrt_rev sin_rev cos_rev exp_rev log_rev abs_rev mul_rev atan2_rev_y "
-     "atan2_rev_x) over arrays, for "
+     "atan2_rev_x mul mul_sided) over arrays, for "
      "the tests"},
     {NULL, NULL, 0, NULL},
 };

@@ -16,7 +16,7 @@
 /* The pairwise sum of (lo, hi)[0..n) in place, in the order of boundfit.interval.sum
  * (interval/summation.py: while more than one term is left, the first half is added to the
  * second half and an odd last term waits for the next round); returns it in (*sl, *sh). */
-static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *sh)
+VECTOR_CLONES static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *sh)
 {
     Py_ssize_t i;
     if (n == 0) {
@@ -37,10 +37,78 @@ static void tree_sum(double *lo, double *hi, Py_ssize_t n, double *sl, double *s
     *sh = hi[0];
 }
 
+/* k_mul where a or b lies on one side of 0 (al >= 0 or ah < 0, or b so): x the operand on
+ * one side, y the other; k_mul's min and max pick one product per bound there (rounding is
+ * monotone), so this gives its bits with half the products:
+ *   x >= 0: [(yl >= 0 ? xl : xh) yl, (yh >= 0 ? xh : xl) yh]
+ *   x < 0:  [(yh >= 0 ? xl : xh) yh, (yl >= 0 ? xh : xl) yl] */
+KERNEL void k_mul_one_side(double al, double ah, double bl, double bh, double *lo, double *hi)
+{
+    int a_side = al >= 0 || ah < 0, x_pos;
+    double xl = pick(a_side, al, bl), xh = pick(a_side, ah, bh);
+    double yl = pick(a_side, bl, al), yh = pick(a_side, bh, ah), ly, hy;
+    x_pos = xl >= 0;
+    ly = pick(x_pos, yl, yh);
+    hy = pick(x_pos, yh, yl);
+    *lo = mul_down(pick(ly >= 0, xl, xh), ly);
+    *hi = mul_up(pick(hy >= 0, xh, xl), hy);
+}
+
+/* whether both a and b hold 0 inside or at their upper end (k_mul_one_side does not apply) */
+KERNEL int both_straddle(double al, double ah, double bl, double bh)
+{
+    return (al < 0) & (ah >= 0) & (bl < 0) & (bh >= 0);
+}
+
+/* x y over a row (as loop_mul, the same bits): k_mul_one_side everywhere, then k_mul where
+ * both operands straddle 0 (few elements) */
+VECTOR_CLONES static void loop_mul_sided(Py_ssize_t n, const double *xl, const double *xh,
+                                         const double *yl, const double *yh, double *lo,
+                                         double *hi)
+{
+    Py_ssize_t k;
+    int two = 0;
+    ELEMENTWISE for (k = 0; k < n; k++) {
+        double l = xl[k], h = xh[k], bl = yl[k], bh = yh[k];
+        two |= both_straddle(l, h, bl, bh);
+        k_mul_one_side(l, h, bl, bh, lo + k, hi + k);
+    }
+    if (two)
+        for (k = 0; k < n; k++)
+            if (both_straddle(xl[k], xh[k], yl[k], yh[k]))
+                k_mul(xl[k], xh[k], yl[k], yh[k], lo + k, hi + k);
+}
+
+/* (lo, hi) + x y over a row, the product first (as k_add(acc, k_mul(x, y))); as
+ * loop_mul_sided, where both operands straddle 0 in a second pass */
+VECTOR_CLONES static void loop_mul_add(Py_ssize_t n, const double *xl, const double *xh,
+                                       const double *yl, const double *yh, double *lo,
+                                       double *hi)
+{
+    Py_ssize_t k;
+    int any = 0;
+    ELEMENTWISE for (k = 0; k < n; k++) {
+        double pl, ph, sl, sh;
+        int two = both_straddle(xl[k], xh[k], yl[k], yh[k]);
+        any |= two;
+        k_mul_one_side(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
+        k_add(lo[k], hi[k], pl, ph, &sl, &sh);
+        lo[k] = pick(two, lo[k], sl);
+        hi[k] = pick(two, hi[k], sh);
+    }
+    if (any)
+        for (k = 0; k < n; k++)
+            if (both_straddle(xl[k], xh[k], yl[k], yh[k])) {
+                double pl, ph;
+                k_mul(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
+                k_add(lo[k], hi[k], pl, ph, lo + k, hi + k);
+            }
+}
+
 /* One box: out = lb, ub, defined, valid, then g_lo[n], g_hi[n] (see the file's comment;
  * lb = inf where some f_k is empty, ub = inf where f is not proved defined at c for every
  * k, g = [-inf, inf] where the mean value theorem does not hold for every k). */
-static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y_lo,
+VECTOR_CLONES static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y_lo,
                     const double *y_hi, double *out)
 {
     Py_ssize_t N = t->N, k;
@@ -56,18 +124,18 @@ static void lsq_box(Tape *t, const double *pl, const double *ph, const double *y
     fh = row_hi(t, t->fhi, o);
     cl = row_lo(t, t->clo, o);
     ch = row_hi(t, t->chi, o);
-    for (k = 0; k < N; k++) {
-        double zl = fl[k], zh = fh[k], ul = cl[k], uh = ch[k];
-        if (t->valid[k]) {
-            for (j = 0; j < n; j++)
-                if (t->dep[o * n + j]) {
-                    double al, ah;
-                    k_mul(t->dlo[(o * n + j) * N + k], t->dhi[(o * n + j) * N + k], ol[j], oh[j],
-                          &al, &ah);
-                    k_add(ul, uh, al, ah, &ul, &uh);
-                }
-            k_intersect(zl, zh, ul, uh, &zl, &zh);
+    /* the centred form f(c) + sum_j J_j ([p_j] - c_j), row by row (the same additions in
+     * the same order as element by element), into (rl, rh); (ql, qh) hold [p_j] - c_j */
+    memcpy(rl, cl, (size_t)N * sizeof(double));
+    memcpy(rh, ch, (size_t)N * sizeof(double));
+    for (j = 0; j < n; j++)
+        if (t->dep[o * n + j]) {
+            fill(N, ol[j], oh[j], ql, qh);
+            loop_mul_add(N, t->dlo + (o * n + j) * N, t->dhi + (o * n + j) * N, ql, qh, rl, rh);
         }
+    for (k = 0; k < N; k++) {
+        double zl = fl[k], zh = fh[k];
+        if (t->valid[k]) k_intersect(zl, zh, rl[k], rh[k], &zl, &zh);
         dead |= t->dead_f[k] || !(zl <= zh);   /* the kernels do not carry emptiness on */
         valid &= t->valid[k];
         at_c &= !t->dead_w[k] && t->defined[k];
