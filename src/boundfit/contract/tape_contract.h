@@ -438,14 +438,6 @@ static void hc4_group(const Tape *t, int G, Acc *const *acc, double *const *pl,
     settle(t, G, acc, out);
 }
 
-/* T_i = J_i (p_i - c_i) of each element (ol, oh: its box minus its centre) */
-VECTOR_CLONES static void mv_terms(Py_ssize_t M, const double *jl, const double *jh,
-                                   const double *ol, const double *oh, double *tl, double *th)
-{
-    Py_ssize_t e;
-    ELEMENTWISE for (e = 0; e < M; e++) k_mul(jl[e], jh[e], ol[e], oh[e], tl + e, th + e);
-}
-
 /* s += t over M elements */
 VECTOR_CLONES static void mv_add(Py_ssize_t M, double *sl, double *sh, const double *tl,
                                  const double *th)
@@ -512,8 +504,9 @@ static void mean_value_output(const Tape *t, const Tape *v, int o, int q, const 
             offl[i * M + e] = ol[t->seg[e]][i];
             offh[i * M + e] = oh[t->seg[e]][i];
         }
-        mv_terms(M, v->dlo + ((Py_ssize_t)o * n + i) * M, v->dhi + ((Py_ssize_t)o * n + i) * M,
-                 offl + i * M, offh + i * M, tl + i * M, th + i * M);
+        loop_mul_sided(M, v->dlo + ((Py_ssize_t)o * n + i) * M,     /* T_i = J_i (p_i - c_i) */
+                       v->dhi + ((Py_ssize_t)o * n + i) * M, offl + i * M, offh + i * M,
+                       tl + i * M, th + i * M);
     }
     memcpy(pl, fl, (size_t)M * sizeof(double));
     memcpy(ph, fh, (size_t)M * sizeof(double));

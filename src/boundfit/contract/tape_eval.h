@@ -66,7 +66,7 @@ static void forward(const Tape *t, const double *pl, const double *ph, double *l
             break;
         case OP_ADD: loop_add(N, al, ah, bl, bh, vl, vh); break;
         case OP_SUB: loop_sub(N, al, ah, bl, bh, vl, vh); break;
-        case OP_MUL: loop_mul(N, al, ah, bl, bh, vl, vh); break;
+        case OP_MUL: loop_mul_sided(N, al, ah, bl, bh, vl, vh); break;
         case OP_DIV:
             loop_div(N, al, ah, bl, bh, vl, vh);
             if (defined)
@@ -290,14 +290,14 @@ VECTOR_CLONES static void derivatives(const Tape *t)
                 break;
             case OP_NEG: loop_neg(N, xl, xh, dl, dh); break;
             case OP_MUL:    /* da b + db a */
-                if (da) loop_mul(N, xl, xh, bl, bh, dl, dh);
-                if (db) loop_mul(N, yl, yh, al, ah, tl, th);
+                if (da) loop_mul_sided(N, xl, xh, bl, bh, dl, dh);
+                if (db) loop_mul_sided(N, yl, yh, al, ah, tl, th);
                 if (da && db) loop_add(N, dl, dh, tl, th, dl, dh);
                 else if (db) memcpy(dl, tl, (size_t)N * sizeof(double)),
                              memcpy(dh, th, (size_t)N * sizeof(double));
                 break;
             case OP_DIV:    /* (da - db v) / b */
-                if (db) loop_mul(N, yl, yh, vl, vh, tl, th);
+                if (db) loop_mul_sided(N, yl, yh, vl, vh, tl, th);
                 if (da && db) loop_sub(N, xl, xh, tl, th, tl, th);
                 else if (db) loop_neg(N, tl, th, tl, th);
                 else memcpy(tl, xl, (size_t)N * sizeof(double)),
@@ -310,7 +310,7 @@ VECTOR_CLONES static void derivatives(const Tape *t)
             case OP_COS:
             case OP_EXP:
             case OP_LOG:
-            case OP_ABS: loop_mul(N, xl, xh, ul, uh, dl, dh); break;
+            case OP_ABS: loop_mul_sided(N, xl, xh, ul, uh, dl, dh); break;
             case OP_ATAN2: loop_atan2_partial(N, al, ah, bl, bh, xl, xh, yl, yh, dl, dh); break;
             }
         }

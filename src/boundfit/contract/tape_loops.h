@@ -131,6 +131,75 @@ LOOP1(sqrt)
 LOOP1(abs)
 LOOP1(sign)
 
+/* k_mul where a or b lies on one side of 0 (al >= 0 or ah < 0, or b so): x the operand on
+ * one side, y the other; k_mul's min and max pick one product per bound there (rounding is
+ * monotone), so this gives its bits with half the products:
+ *   x >= 0: [(yl >= 0 ? xl : xh) yl, (yh >= 0 ? xh : xl) yh]
+ *   x < 0:  [(yh >= 0 ? xl : xh) yh, (yl >= 0 ? xh : xl) yl] */
+KERNEL void k_mul_one_side(double al, double ah, double bl, double bh, double *lo, double *hi)
+{
+    int a_side = al >= 0 || ah < 0, x_pos;
+    double xl = pick(a_side, al, bl), xh = pick(a_side, ah, bh);
+    double yl = pick(a_side, bl, al), yh = pick(a_side, bh, ah), ly, hy;
+    x_pos = xl >= 0;
+    ly = pick(x_pos, yl, yh);
+    hy = pick(x_pos, yh, yl);
+    *lo = mul_down(pick(ly >= 0, xl, xh), ly);
+    *hi = mul_up(pick(hy >= 0, xh, xl), hy);
+}
+
+/* whether both a and b hold 0 inside or at their upper end (k_mul_one_side does not apply) */
+KERNEL int both_straddle(double al, double ah, double bl, double bh)
+{
+    return (al < 0) & (ah >= 0) & (bl < 0) & (bh >= 0);
+}
+
+/* x y over a row (as loop_mul, the same bits): k_mul_one_side everywhere, then k_mul where
+ * both operands straddle 0 (few elements); lo, hi are not any of the inputs. The tape's
+ * products (forward, derivatives, the mean value terms, global_lsq's bounds) use it. */
+VECTOR_CLONES static void loop_mul_sided(Py_ssize_t n, const double *xl, const double *xh,
+                                         const double *yl, const double *yh, double *lo,
+                                         double *hi)
+{
+    Py_ssize_t k;
+    int two = 0;
+    ELEMENTWISE for (k = 0; k < n; k++) {
+        double l = xl[k], h = xh[k], bl = yl[k], bh = yh[k];
+        two |= both_straddle(l, h, bl, bh);
+        k_mul_one_side(l, h, bl, bh, lo + k, hi + k);
+    }
+    if (two)
+        for (k = 0; k < n; k++)
+            if (both_straddle(xl[k], xh[k], yl[k], yh[k]))
+                k_mul(xl[k], xh[k], yl[k], yh[k], lo + k, hi + k);
+}
+
+/* (lo, hi) + x y over a row, the product first (as k_add(acc, k_mul(x, y))); as
+ * loop_mul_sided, where both operands straddle 0 in a second pass */
+VECTOR_CLONES static void loop_mul_add(Py_ssize_t n, const double *xl, const double *xh,
+                                       const double *yl, const double *yh, double *lo,
+                                       double *hi)
+{
+    Py_ssize_t k;
+    int any = 0;
+    ELEMENTWISE for (k = 0; k < n; k++) {
+        double pl, ph, sl, sh;
+        int two = both_straddle(xl[k], xh[k], yl[k], yh[k]);
+        any |= two;
+        k_mul_one_side(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
+        k_add(lo[k], hi[k], pl, ph, &sl, &sh);
+        lo[k] = pick(two, lo[k], sl);
+        hi[k] = pick(two, hi[k], sh);
+    }
+    if (any)
+        for (k = 0; k < n; k++)
+            if (both_straddle(xl[k], xh[k], yl[k], yh[k])) {
+                double pl, ph;
+                k_mul(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
+                k_add(lo[k], hi[k], pl, ph, lo + k, hi + k);
+            }
+}
+
 /* k_mul_rev where 0 is not in b (or an operand is empty): x & c / b, one quotient per bound */
 KERNEL void k_mul_rev_regular(double bl, double bh, double cl, double ch, double xl, double xh,
                               double *lo, double *hi)
