@@ -120,13 +120,18 @@ def test_the_krawczyk_step_is_the_same_on_both_paths():
 
 
 def test_the_one_sided_product_is_k_mul_bit_for_bit():
-    """tape_lsq.h's loop_mul_sided (one product per bound where an operand lies on one side
-    of 0, k_mul where both straddle it) against loop_mul over intervals with ends at 0, -0,
-    subnormals, the underflow threshold, huge values, infinities and random magnitudes."""
+    """tape_loops.h's loop_mul_sided (one product per bound, without two_prod's guards,
+    where an operand lies on one side of 0 and every bound is 0 or of magnitude in
+    [2**-400, 2**400]; k_mul elsewhere) against loop_mul over intervals with ends at 0, -0,
+    subnormals, the underflow threshold, the edges 2**+-400 of the guard-free range and their
+    neighbours, huge values, infinities and random magnitudes."""
     rng = np.random.default_rng(0)
     special = np.array([0.0, -0.0, 5e-324, -5e-324, 2.0**-960, -(2.0**-960), 2.0**-961, 1e-300,
                         -1e-300, 1.0, -1.0, 2.0, -3.0, 2.0**1020, -(2.0**1020), 1e308,
                         -1e308, np.finfo(float).max, -np.finfo(float).max, np.inf, -np.inf])
+    edges = np.array([2.0**400, 2.0**-400])
+    edges = np.concatenate([edges, np.nextafter(edges, np.inf), np.nextafter(edges, 0.0)])
+    special = np.concatenate([special, edges, -edges])
     pool = np.concatenate([special,
                            rng.standard_normal(4000) * 10.0**rng.integers(-310, 309, 4000)])
     ends = rng.choice(pool, (4, 200_000))

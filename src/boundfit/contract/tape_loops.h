@@ -131,12 +131,49 @@ LOOP1(sqrt)
 LOOP1(abs)
 LOOP1(sign)
 
-/* k_mul where a or b lies on one side of 0 (al >= 0 or ah < 0, or b so): x the operand on
- * one side, y the other; k_mul's min and max pick one product per bound there (rounding is
- * monotone), so this gives its bits with half the products:
+/* whether both a and b hold 0 inside or at their upper end (no one-sided product applies) */
+KERNEL int both_straddle(double al, double ah, double bl, double bh)
+{
+    return (al < 0) & (ah >= 0) & (bl < 0) & (bh >= 0);
+}
+
+/* the magnitude of v, or 1 for 0 */
+KERNEL double nonzero_magnitude(double v) { return pick(v == 0, 1.0, fabs(v)); }
+
+/* whether every bound is 0 or of magnitude in [2**-400, 2**400] ("tame"): a product of two
+ * such is 0 or normal and far from overflow, where two_prod's guards never apply (its error
+ * is fma's, exactly). Infinite or NaN bounds (and so empty intervals) are not tame: the sum
+ * of the magnitudes carries them. (Written with sums, max2 and min2 so that it vectorizes.) */
+KERNEL int tame_pair(double al, double ah, double bl, double bh)
+{
+    double big = (fabs(al) + fabs(ah)) + (fabs(bl) + fabs(bh));
+    double small = min2(min2(nonzero_magnitude(al), nonzero_magnitude(ah)),
+                        min2(nonzero_magnitude(bl), nonzero_magnitude(bh)));
+    return (big <= 0x1p400) & (small >= 0x1p-400);
+}
+
+/* mul_up (mul_down) of tame operands: the same bits without the guards (a zero factor gives
+ * +0, as two_prod's does) */
+KERNEL double mul_up_tame(double a, double b)
+{
+    double p = pick((a == 0) | (b == 0), 0.0, a * b);
+    return round_up(p, __builtin_fma(a, b, -p));
+}
+
+KERNEL double mul_down_tame(double a, double b)
+{
+    double p = pick((a == 0) | (b == 0), 0.0, a * b);
+    return round_down(p, __builtin_fma(a, b, -p));
+}
+
+/* k_mul where a or b lies on one side of 0 (al >= 0 or ah < 0, or b so) and every bound is
+ * tame (tame_pair): x the operand on one side, y the other; k_mul's min and max pick one
+ * product per bound there (rounding is monotone), so this gives its bits with half the
+ * products, each without two_prod's guards:
  *   x >= 0: [(yl >= 0 ? xl : xh) yl, (yh >= 0 ? xh : xl) yh]
  *   x < 0:  [(yh >= 0 ? xl : xh) yh, (yl >= 0 ? xh : xl) yl] */
-KERNEL void k_mul_one_side(double al, double ah, double bl, double bh, double *lo, double *hi)
+KERNEL void k_mul_one_side_tame(double al, double ah, double bl, double bh, double *lo,
+                                double *hi)
 {
     int a_side = al >= 0 || ah < 0, x_pos;
     double xl = pick(a_side, al, bl), xh = pick(a_side, ah, bh);
@@ -144,38 +181,40 @@ KERNEL void k_mul_one_side(double al, double ah, double bl, double bh, double *l
     x_pos = xl >= 0;
     ly = pick(x_pos, yl, yh);
     hy = pick(x_pos, yh, yl);
-    *lo = mul_down(pick(ly >= 0, xl, xh), ly);
-    *hi = mul_up(pick(hy >= 0, xh, xl), hy);
+    *lo = mul_down_tame(pick(ly >= 0, xl, xh), ly);
+    *hi = mul_up_tame(pick(hy >= 0, xh, xl), hy);
 }
 
-/* whether both a and b hold 0 inside or at their upper end (k_mul_one_side does not apply) */
-KERNEL int both_straddle(double al, double ah, double bl, double bh)
+/* the elements k_mul_one_side_tame does not cover: both operands straddle 0, or one bound
+ * is not tame (infinite, empty, huge, tiny) */
+KERNEL int mul_redo(double al, double ah, double bl, double bh)
 {
-    return (al < 0) & (ah >= 0) & (bl < 0) & (bh >= 0);
+    return both_straddle(al, ah, bl, bh) | !tame_pair(al, ah, bl, bh);
 }
 
-/* x y over a row (as loop_mul, the same bits): k_mul_one_side everywhere, then k_mul where
- * both operands straddle 0 (few elements); lo, hi are not any of the inputs. The tape's
- * products (forward, derivatives, the mean value terms, global_lsq's bounds) use it. */
+/* x y over a row (as loop_mul, the same bits): k_mul_one_side_tame everywhere, then k_mul
+ * where that does not apply (mul_redo: few elements); lo, hi are not any of the inputs. The
+ * tape's products (forward, derivatives, the mean value terms, global_lsq's bounds) use
+ * it. */
 VECTOR_CLONES static void loop_mul_sided(Py_ssize_t n, const double *xl, const double *xh,
                                          const double *yl, const double *yh, double *lo,
                                          double *hi)
 {
     Py_ssize_t k;
-    int two = 0;
+    int redo = 0;
     ELEMENTWISE for (k = 0; k < n; k++) {
         double l = xl[k], h = xh[k], bl = yl[k], bh = yh[k];
-        two |= both_straddle(l, h, bl, bh);
-        k_mul_one_side(l, h, bl, bh, lo + k, hi + k);
+        redo |= mul_redo(l, h, bl, bh);
+        k_mul_one_side_tame(l, h, bl, bh, lo + k, hi + k);
     }
-    if (two)
+    if (redo)
         for (k = 0; k < n; k++)
-            if (both_straddle(xl[k], xh[k], yl[k], yh[k]))
+            if (mul_redo(xl[k], xh[k], yl[k], yh[k]))
                 k_mul(xl[k], xh[k], yl[k], yh[k], lo + k, hi + k);
 }
 
 /* (lo, hi) + x y over a row, the product first (as k_add(acc, k_mul(x, y))); as
- * loop_mul_sided, where both operands straddle 0 in a second pass */
+ * loop_mul_sided, the elements of mul_redo in a second pass */
 VECTOR_CLONES static void loop_mul_add(Py_ssize_t n, const double *xl, const double *xh,
                                        const double *yl, const double *yh, double *lo,
                                        double *hi)
@@ -184,16 +223,16 @@ VECTOR_CLONES static void loop_mul_add(Py_ssize_t n, const double *xl, const dou
     int any = 0;
     ELEMENTWISE for (k = 0; k < n; k++) {
         double pl, ph, sl, sh;
-        int two = both_straddle(xl[k], xh[k], yl[k], yh[k]);
+        int two = mul_redo(xl[k], xh[k], yl[k], yh[k]);
         any |= two;
-        k_mul_one_side(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
+        k_mul_one_side_tame(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
         k_add(lo[k], hi[k], pl, ph, &sl, &sh);
         lo[k] = pick(two, lo[k], sl);
         hi[k] = pick(two, hi[k], sh);
     }
     if (any)
         for (k = 0; k < n; k++)
-            if (both_straddle(xl[k], xh[k], yl[k], yh[k])) {
+            if (mul_redo(xl[k], xh[k], yl[k], yh[k])) {
                 double pl, ph;
                 k_mul(xl[k], xh[k], yl[k], yh[k], &pl, &ph);
                 k_add(lo[k], hi[k], pl, ph, lo + k, hi + k);
