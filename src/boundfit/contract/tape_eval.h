@@ -202,6 +202,22 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
     }
 }
 
+/* The slope of sin (cos a) or cos (-sin a) at node i over its argument a (rows of N): the
+ * partner node's values where the tape has them (tape.h, partner), else computed */
+static void sincos_slope(const Tape *t, int i, const double *al, const double *ah, double *dl,
+                         double *dh)
+{
+    Py_ssize_t N = t->N;
+    int p = t->partner[i];
+    if (p >= 0) {
+        memcpy(dl, row_lo(t, t->flo, p), (size_t)N * sizeof(double));
+        memcpy(dh, row_hi(t, t->fhi, p), (size_t)N * sizeof(double));
+    } else {
+        loop_sincos(N, t->op[i] == OP_COS, al, ah, dl, dh);
+    }
+    if (t->op[i] == OP_COS) loop_neg(N, dl, dh, dl, dh);
+}
+
 /* Partial derivatives of every live node with respect to the parameters, over the box
  * whose natural values are in (flo, fhi) (as evaluate.gradient: rows of structurally
  * zero partials are skipped). Returns nothing; validity of the mean value theorem in
@@ -251,15 +267,8 @@ VECTOR_CLONES static void derivatives(const Tape *t)
                 k_mul(2.0, 2.0, vl[k], vh[k], &two_l, &two_h);
                 k_div(1.0, 1.0, two_l, two_h, ul + k, uh + k);
             }
-        } else if (op == OP_SIN || op == OP_COS) {    /* the partner's values, if any */
-            int p = t->partner[i];
-            if (p >= 0) {
-                memcpy(ul, row_lo(t, t->flo, p), (size_t)N * sizeof(double));
-                memcpy(uh, row_hi(t, t->fhi, p), (size_t)N * sizeof(double));
-            } else {
-                loop_sincos(N, op == OP_COS, al, ah, ul, uh);
-            }
-            if (op == OP_COS) loop_neg(N, ul, uh, ul, uh);
+        } else if (op == OP_SIN || op == OP_COS) {
+            sincos_slope(t, i, al, ah, ul, uh);
         } else if (op == OP_EXP) {
             memcpy(ul, vl, (size_t)N * sizeof(double));
             memcpy(uh, vh, (size_t)N * sizeof(double));

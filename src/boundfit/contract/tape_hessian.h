@@ -158,16 +158,7 @@ VECTOR_CLONES static int unary_factors(const Tape *t, const Second *s, int i, co
         case OP_ABS: k_sign(al[k], ah[k], d1l + k, d1h + k); break;
         }
     }
-    if (op == OP_SIN || op == OP_COS) {                 /* d1: cos a, -sin a */
-        int p = t->partner[i];
-        if (p >= 0) {
-            memcpy(d1l, row_lo(t, t->flo, p), (size_t)N * sizeof(double));
-            memcpy(d1h, row_hi(t, t->fhi, p), (size_t)N * sizeof(double));
-        } else {
-            loop_sincos(N, op == OP_COS, al, ah, d1l, d1h);
-        }
-        if (op == OP_COS) loop_neg(N, d1l, d1h, d1l, d1h);
-    }
+    if (op == OP_SIN || op == OP_COS) sincos_slope(t, i, al, ah, d1l, d1h);   /* cos a, -sin a */
     return op != OP_ABS;
 }
 
@@ -531,12 +522,7 @@ static PyObject *py_lsq_hessian(PyObject *self, PyObject *args)
     B = ok ? v[10].len / 8 / n : 0;
     ok = ok && !get(o_out, &v[13], 1, "out", 8, B * (3 + 2 * n + 2 * n * n));
     if (ok) {
-        t.T = 1;
-        t.required = (int)(t.N < INT_MAX ? t.N : INT_MAX);
-        t.pieces = 1;
-        t.K_all = t.N;
-        t.tgt_lo = v[8].buf;
-        t.tgt_hi = v[9].buf;
+        one_target_set(&t, v[8].buf, v[9].buf);
         ok = !check_tape(&t, n_data) && !setup(&t) && !second_setup(&s, &t);
     }
     if (ok) {

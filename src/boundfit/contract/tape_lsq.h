@@ -13,6 +13,18 @@
 #ifndef BOUNDFIT_TAPE_LSQ_H
 #define BOUNDFIT_TAPE_LSQ_H
 
+/* The tape's targets as one set (y_lo, y_hi: a row of N), every measurement required: the
+ * residual-bound contraction and the bounds of lsq and lsq_hessian */
+static void one_target_set(Tape *t, const double *y_lo, const double *y_hi)
+{
+    t->T = 1;
+    t->required = (int)(t->N < INT_MAX ? t->N : INT_MAX);
+    t->pieces = 1;
+    t->K_all = t->N;
+    t->tgt_lo = y_lo;
+    t->tgt_hi = y_hi;
+}
+
 /* The pairwise sum of (lo, hi)[0..n) in place, in the order of boundfit.interval.sum
  * (interval/summation.py: while more than one term is left, the first half is added to the
  * second half and an odd last term waits for the next round); returns it in (*sl, *sh). */
@@ -132,12 +144,7 @@ static PyObject *py_lsq(PyObject *self, PyObject *args)
     B = ok ? v[10].len / 8 / t.n_params : 0;
     ok = ok && !get(o_out, &v[12], 1, "out", 8, B * (4 + 2 * t.n_params));
     if (ok) {
-        t.T = 1;
-        t.required = (int)(t.N < INT_MAX ? t.N : INT_MAX);
-        t.pieces = 1;
-        t.K_all = t.N;
-        t.tgt_lo = v[8].buf;
-        t.tgt_hi = v[9].buf;
+        one_target_set(&t, v[8].buf, v[9].buf);
         ok = !check_tape(&t, n_data) && !setup(&t);
     }
     if (ok) {
