@@ -550,3 +550,42 @@ def test_a_point_inner_band_is_written_as_a_nonempty_decimal_band():
     inner_lo = Decimal(_bound_text(float(pred.inner_lo[0, 0]), True))
     inner_hi = Decimal(_bound_text(float(pred.inner_hi[0, 0]), False))
     assert inner_lo <= inner_hi, (inner_lo, inner_hi)
+
+
+# --- the hull budget on a Dask cluster ---------------------------------------------------
+
+def _canonical(boxes):
+    boxes = np.asarray(boxes, dtype=float)
+    flat = boxes.reshape(boxes.shape[0], int(np.prod(boxes.shape[1:])))
+    return flat[np.lexsort(flat.T[::-1])]
+
+
+@needs_tape
+@pytest.mark.parametrize("floor, share", [(None, None), (64, 0.05)])
+def test_cluster_gives_the_serial_boxes_where_the_hull_budget_cuts(floor, share,
+                                                                   monkeypatch):
+    """The 6-parameter problem and the 5-parameter polytope on a 2-process LocalCluster cut
+    into many tasks: the same boxes, hull and counters as the serial C run, with the default
+    hull budget and with one that stops the refinement early (its prior: the boxes the
+    cluster processed)."""
+    distributed = pytest.importorskip("distributed")
+    from boundfit.distributed import paving as dist_paving
+    if floor is not None:
+        monkeypatch.setattr(sivia, "HULL_FLOOR", floor)
+        monkeypatch.setattr(sivia, "HULL_SHARE", share)
+    problems = [QUARTIC, _six_problem(12, 0, False)]
+    serial = [_pave(p, threads=1) for p in problems]
+    monkeypatch.setattr(dist_paving, "LOCAL_SECONDS", 1e-4)
+    monkeypatch.setattr(dist_paving, "TASK_SECONDS", 2e-3)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0") as local, \
+            distributed.Client(local) as client:
+        for problem, one in zip(problems, serial):
+            other = _pave(problem, threads=1, client=client)
+            assert other.meta["distributed"]["tasks"] >= 2
+            assert other.status == one.status
+            for key in ("boxes_processed", "unsplittable", "limit"):
+                assert other.meta[key] == one.meta[key], key
+            np.testing.assert_array_equal(_canonical(other.inner), _canonical(one.inner))
+            np.testing.assert_array_equal(_canonical(other.boundary), _canonical(one.boundary))
+            assert other.hull() == one.hull()
