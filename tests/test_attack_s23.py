@@ -589,3 +589,61 @@ def test_cluster_gives_the_serial_boxes_where_the_hull_budget_cuts(floor, share,
             np.testing.assert_array_equal(_canonical(other.inner), _canonical(one.inner))
             np.testing.assert_array_equal(_canonical(other.boundary), _canonical(one.boundary))
             assert other.hull() == one.hull()
+
+
+def _six_margin(problem, p):
+    """min over k of error - |y_k - f(p, t_k)| at 200 bits (mpmath), the error read as
+    the smaller of the double and the decimal 0.15: > 0 feasible, < 0 not."""
+    _, data, _, _ = problem
+    t, y = data.inputs["t"], SIX_Y
+    error = min(Fraction(0.15), Fraction(15, 100))
+    with mpmath.workprec(200):
+        err = mpmath.mpf(error.numerator) / error.denominator
+        p1, p2, p3, p4, p5, p6 = (mpmath.mpf(float(v)) for v in p)
+        worst = mpmath.inf
+        for tk, yk in zip(t, y):
+            tk = mpmath.mpf(float(tk))
+            f = p1 * mpmath.exp(-p2 * tk) + p3 * mpmath.exp(-p4 * tk) + p5 * mpmath.sin(p6 * tk)
+            worst = min(worst, err - abs(mpmath.mpf(float(yk)) - f))
+        return worst
+
+
+SIX_Y = six_terms(np.linspace(0.2, 6, 15), 2.0, 1.0, 1.0, 0.2, 0.5, 2.0) + \
+    np.random.default_rng(0).uniform(-.1, .1, 15)
+
+
+@needs_tape
+def test_six_parameter_hull_under_the_default_budget_holds_boundary_points():
+    """The 6-parameter exp/sin problem, whose hull refinement the default budget stops
+    (the hull is looser than with no budget): feasible points near the feasible set's
+    boundary, found by bisection along random rays from the truth with feasibility
+    decided at 200 bits (within the search box), lie in the hull and in the boxes."""
+    problem = _six_problem(15, 0, False)
+    res = _pave(problem, threads=1)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sivia, "HULL_FLOOR", 1e300)
+        uncapped = _pave(problem, threads=1).hull()
+    hull = res.hull()
+    assert hull != uncapped                              # the budget cut the refinement
+    truth = np.array(TRUTHS["six"])
+    assert _six_margin(problem, truth) > 0
+    boxes = np.concatenate([res.inner, res.boundary])
+    names = ["p1", "p2", "p3", "p4", "p5", "p6"]
+    rng = np.random.default_rng(6)
+    for _ in range(12):
+        direction = rng.normal(0, 1, 6)
+        lo = np.array([problem[2][k][0] for k in names], dtype=float)
+        hi = np.array([problem[2][k][1] for k in names], dtype=float)
+        exits = np.where(direction > 0, (hi - truth) / direction, (lo - truth) / direction)
+        inside, outside = 0.0, float(exits.min())       # within the search box
+        for _ in range(30):
+            mid = (inside + outside) / 2
+            if _six_margin(problem, truth + mid * direction) > 0:
+                inside = mid
+            else:
+                outside = mid
+        p = truth + inside * direction
+        assert _six_margin(problem, p) > 0
+        for j, name in enumerate(names):
+            assert hull[name][0] <= p[j] <= hull[name][1], (name, p[j], hull[name])
+        assert _in_some_box(boxes, p), p
