@@ -282,9 +282,9 @@ def _inputs(t, uncertain):
     return {"t": iv.IntervalArray(t - 1e-3, t + 1e-3)} if uncertain else {"t": t}
 
 
-def _split_pair_problem(n, q, uncertain, seed=0):
+def _split_pair_problem(n, q, uncertain, seed=0, start=0.1):
     rng = np.random.default_rng(seed)
-    t = np.linspace(0.1, 3, n)
+    t = np.linspace(start, 3, n)
     u, v = split_pair(t, 2.0, 0.7, 1.0, -0.3)
     y = {"u": u + rng.uniform(-.05, .05, n), "v": v + rng.uniform(-.05, .05, n)}
     y["u"][:q] += 5                                  # q outliers
@@ -311,7 +311,21 @@ def _six_problem(n, q, uncertain, seed=0):
     return six_terms, Data(_inputs(t, uncertain), y=y, error=0.15), box, 0.3
 
 
-PROBLEMS = {"split_pair": _split_pair_problem, "triple": _triple_problem, "six": _six_problem}
+def _split_pair_from_zero(n, q, uncertain):
+    """t from 0, with -0 and 0 both in it: derivatives [0, 0] and [-0, 0] (a J that
+    straddles 0 as a point)."""
+    rng = np.random.default_rng(1)
+    t = np.concatenate([[0.0, -0.0], np.linspace(0.0, 3, n)])
+    u, v = split_pair(t, 2.0, 0.7, 1.0, -0.3)
+    y = {"u": u + rng.uniform(-.05, .05, t.size), "v": v + rng.uniform(-.05, .05, t.size)}
+    y["u"][2:2 + q] += 5
+    box = {"a": (0, 4), "b": (0, 2), "c": (-3, 3), "d": (-2, 2)}
+    return split_pair, Data(_inputs(t, uncertain), y=y, error=0.1), box, 0.05
+
+
+PROBLEMS = {"split_pair": _split_pair_problem, "triple": _triple_problem, "six": _six_problem,
+            "split_pair_0": _split_pair_from_zero}
+TRUTHS_ZERO = {"split_pair_0": (2.0, 0.7, 1.0, -0.3)}
 
 
 def _pave(problem, numpy=False, monkeypatch=None, **kwargs):
@@ -333,7 +347,8 @@ def _assert_same(a, b):
 @needs_tape
 @pytest.mark.parametrize("name, n, q, uncertain, max_boxes", [
     ("split_pair", 12, 1, False, 400), ("split_pair", 9, 0, True, 200),
-    ("triple", 8, 1, True, 300), ("six", 15, 1, False, 300), ("six", 10, 0, True, 150)])
+    ("triple", 8, 1, True, 300), ("six", 15, 1, False, 300), ("six", 10, 0, True, 150),
+    ("split_pair_0", 10, 1, False, 300)])
 def test_mean_value_step_gives_the_numpy_boxes(name, n, q, uncertain, max_boxes):
     """Vector models with parameters absent from some outputs, outliers, interval inputs,
     3-6 parameters: the C paving (vectorized mean value step, split mul_rev) is the numpy
@@ -376,14 +391,15 @@ TRUTHS = {"split_pair": (2.0, 0.7, 1.0, -0.3), "triple": (0.5, 1.2, 0.8),
     ("split_pair", 12, 1, False, True), ("split_pair", 9, 0, True, True),
     ("triple", 8, 1, True, True), ("triple", 20, 0, False, False),
     ("six", 15, 2, False, True), ("six", 10, 0, True, True),
-    ("split_pair", 16400, 1, False, True)])
+    ("split_pair", 16400, 1, False, True), ("split_pair_0", 10, 0, False, True),
+    ("split_pair_0", 10, 1, True, True)])
 def test_mean_value_contraction_is_the_numpy_one(name, n, q, uncertain, narrows):
     """The mean value contractor forced on (mv_width above every box's width) on random
     boxes around the truth: the C and numpy contractions agree bit for bit on both sides;
     and where ``narrows``, the mean value step did narrow some boxes (against mv_width -1:
     off; elsewhere HC4 alone gets as far on these boxes)."""
     problem = PROBLEMS[name](n, q, uncertain)
-    centre = np.array(TRUTHS[name])
+    centre = np.array({**TRUTHS, **TRUTHS_ZERO}[name])
     wide = np.full(centre.size, 1e300)
     pairs = list(zip(_sides(problem, q, wide), _sides(problem, q, wide, compiled=False)))
     plain = _sides(problem, q, np.full(centre.size, -1.0))
