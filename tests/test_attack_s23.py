@@ -663,3 +663,15 @@ def test_six_parameter_hull_under_the_default_budget_holds_boundary_points():
         for j, name in enumerate(names):
             assert hull[name][0] <= p[j] <= hull[name][1], (name, p[j], hull[name])
         assert _in_some_box(boxes, p), p
+
+
+@pytest.mark.xfail(strict=True, raises=ArithmeticError,
+                   reason="FINDING: _bound_text quantizes in the caller's decimal context: with"
+                   " decimal.getcontext().prec below 17 (set by the embedding program) writing"
+                   " predictions.csv raises decimal.InvalidOperation")
+def test_bound_text_does_not_depend_on_the_callers_decimal_context():
+    import decimal
+    with decimal.localcontext() as context:
+        context.prec = 10
+        text = _bound_text(0.1, True)
+    assert float(text) == 0.1 and Decimal(text) >= Decimal(0.1)
