@@ -675,3 +675,39 @@ def test_bound_text_does_not_depend_on_the_callers_decimal_context():
         context.prec = 10
         text = _bound_text(0.1, True)
     assert float(text) == 0.1 and Decimal(text) >= Decimal(0.1)
+
+
+@needs_tape
+@pytest.mark.parametrize("name", ["sin", "cos"])
+def test_sin_cos_of_ulp_wide_intervals_at_huge_multiples_of_half_pi(name):
+    """Intervals a few ulps wide around the doubles nearest n pi/2 for |x| in
+    2**20..2**1023: the range holds sin (cos) at both ends and every extremum n pi/2 in
+    between (decided at 2400 bits); intervals spanning a period give [-1, 1]."""
+    rng = np.random.default_rng(9)
+    ends = []
+    with mpmath.workprec(2400):
+        quarter = mpmath.pi / 2
+        for e in range(20, 1024, 29):
+            x = float(mpmath.mpf(2) ** e * (1 + mpmath.mpf(rng.random())))
+            n = mpmath.floor(mpmath.mpf(x) / quarter)
+            for m in (n, n + 1):
+                c = float(m * quarter)
+                for k in (1, 2, 5):
+                    lo = hi = c
+                    for _ in range(k):
+                        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
+                    ends += [(lo, hi), (c, hi), (lo, c)]
+        lo_in, hi_in = np.array(ends).T.copy()
+        lo, hi = _kernel(name, (lo_in, hi_in))
+        f = getattr(mpmath, name)
+        peaks = {"sin": {1: 1, 3: -1}, "cos": {0: 1, 2: -1}}[name]
+        for k in range(lo_in.size):
+            a, b = mpmath.mpf(lo_in[k]), mpmath.mpf(hi_in[k])
+            first, last = int(mpmath.floor(a / quarter)), int(mpmath.floor(b / quarter))
+            if last - first >= 4:
+                assert (lo[k], hi[k]) == (-1.0, 1.0)
+                continue
+            values = [f(a), f(b)] + [peaks.get(j % 4, 0) for j in range(first + 1, last + 1)]
+            assert lo[k] <= min(values) and max(values) <= hi[k], (lo_in[k], hi_in[k])
+    want = getattr(iv, name)(iv.IntervalArray._make(lo_in, hi_in, True))
+    assert _same_bits(lo, want.lo) and _same_bits(hi, want.hi)
