@@ -32,7 +32,7 @@ import pytest
 from boundfit import Data, cos, exp, feasible_set, model, sin
 from boundfit import interval as iv
 from boundfit.contract import tape as tape_module
-from boundfit.io.estimate_files import _bound_text
+from boundfit.io.estimate_files import _band_texts, _bound_text
 from paths import needs_tape
 
 mpmath = pytest.importorskip("mpmath")
@@ -550,10 +550,6 @@ def offset_quadratic(t, a, b):
     return 0.1 + a * t + b * t * t
 
 
-@pytest.mark.xfail(strict=True, reason="FINDING: predictions.csv writes a point inner band"
-                   " [x, x] (x not a short decimal, e.g. 0.1) inverted: inner_lo"
-                   " 0.10000000000000001 > inner_hi 0.1 as exact decimals (the exact expansion"
-                   " of x would be the inward bound on both sides)")
 def test_a_point_inner_band_is_written_as_a_nonempty_decimal_band():
     """At t = 0 every parameter gives 0.1: the inner band is the point [0.1, 0.1]. Its
     cells, as predictions_csv writes them (inner_lo rounded up, inner_hi down), read as
@@ -563,9 +559,12 @@ def test_a_point_inner_band_is_written_as_a_nonempty_decimal_band():
     res = feasible_set(offset_quadratic, data, {"a": (0, 2), "b": (0, 1)}, eps=0.05)
     pred = res.predict({"t": np.array([0.0])})
     assert pred.inner_lo[0, 0] == pred.inner_hi[0, 0] == 0.1
-    inner_lo = Decimal(_bound_text(float(pred.inner_lo[0, 0]), True))
-    inner_hi = Decimal(_bound_text(float(pred.inner_hi[0, 0]), False))
-    assert inner_lo <= inner_hi, (inner_lo, inner_hi)
+    lo_text, hi_text = _band_texts(pred.inner_lo[0, 0], pred.inner_hi[0, 0], inner=True)
+    inner_lo, inner_hi = Decimal(lo_text), Decimal(hi_text)
+    assert Decimal(0.1) <= inner_lo <= inner_hi <= Decimal(0.1), (inner_lo, inner_hi)
+    assert float(lo_text) == float(hi_text) == 0.1
+    outer = _band_texts(pred.lo[0, 0], pred.hi[0, 0], inner=False)
+    assert Decimal(outer[0]) <= Decimal(0.1) <= Decimal(outer[1])
 
 
 # --- the hull budget on a Dask cluster ---------------------------------------------------
@@ -665,10 +664,6 @@ def test_six_parameter_hull_under_the_default_budget_holds_boundary_points():
         assert _in_some_box(boxes, p), p
 
 
-@pytest.mark.xfail(strict=True, raises=ArithmeticError,
-                   reason="FINDING: _bound_text quantizes in the caller's decimal context: with"
-                   " decimal.getcontext().prec below 17 (set by the embedding program) writing"
-                   " predictions.csv raises decimal.InvalidOperation")
 def test_bound_text_does_not_depend_on_the_callers_decimal_context():
     import decimal
     with decimal.localcontext() as context:

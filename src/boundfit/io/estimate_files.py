@@ -22,7 +22,7 @@ import os
 import platform
 import time
 from contextlib import contextmanager
-from decimal import ROUND_CEILING, ROUND_FLOOR, Decimal
+from decimal import ROUND_CEILING, ROUND_FLOOR, Context, Decimal
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
@@ -304,7 +304,7 @@ def predictions_csv(pred: Prediction, rows) -> bytes:
     per output its outer band (OUTPUT_lo, OUTPUT_hi: every parameter of the outer
     approximation gives a value inside) and inner band (OUTPUT_inner_lo, OUTPUT_inner_hi:
     values some inner point reaches; empty where none), each bound as the shortest decimal
-    that is a bound too (:func:`_bound_text`)."""
+    that is a bound too (:func:`_bound_text`, :func:`_band_texts`)."""
     inputs = list(rows.table.values)
     header = inputs + [f"{o}_{part}" for o in pred.outputs
                        for part in ("lo", "hi", "inner_lo", "inner_hi")]
@@ -312,26 +312,45 @@ def predictions_csv(pred: Prediction, rows) -> bytes:
     for k in range(len(rows.table.lines)):
         cells = [str(rows.table.values[name][k]) for name in inputs]
         for j in range(len(pred.outputs)):
-            for v, up in ((pred.lo[k, j], False), (pred.hi[k, j], True),
-                          (pred.inner_lo[k, j], True), (pred.inner_hi[k, j], False)):
-                cells.append("" if np.isnan(v) else _bound_text(float(v), up))
+            cells += _band_texts(pred.lo[k, j], pred.hi[k, j], inner=False)
+            cells += _band_texts(pred.inner_lo[k, j], pred.inner_hi[k, j], inner=True)
         lines.append(",".join(cells))
     return ("\n".join(lines) + "\n").encode()
+
+
+def _band_texts(lo: float, hi: float, inner: bool) -> list[str]:
+    """The cells of a band [lo, hi] (both NaN: none, two empty cells): an outer band's
+    ends rounded outward, an inner band's inward (:func:`_bound_text`). Where the inner
+    ends' texts would cross (a point band [x, x] whose x has no short decimal: 0.1 is
+    '0.10000000000000001' up and '0.1' down), both are written as their exact decimal
+    expansions, which read back as the same doubles and keep lo <= hi."""
+    if np.isnan(lo):
+        return ["", ""]
+    lo, hi = float(lo), float(hi)
+    texts = [_bound_text(lo, up=inner), _bound_text(hi, up=not inner)]
+    if inner and math.isfinite(lo) and math.isfinite(hi) and \
+            Decimal(texts[0]) > Decimal(texts[1]):
+        texts = [str(Decimal(lo)), str(Decimal(hi))]
+    return texts
+
+
+#: exact decimal arithmetic for :func:`_bound_text`, whatever the caller's decimal context
+#: (a double's exact expansion has at most 767 significant digits)
+_EXACT = Context(prec=800, Emin=-10**6, Emax=10**6)
 
 
 def _bound_text(x: float, up: bool) -> str:
     """The double x as the shortest decimal text that reads back as x (as a double) and, as
     an exact decimal, is still an upper (up) or lower bound of it: x's digits rounded
-    outward, to as few significant digits as keep it x (the exact expansion at worst).
-    Outer bands' lows and inner bands' highs are lower bounds, the others upper bounds."""
+    outward, to as few significant digits as keep it x (the exact expansion at worst)."""
     if not math.isfinite(x) or x == 0:
         return repr(x)
     exact = Decimal(x)
     rounding = ROUND_CEILING if up else ROUND_FLOOR
     digits = len(repr(abs(x)).split("e")[0].replace(".", "").lstrip("0"))
     while True:
-        quantum = Decimal(1).scaleb(exact.adjusted() - digits + 1)
-        text = str(exact.quantize(quantum, rounding=rounding))
+        quantum = Decimal(1).scaleb(exact.adjusted() - digits + 1, context=_EXACT)
+        text = str(exact.quantize(quantum, rounding=rounding, context=_EXACT))
         if float(text) == x:
             return text
         digits += 1
