@@ -447,9 +447,9 @@ VECTOR_CLONES static void mv_add(Py_ssize_t M, double *sl, double *sh, const dou
 }
 
 /* p_j narrowed per element: c_j + mul_rev(J_j, target - R, p_j - c_j), met with the
- * narrowed bounds w (kept only where the element is valid). As loop_mul_rev: the regular
- * quotient everywhere, then the full rule where 0 is in J_j (those elements' w kept until
- * then). */
+ * narrowed bounds w (kept only where the element is valid). As loop_mul_rev: the tame
+ * quotient everywhere, then the full rule where it does not apply (mul_rev_redo; those
+ * elements' w kept until then). */
 VECTOR_CLONES static void mv_narrow(Py_ssize_t M, const double *gl, const double *gh,
                                     const double *rl, const double *rh, const double *jl,
                                     const double *jh, const double *ol, const double *oh,
@@ -460,20 +460,22 @@ VECTOR_CLONES static void mv_narrow(Py_ssize_t M, const double *gl, const double
     int straddle = 0;
     ELEMENTWISE for (e = 0; e < M; e++) {
         double zl, zh, sl, sh;
-        int zero_in_j = (jl[e] <= 0) & (jh[e] >= 0), keep = valid[e] & !zero_in_j;
+        int redo, keep;
         k_sub(gl[e], gh[e], rl[e], rh[e], &zl, &zh);
-        k_mul_rev_regular(jl[e], jh[e], zl, zh, ol[e], oh[e], &sl, &sh);
+        redo = mul_rev_redo(jl[e], jh[e], zl, zh);
+        keep = valid[e] & !redo;
+        k_mul_rev_tame(jl[e], jh[e], zl, zh, ol[e], oh[e], &sl, &sh);
         k_add(sl, sh, c[e], c[e], &sl, &sh);
         k_intersect(wl[e], wh[e], sl, sh, &sl, &sh);
         wl[e] = pick(keep, sl, wl[e]);
         wh[e] = pick(keep, sh, wh[e]);
-        straddle |= zero_in_j;
+        straddle |= redo;
     }
     if (straddle)
         for (e = 0; e < M; e++) {
             double zl, zh, sl, sh;
-            if (!(jl[e] <= 0 && jh[e] >= 0) || !valid[e]) continue;
             k_sub(gl[e], gh[e], rl[e], rh[e], &zl, &zh);
+            if (!mul_rev_redo(jl[e], jh[e], zl, zh) || !valid[e]) continue;
             k_mul_rev(jl[e], jh[e], zl, zh, ol[e], oh[e], &sl, &sh);
             k_add(sl, sh, c[e], c[e], &sl, &sh);
             k_intersect(wl[e], wh[e], sl, sh, wl + e, wh + e);

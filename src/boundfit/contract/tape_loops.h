@@ -239,12 +239,27 @@ VECTOR_CLONES static void loop_mul_add(Py_ssize_t n, const double *xl, const dou
             }
 }
 
-/* k_mul_rev where 0 is not in b (or an operand is empty): x & c / b, one quotient per bound */
-KERNEL void k_mul_rev_regular(double bl, double bh, double cl, double ch, double xl, double xh,
-                              double *lo, double *hi)
+/* div_up (div_down) of tame operands (tame_pair), b not 0: the quotient is normal and far
+ * from overflow, the product in Dekker's remainder exact (fma): the same bits without the
+ * guards of div_rem and two_prod */
+KERNEL double div_tame(double a, double b, int up)
 {
-    double ql, qh, ol, oh;
-    k_div_regular(cl, ch, bl, bh, &ql, &qh);
+    double q = a / b, p = q * b, e = __builtin_fma(q, b, -p), r = (a - p) - e;
+    double err = pick(a == 0, 0.0, pick(b > 0, r, -r));
+    return up ? round_up(q, err) : round_down(q, err);
+}
+
+/* k_mul_rev where 0 is not in b and c and b are tame (tame_pair), or an operand is empty
+ * (then empty): x & c / b, one quotient per bound (as k_div_regular) */
+KERNEL void k_mul_rev_tame(double bl, double bh, double cl, double ch, double xl, double xh,
+                           double *lo, double *hi)
+{
+    double ol, oh, ql, qh;
+    int b_pos = bl > 0;
+    double x_lo = pick(b_pos, cl, ch), x_hi = pick(b_pos, ch, cl);
+    double y_lo = pick(x_lo >= 0, bh, bl), y_hi = pick(x_hi >= 0, bl, bh);
+    ql = div_tame(x_lo, y_lo, 0);
+    qh = div_tame(x_hi, y_hi, 1);
     k_intersect(xl, xh, ql, qh, &ol, &oh);
     ol = pick(bl > bh, INFINITY, pick(cl > ch, INFINITY, pick(xl > xh, INFINITY, ol)));
     oh = pick(bl > bh, -INFINITY, pick(cl > ch, -INFINITY, pick(xl > xh, -INFINITY, oh)));
@@ -252,21 +267,28 @@ KERNEL void k_mul_rev_regular(double bl, double bh, double cl, double ch, double
     *hi = pick(ol > oh, -INFINITY, oh);
 }
 
-/* k_mul_rev over a row: the regular kernel everywhere (half the divisions), then the full
- * one where 0 is in b (few elements). The outputs lo, hi are not any of the inputs. */
+/* the elements k_mul_rev_tame does not cover: 0 in b, or c or b not tame */
+KERNEL int mul_rev_redo(double bl, double bh, double cl, double ch)
+{
+    return ((bl <= 0) & (bh >= 0)) | !tame_pair(bl, bh, cl, ch);
+}
+
+/* k_mul_rev over a row: k_mul_rev_tame everywhere (half the divisions, no guards), then
+ * the full kernel where that does not apply (mul_rev_redo: few elements). The outputs lo,
+ * hi are not any of the inputs. */
 VECTOR_CLONES static void loop_mul_rev(Py_ssize_t n, const double *bl, const double *bh,
                                        const double *cl, const double *ch, const double *xl,
                                        const double *xh, double *lo, double *hi)
 {
     Py_ssize_t k;
-    int straddle = 0;
+    int redo = 0;
     ELEMENTWISE for (k = 0; k < n; k++) {
-        k_mul_rev_regular(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
-        straddle |= (bl[k] <= 0) & (bh[k] >= 0);
+        k_mul_rev_tame(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
+        redo |= mul_rev_redo(bl[k], bh[k], cl[k], ch[k]);
     }
-    if (straddle)
+    if (redo)
         for (k = 0; k < n; k++)
-            if (bl[k] <= 0 && bh[k] >= 0)
+            if (mul_rev_redo(bl[k], bh[k], cl[k], ch[k]))
                 k_mul_rev(bl[k], bh[k], cl[k], ch[k], xl[k], xh[k], lo + k, hi + k);
 }
 
