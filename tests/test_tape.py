@@ -475,6 +475,37 @@ def test_mul_rev_kernel_contains_numpy_and_equals_it_for_bounded_factors():
 
 
 @needs_tape
+@pytest.mark.parametrize("name", ["add", "sub"])
+def test_sum_row_kernels_are_numpy_bits_in_moderate_and_other_rows(name):
+    """The C row loops of + and - skip the overflow guards where every bound of the row is
+    finite with magnitude <= 2**1000 (moderate_row): the same bits as the numpy kernels, in
+    rows that are moderate (edges 2**1000 and its neighbours, subnormals, zeros of both
+    signs, ulp-close opposite values) and in rows that are not (one huge, infinite or empty
+    operand among them)."""
+    rng = np.random.default_rng(23)
+    edge = np.array([2.0**1000, np.nextafter(2.0**1000, 0), 5e-324, 0.0, -0.0, 1.0,
+                     np.nextafter(1.0, 2.0), 2.0**-1022, 3.0 * 2.0**999])
+    pool = np.concatenate([edge, -edge, rng.standard_normal(2000) *
+                           10.0**rng.integers(-320, 300, 2000)])
+    op = iv.add if name == "add" else iv.sub
+    for extra in (None, 2.0**1000 * 1.5, np.inf, "empty"):
+        ends = rng.choice(pool, (4, 5000))
+        if extra is not None and extra != "empty":
+            ends[1, 11] = extra
+        a = iv.IntervalArray(np.minimum(ends[0], ends[1]), np.maximum(ends[0], ends[1]))
+        if extra == "empty":
+            a = iv.IntervalArray(a.lo, a.hi, empty=np.arange(5000) == 7)
+        b = iv.IntervalArray(np.minimum(ends[2], ends[3]), np.maximum(ends[2], ends[3]))
+        lo, hi = _kernel(name, a, b)
+        want = op(a, b)
+        empty = want.lo > want.hi                # C writes an empty sum as [MAX, -MAX]
+        assert np.array_equal(lo > hi, empty)
+        for got, ref in ((lo, want.lo), (hi, want.hi)):
+            np.testing.assert_array_equal(got[~empty], ref[~empty])
+            np.testing.assert_array_equal(np.signbit(got[~empty]), np.signbit(ref[~empty]))
+
+
+@needs_tape
 @pytest.mark.parametrize("name", ["sin_rev", "cos_rev"])
 def test_sin_cos_reverse_kernels(name):
     """Rigour: every float x' of x with f(x') in c (decided with mpmath) is kept. Tightness:

@@ -453,8 +453,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
     static const char *names[] = {"sin", "cos", "sqr_rev", "sqrt_rev", "sin_rev", "cos_rev",
                                   "mul_rev", "exp", "log", "exp_rev", "log_rev", "abs",
                                   "abs_rev", "atan2", "atan2_rev_y", "atan2_rev_x", "mul",
-                                  "mul_sided", NULL};
-    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3, 2, 2};
+                                  "mul_sided", "add", "sub", NULL};
+    static const int arity[] = {1, 1, 2, 2, 2, 2, 3, 1, 1, 2, 2, 1, 2, 2, 3, 3, 2, 2, 2, 2};
     const char *name;
     PyObject *objs[8] = {NULL};
     Py_buffer v[8];
@@ -514,6 +514,8 @@ static PyObject *py_kernel(PyObject *self, PyObject *args)
             break;
         case 16: loop_mul(n, a, b, c, d, lo, hi); break;
         case 17: loop_mul_sided(n, a, b, c, d, lo, hi); break;
+        case 18: loop_add(n, a, b, c, d, lo, hi); break;
+        case 19: loop_sub(n, a, b, c, d, lo, hi); break;
         }
     }
     for (i = 0; i < 8; i++)

@@ -438,14 +438,6 @@ static void hc4_group(const Tape *t, int G, Acc *const *acc, double *const *pl,
     settle(t, G, acc, out);
 }
 
-/* s += t over M elements */
-VECTOR_CLONES static void mv_add(Py_ssize_t M, double *sl, double *sh, const double *tl,
-                                 const double *th)
-{
-    Py_ssize_t e;
-    ELEMENTWISE for (e = 0; e < M; e++) k_add(sl[e], sh[e], tl[e], th[e], sl + e, sh + e);
-}
-
 /* p_j narrowed per element: c_j + mul_rev(J_j, target - R, p_j - c_j), met with the
  * narrowed bounds w (kept only where the element is valid). As loop_mul_rev: the tame
  * quotient everywhere, then the full rule where it does not apply (mul_rev_redo; those
@@ -517,11 +509,11 @@ static void mean_value_output(const Tape *t, const Tape *v, int o, int q, const 
         memcpy(rl, pl, (size_t)M * sizeof(double));
         memcpy(rh, ph, (size_t)M * sizeof(double));
         for (i = j + 1; i < n; i++)
-            if (dep[i]) mv_add(M, rl, rh, tl + i * M, th + i * M);
+            if (dep[i]) loop_add(M, rl, rh, tl + i * M, th + i * M, rl, rh);
         mv_narrow(M, gl, gh, rl, rh, v->dlo + ((Py_ssize_t)o * n + j) * M,
                   v->dhi + ((Py_ssize_t)o * n + j) * M, offl + j * M, offh + j * M,
                   cl + j * M, v->valid, t->wlo + j * M, t->whi + j * M);
-        mv_add(M, pl, ph, tl + j * M, th + j * M);
+        loop_add(M, pl, ph, tl + j * M, th + j * M, pl, ph);
     }
 }
 

@@ -117,8 +117,6 @@ KERNEL void k_sqrt_rev(double cl, double ch, double xl, double xh, double *lo, d
         Py_ssize_t k;                                                                     \
         ELEMENTWISE for (k = 0; k < n; k++) k_##name(al[k], ah[k], lo + k, hi + k);                   \
     }
-LOOP2(add)
-LOOP2(sub)
 LOOP2(mul)
 LOOP2(div)
 LOOP2(intersect)
@@ -130,6 +128,51 @@ LOOP1(sqr)
 LOOP1(sqrt)
 LOOP1(abs)
 LOOP1(sign)
+
+/* k_add, k_sub where every bound is finite with magnitude <= 2**1000 (moderate_row): with
+ * add_up_moderate, add_down_moderate (trig.h), the same bits without the overflow guards */
+KERNEL void k_add_moderate(double al, double ah, double bl, double bh, double *lo, double *hi)
+{
+    *lo = add_down_moderate(al, bl);
+    *hi = add_up_moderate(ah, bh);
+}
+
+KERNEL void k_sub_moderate(double al, double ah, double bl, double bh, double *lo, double *hi)
+{
+    *lo = add_down_moderate(al, -bh);
+    *hi = add_up_moderate(ah, -bl);
+}
+
+/* whether every bound of the operands of a row is finite with magnitude <= 2**1000 (the sum
+ * of the four magnitudes carries infinities and NaN; an int mask, so that it vectorizes) */
+VECTOR_CLONES static int moderate_row(Py_ssize_t n, const double *al, const double *ah,
+                                      const double *bl, const double *bh)
+{
+    Py_ssize_t k;
+    int ok = 1;
+    ELEMENTWISE for (k = 0; k < n; k++)
+        ok &= ((fabs(al[k]) + fabs(ah[k])) + (fabs(bl[k]) + fabs(bh[k]))) <= 0x1p1000;
+    return ok;
+}
+
+/* a + b and a - b over a row (some run in place): the guard-free kernels where the whole
+ * row is moderate, else k_add, k_sub */
+#define SUM_LOOP(name)                                                                    \
+    VECTOR_CLONES static void loop_##name(Py_ssize_t n, const double *al, const double *ah,\
+                                          const double *bl, const double *bh, double *lo, \
+                                          double *hi)                                     \
+    {                                                                                     \
+        Py_ssize_t k;                                                                     \
+        if (moderate_row(n, al, ah, bl, bh)) {                                            \
+            ELEMENTWISE for (k = 0; k < n; k++)                                           \
+                k_##name##_moderate(al[k], ah[k], bl[k], bh[k], lo + k, hi + k);          \
+        } else {                                                                          \
+            ELEMENTWISE for (k = 0; k < n; k++)                                           \
+                k_##name(al[k], ah[k], bl[k], bh[k], lo + k, hi + k);                     \
+        }                                                                                 \
+    }
+SUM_LOOP(add)
+SUM_LOOP(sub)
 
 /* whether both a and b hold 0 inside or at their upper end (no one-sided product applies) */
 KERNEL int both_straddle(double al, double ah, double bl, double bh)
@@ -412,8 +455,9 @@ VECTOR_CLONES static void loop_atan2_partial(Py_ssize_t n, const double *yl, con
     }
 }
 
-/* x & (z op y) into (lo, hi), for the reverse rules of + - * and neg */
-#define MEET(name, expr)                                                                  \
+/* x & (z op y) into (lo, hi), for the reverse rules of + - * and neg; `fast`: the kernel
+ * for rows where z and y are moderate (moderate_row), or the same as `expr` */
+#define MEET(name, expr, fast, check)                                                     \
     VECTOR_CLONES static void meet_##name(Py_ssize_t n, const double *zl, const double *zh, \
                                           const double *yl, const double *yh,             \
                                           const double *xl, const double *xh, double *lo, \
@@ -423,15 +467,25 @@ VECTOR_CLONES static void loop_atan2_partial(Py_ssize_t n, const double *yl, con
         double tl, th;                                                                    \
         (void)yl;                                                                         \
         (void)yh;                                                                         \
+        if (check && moderate_row(n, zl, zh, yl, yh)) {                                   \
+            ELEMENTWISE for (k = 0; k < n; k++) {                                         \
+                fast;                                                                     \
+                k_intersect(xl[k], xh[k], tl, th, lo + k, hi + k);                        \
+            }                                                                             \
+            return;                                                                       \
+        }                                                                                 \
         ELEMENTWISE for (k = 0; k < n; k++) {                                             \
             expr;                                                                         \
             k_intersect(xl[k], xh[k], tl, th, lo + k, hi + k);                            \
         }                                                                                 \
     }
-MEET(add, k_add(zl[k], zh[k], yl[k], yh[k], &tl, &th))
-MEET(sub, k_sub(zl[k], zh[k], yl[k], yh[k], &tl, &th))
-MEET(mul, k_mul(zl[k], zh[k], yl[k], yh[k], &tl, &th))
-MEET(neg, k_neg(zl[k], zh[k], &tl, &th))
+MEET(add, k_add(zl[k], zh[k], yl[k], yh[k], &tl, &th),
+     k_add_moderate(zl[k], zh[k], yl[k], yh[k], &tl, &th), 1)
+MEET(sub, k_sub(zl[k], zh[k], yl[k], yh[k], &tl, &th),
+     k_sub_moderate(zl[k], zh[k], yl[k], yh[k], &tl, &th), 1)
+MEET(mul, k_mul(zl[k], zh[k], yl[k], yh[k], &tl, &th),
+     k_mul(zl[k], zh[k], yl[k], yh[k], &tl, &th), 0)
+MEET(neg, k_neg(zl[k], zh[k], &tl, &th), k_neg(zl[k], zh[k], &tl, &th), 0)
 
 VECTOR_CLONES static void mark_empty(Py_ssize_t n, const double *lo, const double *hi,
                               unsigned char *dead)
