@@ -202,6 +202,30 @@ static void backward(const Tape *t, int s, double *lo, double *hi, unsigned char
     }
 }
 
+/* Clears ok[k] where an operation with arguments a (and b) is not proved smooth (infinitely
+ * differentiable) over element k: sqrt and log at or below 0, a divisor holding 0, abs at
+ * its kink, atan2 at the origin or on its cut; the others are smooth everywhere. Both the
+ * mean value theorem (derivatives) and the Hessian (tape_hessian.h) need it. */
+static void clear_unsmooth(int op, Py_ssize_t N, const double *al, const double *ah,
+                           const double *bl, const double *bh, unsigned char *ok)
+{
+    Py_ssize_t k;
+    switch (op) {
+    case OP_SQRT: case OP_LOG:
+        for (k = 0; k < N; k++) ok[k] &= al[k] > 0;
+        break;
+    case OP_DIV:
+        for (k = 0; k < N; k++) ok[k] &= bl[k] > 0 || bh[k] < 0;
+        break;
+    case OP_ABS:
+        for (k = 0; k < N; k++) ok[k] &= al[k] > 0 || ah[k] < 0;
+        break;
+    case OP_ATAN2:
+        for (k = 0; k < N; k++) ok[k] &= bl[k] > 0 || al[k] > 0 || ah[k] < 0;
+        break;
+    }
+}
+
 /* The slope of sin (cos a) or cos (-sin a) at node i over its argument a (rows of N): the
  * partner node's values where the tape has them (tape.h, partner), else computed */
 static void sincos_slope(const Tape *t, int i, const double *al, const double *ah, double *dl,
@@ -247,16 +271,7 @@ VECTOR_CLONES static void derivatives(const Tape *t)
             bl = row_lo(t, t->flo, b);
             bh = row_hi(t, t->fhi, b);
         }
-        if (op == OP_SQRT)
-            for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
-        if (op == OP_DIV)
-            for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || bh[k] < 0;
-        if (op == OP_LOG)
-            for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0;
-        if (op == OP_ABS)
-            for (k = 0; k < N; k++) t->valid[k] &= al[k] > 0 || ah[k] < 0;
-        if (op == OP_ATAN2)
-            for (k = 0; k < N; k++) t->valid[k] &= bl[k] > 0 || al[k] > 0 || ah[k] < 0;
+        clear_unsmooth(op, N, al, ah, bl, bh, t->valid);
         /* the factor of d(arg0) for the unary operations: sqr 2 a, sqrt 1 / (2 v),
          * sin cos a, cos -sin a, exp v, log 1 / a, abs sign a */
         if (op == OP_SQR) {

@@ -384,20 +384,7 @@ VECTOR_CLONES static void second_derivatives(const Tape *t, Second *s, unsigned 
             bl = row_lo(t, t->flo, b);
             bh = row_hi(t, t->fhi, b);
         }
-        switch (op) {
-        case OP_SQRT: case OP_LOG:
-            for (k = 0; k < N; k++) ok[k] &= al[k] > 0;
-            break;
-        case OP_DIV:
-            for (k = 0; k < N; k++) ok[k] &= bl[k] > 0 || bh[k] < 0;
-            break;
-        case OP_ABS:
-            for (k = 0; k < N; k++) ok[k] &= al[k] > 0 || ah[k] < 0;
-            break;
-        case OP_ATAN2:
-            for (k = 0; k < N; k++) ok[k] &= bl[k] > 0 || al[k] > 0 || ah[k] < 0;
-            break;
-        }
+        clear_unsmooth(op, N, al, ah, bl, bh, ok);
         for (j = 0; j < n; j++) any |= t->dep[i * n + j];
         if (!any) continue;                  /* no rule for a node free of parameters */
         switch (op) {
