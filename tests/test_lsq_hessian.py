@@ -95,15 +95,22 @@ def flat(second):
     return ok, [s_c] + list(g_c) + [h for row in H for h in row]
 
 
-# --- the same bits where both paths use the same kernels --------------------------------------
-@given(seed=st.integers(0, 2**32 - 1), width=st.sampled_from([1e-1, 1e-3, 1e-7]))
-@settings(max_examples=40, deadline=None)
-def test_c_hessian_is_the_numpy_one_bit_for_bit(seed, width):
-    obj = objective("arith", seed % 7)
+def both_paths(family: str, seed: int, width: float):
+    """(ok, C parts, numpy parts) over 25 random boxes of a model of ``family``, after
+    checking that both paths flag the same boxes and that some box is flagged ok."""
+    obj = objective(family, seed % 7)
     lo, hi, c = boxes(seed, 25, width)
     (ok_c, parts_c), (ok_n, parts_n) = (flat(s) for s in both(obj, lo, hi, c))
     np.testing.assert_array_equal(ok_c, ok_n)
     assert ok_c.any()
+    return ok_c, parts_c, parts_n
+
+
+# --- the same bits where both paths use the same kernels --------------------------------------
+@given(seed=st.integers(0, 2**32 - 1), width=st.sampled_from([1e-1, 1e-3, 1e-7]))
+@settings(max_examples=40, deadline=None)
+def test_c_hessian_is_the_numpy_one_bit_for_bit(seed, width):
+    ok_c, parts_c, parts_n = both_paths("arith", seed, width)
     for x, y in zip(parts_c, parts_n):
         np.testing.assert_array_equal(x.lo[ok_c], y.lo[ok_c])
         np.testing.assert_array_equal(x.hi[ok_c], y.hi[ok_c])
@@ -202,11 +209,7 @@ def test_c_hessian_encloses_the_exact_one_at_points_of_the_box(seed, width):
 def test_c_hessian_with_trig_holds_the_numpy_midpoints(seed, width):
     """Where C's and numpy's sin, cos, exp, log, atan2 may differ by an ulp: each C entry
     holds the midpoint of the numpy one, and is as wide within a relative 1e-9."""
-    obj = objective("trig", seed % 7)
-    lo, hi, c = boxes(seed, 25, width)
-    (ok_c, parts_c), (ok_n, parts_n) = (flat(s) for s in both(obj, lo, hi, c))
-    np.testing.assert_array_equal(ok_c, ok_n)
-    assert ok_c.any()
+    ok_c, parts_c, parts_n = both_paths("trig", seed, width)
     for x, y in zip(parts_c, parts_n):
         mid = 0.5 * y.lo[ok_c] + 0.5 * y.hi[ok_c]
         assert ((x.lo[ok_c] <= mid) & (mid <= x.hi[ok_c])).all()
