@@ -12,9 +12,11 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
+from boundfit import Data, feasible_set, model
 from boundfit import interval as iv
 from boundfit.contract import tape as tape_module
 from boundfit.interval import arithmetic
+from paths import sivia
 
 needs_tape = pytest.mark.skipif(getattr(tape_module, "_tape", None) is None,
                                 reason="C tape not built")
@@ -231,3 +233,42 @@ def test_moderate_sums_are_the_tightest_enclosure(name):
         b = (Fraction(bl[k][t]), Fraction(bh[k][t]))
         ex = (a[0] + b[0], a[1] + b[1]) if name == "add" else (a[0] - b[1], a[1] - b[0])
         assert lo[t] == _down(ex[0]) and hi[t] == _up(ex[1]), (t, a, b)
+
+
+# --- whole pavings: C path against numpy path ----------------------------------------------
+
+@model(inputs=["t"], params=["a", "b"])
+def scaled_product(t, a, b):
+    return a * b * t + (a * t) * (b * b) * 1e120 - a / (b * 1e241)
+
+
+def _paving_case(case):
+    """Parameter ranges that straddle 2**400 (~2.6e120) or 2**-400 (~3.9e-121), or hold
+    ~1e150 / ~1e-150, so that the products and quotients of the contraction cross the
+    tame edges from box to box."""
+    a_true, b_true, box = {
+        "huge": (3e120, 4e-121, {"a": (1e120, 1e121), "b": (1e-121, 1e-120)}),
+        "e150": (3e150, 4e-151, {"a": (1e150, 1e151), "b": (1e-151, 1e-150)}),
+        "tiny": (3e-121, 4e120, {"a": (1e-121, 1e-120), "b": (1e120, 1e121)}),
+    }[case]
+    t = np.linspace(0.5, 2.0, 12)
+    y = a_true * b_true * t + (a_true * t) * (b_true * b_true) * 1e120 - a_true / (b_true * 1e241)
+    return Data(inputs={"t": t}, y=y, error=0.05 * np.abs(y) + 1e-3), box, (a_true, b_true)
+
+
+@needs_tape
+@pytest.mark.parametrize("q", [0, 2])
+@pytest.mark.parametrize("case", ["huge", "e150", "tiny"])
+def test_pavings_across_the_tame_edges_are_the_numpy_paths_boxes(case, q, monkeypatch):
+    """The same boxes from both paths, and the true parameters (exact data) in one of them."""
+    data, box, truth = _paving_case(case)
+    eps = {k: (hi - lo) / 40 for k, (lo, hi) in box.items()}
+    c = feasible_set(scaled_product, data, box, eps=eps, outliers=q, max_boxes=4000)
+    boxes = np.concatenate([c.inner, c.boundary])
+    assert boxes.shape[0] > 10
+    assert np.any(np.all((boxes[:, :, 0] <= truth) & (truth <= boxes[:, :, 1]), axis=1))
+    monkeypatch.setattr(sivia, "compile_tape", lambda *args, **kwargs: None)
+    p = feasible_set(scaled_product, data, box, eps=eps, outliers=q, max_boxes=4000)
+    np.testing.assert_array_equal(c.inner, p.inner)
+    np.testing.assert_array_equal(c.boundary, p.boundary)
+    assert (c.status, c.meta["steps"]) == (p.status, p.meta["steps"])
