@@ -7,6 +7,7 @@ bounds must enclose the exact result (Fractions) and be the tightest floats."""
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -272,3 +273,40 @@ def test_pavings_across_the_tame_edges_are_the_numpy_paths_boxes(case, q, monkey
     np.testing.assert_array_equal(c.inner, p.inner)
     np.testing.assert_array_equal(c.boundary, p.boundary)
     assert (c.status, c.meta["steps"]) == (p.status, p.meta["steps"])
+
+
+# --- predictions.csv bands (38a3086) -------------------------------------------------------
+
+def _band_values():
+    rng = np.random.default_rng(4)
+    tiny = [5e-324, 1e-323, 2.0**-1022, np.nextafter(2.0**-1022, 0), 0.1, 1 / 3,
+            np.finfo(float).max, 2.0**400, 2.0**-400, 1e23, 9007199254740993.0]
+    values = tiny + [-v for v in tiny] + list(rng.standard_normal(150) *
+                                             10.0 ** rng.integers(-300, 300, 150))
+    bands = []
+    for v in values:
+        bands += [(v, v), (v, float(np.nextafter(v, np.inf))),
+                  (float(np.nextafter(v, -np.inf)), v)]
+    return bands + [(0.0, 0.0), (-0.0, 0.0), (-0.0, -0.0), (-np.inf, 1.0), (1.0, np.inf)]
+
+
+@pytest.mark.parametrize("inner", [True, False])
+def test_band_texts_read_back_as_the_doubles_and_round_the_right_way(inner):
+    """Each cell reads back as its double; as an exact decimal (Fraction) an outer band's
+    ends lie outside [lo, hi], an inner band's inside it and never cross; under a caller's
+    decimal context of 3 digits too."""
+    import decimal
+
+    from boundfit.io.estimate_files import _band_texts
+    with decimal.localcontext(decimal.Context(prec=3)):
+        for lo, hi in _band_values():
+            lo_text, hi_text = _band_texts(lo, hi, inner=inner)
+            assert float(lo_text) == lo and float(hi_text) == hi, (lo, hi)
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                continue
+            lo_x, hi_x = Fraction(lo_text), Fraction(hi_text)
+            if inner:
+                assert Fraction(lo) <= lo_x <= hi_x <= Fraction(hi), (lo, hi, lo_text, hi_text)
+            else:
+                assert lo_x <= Fraction(lo) and Fraction(hi) <= hi_x, (lo, hi, lo_text, hi_text)
+    assert _band_texts(np.nan, np.nan, inner=inner) == ["", ""]
