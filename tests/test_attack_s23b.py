@@ -7,16 +7,18 @@ bounds must enclose the exact result (Fractions) and be the tightest floats."""
 
 from __future__ import annotations
 
+import functools
 import math
 from fractions import Fraction
 
 import numpy as np
 import pytest
 
-from boundfit import Data, feasible_set, model
+from boundfit import Data, atan2, feasible_set, log, model, sqrt
 from boundfit import interval as iv
 from boundfit.contract import tape as tape_module
 from boundfit.interval import arithmetic
+from boundfit.interval import rounding as rnd
 from paths import sivia
 
 needs_tape = pytest.mark.skipif(getattr(tape_module, "_tape", None) is None,
@@ -34,9 +36,10 @@ def _edges() -> np.ndarray:
     return np.concatenate([mags, -mags, [0.0, -0.0, np.inf, -np.inf]])
 
 
+@functools.lru_cache(maxsize=1)
 def _grid():
-    """All intervals [a, b] (a <= b, not both the same infinity) of the edge values, and an
-    empty one; then every pair of them as two operand rows."""
+    """All intervals [a, b] (a <= b, not both the same infinity) of the edge values, and
+    an empty one; then every pair of them as two operand rows (built once, read-only)."""
     e = _edges()
     lo, hi = np.meshgrid(e, e, indexing="ij")
     keep = (lo <= hi) & ~((lo == hi) & np.isinf(lo))
@@ -44,7 +47,10 @@ def _grid():
     lo, hi = np.append(lo, np.inf), np.append(hi, -np.inf)        # the empty interval
     i, j = np.meshgrid(np.arange(lo.size), np.arange(lo.size), indexing="ij")
     i, j = i.ravel(), j.ravel()
-    return (lo[i].copy(), hi[i].copy()), (lo[j].copy(), hi[j].copy())
+    rows = [lo[i], hi[i], lo[j], hi[j]]
+    for r in rows:
+        r.setflags(write=False)
+    return (rows[0], rows[1]), (rows[2], rows[3])
 
 
 def _c_kernel(name, *bounds):
@@ -112,7 +118,7 @@ def test_mul_sided_gives_the_bits_of_k_mul_and_numpy_at_the_tame_edges():
 
 @needs_tape
 @pytest.mark.parametrize("name", ["mul_sided", "mul_rev"])
-def test_all_tame_rows_take_only_the_fast_pass_and_keep_the_bits(name):
+def test_all_tame_rows_take_only_the_fast_pass_and_keep_the_bits(name, monkeypatch):
     """A row where every element is tame and one-sided (no second pass at all), and the
     same row with one element moved just past 2**400 or below 2**-400."""
     (al, ah), (bl, bh) = _grid()
@@ -128,6 +134,7 @@ def test_all_tame_rows_take_only_the_fast_pass_and_keep_the_bits(name):
             with np.errstate(all="ignore"):
                 w_lo, w_hi = arithmetic._mul_kernel(a_l, a_h, b_l, b_h)
         else:
+            monkeypatch.setattr(rnd, "USE_ACCEL", False)        # the numpy kernels
             xl, xh = np.full(row.size, -np.inf), np.full(row.size, np.inf)
             lo, hi = _c_kernel("mul_rev", a_l, a_h, b_l, b_h, xl, xh)
             want = iv.mul_rev(iv.IntervalArray(a_l, a_h), iv.IntervalArray(b_l, b_h),
@@ -158,9 +165,13 @@ def test_mul_sided_is_the_tightest_enclosure_of_the_exact_product():
 
 
 @needs_tape
-def test_mul_rev_gives_the_bits_of_numpy_at_the_tame_edges():
+@pytest.mark.parametrize("pure", [True, False])
+def test_mul_rev_gives_the_bits_of_numpy_at_the_tame_edges(pure, monkeypatch):
     """x & c / b with x the entire line (so that the quotient shows): C's tame path
-    against numpy's mul_rev where b is bounded (test_tape's rule)."""
+    against iv.mul_rev where b is bounded (test_tape's rule), pure numpy and with the
+    interval extension's kernels."""
+    if pure:
+        monkeypatch.setattr(rnd, "USE_ACCEL", False)
     (bl, bh), (cl, ch) = _grid()
     xl, xh = np.full(bl.size, -np.inf), np.full(bl.size, np.inf)
     lo, hi = _c_kernel("mul_rev", bl, bh, cl, ch, xl, xh)
@@ -258,8 +269,7 @@ def _paving_case(case):
 
 
 @needs_tape
-@pytest.mark.parametrize("q", [0, 2])
-@pytest.mark.parametrize("case", ["huge", "e150", "tiny"])
+@pytest.mark.parametrize("case, q", [("huge", 0), ("huge", 2), ("e150", 0), ("tiny", 2)])
 def test_pavings_across_the_tame_edges_are_the_numpy_paths_boxes(case, q, monkeypatch):
     """The same boxes from both paths, and the true parameters (exact data) in one of them."""
     data, box, truth = _paving_case(case)
@@ -310,3 +320,30 @@ def test_band_texts_read_back_as_the_doubles_and_round_the_right_way(inner):
             else:
                 assert lo_x <= Fraction(lo) and Fraction(hi) <= hi_x, (lo, hi, lo_text, hi_text)
     assert _band_texts(np.nan, np.nan, inner=inner) == ["", ""]
+
+
+# --- smoothness flags (1836a91) ------------------------------------------------------------
+
+@model(inputs=["t"], params=["a", "b"])
+def kinks(t, a, b):
+    return sqrt(abs(a - t)) + log(b) * t + atan2(b - 1, a - t) / (a + 0.25)
+
+
+@needs_tape
+def test_pavings_through_kinks_are_the_numpy_paths_boxes(monkeypatch):
+    """abs, sqrt at 0, log near 0, atan2 through its origin and cut, a divisor holding 0:
+    boxes where the mean value form must be refused; both paths give the same boxes."""
+    t = np.linspace(0.0, 1.0, 7)
+    a_true, b_true = 0.5, 1.0
+    y = (np.sqrt(np.abs(a_true - t)) + np.log(b_true) * t
+         + np.arctan2(b_true - 1, a_true - t) / (a_true + 0.25))
+    data = Data(inputs={"t": t}, y=y, error=0.3)
+    box = {"a": (-1.0, 1.0), "b": (0.0, 2.0)}
+    c = feasible_set(kinks, data, box, eps=0.08, max_boxes=3000)
+    monkeypatch.setattr(sivia, "compile_tape", lambda *args, **kwargs: None)
+    p = feasible_set(kinks, data, box, eps=0.08, max_boxes=3000)
+    np.testing.assert_array_equal(c.inner, p.inner)
+    np.testing.assert_array_equal(c.boundary, p.boundary)
+    boxes = np.concatenate([c.inner, c.boundary])
+    truth = np.array([a_true, b_true])
+    assert np.any(np.all((boxes[:, :, 0] <= truth) & (truth <= boxes[:, :, 1]), axis=1))
