@@ -347,3 +347,36 @@ def test_pavings_through_kinks_are_the_numpy_paths_boxes(monkeypatch):
     boxes = np.concatenate([c.inner, c.boundary])
     truth = np.array([a_true, b_true])
     assert np.any(np.all((boxes[:, :, 0] <= truth) & (truth <= boxes[:, :, 1]), axis=1))
+
+
+# --- the Hessian of global_lsq across 2**+-400 ---------------------------------------------
+
+@model(inputs=["t"], params=["a", "b"])
+def huge_hessian(t, a, b):
+    return a * b * t - (a * t) * (b * b) * 1e120 + b * b * 1e240 + a / (b * 1e241)
+
+
+@needs_tape
+def test_second_order_terms_across_the_tame_edges_are_the_numpy_bits():
+    """Boxes around a = 2**400, b = 2**-400 (half of them on each side of each edge): the
+    C tape's S(c), gradient and Hessian enclosures are the numpy path's, bit for bit."""
+    from boundfit.estimate.global_lsq import _Objective
+    t = np.linspace(0.5, 2.0, 8)
+    obj = _Objective(huge_hessian, Data({"t": t}, y=1.2 * t))
+    rng = np.random.default_rng(0)
+    centre = np.array([2.0**400, 2.0**-400])
+    lo = centre * rng.uniform(0.5, 1.0, (50, 2))
+    hi = centre * rng.uniform(1.0, 2.0, (50, 2))
+    c = 0.5 * lo + 0.5 * hi
+    with np.errstate(all="ignore"):
+        ok_c, *parts_c = obj.second_order_c(lo, hi, c)
+        ok_n, *parts_n = obj.second_order_numpy(lo, hi, c)
+    np.testing.assert_array_equal(ok_c, ok_n)
+    assert ok_c.sum() > 0
+
+    def flat(parts):
+        s, g, hessian = parts
+        return [s] + list(g) + [h for row in hessian for h in row]
+    for x, y in zip(flat(parts_c), flat(parts_n)):
+        _same_bits(x.lo, y.lo, ok_c)
+        _same_bits(x.hi, y.hi, ok_c)
