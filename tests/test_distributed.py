@@ -321,6 +321,24 @@ def test_unreachable_scheduler_is_a_clear_error():
             pass
 
 
+def test_addresses_that_are_not_ones_fail_plainly_every_time(client):
+    """Text that is no scheduler address, or one nobody listens at, is refused before Dask
+    makes a Client, every time: a Client that fails to start could leave Dask's loop runner
+    so that the next one failed with a bare AssertionError (seen in CI with a cluster open)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    for _ in range(10):
+        for address in ("notaurl", "tcp://127.0.0.1", "tcp://:x", "tcp://:8786",
+                        "tcp://127.0.0.1:0", "tcp://127.0.0.1:70000"):
+            with pytest.raises(ValueError, match="not a scheduler address") as err:
+                connect(address, timeout=1.0)
+            assert repr(address) in str(err.value)
+        with pytest.raises(SchedulerUnreachable, match=f"127.0.0.1:{port}"):
+            connect(f"tcp://127.0.0.1:{port}", timeout=1.0)
+    assert client.submit(int, "7").result() == 7         # the open cluster still works
+
+
 def test_bad_client_arguments():
     with pytest.raises(TypeError, match="scheduler address"):
         feasible_set(decay, decay_data(), DECAY_BOX, eps=1e-2, client=42)

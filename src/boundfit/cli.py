@@ -636,8 +636,7 @@ def _cluster(args: argparse.Namespace) -> Iterator:
         except (ImportError, SchedulerUnreachable) as exc:
             raise ClusterError(str(exc)) from None
         except (ValueError, TypeError) as exc:     # not an address: "tcp://host", "x"
-            raise ClusterError(f"--scheduler {args.scheduler!r} is not a scheduler address "
-                               f"such as tcp://host:8786 ({exc})") from None
+            raise ClusterError(f"--scheduler: {exc}") from None
         yield client
 
 

@@ -54,11 +54,47 @@ def connect(client: Any, timeout: float = CONNECT_TIMEOUT):
     if not isinstance(client, str) or not client.strip():
         raise TypeError(f"client must be a dask.distributed.Client, a scheduler address "
                         f"such as 'tcp://host:8786', or None, got {client!r}")
-    timeout = _seconds(timeout)
+    address, timeout = client.strip(), _seconds(timeout)
+    host_port = _host_and_port(distributed, address)
+    if host_port is not None:
+        _probe(address, host_port, timeout)
     try:
-        return distributed.Client(client.strip(), timeout=timeout), True
+        return distributed.Client(address, timeout=timeout), True
     except (OSError, TimeoutError) as exc:
-        raise SchedulerUnreachable(client.strip(), timeout, type(exc).__name__) from None
+        raise SchedulerUnreachable(address, timeout, type(exc).__name__) from None
+
+
+def _host_and_port(distributed: Any, address: str) -> tuple[str, int] | None:
+    """(host, port) of a socket address ("tcp://host:8786", "host:8786"; tcp is Dask's
+    default scheme), None for one without (inproc://...); ValueError, naming the address,
+    for text that is not an address ("", "tcp://host" without a port, a port that is not
+    a number). Checked before any Client is made: a Client that fails to start can leave
+    Dask's IO loop runner in a state where the next one fails with a bare AssertionError."""
+    addressing = distributed.comm.addressing
+    try:
+        scheme, location = addressing.parse_address(address)
+        if scheme == "inproc":
+            return None
+        host, port = addressing.parse_host_port(location)
+    except ValueError as exc:
+        raise ValueError(f"{address!r} is not a scheduler address such as "
+                         f"'tcp://host:8786' ({exc})") from None
+    if not host or not 0 < port < 65536:
+        raise ValueError(f"{address!r} is not a scheduler address such as "
+                         f"'tcp://host:8786' (it needs a host and a port in 1..65535)")
+    return host.strip("[]"), port
+
+
+def _probe(address: str, host_port: tuple[str, int], timeout: float) -> None:
+    """SchedulerUnreachable unless something accepts a connection at host_port within
+    ``timeout`` seconds: an address nobody listens on fails here, fast and plainly, not
+    inside Dask's connection retries."""
+    import socket
+    try:
+        with socket.create_connection(host_port, timeout=timeout):
+            pass
+    except OSError as exc:
+        raise SchedulerUnreachable(address, timeout, type(exc).__name__) from None
 
 
 @contextlib.contextmanager
