@@ -296,3 +296,41 @@ def test_global_lsq_on_both_paths_encloses_the_brute_force_minimum(m, truth, box
         lo, hi = float(res.minimum.lo), float(res.minimum.hi)
         assert lo <= s and s <= hi * (1 + 1e-9), (s, res)
         assert math.isclose(lo, float(c_res.minimum.lo), rel_tol=1e-9)
+
+
+# --- threads: each box's bounds and Hessian are its own ---------------------------------------
+@pytest.mark.parametrize("family", sorted(FORMS))
+def test_threads_give_the_bits_of_one_thread(family):
+    """lsq_bounds and lsq_hessian over 3000 boxes (enough work for several threads, up to 7)
+    give the same bits with 1, 2, 3 and 7 threads, NaNs and infinities included."""
+    obj = objective(family)
+    lo, hi, c = boxes(11, 3000, 1e-2)
+    y_lo, y_hi = obj.y_iv.lo.ravel(), obj.y_iv.hi.ravel()
+    runs = [(obj.tape.lsq_bounds(lo, hi, y_lo, y_hi, threads),
+             obj.tape.lsq_hessian(lo, hi, c, y_lo, y_hi, threads)) for threads in (1, 2, 3, 7)]
+    for bounds, second in runs[1:]:
+        for got, want in ((bounds, runs[0][0]), (second, runs[0][1])):
+            assert got.keys() == want.keys()
+            for key in want:
+                np.testing.assert_array_equal(got[key], want[key], err_msg=key)
+
+
+def test_global_lsq_is_the_same_search_with_threads():
+    """global_lsq(threads=3) takes the steps of threads=1 on the 4-parameter slider-crank
+    calibration (N = 40: its batches of hundreds of boxes are shared among the threads):
+    the same minimiser boxes, enclosure, best point and counters."""
+    from boundfit.models.slider_crank import slider_position_offset as f
+    theta = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    y = f(theta=theta, L1=50.0, L2=150.0, e=1.5, theta0=0.01) \
+        + np.random.default_rng(0).uniform(0, 0.5, theta.size)
+    data = Data({"theta": theta}, y=y)
+    box = {"L1": (0, 100), "L2": (0, 300), "e": (-10, 10), "theta0": (-math.pi, math.pi)}
+    one, three = (global_lsq(f, data, box, threads=k) for k in (1, 3))
+    assert one.status == three.status == "complete" and one.n_boxes > 1000
+    np.testing.assert_array_equal(one.minimizers, three.minimizers)
+    assert (float(one.minimum.lo), float(one.minimum.hi)) == \
+        (float(three.minimum.lo), float(three.minimum.hi))
+    assert np.array_equal(one.x, three.x) and one.fun == three.fun
+    assert (one.n_boxes, one.n_iter, one.n_local) == (three.n_boxes, three.n_iter, three.n_local)
+    with pytest.raises(ValueError, match="threads"):
+        global_lsq(f, data, box, threads=0)

@@ -265,6 +265,77 @@ static void contract_shares(Share *w, int n_shares)
     run_threads(contract_share, w, sizeof(Share), n_shares);
 }
 
+/* ---- per-box jobs over threads (global_lsq's bounds and its Hessian) ---------------- */
+
+/* One thread of a per-box job: its copy of the tape with its scratch (and the job's own
+ * scratch), boxes taken one at a time from the counter `next` that all threads share; a
+ * box's result depends on that box alone, so the results do not depend on the threads. */
+typedef struct BoxJob {
+    Tape t;
+    void *scratch;
+    Py_ssize_t B, *next;
+    void (*box)(struct BoxJob *w, Py_ssize_t b);
+    const void *args;                /* what the job reads (buffers), shared */
+} BoxJob;
+
+static void *box_job_share(void *arg)
+{
+    BoxJob *w = arg;
+    Py_ssize_t b;
+    while ((b = take_boxes(w->next, 1)) < w->B) w->box(w, b);
+    return NULL;
+}
+
+/* The threads a per-box job over B boxes pays for: one per THREAD_WORK box x measurement x
+ * node evaluations, at least 1 and at most `threads`, B and MAX_THREADS. */
+static int box_job_threads(const Tape *t, Py_ssize_t B, int threads)
+{
+    double work = (double)B * (double)(t->N + BOX_WORK) * (double)t->n_nodes;
+    double pays = work / THREAD_WORK;
+    int n = threads > MAX_THREADS ? MAX_THREADS : threads;
+    if (pays < n) n = pays < 1 ? 1 : (int)pays;
+    if (n > B) n = (int)B;
+    return n < 1 ? 1 : n;
+}
+
+/* Runs box(w, b) for b in [0, B) over the threads box_job_threads allows, each with its
+ * copy of `proto` set up (setup) and, where scratch_setup is given, `scratch_size` bytes of
+ * the job's scratch set up by it (and freed by scratch_teardown). Without the GIL. Returns
+ * -1 (a MemoryError set, with the GIL) where scratch cannot be had, else 0. */
+static int run_box_job(const Tape *proto, Py_ssize_t B, int threads,
+                       void (*box)(BoxJob *, Py_ssize_t), const void *args,
+                       size_t scratch_size, int (*scratch_setup)(void *, const Tape *),
+                       void (*scratch_teardown)(void *))
+{
+    int n = box_job_threads(proto, B, threads), i, ok = 1;
+    Py_ssize_t next = 0;
+    BoxJob *w = calloc((size_t)n, sizeof(BoxJob));
+    char *scratch = scratch_size ? calloc((size_t)n, scratch_size) : NULL;
+    if (!w || (scratch_size && !scratch)) ok = 0;
+    for (i = 0; ok && i < n; i++) {
+        w[i].t = *proto;
+        w[i].scratch = scratch ? scratch + (size_t)i * scratch_size : NULL;
+        w[i].B = B;
+        w[i].next = &next;
+        w[i].box = box;
+        w[i].args = args;
+        if (setup(&w[i].t) || (scratch_setup && scratch_setup(w[i].scratch, &w[i].t))) ok = 0;
+    }
+    if (ok) {
+        Py_BEGIN_ALLOW_THREADS
+        run_threads(box_job_share, w, sizeof(BoxJob), n);
+        Py_END_ALLOW_THREADS
+    }
+    for (i = 0; w && i < n; i++) {
+        if (scratch_teardown && w[i].scratch) scratch_teardown(w[i].scratch);
+        teardown(&w[i].t);
+    }
+    free(scratch);
+    free(w);
+    if (!ok) PyErr_NoMemory();
+    return ok ? 0 : -1;
+}
+
 /* A side of the separator (the constraints, or their complement) ready to contract
  * batches of boxes: one tape and its scratch per thread, set up once. */
 typedef struct {
@@ -537,10 +608,10 @@ static PyMethodDef methods[] = {
      "boundary_lo, boundary_hi, steps, processed, unsplittable, limit)"},
     {"lsq", py_lsq, METH_VARARGS,
      "lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
-     "box_lo, box_hi, y_lo, y_hi, out): global_lsq's bounds over boxes (see tape_lsq.h)"},
+     "box_lo, box_hi, y_lo, y_hi, out[, threads]): global_lsq's bounds over boxes (see tape_lsq.h)"},
     {"lsq_hessian", py_lsq_hessian, METH_VARARGS,
      "lsq_hessian(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, "
-     "box_lo, box_hi, centres, y_lo, y_hi, out): the Krawczyk step's H(X), g(c), S(c) over "
+     "box_lo, box_hi, centres, y_lo, y_hi, out[, threads]): the Krawczyk step's H(X), g(c), S(c) over "
      "boxes (see tape_hessian.h)"},
     {"kernel", py_kernel, METH_VARARGS,
      "kernel(name, out_lo, out_hi, *bounds): one element kernel (sin cos exp log abs atan2 "

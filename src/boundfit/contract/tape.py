@@ -158,12 +158,15 @@ class Tape:
         return lo, hi
 
     def lsq_bounds(self, lo: np.ndarray, hi: np.ndarray, y_lo: np.ndarray,
-                   y_hi: np.ndarray) -> dict:
+                   y_hi: np.ndarray, threads: int = 1) -> dict:
         """global_lsq's bounds over the boxes (lo, hi), (B, n) each, for the measurements'
         enclosures [y_lo_k, y_hi_k] (tape_lsq.h): "lb" a lower bound of S over each box
         (inf where some f_k is empty), "ub" an upper bound of S at its centre (inf where not
         proved), "defined", "valid" (the mean value theorem holds for every k), the
-        enclosure of dS/dp / (-2) as "g_lo", "g_hi" (B, n), and the centres "mid"."""
+        enclosure of dS/dp / (-2) as "g_lo", "g_hi" (B, n), and the centres "mid".
+        ``threads``: the boxes are shared among up to this many threads (one per
+        THREAD_WORK box x measurement x node evaluations); each box's bounds are its own,
+        so they do not depend on the threads."""
         rnd.check_rounding_mode()
         if self.n_outputs != 1:
             raise ValueError("lsq_bounds needs a one-output tape")
@@ -175,18 +178,20 @@ class Tape:
             _tape.lsq(self.op, self.arg0, self.arg1, self.live, self.outputs,
                       self.data_lo.shape[0], self.data_lo, self.data_hi, self.n_measurements,
                       np.ones(n), n, lo, hi, np.ascontiguousarray(y_lo, dtype=np.float64),
-                      np.ascontiguousarray(y_hi, dtype=np.float64), out)
+                      np.ascontiguousarray(y_hi, dtype=np.float64), out,
+                      thread_count(threads))
         return {"lb": out[:, 0], "ub": out[:, 1], "defined": out[:, 2] > 0,
                 "valid": out[:, 3] > 0, "g_lo": out[:, 4:4 + n], "g_hi": out[:, 4 + n:]}
 
     def lsq_hessian(self, lo: np.ndarray, hi: np.ndarray, centres: np.ndarray,
-                    y_lo: np.ndarray, y_hi: np.ndarray) -> dict:
+                    y_lo: np.ndarray, y_hi: np.ndarray, threads: int = 1) -> dict:
         """global_lsq's Krawczyk quantities over the boxes (lo, hi), (B, n) each, with
         centres ``centres`` (B, n) inside them, for the measurements' enclosures
         [y_lo_k, y_hi_k] (tape_hessian.h): "ok" (B,) where every live node is proved twice
         differentiable on the box, "s_lo", "s_hi" (B,) the enclosure of S(c), "g_lo",
         "g_hi" (B, n) that of g(c) = grad S(c) / 2, and "h_lo", "h_hi" (B, n, n) that of
-        H(X) = hess S / 2 over the box (NaN in S(c) and g(c) where f is undefined at c)."""
+        H(X) = hess S / 2 over the box (NaN in S(c) and g(c) where f is undefined at c).
+        ``threads`` as for :meth:`lsq_bounds`."""
         rnd.check_rounding_mode()
         if self.n_outputs != 1:
             raise ValueError("lsq_hessian needs a one-output tape")
@@ -200,7 +205,8 @@ class Tape:
                               self.data_lo.shape[0], self.data_lo, self.data_hi,
                               self.n_measurements, np.ones(n), n, lo, hi, centres,
                               np.ascontiguousarray(y_lo, dtype=np.float64),
-                              np.ascontiguousarray(y_hi, dtype=np.float64), out)
+                              np.ascontiguousarray(y_hi, dtype=np.float64), out,
+                              thread_count(threads))
         h = out[:, 3 + 2 * n:].reshape(B, 2, n, n)
         return {"ok": out[:, 0] > 0, "s_lo": out[:, 1], "s_hi": out[:, 2],
                 "g_lo": out[:, 3:3 + n], "g_hi": out[:, 3 + n:3 + 2 * n],

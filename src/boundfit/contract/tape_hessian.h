@@ -471,24 +471,43 @@ VECTOR_CLONES static void hessian_box(Tape *t, Second *s, const double *pl, cons
     out[2] = dead ? NAN : sh;
 }
 
+static int hessian_scratch_setup(void *s, const Tape *t)
+{
+    if (!second_setup(s, t)) return 0;
+    memset(s, 0, sizeof(Second));     /* second_setup freed what it had */
+    return -1;
+}
+
+static void hessian_scratch_teardown(void *s)
+{
+    second_teardown(s);
+}
+
+static void hessian_job_box(BoxJob *w, Py_ssize_t b)
+{
+    const LsqArgs *a = w->args;
+    int n = w->t.n_params;
+    hessian_box(&w->t, w->scratch, a->bl + b * n, a->bh + b * n, a->c + b * n, a->y_lo,
+                a->y_hi, a->out + b * (3 + 2 * n + 2 * n * n));
+}
+
 /* lsq_hessian(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params,
- * box_lo, box_hi, centres, y_lo, y_hi, out): hessian_box for each of the B boxes (B x
- * n_params, C order, as the centres); out is B x (3 + 2 n + 2 n n) doubles. */
+ * box_lo, box_hi, centres, y_lo, y_hi, out[, threads]): hessian_box for each of the B boxes
+ * (B x n_params, C order, as the centres) over up to `threads` threads (run_box_job); out
+ * is B x (3 + 2 n + 2 n n) doubles. */
 static PyObject *py_lsq_hessian(PyObject *self, PyObject *args)
 {
     PyObject *o[8], *o_bl, *o_bh, *o_c, *o_yl, *o_yh, *o_out;
     Py_buffer v[14];
-    int n_data, ok, n;
-    Py_ssize_t B = 0, b;
+    int n_data, ok, n, threads = 1;
+    Py_ssize_t B = 0;
     Tape t;
-    Second s;
     (void)self;
     memset(&t, 0, sizeof t);
-    memset(&s, 0, sizeof s);
     memset(v, 0, sizeof v);
-    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOOOOO", &o[0], &o[1], &o[2], &o[3], &o[7],
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOOOOO|i", &o[0], &o[1], &o[2], &o[3], &o[7],
                           &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_bl, &o_bh, &o_c,
-                          &o_yl, &o_yh, &o_out))
+                          &o_yl, &o_yh, &o_out, &threads))
         return NULL;
     t.block = t.N;
     n = t.n_params;
@@ -506,21 +525,20 @@ static PyObject *py_lsq_hessian(PyObject *self, PyObject *args)
                         "_tape.lsq_hessian: box size is not a multiple of n_params");
         ok = 0;
     }
+    if (ok && threads < 1) {
+        PyErr_SetString(PyExc_ValueError, "_tape.lsq_hessian: threads must be >= 1");
+        ok = 0;
+    }
     B = ok ? v[10].len / 8 / n : 0;
     ok = ok && !get(o_out, &v[13], 1, "out", 8, B * (3 + 2 * n + 2 * n * n));
     if (ok) {
         one_target_set(&t, v[8].buf, v[9].buf);
-        ok = !check_tape(&t, n_data) && !setup(&t) && !second_setup(&s, &t);
+        ok = !check_tape(&t, n_data);
     }
-    if (ok) {
-        const double *bl = v[10].buf, *bh = v[11].buf, *c = v[12].buf;
-        double *out = v[13].buf;
-        Py_BEGIN_ALLOW_THREADS
-        for (b = 0; b < B; b++)
-            hessian_box(&t, &s, bl + b * n, bh + b * n, c + b * n, v[8].buf, v[9].buf,
-                        out + b * (3 + 2 * n + 2 * n * n));
-        Py_END_ALLOW_THREADS
-        second_teardown(&s);
+    if (ok && B) {
+        LsqArgs a = {v[10].buf, v[11].buf, v[12].buf, v[8].buf, v[9].buf, v[13].buf};
+        ok = !run_box_job(&t, B, threads, hessian_job_box, &a, sizeof(Second),
+                          hessian_scratch_setup, hessian_scratch_teardown);
     }
     teardown(&t);
     release(v, 14);

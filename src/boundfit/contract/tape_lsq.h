@@ -112,22 +112,35 @@ VECTOR_CLONES static void lsq_box(Tape *t, const double *pl, const double *ph, c
     out[3] = valid;
 }
 
+/* The buffers of a call of lsq or lsq_hessian that its boxes read and write */
+typedef struct {
+    const double *bl, *bh, *c, *y_lo, *y_hi;
+    double *out;
+} LsqArgs;
+
+static void lsq_job_box(BoxJob *w, Py_ssize_t b)
+{
+    const LsqArgs *a = w->args;
+    int n = w->t.n_params;
+    lsq_box(&w->t, a->bl + b * n, a->bh + b * n, a->y_lo, a->y_hi, a->out + b * (4 + 2 * n));
+}
+
 /* lsq(op, arg0, arg1, live, outs, n_data, data_lo, data_hi, N, mv_width, n_params, box_lo,
- * box_hi, y_lo, y_hi, out): lsq_box for each of the B boxes (B x n_params, C order); out is
- * B x (4 + 2 n_params) doubles. */
+ * box_hi, y_lo, y_hi, out[, threads]): lsq_box for each of the B boxes (B x n_params, C
+ * order) over up to `threads` threads (run_box_job); out is B x (4 + 2 n_params) doubles. */
 static PyObject *py_lsq(PyObject *self, PyObject *args)
 {
     PyObject *o[8], *o_bl, *o_bh, *o_yl, *o_yh, *o_out;
     Py_buffer v[13];
-    int n_data, ok;
-    Py_ssize_t B = 0, b;
+    int n_data, ok, threads = 1;
+    Py_ssize_t B = 0;
     Tape t;
     (void)self;
     memset(&t, 0, sizeof t);
     memset(v, 0, sizeof v);
-    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOOOO", &o[0], &o[1], &o[2], &o[3], &o[7], &n_data,
-                          &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_bl, &o_bh, &o_yl, &o_yh,
-                          &o_out))
+    if (!PyArg_ParseTuple(args, "OOOOOiOOnOiOOOOO|i", &o[0], &o[1], &o[2], &o[3], &o[7],
+                          &n_data, &o[4], &o[5], &t.N, &o[6], &t.n_params, &o_bl, &o_bh,
+                          &o_yl, &o_yh, &o_out, &threads))
         return NULL;
     t.block = t.N;
     ok = !parse_model(&t, v, o, n_data) &&
@@ -141,20 +154,19 @@ static PyObject *py_lsq(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "_tape.lsq: box size is not a multiple of n_params");
         ok = 0;
     }
+    if (ok && threads < 1) {
+        PyErr_SetString(PyExc_ValueError, "_tape.lsq: threads must be >= 1");
+        ok = 0;
+    }
     B = ok ? v[10].len / 8 / t.n_params : 0;
     ok = ok && !get(o_out, &v[12], 1, "out", 8, B * (4 + 2 * t.n_params));
     if (ok) {
         one_target_set(&t, v[8].buf, v[9].buf);
-        ok = !check_tape(&t, n_data) && !setup(&t);
+        ok = !check_tape(&t, n_data);
     }
-    if (ok) {
-        const double *bl = v[10].buf, *bh = v[11].buf;
-        double *out = v[12].buf;
-        Py_BEGIN_ALLOW_THREADS
-        for (b = 0; b < B; b++)
-            lsq_box(&t, bl + b * t.n_params, bh + b * t.n_params, v[8].buf, v[9].buf,
-                    out + b * (4 + 2 * t.n_params));
-        Py_END_ALLOW_THREADS
+    if (ok && B) {
+        LsqArgs a = {v[10].buf, v[11].buf, NULL, v[8].buf, v[9].buf, v[12].buf};
+        ok = !run_box_job(&t, B, threads, lsq_job_box, &a, 0, NULL, NULL);
     }
     teardown(&t);
     release(v, 13);

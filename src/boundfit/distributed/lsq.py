@@ -47,11 +47,16 @@ class Stats(RunStats):
 
 
 def lsq_task(cfg, f, best_ub: float, best_x, local_ends: list, max_local: int,
-             max_boxes: int, seconds: float, others_low: float) -> dict:
+             max_boxes: int, seconds: float, others_low: float, threads: int | None,
+             host_threads: dict) -> dict:
     """One task, on a worker: search the live boxes ``f`` = (lo, hi, lb) for up to
-    ``seconds`` (global_lsq._Search.run), pruning with ``best_ub``."""
+    ``seconds`` (global_lsq._Search.run), pruning with ``best_ub``, the C calls over
+    ``threads`` threads (None: the worker machine's cores shared among the task threads
+    of its workers, ``host_threads`` per host)."""
     from ..estimate.global_lsq import _no_boxes, _Search
+    from .paving import _worker_threads
     start, cpu = time.perf_counter(), time.process_time()
+    cfg.obj.threads = threads or _worker_threads(host_threads)   # the same in every task here
     search = _Search(cfg, f, _no_boxes(cfg.lo0.size), best_ub, best_x, local_ends, max_local)
     search.run(max_boxes, None, seconds, others_low)
     return {"f": search.f, "d": search.d, "best_ub": search.best_ub, "best_x": search.best_x,
@@ -60,9 +65,11 @@ def lsq_task(cfg, f, best_ub: float, best_x, local_ends: list, max_local: int,
             "seconds": time.perf_counter() - start, "cpu_seconds": time.process_time() - cpu}
 
 
-def distributed_search(client, search, max_boxes: int, callback) -> tuple[str, dict]:
+def distributed_search(client, search, max_boxes: int, callback,
+                       task_threads: int | None = None) -> tuple[str, dict]:
     """Run ``search`` (global_lsq._Search, holding the initial box) on the cluster of
-    ``client``: (status, Stats as a dict); the search holds the boxes left, its best
+    ``client``, each task's C calls over ``task_threads`` threads (None: see
+    :func:`lsq_task`): (status, Stats as a dict); the search holds the boxes left, its best
     bound and point, and the counters, as after global_lsq's serial loop."""
     stats = Stats()
     t = time.perf_counter()
@@ -70,16 +77,19 @@ def distributed_search(client, search, max_boxes: int, callback) -> tuple[str, d
     stats.local_seconds = time.perf_counter() - t
     if status != "paused":
         return status, stats.as_dict()
-    status = _Driver(client, search, max_boxes, callback, stats).run()
+    status = _Driver(client, search, max_boxes, callback, stats, task_threads).run()
     return status, stats.as_dict()
 
 
 class _Driver:
     """The pool (``search.f``) and the tasks in flight of one distributed search."""
 
-    def __init__(self, client, search, max_boxes: int, callback, stats: Stats):
+    def __init__(self, client, search, max_boxes: int, callback, stats: Stats,
+                 task_threads: int | None):
+        from .paving import host_threads
         self.client, self.search, self.max_boxes = client, search, max_boxes
         self.callback, self.stats = callback, stats
+        self.task_threads, self.host_threads = task_threads, host_threads(client)
         self.flight: dict = {}          # future -> (boxes, their lowest bound, budget, LM runs)
 
     def run(self) -> str:
@@ -126,7 +136,7 @@ class _Driver:
         lm = max(0, s.max_local - s.n_loc - sum(task[3] for task in self.flight.values())) // free
         future = self.client.submit(
             lsq_task, cfg, boxes, s.best_ub, s.best_x, s.local_ends, lm, budget,
-            TASK_SECONDS, self._low(), pure=False)
+            TASK_SECONDS, self._low(), self.task_threads, self.host_threads, pure=False)
         self.flight[future] = (boxes, float(boxes[2].min(initial=np.inf)), budget, lm)
         self.stats.tasks += 1
         self.stats.box_bytes_out += sum(a.nbytes for a in boxes)

@@ -55,6 +55,7 @@ from ..expr import evaluate as ev
 from ..expr.evaluate import static_values, varying
 from ..expr.hessian import hessian, supports, twice_differentiable
 from ..paving.bisection import Boxes, bisect, split_axis, stack_bounds
+from ..paving.sivia import default_threads
 from .box import parameter_box
 from .data import Data, _output_order
 from .lsq_result import GlobalLSQResult
@@ -126,7 +127,7 @@ def _repeat_rows(v, m: int):
 class _Objective:
     """S over boxes, vectorized over boxes x measurements."""
 
-    def __init__(self, model, data: Data):
+    def __init__(self, model, data: Data, threads: int = 1):
         if model.n_outputs != 1:
             raise ValueError("global_lsq needs a scalar model (one output per measurement)")
         y_iv = data.y_enclosure
@@ -146,6 +147,7 @@ class _Objective:
         self.static = static_values(model.graph, leaves)   # the nodes no box changes
         self.tape = compile_tape(model, leaves, self.static, self.N)
         self.use_tape = True            # the bounds over boxes in C (tests compare both paths)
+        self.threads = threads          # of the C calls: the boxes do not depend on it
         self.second_order = supports(model.graph)
         self.static_smooth = _static_smooth(model.graph, leaves)
 
@@ -162,7 +164,8 @@ class _Objective:
             return res.boxes.lo, res.boxes.hi, ~res.infeasible
         c_lo, c_hi = self.tape.contract(lo, hi, target.lo.reshape(1, 1, -1),
                                         target.hi.reshape(1, 1, -1), self.N, False,
-                                        CONTRACT_SWEEPS, CONTRACT_RATIO, mv_width)
+                                        CONTRACT_SWEEPS, CONTRACT_RATIO, mv_width,
+                                        threads=self.threads)
         return c_lo, c_hi, ~(c_lo > c_hi).any(axis=1)
 
     def boxes(self, lo: np.ndarray, hi: np.ndarray) -> dict:
@@ -171,7 +174,8 @@ class _Objective:
         as (lo, hi) (B, n) (None where the mean value theorem does not apply), and whether
         S is defined somewhere in each box."""
         if self.tape is not None and self.use_tape:
-            res = self.tape.lsq_bounds(lo, hi, self.y_iv.lo.ravel(), self.y_iv.hi.ravel())
+            res = self.tape.lsq_bounds(lo, hi, self.y_iv.lo.ravel(), self.y_iv.hi.ravel(),
+                                       self.threads)
             mid = iv.IntervalArray(lo, hi).mid
             res["mid"] = np.where(np.isfinite(mid), mid, 0.0)
             return res
@@ -268,7 +272,8 @@ class _Objective:
         n, tape = lo.shape[1], self.tape
         if tape is None:
             return None
-        res = tape.lsq_hessian(lo, hi, c, self.y_iv.lo.ravel(), self.y_iv.hi.ravel())
+        res = tape.lsq_hessian(lo, hi, c, self.y_iv.lo.ravel(), self.y_iv.hi.ravel(),
+                               self.threads)
         h_lo, h_hi = res["h_lo"], res["h_hi"]
         H = [[iv.IntervalArray._make(h_lo[:, i, j], h_hi[:, i, j]) for j in range(n)]
              for i in range(n)]
@@ -678,7 +683,7 @@ def _cluster_client(client: Any):
 def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-8,
                xtol: float = 1e-8, max_boxes: int = 200_000,
                callback: Callable | None = None, batch: int = 2048,
-               n_local: int = 3, max_local: int = 60,
+               n_local: int = 3, max_local: int = 60, threads: int | None = None,
                client: Any = None) -> GlobalLSQResult:
     """Enclose the global minimum of S(p) = sum_k (y_k - f(t_k, p))^2 over ``box``, and
     every point where it is reached.
@@ -723,6 +728,12 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
         the smallest lower bounds that contain no earlier end point. Default 3.
     max_local : int, optional
         Local runs in all. Default 60.
+    threads : int, optional
+        The threads among which the compiled tape's bounds, Hessians and contractions of
+        each batch share its boxes, a positive integer (None: the cores this process may
+        run on). Each box's result is its own, so the search, its boxes and its counters
+        are the same whatever the number. On a cluster, each task's (None: the worker
+        machine's cores shared among the task threads of its workers).
     client : dask.distributed.Client or str, optional
         A Client, or a scheduler address, to run the search on that cluster
         (docs/distributed.md): tasks of boxes searched for a bounded time each, every task
@@ -780,10 +791,13 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
     n_local = checks.whole_number("n_local", n_local, 0)
     max_local = checks.whole_number("max_local", max_local, 0)
     checks.callback_or_none(callback)
-    cfg = _Setup.of(_Objective(model, data), box0, box_in, tol, rtol, xtol, batch, n_local)
+    if threads is not None:
+        threads = checks.whole_number("threads", threads, 1)
+    cfg = _Setup.of(_Objective(model, data, default_threads() if threads is None else threads),
+                    box0, box_in, tol, rtol, xtol, batch, n_local)
     search = _Search(cfg, (cfg.lo0[None].copy(), cfg.hi0[None].copy(), np.array([-np.inf])),
                      _no_boxes(len(params)), max_local=max_local)
-    status, dist = _search_in_process_or_on(client, search, max_boxes, callback)
+    status, dist = _search_in_process_or_on(client, search, max_boxes, callback, threads)
     lo, hi, lb = search.boxes_left(max_boxes)
     if lo.shape[0] == 0:
         minimum, status = iv.empty(()), "empty"
@@ -800,11 +814,13 @@ def global_lsq(model, data: Data, box: dict, tol: float = 0.0, rtol: float = 1e-
 
 
 def _search_in_process_or_on(client: Any, search: _Search, max_boxes: int,
-                             callback: Callable | None) -> tuple[str, dict | None]:
+                             callback: Callable | None,
+                             task_threads: int | None) -> tuple[str, dict | None]:
     """Run the search in process (``client`` None) or on the cluster of ``client``
-    (distributed/lsq.py): its status, and how a cluster run went (Stats as a dict)."""
+    (distributed/lsq.py; ``task_threads`` the C calls' threads in each task, None: the
+    worker machine's share): its status, and how a cluster run went (Stats as a dict)."""
     with _cluster_client(client) as dask_client:
         if dask_client is None:
             return search.run(max_boxes, callback), None
         from ..distributed.lsq import distributed_search
-        return distributed_search(dask_client, search, max_boxes, callback)
+        return distributed_search(dask_client, search, max_boxes, callback, task_threads)
