@@ -128,12 +128,15 @@ def case(key: str):
     raise KeyError(key)
 
 
-def solve(m, data, box, max_boxes, callback=None):
+def solve(m, data, box, max_boxes, callback=None, threads=None):
     """global_lsq at a relative tolerance of 1e-8 on the minimum and 1e-8 (of the search
     box) on the boxes, whatever the signature (``tol`` was both before 039b8d6; now
-    ``rtol``/``xtol``, with ``tol`` absolute)."""
+    ``rtol``/``xtol``, with ``tol`` absolute); ``threads`` where it has them (None: its
+    default, the cores)."""
     sig = inspect.signature(global_lsq).parameters
     kw = {"max_boxes": max_boxes, "callback": callback}
+    if "threads" in sig and threads is not None:
+        kw["threads"] = threads
     if "rtol" in sig:
         kw.update(tol=0.0, rtol=1e-8, xtol=1e-8)
     else:
@@ -190,7 +193,7 @@ def worker(args) -> dict:
         def cb(state, t_stop=t_stop):
             return time.perf_counter() > t_stop
         c0 = time.process_time()
-        res = solve(m, data, box, args.max_boxes, cb)
+        res = solve(m, data, box, args.max_boxes, cb, args.threads)
         cpu.append(time.process_time() - c0)
         times.append(res.time)
         if res.time > args.long or res.status == "stopped":
@@ -224,7 +227,8 @@ def run_case(key, args, pythonpath=None, starts=None) -> dict:
     cmd = [sys.executable, os.path.abspath(__file__), "--worker", key,
            "--repeat", str(args.repeat), "--time-limit", str(args.time_limit),
            "--long", str(args.long), "--max-boxes", str(args.max_boxes),
-           "--starts", str(args.starts if starts is None else starts)]
+           "--starts", str(args.starts if starts is None else starts)] \
+        + ([] if args.threads is None else ["--threads", str(args.threads)])
     env = dict(os.environ)
     if pythonpath:
         env["PYTHONPATH"] = pythonpath
@@ -420,6 +424,8 @@ def main() -> None:
     ap.add_argument("--kill-after", type=float, default=900.0,
                     help="kill a worker subprocess after this many seconds")
     ap.add_argument("--max-boxes", type=int, default=10**6)
+    ap.add_argument("--threads", type=int, default=None,
+                    help="global_lsq's threads (default: its own, the cores)")
     ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--old-src", default=None)
     ap.add_argument("--old-keys", default="", help="more cases for the old table, e.g. "
@@ -439,7 +445,8 @@ def main() -> None:
           f"# {benchlib.source_fingerprint(('estimate', 'expr', 'contract', 'interval'))}\n"
           f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {args.starts} starts to "
           f"estimate p; global_lsq min of {args.repeat} runs (1 if over {args.long:g} s), "
-          f"rtol = xtol = 1e-8, max_boxes = {args.max_boxes}, time limit "
+          f"rtol = xtol = 1e-8, max_boxes = {args.max_boxes}, threads = "
+          f"{'default (the cores)' if args.threads is None else args.threads}, time limit "
           f"{args.time_limit:g} s per run\n")
     for t in args.tables.split(","):
         {"lm": lm_table, "slider4": slider4_table, "nist": nist_table,

@@ -104,7 +104,7 @@ def solve(problem, client, cpu: list | None = None):
     if kind == "paving":
         res = feasible_set(m, data, box, eps=eps, threads=1, max_boxes=10**8, client=client)
     else:
-        res = global_lsq(m, data, box, client=client)
+        res = global_lsq(m, data, box, threads=1, client=client)
     if cpu is not None:
         cpu.append(time.process_time() - c0)
     return time.perf_counter() - t0, res
