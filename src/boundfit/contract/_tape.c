@@ -300,40 +300,43 @@ static int box_job_threads(const Tape *t, Py_ssize_t B, int threads)
 
 /* Runs box(w, b) for b in [0, B) over the threads box_job_threads allows, each with its
  * copy of `proto` set up (setup) and, where scratch_setup is given, `scratch_size` bytes of
- * the job's scratch set up by it (and freed by scratch_teardown). Without the GIL. Returns
- * -1 (a MemoryError set, with the GIL) where scratch cannot be had, else 0. */
+ * the job's scratch set up by it (and freed by scratch_teardown); where the memory for a
+ * thread's scratch cannot be had, the threads set up so far do the work. Without the GIL.
+ * Returns -1 (a MemoryError set) where not even one thread's scratch can be had, else 0. */
 static int run_box_job(const Tape *proto, Py_ssize_t B, int threads,
                        void (*box)(BoxJob *, Py_ssize_t), const void *args,
                        size_t scratch_size, int (*scratch_setup)(void *, const Tape *),
                        void (*scratch_teardown)(void *))
 {
-    int n = box_job_threads(proto, B, threads), i, ok = 1;
+    int n = box_job_threads(proto, B, threads), ready = 0, i;
     Py_ssize_t next = 0;
     BoxJob *w = calloc((size_t)n, sizeof(BoxJob));
     char *scratch = scratch_size ? calloc((size_t)n, scratch_size) : NULL;
-    if (!w || (scratch_size && !scratch)) ok = 0;
-    for (i = 0; ok && i < n; i++) {
-        w[i].t = *proto;
-        w[i].scratch = scratch ? scratch + (size_t)i * scratch_size : NULL;
-        w[i].B = B;
-        w[i].next = &next;
-        w[i].box = box;
-        w[i].args = args;
-        if (setup(&w[i].t) || (scratch_setup && scratch_setup(w[i].scratch, &w[i].t))) ok = 0;
-    }
-    if (ok) {
+    if (w && (scratch || !scratch_size))
+        for (; ready < n; ready++) {        /* until one cannot be set up */
+            BoxJob *j = &w[ready];
+            j->t = *proto;
+            j->scratch = scratch ? scratch + (size_t)ready * scratch_size : NULL;
+            j->B = B;
+            j->next = &next;
+            j->box = box;
+            j->args = args;
+            if (setup(&j->t) || (scratch_setup && scratch_setup(j->scratch, &j->t))) break;
+        }
+    if (ready) {
+        PyErr_Clear();                      /* a thread that could not be set up, if any */
         Py_BEGIN_ALLOW_THREADS
-        run_threads(box_job_share, w, sizeof(BoxJob), n);
+        run_threads(box_job_share, w, sizeof(BoxJob), ready);
         Py_END_ALLOW_THREADS
     }
-    for (i = 0; w && i < n; i++) {
+    for (i = 0; w && i < n; i++) {          /* every one, the half set up included */
         if (scratch_teardown && w[i].scratch) scratch_teardown(w[i].scratch);
         teardown(&w[i].t);
     }
     free(scratch);
     free(w);
-    if (!ok) PyErr_NoMemory();
-    return ok ? 0 : -1;
+    if (!ready) PyErr_NoMemory();
+    return ready ? 0 : -1;
 }
 
 /* A side of the separator (the constraints, or their complement) ready to contract
