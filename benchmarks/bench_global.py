@@ -16,7 +16,8 @@ Tables (``--tables``, default ``lm``):
 * ``slider4``: the 4-parameter slider-crank calibration (L1, L2, e, theta0), N = 30 and 300
   (issue 14's targets: complete, minimiser hull width <= 1e-6 relative, under 5 s);
 * ``nist``: NIST StRD problems with certified values (benchmarks/nist.py): MGH09, BoxBOD,
-  Misra1a, Kirby2 (5 parameters), Thurber (7); targets: the certified residual sum of
+  Misra1a, Kirby2 and MGH17 (5 parameters), Lanczos3 (6), Thurber (7); Lanczos2 on request
+  (``--nist-problems``); targets: the certified residual sum of
   squares inside ``minimum``, (hi - lo) / hi <= 1e-8, complete within max_boxes = 10**6;
   ``nist-exact``: the same with NIST's decimals passed as Decimal (enclosed exactly);
 * ``old``: the 2-parameter slider crank N = 30 on the sources of another checkout
@@ -340,7 +341,7 @@ def slider4_table(args):
           rows, args.markdown)
 
 
-NIST_ORDER = ("MGH09", "BoxBOD", "Misra1a", "Kirby2", "Thurber")
+NIST_ORDER = ("MGH09", "BoxBOD", "Misra1a", "Kirby2", "MGH17", "Lanczos3", "Thurber")
 
 
 def nist_table(args, exact=False):

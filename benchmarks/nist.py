@@ -5,7 +5,8 @@ https://www.itl.nist.gov/div898/strd/nls/nls_main.shtml (files
 https://www.itl.nist.gov/div898/strd/nls/data/LINKS/DATA/<name>.dat). The numbers below are
 copied verbatim (decimal text) from the copies of those files in the lmfit-py repository,
 github.com/lmfit/lmfit-py, paths NIST_STRD/MGH09.dat, NIST_STRD/BoxBOD.dat,
-NIST_STRD/Misra1a.dat, NIST_STRD/Thurber.dat and NIST_STRD/Kirby2.dat (commit
+NIST_STRD/Misra1a.dat, NIST_STRD/Thurber.dat, NIST_STRD/Kirby2.dat, NIST_STRD/MGH17.dat,
+NIST_STRD/Lanczos3.dat and NIST_STRD/Lanczos2.dat (commit
 ed4d75bead281cbfe98282555c9e13ed0ab72540 last touched them; read at fe389bbbd1fe).
 
 Each problem: the model (written with boundfit's ``@model``, in NIST's form), the data as
@@ -31,6 +32,17 @@ The boxes (parameters b1..bn, NIST's names):
   this box for x < 0 (poles), a real global search.
 * Kirby2: b1 [0, 4], b2 [-0.3, 0], b3 [0, 0.006], b4 [-0.003, 0], b5 [0, 4e-5]: both starts
   inside; the denominator 1 + b4 x + b5 x^2 >= 1 - 0.003 * 78.4 > 0 over the data.
+* MGH17 (5 parameters, 33 data): b1 [0, 1], b2 [0, 3], b3 [-3, 0], b4 [0, 0.05],
+  b5 [0, 0.05]: start 2 (0.5, 1.5, -1, 0.01, 0.02) and the certified point (0.375, 1.94,
+  -1.46, 0.0129, 0.0221) inside (the hull of both, widened to whole ranges of each sign),
+  start 1 (50, 150, -100, 1, 2) not. The two exponential terms can be swapped
+  ((b2, b4) <-> (b3, b5)); the signs of b2 >= 0 >= b3 order them, so the box holds one
+  copy of the minimiser; b4 = b5 (one term) lies inside, a real valley.
+* Lanczos3 and Lanczos2 (6 parameters, 24 data; the same model and starts): amplitudes
+  b1, b3, b5 in [0, 5], rates b2 [0, 2], b4 [2, 4.5], b6 [4.5, 8]. The three terms can be
+  permuted (6 copies of every minimiser); the rates' ranges are disjoint, b2 < b4 < b6,
+  so that the box holds one copy. Start 2 (0.5, 0.7, 3.6, 4.2, 4, 6.3) and the certified
+  points (rates near 1, 3, 5) inside; start 1 (b4 = 5.5) not.
 """
 
 from __future__ import annotations
@@ -67,6 +79,18 @@ def thurber(x, b1, b2, b3, b4, b5, b6, b7):
 def kirby2(x, b1, b2, b3, b4, b5):
     """Kirby2: y = (b1 + b2*x + b3*x**2) / (1 + b4*x + b5*x**2)."""
     return (b1 + b2 * x + b3 * x**2) / (1 + b4 * x + b5 * x**2)
+
+
+@model(inputs=["x"], params=["b1", "b2", "b3", "b4", "b5"])
+def mgh17(x, b1, b2, b3, b4, b5):
+    """MGH17 (Osborne 1): y = b1 + b2*exp(-x*b4) + b3*exp(-x*b5)."""
+    return b1 + b2 * exp(-x * b4) + b3 * exp(-x * b5)
+
+
+@model(inputs=["x"], params=["b1", "b2", "b3", "b4", "b5", "b6"])
+def lanczos(x, b1, b2, b3, b4, b5, b6):
+    """Lanczos1/2/3: y = b1*exp(-b2*x) + b3*exp(-b4*x) + b5*exp(-b6*x)."""
+    return b1 * exp(-b2 * x) + b3 * exp(-b4 * x) + b5 * exp(-b6 * x)
 
 
 _MGH09_DATA = """\
@@ -323,6 +347,108 @@ _KIRBY2_START1 = {"b1": 2, "b2": -0.1, "b3": 0.003, "b4": -0.001, "b5": 0.00001}
 _KIRBY2_START2 = {"b1": 1.5, "b2": -0.15, "b3": 0.0025, "b4": -0.0015, "b5": 0.00002}
 _KIRBY2_RSS = "3.9050739624E+00"
 
+_MGH17_DATA = """\
+      8.440000E-01    0.000000E+00
+      9.080000E-01    1.000000E+01
+      9.320000E-01    2.000000E+01
+      9.360000E-01    3.000000E+01
+      9.250000E-01    4.000000E+01
+      9.080000E-01    5.000000E+01
+      8.810000E-01    6.000000E+01
+      8.500000E-01    7.000000E+01
+      8.180000E-01    8.000000E+01
+      7.840000E-01    9.000000E+01
+      7.510000E-01    1.000000E+02
+      7.180000E-01    1.100000E+02
+      6.850000E-01    1.200000E+02
+      6.580000E-01    1.300000E+02
+      6.280000E-01    1.400000E+02
+      6.030000E-01    1.500000E+02
+      5.800000E-01    1.600000E+02
+      5.580000E-01    1.700000E+02
+      5.380000E-01    1.800000E+02
+      5.220000E-01    1.900000E+02
+      5.060000E-01    2.000000E+02
+      4.900000E-01    2.100000E+02
+      4.780000E-01    2.200000E+02
+      4.670000E-01    2.300000E+02
+      4.570000E-01    2.400000E+02
+      4.480000E-01    2.500000E+02
+      4.380000E-01    2.600000E+02
+      4.310000E-01    2.700000E+02
+      4.240000E-01    2.800000E+02
+      4.200000E-01    2.900000E+02
+      4.140000E-01    3.000000E+02
+      4.110000E-01    3.100000E+02
+      4.060000E-01    3.200000E+02
+"""
+_MGH17_CERTIFIED = {"b1": "3.7541005211E-01", "b2": "1.9358469127E+00", "b3": "-1.4646871366E+00", "b4": "1.2867534640E-02", "b5": "2.2122699662E-02"}
+_MGH17_START1 = {"b1": 50, "b2": 150, "b3": -100, "b4": 1, "b5": 2}
+_MGH17_START2 = {"b1": 0.5, "b2": 1.5, "b3": -1, "b4": 0.01, "b5": 0.02}
+_MGH17_RSS = "5.4648946975E-05"
+
+_LANCZOS3_DATA = """\
+       2.5134E+00  0.00000E+00
+       2.0443E+00  5.00000E-02
+       1.6684E+00  1.00000E-01
+       1.3664E+00  1.50000E-01
+       1.1232E+00  2.00000E-01
+       0.9269E+00  2.50000E-01
+       0.7679E+00  3.00000E-01
+       0.6389E+00  3.50000E-01
+       0.5338E+00  4.00000E-01
+       0.4479E+00  4.50000E-01
+       0.3776E+00  5.00000E-01
+       0.3197E+00  5.50000E-01
+       0.2720E+00  6.00000E-01
+       0.2325E+00  6.50000E-01
+       0.1997E+00  7.00000E-01
+       0.1723E+00  7.50000E-01
+       0.1493E+00  8.00000E-01
+       0.1301E+00  8.50000E-01
+       0.1138E+00  9.00000E-01
+       0.1000E+00  9.50000E-01
+       0.0883E+00  1.00000E+00
+       0.0783E+00  1.05000E+00
+       0.0698E+00  1.10000E+00
+       0.0624E+00  1.15000E+00
+"""
+_LANCZOS2_DATA = """\
+       2.51340E+00  0.00000E+00
+       2.04433E+00  5.00000E-02
+       1.66840E+00  1.00000E-01
+       1.36642E+00  1.50000E-01
+       1.12323E+00  2.00000E-01
+       9.26890E-01  2.50000E-01
+       7.67934E-01  3.00000E-01
+       6.38878E-01  3.50000E-01
+       5.33784E-01  4.00000E-01
+       4.47936E-01  4.50000E-01
+       3.77585E-01  5.00000E-01
+       3.19739E-01  5.50000E-01
+       2.72013E-01  6.00000E-01
+       2.32497E-01  6.50000E-01
+       1.99659E-01  7.00000E-01
+       1.72270E-01  7.50000E-01
+       1.49341E-01  8.00000E-01
+       1.30070E-01  8.50000E-01
+       1.13812E-01  9.00000E-01
+       1.00042E-01  9.50000E-01
+       8.83321E-02  1.00000E+00
+       7.83354E-02  1.05000E+00
+       6.97669E-02  1.10000E+00
+       6.23931E-02  1.15000E+00
+"""
+_LANCZOS_START1 = {"b1": 1.2, "b2": 0.3, "b3": 5.6, "b4": 5.5, "b5": 6.5, "b6": 7.6}
+_LANCZOS_START2 = {"b1": 0.5, "b2": 0.7, "b3": 3.6, "b4": 4.2, "b5": 4, "b6": 6.3}
+_LANCZOS3_CERTIFIED = {"b1": "8.6816414977E-02", "b2": "9.5498101505E-01", "b3": "8.4400777463E-01", "b4": "2.9515951832E+00", "b5": "1.5825685901E+00", "b6": "4.9863565084E+00"}
+_LANCZOS3_RSS = "1.6117193594E-08"
+_LANCZOS2_CERTIFIED = {"b1": "9.6251029939E-02", "b2": "1.0057332849E+00", "b3": "8.6424689056E-01", "b4": "3.0078283915E+00", "b5": "1.5529016879E+00", "b6": "5.0028798100E+00"}
+_LANCZOS2_RSS = "2.2299428125E-11"
+# the rates ordered by disjoint ranges, b2 < b4 < b6 (the three terms can be swapped)
+_LANCZOS_BOX = {"b1": (0.0, 5.0), "b2": (0.0, 2.0), "b3": (0.0, 5.0), "b4": (2.0, 4.5),
+                "b5": (0.0, 5.0), "b6": (4.5, 8.0)}
+
 
 @dataclass(frozen=True)
 class Problem:
@@ -381,6 +507,13 @@ PROBLEMS = [
     Problem("Kirby2", kirby2, _KIRBY2_DATA, _KIRBY2_CERTIFIED, _KIRBY2_RSS, _KIRBY2_START1,
             _KIRBY2_START2, {"b1": (0.0, 4.0), "b2": (-0.3, 0.0), "b3": (0.0, 0.006),
                              "b4": (-0.003, 0.0), "b5": (0.0, 4e-5)}),
+    Problem("MGH17", mgh17, _MGH17_DATA, _MGH17_CERTIFIED, _MGH17_RSS, _MGH17_START1,
+            _MGH17_START2, {"b1": (0.0, 1.0), "b2": (0.0, 3.0), "b3": (-3.0, 0.0),
+                            "b4": (0.0, 0.05), "b5": (0.0, 0.05)}),
+    Problem("Lanczos3", lanczos, _LANCZOS3_DATA, _LANCZOS3_CERTIFIED, _LANCZOS3_RSS,
+            _LANCZOS_START1, _LANCZOS_START2, _LANCZOS_BOX),
+    Problem("Lanczos2", lanczos, _LANCZOS2_DATA, _LANCZOS2_CERTIFIED, _LANCZOS2_RSS,
+            _LANCZOS_START1, _LANCZOS_START2, _LANCZOS_BOX),
 ]
 
 
