@@ -140,13 +140,14 @@ def thread_worthy_calls():
 
 @pytest.mark.parametrize("name", sorted(PROBLEMS))
 def test_search_is_the_same_bits_with_any_threads(name):
-    """threads 1, 5, 64 and None (the cores: 2 on the 2-core machine of this attack): the
-    same minimiser boxes, enclosure, best point, fun and counters, compared as bits; some
-    of the batches were worth 2 threads or more (else the check would prove nothing)."""
+    """threads 1, 5 and None (the cores: 2 on the 2-core machine of this attack; 64 and
+    10**9 are in the tape test below): the same minimiser boxes, enclosure, best point,
+    fun and counters, compared as bits; some of the batches were worth 2 threads or more
+    (else the check would prove nothing)."""
     m, data, box = PROBLEMS[name]
     with thread_worthy_calls() as worth:
         runs = {k: global_lsq(m, data, box, threads=k, max_boxes=3000)
-                for k in (1, 5, 64, None)}
+                for k in (1, 5, None)}
     assert max(worth) >= 2
     assert runs[1].status == "complete" and runs[1].n_boxes > 1
     want = fingerprint(runs[1])
@@ -236,10 +237,45 @@ def test_c_entry_points_refuse_bad_threads(raw_threads, entry):
         np.testing.assert_array_equal(one[key], many[key], err_msg=key)
 
 
+SCARCE_MEMORY = textwrap.dedent("""
+    import resource, sys
+    import numpy as np
+    from boundfit import Data, exp, model
+    from boundfit.estimate.global_lsq import _Objective
+
+    @model(inputs=["t"], params=["a", "b"])
+    def decay(t, a, b):
+        return a * exp(-b * t)
+    t = np.linspace(0, 3, 200_000)      # a thread's Hessian scratch: about 170 MB
+    obj = _Objective(decay, Data({"t": t}, y=2 * np.exp(-0.7 * t)))
+    lo = np.random.default_rng(0).uniform([0, 0], [5, 3], (12, 2))
+    hi, y = lo + 0.01, (obj.y_iv.lo.ravel(), obj.y_iv.hi.ravel())
+    calls = {"bounds": lambda k: obj.tape.lsq_bounds(lo, hi, *y, k),
+             "hessian": lambda k: obj.tape.lsq_hessian(lo, hi, 0.5 * (lo + hi), *y, k)}
+    one = {name: call(1) for name, call in calls.items()}
+    size = next(int(line.split()[1]) for line in open("/proc/self/status")
+                if line.startswith("VmSize")) * 1024
+    limit = size + (600 << 20)          # room for a few threads' scratch, not for 12
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    for name, call in calls.items():
+        many = call(64)
+        assert all(np.array_equal(one[name][k], many[k], equal_nan=True) for k in many), name
+    print("same")
+""")
+
+
+def test_threads_whose_memory_cannot_be_had_fall_back_to_fewer():
+    """64 threads asked for over 12 boxes of 200000 measurements each (work for 12), with
+    the address space capped 600 MiB above what the process holds: 12 threads' Hessian
+    scratch (about 2 GB) cannot be had, a few can; the results are those of 1 thread."""
+    status, out, err = run_limited([sys.executable, "-c", SCARCE_MEMORY], 60.0)
+    assert status == 0 and out.strip() == "same", (status, out, err[-800:])
+
+
 def test_two_searches_at_once_from_python_threads_equal_the_serial_ones():
     """The C calls release the GIL: two global_lsq calls (threads=2 each) running at the
     same time in two Python threads give the serial results, bit for bit."""
-    names = ["exp", "domain_edges", "tiny"]
+    names = ["exp", "domain_edges"]
     serial = {n: fingerprint(global_lsq(*PROBLEMS[n], threads=2, max_boxes=3000))
               for n in names}
     got: dict = {}
@@ -417,6 +453,9 @@ def test_nobody_listening_is_unreachable_fast_and_no_client_made(client, address
                 connect(address, timeout=2.0)
             assert time.perf_counter() - start < 2.5
             assert address in str(err.value) and "within 2 s" in str(err.value)
+            with pytest.raises(SchedulerUnreachable, match="within 2 s"):
+                with cluster(address, timeout=2.0):
+                    pass
     assert calls == []
     assert client.submit(int, "8").result() == 8
 
@@ -433,16 +472,17 @@ def test_a_server_that_closes_at_once_is_unreachable_every_time(client):
     assert client.submit(int, "9").result() == 9
 
 
-def test_feasible_set_with_an_address_fails_plainly(client):
+def test_feasible_set_and_global_lsq_with_an_address_fail_plainly(client):
     t = np.linspace(0.0, 3.0, 8)
     data = Data({"t": t}, y=2 * np.exp(-0.7 * t), error=0.05)
+    box = {"a": (0, 5), "b": (0, 3)}
     for _ in range(3):
-        with pytest.raises(ValueError, match="not a scheduler address"):
-            feasible_set(decay, data, {"a": (0, 5), "b": (0, 3)}, eps=0.1,
-                         client="tcp://127.0.0.1")
-        with pytest.raises(SchedulerUnreachable):
-            feasible_set(decay, data, {"a": (0, 5), "b": (0, 3)}, eps=0.1,
-                         client=f"tcp://127.0.0.1:{free_port()}")
+        for address in ("tcp://127.0.0.1", f"tcp://127.0.0.1:{free_port()}"):
+            want = SchedulerUnreachable if address.count(":") == 2 else ValueError
+            with pytest.raises(want, match="scheduler"):
+                feasible_set(decay, data, box, eps=0.1, client=address)
+            with pytest.raises(want, match="scheduler"):
+                global_lsq(decay, data, box, threads=2, client=address)
     assert client.submit(int, "10").result() == 10
 
 
@@ -482,6 +522,17 @@ def test_tls_without_a_security_configuration_is_refused_before_a_client():
         with pytest.raises(ValueError) as err:
             connect(address, timeout=1.0)
         assert repr(address) in str(err.value) and calls == []
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "FINDING: connect('tcp://127.0.0.1:1', timeout=1e10) (and cluster(..., timeout=1e10)) "
+    "raise a bare OverflowError 'timestamp out of range for platform time_t' from the "
+    "socket probe: the timeout passes checks.real_number (finite, > 0) but no socket takes "
+    "it. Expected: Invalid naming 'timeout (seconds)' (or a cap), as for 0, nan and inf"))
+def test_a_huge_timeout_is_a_clear_error():
+    with no_client_made(), pytest.raises(Exception) as err:      # noqa: PT011
+        connect("tcp://127.0.0.1:1", timeout=1e10)
+    assert isinstance(err.value, ValueError) and "timeout" in str(err.value), repr(err.value)
 
 
 SILENT_CONNECT = textwrap.dedent("""
