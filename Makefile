@@ -26,11 +26,18 @@ demo: $(STAMP)
 NUMPY_TESTS := $(addprefix tests/test_,$(addsuffix .py,rounding itf1788 known_values tightness \
 	containment feasible global_lsq example_3_1))
 
+# Both runs share the tests out to TEST_PROCESSES processes (pytest-xdist; CI has 2 cores).
+# The whole suite goes out a file at a time (--dist loadfile): a file's module fixtures (a
+# LocalCluster, the quick reproduction) are made once and its tests run in their usual order.
+# The numpy run is mostly tests/test_feasible.py, so its tests go out one at a time (load).
+TEST_PROCESSES ?= 2
+
 # Static checks and the API reference first (seconds), then the whole suite on the C kernels,
 # then the tests above on the numpy kernels.
 test: $(STAMP) lint docs
-	$(PY) -m pytest -q
-	BOUNDFIT_PURE_NUMPY=1 $(PY) -m pytest -q -m "not slow" $(NUMPY_TESTS)
+	$(PY) -m pytest -q -n $(TEST_PROCESSES) --dist loadfile
+	BOUNDFIT_PURE_NUMPY=1 $(PY) -m pytest -q -n $(TEST_PROCESSES) --dist load -m "not slow" \
+		$(NUMPY_TESTS)
 
 lint: $(STAMP)
 	$(PY) -m ruff check
