@@ -521,7 +521,8 @@ def test_tls_without_a_security_configuration_is_refused_before_a_client():
         address = f"tls://127.0.0.1:{port}"
         with pytest.raises(ValueError) as err:
             connect(address, timeout=1.0)
-        assert repr(address) in str(err.value) and calls == []
+        assert calls == [], calls
+        assert repr(address) in str(err.value)
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
@@ -601,10 +602,11 @@ def table(tmp_path_factory):
     return path
 
 
-def estimate_args(table, out) -> list:
-    return ["estimate", "--model", "a*exp(-b*t)", "--data", str(table), "--input", "t",
-            "--output", "y", "--param", "a=0:5", "--param", "b=0:3", "--error", "0.02",
-            "--eps", "1e-2", "--no-plots", "-q", "--out", str(out)]
+def estimate_args(table, out, command: str = "estimate") -> list:
+    extra = ["--error", "0.02", "--eps", "1e-2", "--no-plots"] if command == "estimate" else []
+    return [command, "--model", "a*exp(-b*t)", "--data", str(table), "--input", "t",
+            "--output", "y", "--param", "a=0:5", "--param", "b=0:3", *extra, "-q",
+            "--out", str(out)]
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
@@ -628,14 +630,16 @@ CLI_ADDRESSES = ["tcp://", "tcp://host", "tcp://127.0.0.1", "tcp://127.0.0.1:",
 
 
 def test_cli_scheduler_addresses_exit_2_with_one_line(client, table, tmp_path, capsys):
-    """boundfit estimate --scheduler ADDRESS, in this process with a cluster open, twice
-    for each address: exit 2, one line on stderr, no Traceback, --out not created."""
+    """boundfit estimate (and lsq) --scheduler ADDRESS, in this process with a cluster
+    open, twice for each address: exit 2, one line on stderr, no Traceback, --out not
+    created."""
     from boundfit.cli import main
     with listening("close") as closing:
-        for address in CLI_ADDRESSES * 2:
+        for k, address in enumerate(CLI_ADDRESSES * 2):
             address = address.replace("FREE", str(free_port())).replace("CLOSE", str(closing))
             out = tmp_path / "out"
-            status = main(estimate_args(table, out) + ["--scheduler", address])
+            command = "lsq" if k % 3 == 2 else "estimate"
+            status = main(estimate_args(table, out, command) + ["--scheduler", address])
             captured = capsys.readouterr()
             lines = captured.err.strip().splitlines()
             assert status == 2, (address, captured.err)
