@@ -45,56 +45,92 @@ def require_distributed():
 
 def connect(client: Any, timeout: float = CONNECT_TIMEOUT):
     """(Client, owned) for ``client``: a ``distributed.Client`` as it is (owned False), or a
-    scheduler address (a str such as "tcp://host:8786"), connected within ``timeout``
-    seconds (owned True: the caller closes it); :class:`SchedulerUnreachable` when it
-    cannot be reached, TypeError for anything else."""
+    scheduler address (a str "tcp://host:port" or "host:port"), connected within
+    ``timeout`` seconds (owned True: the caller closes it). ValueError for text that is
+    not such an address, :class:`SchedulerUnreachable` when nothing that speaks Dask's
+    protocol answers there in time, TypeError for anything else. Other deployments
+    (tls://, ws://, inproc://) take a Client made with their configuration."""
     distributed = require_distributed()
     if isinstance(client, distributed.Client):
         return client, False
-    if not isinstance(client, str) or not client.strip():
+    if not isinstance(client, str):
         raise TypeError(f"client must be a dask.distributed.Client, a scheduler address "
                         f"such as 'tcp://host:8786', or None, got {client!r}")
-    address, timeout = client.strip(), _seconds(timeout)
-    host_port = _host_and_port(distributed, address)
-    if host_port is not None:
-        _probe(address, host_port, timeout)
+    timeout = _seconds(timeout)
+    address = client.strip()
+    host_port = _host_and_port(distributed, client)
+    _probe_socket(address, host_port, timeout)
+    _probe_handshake(distributed, address, timeout)
     try:
         return distributed.Client(address, timeout=timeout), True
     except (OSError, TimeoutError) as exc:
         raise SchedulerUnreachable(address, timeout, type(exc).__name__) from None
 
 
-def _host_and_port(distributed: Any, address: str) -> tuple[str, int] | None:
-    """(host, port) of a socket address ("tcp://host:8786", "host:8786"; tcp is Dask's
-    default scheme), None for one without (inproc://...); ValueError, naming the address,
-    for text that is not an address ("", "tcp://host" without a port, a port that is not
-    a number). Checked before any Client is made: a Client that fails to start can leave
-    Dask's IO loop runner in a state where the next one fails with a bare AssertionError."""
-    addressing = distributed.comm.addressing
+def _host_and_port(distributed: Any, text: str) -> tuple[str, int]:
+    """(host, port) of a scheduler address ("tcp://host:8786", or "host:8786": tcp is
+    Dask's default scheme); ValueError, naming the text, for anything else ("", "tcp://host"
+    without a port, a port that is not a number in 1..65535, another scheme). Checked
+    before any Client is made: a Client that fails to start can leave Dask's IO loop
+    runner in a state where the next one fails with a bare AssertionError."""
+    def refused(why: str) -> ValueError:
+        return ValueError(f"{text!r} is not a scheduler address such as 'tcp://host:8786' "
+                          f"({why})")
+    address = text.strip()
+    if not address:
+        raise refused("it is blank")
+    scheme = address.split("://", 1)[0] if "://" in address else "tcp"
+    if scheme != "tcp":
+        raise refused(f"boundfit connects to tcp:// addresses; for {scheme}://, pass a "
+                      f"dask.distributed.Client made with its configuration")
     try:
-        scheme, location = addressing.parse_address(address)
-        if scheme == "inproc":
-            return None
-        host, port = addressing.parse_host_port(location)
+        host, port = distributed.comm.addressing.parse_host_port(address.split("://")[-1])
     except ValueError as exc:
-        raise ValueError(f"{address!r} is not a scheduler address such as "
-                         f"'tcp://host:8786' ({exc})") from None
+        raise refused(str(exc)) from None
     if not host or not 0 < port < 65536:
-        raise ValueError(f"{address!r} is not a scheduler address such as "
-                         f"'tcp://host:8786' (it needs a host and a port in 1..65535)")
+        raise refused("it needs a host and a port in 1..65535")
     return host.strip("[]"), port
 
 
-def _probe(address: str, host_port: tuple[str, int], timeout: float) -> None:
+def _probe_socket(address: str, host_port: tuple[str, int], timeout: float) -> None:
     """SchedulerUnreachable unless something accepts a connection at host_port within
-    ``timeout`` seconds: an address nobody listens on fails here, fast and plainly, not
-    inside Dask's connection retries."""
+    ``timeout`` seconds: an address nobody listens on (or a host that does not resolve)
+    fails here, fast and plainly, not inside Dask's connection retries."""
     import socket
     try:
         with socket.create_connection(host_port, timeout=timeout):
             pass
     except OSError as exc:
         raise SchedulerUnreachable(address, timeout, type(exc).__name__) from None
+
+
+def _probe_handshake(distributed: Any, address: str, timeout: float) -> None:
+    """SchedulerUnreachable unless Dask's comm handshake with ``address`` completes within
+    ``timeout`` seconds: a server that accepts but does not speak Dask's protocol (or never
+    answers) would otherwise hang the Client's start, whose timeout does not cover the
+    handshake. Runs in a thread of its own with its own event loop (so it works where the
+    caller already runs one, as in Jupyter) that is left behind if it does not return."""
+    import asyncio
+    import threading
+    outcome: dict = {}
+
+    async def handshake() -> None:
+        comm = await distributed.comm.connect(address, timeout=timeout)
+        await comm.close()
+
+    def attempt() -> None:
+        try:
+            asyncio.run(asyncio.wait_for(handshake(), timeout))
+            outcome["ok"] = True
+        except BaseException as exc:      # noqa: BLE001 - reported by the caller below
+            outcome["error"] = type(exc).__name__
+
+    thread = threading.Thread(target=attempt, name="boundfit scheduler handshake",
+                              daemon=True)
+    thread.start()
+    thread.join(timeout + 1.0)
+    if not outcome.get("ok"):
+        raise SchedulerUnreachable(address, timeout, outcome.get("error", "no answer"))
 
 
 @contextlib.contextmanager
@@ -180,5 +216,11 @@ def worker_count(client: Any) -> int:
     return max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
 
 
+MAX_TIMEOUT = 86400.0           # seconds: a day (sockets take no more than about 2**31 ms)
+
+
 def _seconds(value: Any) -> float:
-    return checks.real_number("timeout (seconds)", value, 0.0, strict=True)
+    seconds = checks.real_number("timeout (seconds)", value, 0.0, strict=True)
+    if seconds > MAX_TIMEOUT:
+        raise checks.Invalid("timeout (seconds)", f"at most {MAX_TIMEOUT:g}", value)
+    return seconds
