@@ -9,7 +9,8 @@ in the C job (tape_contract.h's THREAD_WORK), not only one.
 addresses: text that is not an address is a ValueError naming it; an address nobody listens
 at is SchedulerUnreachable, fast; no Dask Client is made before the address is checked and
 reached (a Client that fails to start can break the next one). Strict xfails are FINDINGS:
-defects found by this attack, described exactly in their reasons.
+defects found by this attack, described exactly in their reasons; "Was a FINDING" marks a
+check that failed on this attack's first commit and passes since the fix (2cfbe13).
 """
 
 from __future__ import annotations
@@ -360,7 +361,9 @@ def test_distributed_global_lsq_refuses_bad_threads_before_any_task(client):
 
 
 # --- addresses -------------------------------------------------------------------------------
-NOT_ADDRESSES = ["tcp://", "tcp://host", "tcp://127.0.0.1:", "tcp://127.0.0.1:abc",
+NOT_ADDRESSES = ["", "   ", "udp://x:1", "inproc://x", "inproc://10.0.0.1/1/1",
+                 "tls://127.0.0.1:1", "ws://127.0.0.1:1", "wss://127.0.0.1:1",
+                 "tcp://", "tcp://host", "tcp://127.0.0.1:", "tcp://127.0.0.1:abc",
                  "tcp://127.0.0.1:-1", "tcp://127.0.0.1:0", "tcp://127.0.0.1:65536",
                  "tcp://[::1]", "tcp://:8786", "tcp://127.0.0.1:1:2", "tcp://[::1"]
 
@@ -428,22 +431,8 @@ def test_text_that_is_not_an_address_is_a_value_error_naming_it(client, address)
     assert client.submit(int, "7").result() == 7
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "FINDING: connect('') and connect('   ') raise TypeError ('client must be a "
-    "dask.distributed.Client, a scheduler address ..., or None, got ''), not the ValueError "
-    "that every other text that is not an address gets: an empty --scheduler / a blank "
-    "address read from a config is a str of the right type with a wrong value"))
-@pytest.mark.parametrize("address", ["", "   "])
-def test_blank_text_is_a_value_error(address):
-    with no_client_made() as calls, pytest.raises((TypeError, ValueError)) as err:
-        connect(address, timeout=1.0)
-    assert calls == [] and repr(address) in str(err.value)
-    assert isinstance(err.value, ValueError), type(err.value).__name__
-
-
 @pytest.mark.parametrize("address", ["tcp://127.0.0.1:PORT", "127.0.0.1:PORT",
-                                     "tcp://[::1]:1", "tcp://no-such-host.invalid:8786",
-                                     "tls://127.0.0.1:PORT", "ws://127.0.0.1:PORT"])
+                                     "tcp://[::1]:1", "tcp://no-such-host.invalid:8786"])
 def test_nobody_listening_is_unreachable_fast_and_no_client_made(client, address):
     address = address.replace("PORT", str(free_port()))
     with no_client_made() as calls:
@@ -486,54 +475,82 @@ def test_feasible_set_and_global_lsq_with_an_address_fail_plainly(client):
     assert client.submit(int, "10").result() == 10
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "FINDING: a scheme Dask does not know, or inproc://, skips the checks: "
-    "connect('udp://127.0.0.1:PORT') with a TCP listener at PORT passes the socket probe "
-    "and then starts a Client (Dask: \"unknown address scheme 'udp'\", no address in the "
-    "message); connect('udp://x:1') says 'cannot reach the Dask scheduler ... (gaierror)' "
-    "for what is no scheduler address at all; every inproc:// text "
-    "('inproc://x' -> Dask's bare 'not enough values to unpack (expected 3, got 1)', "
-    "'inproc://10.0.0.1/1/1' -> 'does not match host or pid') goes straight to a Client. "
-    "Expected: a ValueError naming the address, before any Client is made (each failed "
-    "Client start leaves a Client whose __del__ later times out, 'Exception ignored in "
-    "Client.__del__ ... TimeoutError'; in one run here the next connect then hung in "
-    "LoopRunner.start -> Client.__del__ -> LoopRunner.stop)"))
-@pytest.mark.parametrize("address", ["udp://127.0.0.1:PORT", "udp://x:1", "inproc://x",
-                                     "inproc://10.0.0.1/1/1"])
-def test_a_scheme_that_is_no_scheduler_is_refused_before_a_client(address):
+@pytest.mark.parametrize("address", ["udp://127.0.0.1:PORT", "tls://127.0.0.1:PORT",
+                                     "ws://127.0.0.1:PORT", "inproc://127.0.0.1/PORT/1"])
+def test_another_scheme_with_a_listener_is_refused_before_a_client(client, address):
+    """Was a FINDING (udp:// and tls:// where something listens passed the probe and
+    started a Client that failed with Dask's own errors; inproc:// went straight to one):
+    a ValueError naming the address, no Client made, three times, the cluster still up."""
     with listening("close") as port, no_client_made() as calls:
         address = address.replace("PORT", str(port))
-        with pytest.raises(ValueError) as err:
-            connect(address, timeout=1.0)
-        assert not isinstance(err.value, SchedulerUnreachable), str(err.value)
-        assert repr(address) in str(err.value) and calls == []
+        for _ in range(3):
+            with pytest.raises(ValueError, match="boundfit connects to tcp://") as err:
+                connect(address, timeout=1.0)
+            assert not isinstance(err.value, SchedulerUnreachable)
+            assert repr(address) in str(err.value)
+    assert calls == []
+    assert client.submit(int, "12").result() == 12
+
+
+@pytest.mark.parametrize("timeout", [1e10, 86400.5, 1e300])
+def test_a_huge_timeout_is_a_clear_error(timeout):
+    """Was a FINDING: timeout=1e10 passed the check and the socket probe raised a bare
+    OverflowError ('timestamp out of range for platform time_t')."""
+    with no_client_made() as calls, pytest.raises(Invalid, match=r"^timeout \(seconds\)"):
+        connect("tcp://127.0.0.1:1", timeout=timeout)
+    assert calls == []
+
+
+def test_a_server_that_speaks_something_else_is_unreachable(client):
+    """A server that answers each connection with an HTTP error page (not Dask's framing):
+    SchedulerUnreachable within the timeout, no Client made, three times. (Dask reads the
+    text as a frame length: the reason given is MemoryError.)"""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(8)
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            with conn:
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 50)
+    threading.Thread(target=serve, daemon=True).start()
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    try:
+        with no_client_made() as calls:
+            for _ in range(3):
+                start = time.perf_counter()
+                with pytest.raises(SchedulerUnreachable, match="within 2 s"):
+                    connect(address, timeout=2.0)
+                assert time.perf_counter() - start < 4.0
+        assert calls == []
+    finally:
+        server.close()
+    assert client.submit(int, "13").result() == 13
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "FINDING: connect('tls://127.0.0.1:PORT') where something listens passes the probe, "
-    "then a Client is started and fails with Dask's TypeError 'TLS expects a `ssl_context` "
-    "argument of type ssl.SSLContext (perhaps check your TLS configuration?) Instead got "
-    "None' (no address in it); boundfit cannot pass a TLS configuration, so a tls:// (or "
-    "wss://) scheduler can never work: expected a ValueError naming the address and saying "
-    "so, before any Client is made"))
-def test_tls_without_a_security_configuration_is_refused_before_a_client():
-    with listening("close") as port, no_client_made() as calls:
-        address = f"tls://127.0.0.1:{port}"
-        with pytest.raises(ValueError) as err:
-            connect(address, timeout=1.0)
-        assert calls == [], calls
-        assert repr(address) in str(err.value)
-
-
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "FINDING: connect('tcp://127.0.0.1:1', timeout=1e10) (and cluster(..., timeout=1e10)) "
-    "raise a bare OverflowError 'timestamp out of range for platform time_t' from the "
-    "socket probe: the timeout passes checks.real_number (finite, > 0) but no socket takes "
-    "it. Expected: Invalid naming 'timeout (seconds)' (or a cap), as for 0, nan and inf"))
-def test_a_huge_timeout_is_a_clear_error():
-    with no_client_made(), pytest.raises(Exception) as err:      # noqa: PT011
-        connect("tcp://127.0.0.1:1", timeout=1e10)
-    assert isinstance(err.value, ValueError) and "timeout" in str(err.value), repr(err.value)
+    "FINDING: connect(WORKER_ADDRESS) with the tcp:// address of a Dask worker (not its "
+    "scheduler; an easy mistake, both are tcp://host:port) passes the socket probe and the "
+    "comm handshake (a worker speaks Dask's protocol), then starts a Client that fails "
+    "with Dask's bare TypeError \"Worker.identity() got an unexpected keyword argument "
+    "'n_workers'\" (the CLI: '--scheduler: Worker.identity() got ...', exit 2): a failed "
+    "Client start, and a message that neither names the address nor says it is a worker. "
+    "Expected: a ValueError / SchedulerUnreachable naming the address and saying that what "
+    "answers there is not a scheduler (e.g. the identity op's 'type' is 'Worker'), before "
+    "any Client is made"))
+def test_a_worker_address_is_refused_plainly(client):
+    """(distributed.Client replaced by a recorder here, so that no failed Client start is
+    left in this process: the check is that none is made.)"""
+    worker = next(iter(client.scheduler_info()["workers"]))
+    with no_client_made() as calls, pytest.raises(ValueError) as err:
+        connect(worker, timeout=2.0)
+    assert calls == [], "a Client was started for a worker's address"
+    assert worker in str(err.value), str(err.value)
+    assert client.submit(int, "14").result() == 14
 
 
 SILENT_CONNECT = textwrap.dedent("""
@@ -567,13 +584,9 @@ def run_limited(argv: list, seconds: float) -> tuple[int | None, str, str]:
             return None, out, err
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "FINDING: connect('tcp://127.0.0.1:PORT', timeout=1.0) where a plain TCP server "
-    "accepts and never answers hangs (over 300 s measured, timeout=2): the socket probe "
-    "passes, and distributed.Client(address, timeout=1.0) waits for the handshake "
-    "forever (main thread in Client.start -> sync -> Event.wait). Expected "
-    "SchedulerUnreachable within about the timeout"))
 def test_a_server_that_never_answers_is_unreachable_within_the_timeout():
+    """Was a FINDING: the probe passed and distributed.Client waited for the handshake
+    forever (over 300 s measured with timeout=2)."""
     status, out, err = run_limited([sys.executable, "-c", SILENT_CONNECT], 6.0)
     assert status == 0 and out.startswith("unreachable"), (status, out, err[-500:])
 
@@ -609,12 +622,9 @@ def estimate_args(table, out, command: str = "estimate") -> list:
             "--out", str(out)]
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "FINDING: boundfit estimate --scheduler tcp://127.0.0.1:PORT, where a plain TCP server "
-    "accepts and never answers, hangs (here with the connect timeout cut to 1 s; by "
-    "default it is 10 s) in the Client handshake of the finding above: expected exit 2 "
-    "with one line within about the timeout"))
 def test_cli_against_a_server_that_never_answers_exits_2(table, tmp_path):
+    """Was a FINDING (the handshake hang above, through the CLI); the CLI\'s connect
+    timeout cut to 1 s here (10 s by default)."""
     out = tmp_path / "never"
     status, _, err = run_limited([sys.executable, "-c", CLI_SILENT,
                                   *estimate_args(table, out)], 7.0)
