@@ -156,6 +156,26 @@ def test_search_is_the_same_bits_with_any_threads(name):
         assert fingerprint(res) == want, k
 
 
+def test_a_search_cut_short_is_the_same_with_any_threads():
+    """Stopped by max_boxes and by the callback (after 4 iterations, the states it saw
+    compared too): the same status, boxes left, enclosure and counters at 1, 5 and None."""
+    m, data, box = PROBLEMS["domain_edges"]
+    budget = {k: fingerprint(global_lsq(m, data, box, threads=k, max_boxes=25))
+              for k in (1, 5, None)}
+    assert budget[1][0] == "budget_exhausted" and len(set(budget.values())) == 1
+    seen: dict = {}
+
+    def stop_after_4(k):
+        def callback(state):
+            seen.setdefault(k, []).append(repr(sorted(state.items())))
+            return state["iteration"] >= 4
+        return callback
+    stopped = {k: fingerprint(global_lsq(m, data, box, threads=k, callback=stop_after_4(k)))
+               for k in (1, 5, None)}
+    assert stopped[1][0] == "stopped" and len(set(stopped.values())) == 1
+    assert seen[1] == seen[5] == seen[None]
+
+
 def test_numpy_integer_and_huge_threads_are_accepted_and_change_nothing():
     m, data, box = PROBLEMS["exp"]
     want = fingerprint(global_lsq(m, data, box, threads=1))
@@ -530,6 +550,38 @@ def test_a_server_that_speaks_something_else_is_unreachable(client):
     finally:
         server.close()
     assert client.submit(int, "13").result() == 13
+
+
+def test_a_silent_server_in_this_process_fails_each_time_and_leaves_nothing(client):
+    """Three connects to a server that accepts and never answers, with a cluster open:
+    SchedulerUnreachable within about the timeout each time, no Client made, no handshake
+    thread left running after, and the cluster still works."""
+    with listening("silent") as port, no_client_made() as calls:
+        for _ in range(3):
+            start = time.perf_counter()
+            with pytest.raises(SchedulerUnreachable, match="within 1 s"):
+                connect(f"tcp://127.0.0.1:{port}", timeout=1.0)
+            assert time.perf_counter() - start < 3.0
+    assert calls == []
+    deadline = time.perf_counter() + 2.0
+    while time.perf_counter() < deadline and any(
+            "handshake" in t.name for t in threading.enumerate()):
+        time.sleep(0.05)
+    assert not any("handshake" in t.name for t in threading.enumerate())
+    assert client.submit(int, "15").result() == 15
+
+
+def test_the_real_scheduler_is_still_reached(client):
+    """The probes let a real scheduler through: its address as given, without tcp:// and
+    padded with blanks, each a working Client of its own."""
+    address = client.scheduler.address
+    for text in (address, address.replace("tcp://", ""), f"  {address}  "):
+        other, owned = connect(text, timeout=5.0)
+        try:
+            assert owned and other.submit(int, "16").result() == 16
+        finally:
+            other.close()
+    assert client.submit(int, "17").result() == 17
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
