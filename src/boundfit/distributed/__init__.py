@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass
+import re
 import time
 from typing import Any, Iterator
 
@@ -59,8 +60,7 @@ def connect(client: Any, timeout: float = CONNECT_TIMEOUT):
     timeout = _seconds(timeout)
     address = client.strip()
     host_port = _host_and_port(distributed, client)
-    _probe_socket(address, host_port, timeout)
-    _probe_handshake(distributed, address, timeout)
+    _probe(distributed, address, host_port, timeout)
     try:
         return distributed.Client(address, timeout=timeout), True
     except (OSError, TimeoutError) as exc:
@@ -83,54 +83,60 @@ def _host_and_port(distributed: Any, text: str) -> tuple[str, int]:
     if scheme != "tcp":
         raise refused(f"boundfit connects to tcp:// addresses; for {scheme}://, pass a "
                       f"dask.distributed.Client made with its configuration")
+    location = address.split("://")[-1]
     try:
-        host, port = distributed.comm.addressing.parse_host_port(address.split("://")[-1])
+        host, port = distributed.comm.addressing.parse_host_port(location)
     except ValueError as exc:
         raise refused(str(exc)) from None
+    if not re.fullmatch(r"[0-9]+", location.rsplit(":", 1)[-1]):
+        raise refused("its port must be written in the digits 0-9")
     if not host or not 0 < port < 65536:
         raise refused("it needs a host and a port in 1..65535")
     return host.strip("[]"), port
 
 
-def _probe_socket(address: str, host_port: tuple[str, int], timeout: float) -> None:
-    """SchedulerUnreachable unless something accepts a connection at host_port within
-    ``timeout`` seconds: an address nobody listens on (or a host that does not resolve)
-    fails here, fast and plainly, not inside Dask's connection retries."""
-    import socket
-    try:
-        with socket.create_connection(host_port, timeout=timeout):
-            pass
-    except OSError as exc:
-        raise SchedulerUnreachable(address, timeout, type(exc).__name__) from None
-
-
-def _probe_handshake(distributed: Any, address: str, timeout: float) -> None:
-    """SchedulerUnreachable unless Dask's comm handshake with ``address`` completes within
-    ``timeout`` seconds: a server that accepts but does not speak Dask's protocol (or never
-    answers) would otherwise hang the Client's start, whose timeout does not cover the
-    handshake. Runs in a thread of its own with its own event loop (so it works where the
-    caller already runs one, as in Jupyter) that is left behind if it does not return."""
+def _probe(distributed: Any, address: str, host_port: tuple[str, int],
+           timeout: float) -> None:
+    """SchedulerUnreachable unless a Dask scheduler answers at ``address`` within
+    ``timeout`` seconds (about): a socket connection first (nobody listening, a host that
+    does not resolve), then Dask's comm handshake and its identity request (a server that
+    accepts but does not speak Dask's protocol, or never answers, would otherwise hang the
+    Client's start, whose timeout does not cover the handshake; a worker's address answers
+    with type "Worker"). Runs in a thread of its own with its own event loop (so that a
+    name lookup that hangs is bounded too, and it works where the caller already runs a
+    loop, as in Jupyter), left behind if it does not return in time."""
     import asyncio
+    import socket
     import threading
     outcome: dict = {}
 
-    async def handshake() -> None:
+    async def identity() -> str:
         comm = await distributed.comm.connect(address, timeout=timeout)
-        await comm.close()
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            reply = await comm.read()
+        finally:
+            await comm.close()
+        return str(reply.get("type")) if isinstance(reply, dict) else repr(reply)[:40]
 
     def attempt() -> None:
         try:
-            asyncio.run(asyncio.wait_for(handshake(), timeout))
-            outcome["ok"] = True
-        except BaseException as exc:      # noqa: BLE001 - reported by the caller below
+            with socket.create_connection(host_port, timeout=timeout):
+                pass
+            outcome["type"] = asyncio.run(asyncio.wait_for(identity(), timeout))
+        except BaseException as exc:      # reported by the caller below
             outcome["error"] = type(exc).__name__
 
-    thread = threading.Thread(target=attempt, name="boundfit scheduler handshake",
-                              daemon=True)
+    thread = threading.Thread(target=attempt, name="boundfit scheduler probe", daemon=True)
     thread.start()
     thread.join(timeout + 1.0)
-    if not outcome.get("ok"):
-        raise SchedulerUnreachable(address, timeout, outcome.get("error", "no answer"))
+    kind = outcome.get("type")
+    if kind == "Scheduler":
+        return
+    if kind is not None:
+        raise ValueError(f"{address!r} is not a scheduler address: a Dask {kind} answers "
+                         f"there; give the scheduler's ('dask scheduler' prints it)")
+    raise SchedulerUnreachable(address, timeout, outcome.get("error", "no answer"))
 
 
 @contextlib.contextmanager
