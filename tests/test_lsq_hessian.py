@@ -154,9 +154,10 @@ def test_the_one_sided_product_is_k_mul_bit_for_bit():
 
 
 # --- sin cos exp log atan2: close to numpy, and enclosing the exact values -----------------------
-def exact(name, obj, p):
+def exact(name, obj, p, hessian=True):
     """(S(p), g(p), H(p)) of the objective at the point p, in mpmath (50 digits; the
-    derivatives by mpmath.diff)"""
+    derivatives by mpmath.diff); H(p) is None unless ``hessian``. Each second derivative
+    is taken once: H is symmetric, and the entries (i, j) and (j, i) add the same terms."""
     form = FORMS[name]
     y = [mpmath.mpf(v) for v in obj.y]
     n = len(p)
@@ -174,10 +175,14 @@ def exact(name, obj, p):
             S += r * r
             for i in range(n):
                 g[i] -= r * d[i]
-                for j in range(n):
+            for i in range(n if hessian else 0):
+                for j in range(i, n):
                     order = tuple(int(i == m) + int(j == m) for m in range(n))
-                    H[i][j] += d[i] * d[j] - r * mpmath.diff(f, p, order)
-    return S, g, H
+                    term = d[i] * d[j] - r * mpmath.diff(f, p, order)
+                    H[i][j] += term
+                    if j != i:
+                        H[j][i] += term
+    return S, g, H if hessian else None
 
 
 def holds(interval, value, b) -> bool:
@@ -194,7 +199,7 @@ def test_c_hessian_encloses_the_exact_one_at_points_of_the_box(seed, width):
         assert ok.all()
         rng = np.random.default_rng(seed)
         for b in range(lo.shape[0]):
-            S, g, _ = exact(name, obj, c[b])
+            S, g, _ = exact(name, obj, c[b], hessian=False)
             assert holds(s_c, S, b)
             assert all(holds(g_c[i], g[i], b) for i in range(3))
             for p in (lo[b], hi[b], rng.uniform(lo[b], hi[b])):
