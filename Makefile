@@ -21,8 +21,9 @@ demo: $(STAMP)
 
 # The tests rerun on the numpy kernels (BOUNDFIT_PURE_NUMPY=1), the fallback of every user
 # without a C compiler: the interval core's conformance and property tests and the estimation
-# tests, less the slow ones (about 1.5 min; the whole fast part takes over 10 min there, more
-# than CI's budget; the path comparisons run both paths in the main run already).
+# tests, less the slow ones (about 1.5 min on 2 processes, 3 min on one; the whole fast part
+# takes over 10 min there, more than CI's budget; the path comparisons run both paths in the
+# main run already).
 NUMPY_TESTS := $(addprefix tests/test_,$(addsuffix .py,rounding itf1788 known_values tightness \
 	containment feasible global_lsq example_3_1))
 

@@ -9,24 +9,18 @@ from __future__ import annotations
 
 import pytest
 
-#: file -> the test functions (every parametrization) that are slow, with their cost
+#: file -> the test functions (every parametrization) that are slow, with their cost (alone
+#: on the machine - with 2 pytest processes and other work beside them)
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
-    "test_faults.py": (
-        "test_reproduce_sigterm_in_the_mse_study_stops_at_once",   # 73 s: a long MSE study
-        "test_the_mse_pool_dies_with_its_parent",                  # 7 s and more per signal
-    ),
-    "test_inner_rigour.py": ("test_inner_boxes_are_feasible_exactly",),   # 22 s on numpy
-    "test_vector.py": ("test_vector_paths_give_the_same_boxes",),         # 8-10 s per arm
-    "test_tape.py": ("test_same_pavings_as_numpy",),                      # 17 s
-    "test_cli_estimate.py": (
-        "test_example_csv_contains_true_parameters",               # 12 s
-        "test_json_tsv_error_column_input_error",                  # 10 s
-    ),
+    "test_faults.py": ("test_reproduce_sigterm_in_the_mse_study_stops_at_once",),  # 8-18 s
+    "test_inner_rigour.py": ("test_inner_boxes_are_feasible_exactly",),   # 21-50 s on numpy
+    "test_vector.py": ("test_vector_paths_give_the_same_boxes",),         # 4-13 s per arm
+    "test_tape.py": ("test_same_pavings_as_numpy",),                      # 6-17 s
 }
 
 #: file -> fixtures that are slow themselves: every test of that file using one is slow
 SLOW_FIXTURES: dict[str, tuple[str, ...]] = {
-    "test_reproduce.py": ("quick",),        # the whole quick reproduction, about 14 s
+    "test_reproduce.py": ("quick",),        # the whole quick reproduction, 9-25 s
 }
 
 
