@@ -80,10 +80,10 @@ def problems() -> dict:
     """name -> (model, data, box), with thousands of measurements: a box's work in the C
     job is (N + 16) x nodes, so a batch of a few boxes is worth several threads
     (box_job_threads in _tape.c; test_..._bits_with_any_threads checks that some are)."""
-    t, t_long = np.linspace(0.0, 3.0, 8000), np.linspace(0.0, 3.0, 16000)
+    t, t_long = np.linspace(0.0, 3.0, 16000), np.linspace(0.0, 3.0, 16000)
     arm = planar_arm(2)
     rng = np.random.default_rng(5)
-    q = {"q1": rng.uniform(0, math.pi, 4000), "q2": rng.uniform(-1, 1, 4000)}
+    q = {"q1": rng.uniform(0, math.pi, 8000), "q2": rng.uniform(-1, 1, 8000)}
     x, y = arm(**q, L1=1.0, L2=0.6)
     t_text = [f"{v:.4f}" for v in np.linspace(0.0, 3.0, 12000)]
     y_text = noisy(2 * np.exp(-0.7 * np.linspace(0.0, 3.0, 12000)), 8, 0.05)

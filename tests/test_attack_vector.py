@@ -172,7 +172,7 @@ def test_global_lsq_keeps_to_its_box_budget():
     t = np.linspace(0.5, 2, 9)
     y = 0.8 * t + np.random.default_rng(3).normal(0, 0.01, t.size)
     res = global_lsq(_valley, Data({"t": t}, y=y, error=0.1), {"a": (0, 1), "b": (0, 1)},
-                     max_boxes=100)
+                     max_boxes=100, rtol=1e-300, xtol=1e-15)     # a line of minimisers
     assert res.status == "budget_exhausted"
     assert res.n_boxes <= 100, res.n_boxes
 

@@ -322,16 +322,16 @@ def test_threads_give_the_bits_of_one_thread(family):
 
 def test_global_lsq_is_the_same_search_with_threads():
     """global_lsq(threads=3) takes the steps of threads=1 on the 4-parameter slider-crank
-    calibration (N = 40: its batches of hundreds of boxes are shared among the threads):
+    calibration (N = 400: a batch of more than about 25 boxes is shared among threads):
     the same minimiser boxes, enclosure, best point and counters."""
     from boundfit.models.slider_crank import slider_position_offset as f
-    theta = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    theta = np.linspace(0, 2 * np.pi, 400, endpoint=False)
     y = f(theta=theta, L1=50.0, L2=150.0, e=1.5, theta0=0.01) \
         + np.random.default_rng(0).uniform(0, 0.5, theta.size)
     data = Data({"theta": theta}, y=y)
     box = {"L1": (0, 100), "L2": (0, 300), "e": (-10, 10), "theta0": (-math.pi, math.pi)}
     one, three = (global_lsq(f, data, box, threads=k) for k in (1, 3))
-    assert one.status == three.status == "complete" and one.n_boxes > 1000
+    assert one.status == three.status == "complete" and one.n_boxes > 100
     np.testing.assert_array_equal(one.minimizers, three.minimizers)
     assert (float(one.minimum.lo), float(one.minimum.hi)) == \
         (float(three.minimum.lo), float(three.minimum.hi))

@@ -58,6 +58,7 @@ from ..paving.bisection import Boxes, bisect, split_axis, stack_bounds
 from ..paving.sivia import default_threads
 from .box import parameter_box
 from .data import Data, _output_order
+from .joint_bound import full_rows, joint_lower_bound
 from .lsq_result import GlobalLSQResult
 
 __all__ = ["global_lsq", "GlobalLSQResult"]
@@ -69,12 +70,6 @@ NEWTON_STEPS = 4            # Krawczyk steps per box and iteration, at most
 
 
 # --- rigorous pieces ----------------------------------------------------------------------
-def _full(a, shape) -> iv.IntervalArray:
-    a = iv.as_interval(a)
-    return iv.IntervalArray._make(np.broadcast_to(a.lo, shape).copy(),
-                                  np.broadcast_to(a.hi, shape).copy())
-
-
 def stack_outputs(model, data: Data):
     """A vector model and its (N, m) data as one output per row: the model
     g(t, w, p) = sum_j w_j f_j(t, p) of the selector inputs w_0 .. w_{m-1}, and the data's
@@ -185,14 +180,14 @@ class _Objective:
         with np.errstate(all="ignore"):
             mv = ev.mean_value(self.graph, leaves, self.params)
             k = self.graph.outputs[0]
-            natural = _full(mv.box_values[k], shape)
+            natural = full_rows(mv.box_values[k], shape)
             valid = np.broadcast_to(mv.valid, shape)
             centred = mv.f_c[0]
             jac = mv.jac[0]
             for w, d in zip(self.params, jac):
                 if d is not None:
                     centred = centred + d * (mv.boxes[w] - mv.mids[w])
-            centred = _full(centred, shape)
+            centred = full_rows(centred, shape)
             # the centred form only where the mean value theorem applies
             comb = iv.intersect(natural, iv.IntervalArray._make(
                 np.where(valid, centred.lo, -np.inf), np.where(valid, centred.hi, np.inf)))
@@ -206,7 +201,7 @@ class _Objective:
             # hold: sqrt(a t) at t = 0)
             defined_c = np.broadcast_to(ev.defined_on(self.graph, mv.centre_values),
                                         shape).all(axis=1)
-            r_c = iv.sub(self.y_iv, _full(mv.f_c[0], shape))
+            r_c = iv.sub(self.y_iv, full_rows(mv.f_c[0], shape))
             s_c = iv.sum(iv.sqr(r_c), axis=-1)
             ok_c = defined_c & ~s_c.is_empty & np.isfinite(s_c.hi)
             ub = np.where(ok_c, s_c.hi, np.inf)
@@ -217,7 +212,7 @@ class _Objective:
                 if d is None:
                     g_lo[:, j] = g_hi[:, j] = 0.0
                     continue
-                g = iv.sum(iv.mul(r, _full(d, shape)), axis=-1)
+                g = iv.sum(iv.mul(r, full_rows(d, shape)), axis=-1)
                 good = all_valid & ~g.is_empty
                 g_lo[:, j] = np.where(good, g.lo, -np.inf)
                 g_hi[:, j] = np.where(good, g.hi, np.inf)
@@ -242,8 +237,8 @@ class _Objective:
         (f,), (grad,), (hess,) = out
         ok = np.broadcast_to(twice_differentiable(self.graph, values), (B, self.N)).all(axis=1)
         shape = (B, self.N)
-        r = iv.sub(self.y_iv, _full(f, shape))
-        d = [None if g is None else _full(g, shape) for g in grad]
+        r = iv.sub(self.y_iv, full_rows(f, shape))
+        d = [None if g is None else full_rows(g, shape) for g in grad]
         H: list[list[Any]] = [[None] * n for _ in range(n)]
         for i in range(n):
             for j in range(i, n):
@@ -252,7 +247,7 @@ class _Objective:
                     term = iv.mul(d[i], d[j])
                 h = hess.get((i, j))
                 if h is not None:
-                    rh = iv.mul(r, _full(h, shape))
+                    rh = iv.mul(r, full_rows(h, shape))
                     term = iv.neg(rh) if term is None else iv.sub(term, rh)
                 H[i][j] = H[j][i] = (iv.sum(term, axis=-1) if term is not None
                                      else iv.IntervalArray(np.zeros(B)))
@@ -260,9 +255,9 @@ class _Objective:
         (fc,), (gc,) = ev.gradient(self.graph, c_leaves, self.params, interval=True,
                                    values=ev.evaluate(self.graph, c_leaves, interval=True,
                                                       known=self.static))
-        rc = iv.sub(self.y_iv, _full(fc, shape))
+        rc = iv.sub(self.y_iv, full_rows(fc, shape))
         g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
-               iv.neg(iv.sum(iv.mul(rc, _full(p, shape)), axis=-1)) for p in gc]
+               iv.neg(iv.sum(iv.mul(rc, full_rows(p, shape)), axis=-1)) for p in gc]
         return ok, iv.sum(iv.sqr(rc), axis=-1), g_c, H
 
     def second_order_c(self, lo: np.ndarray, hi: np.ndarray, c: np.ndarray):
@@ -555,9 +550,15 @@ class _Search:
 
     def step(self, room: int):
         """One iteration on the (at most batch, at most ``room``) live boxes of smallest
-        lower bound."""
-        lo, hi = self._take(min(self.cfg.batch, room))
+        lower bound. Each box's lower bound is the best of three: the one it inherited
+        (its parent's, a bound over a box holding it), the interval sum of squares
+        (:meth:`_Objective.boxes`) and, where S is twice differentiable on it, the joint
+        bound of the residuals (estimate/joint_bound.py)."""
+        lo, hi, inherited = self._take(min(self.cfg.batch, room))
         res = self.cfg.obj.boxes(lo, hi)
+        res["lb"] = np.maximum(res["lb"], inherited)
+        if self.cfg.obj.second_order:
+            res["lb"] = np.maximum(res["lb"], joint_lower_bound(self.cfg.obj, lo, hi))
         self.n_boxes += lo.shape[0]
         self.offer_midpoints(res)
         self._local_runs(lo, hi, res)
@@ -595,14 +596,14 @@ class _Search:
             self.offer_midpoints(res)
         return lo, hi, lb
 
-    def _take(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+    def _take(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Remove the k live boxes of smallest lower bound (of equal ones, the first) from
-        the frontier: their (lo, hi)."""
+        the frontier: their (lo, hi, lower bound)."""
         f_lo, f_hi, f_lb = self.f
         order = np.argsort(f_lb, kind="stable")
         take, rest = order[:k], order[k:]
         self.f = (f_lo[rest], f_hi[rest], f_lb[rest])
-        return f_lo[take], f_hi[take]
+        return f_lo[take], f_hi[take], f_lb[take]
 
     def _discard(self, lo, hi, res: dict):
         """The boxes (lo, hi) not proved free of global minimisers, with their lower bounds
