@@ -405,7 +405,8 @@ def no_client_made():
 @contextlib.contextmanager
 def listening(mode: str):
     """A plain TCP server on 127.0.0.1 (not Dask): "close" closes each connection at once,
-    "silent" accepts and keeps it, never answering. Yields its port."""
+    "silent" accepts and keeps it, never answering, "http" answers with HTTP error pages and
+    closes. Yields its port."""
     server = socket.socket()
     server.bind(("127.0.0.1", 0))
     server.listen(16)
@@ -417,7 +418,10 @@ def listening(mode: str):
                 conn, _ = server.accept()
             except OSError:
                 return
-            if mode == "close":
+            if mode == "http":
+                with conn:
+                    conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 50)
+            elif mode == "close":
                 conn.close()
             else:
                 kept.append(conn)
@@ -526,30 +530,13 @@ def test_a_server_that_speaks_something_else_is_unreachable(client):
     """A server that answers each connection with an HTTP error page (not Dask's framing):
     SchedulerUnreachable within the timeout, no Client made, three times. (Dask reads the
     text as a frame length: the reason given is MemoryError.)"""
-    server = socket.socket()
-    server.bind(("127.0.0.1", 0))
-    server.listen(8)
-
-    def serve():
-        while True:
-            try:
-                conn, _ = server.accept()
-            except OSError:
-                return
-            with conn:
-                conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 50)
-    threading.Thread(target=serve, daemon=True).start()
-    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
-    try:
-        with no_client_made() as calls:
-            for _ in range(3):
-                start = time.perf_counter()
-                with pytest.raises(SchedulerUnreachable, match="within 2 s"):
-                    connect(address, timeout=2.0)
-                assert time.perf_counter() - start < 12.0     # a hang guard
-        assert calls == []
-    finally:
-        server.close()
+    with listening("http") as port, no_client_made() as calls:
+        for _ in range(3):
+            start = time.perf_counter()
+            with pytest.raises(SchedulerUnreachable, match="within 2 s"):
+                connect(f"tcp://127.0.0.1:{port}", timeout=2.0)
+            assert time.perf_counter() - start < 12.0         # a hang guard
+    assert calls == []
     assert client.submit(int, "13").result() == 13
 
 
