@@ -223,3 +223,16 @@ def test_nist_problems_complete_with_the_certified_minimum(name):
     slack = 1e-7 * np.abs(c) + 1e-15
     near = ((boxes[:, :, 0] - slack <= c) & (c <= boxes[:, :, 1] + slack)).all(axis=1)
     assert near.any(), (c, boxes)
+
+
+def test_chunks_of_boxes_give_the_same_bounds(monkeypatch):
+    """The boxes are bounded in chunks (CHUNK_ELEMENTS): one box per chunk gives the bits
+    of one chunk for all."""
+    from boundfit.estimate import joint_bound
+    obj, _, _, box = objective("biexp")
+    lo, hi = random_boxes(np.random.default_rng(1), box, 40, 1e-3)
+    whole = joint_lower_bound(obj, lo, hi)
+    monkeypatch.setattr(joint_bound, "CHUNK_ELEMENTS", 1)
+    np.testing.assert_array_equal(joint_lower_bound(obj, lo, hi), whole)
+    assert np.isfinite(whole).sum() > 30
+    assert joint_lower_bound(obj, lo[:0], hi[:0]).shape == (0,)

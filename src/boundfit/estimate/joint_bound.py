@@ -38,16 +38,28 @@ from ..expr.hessian import hessian, twice_differentiable
 
 __all__ = ["box_least_squares", "full_rows", "joint_lower_bound"]
 
+#: doubles the numpy second-order evaluation of one call may hold, about (256 MB): the boxes
+#: are taken in chunks of at most this many box x measurement x node x derivative elements
+CHUNK_ELEMENTS = 2**25
+
 
 def joint_lower_bound(obj: Any, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Lower bounds (B,) of S over the boxes [lo, hi] ((B, n) each) of global_lsq's
     objective ``obj`` (its graph, parameters, inputs, measurement enclosures ``y_iv``):
     the bound of the module's docstring, -inf where it does not apply (S not proved twice
-    differentiable on the box, a quantity not finite, v = 0, or L <= 0)."""
+    differentiable on the box, a quantity not finite, v = 0, or L <= 0). The boxes are
+    bounded in chunks that keep the per-measurement arrays within CHUNK_ELEMENTS."""
+    B, n = lo.shape
+    per_box = 2 * obj.N * len(obj.graph.nodes) * (1 + n + n * (n + 1) // 2)
+    chunk = max(1, CHUNK_ELEMENTS // max(per_box, 1))
+    return np.concatenate([_bounds(obj, lo[k:k + chunk], hi[k:k + chunk])
+                           for k in range(0, B, chunk)] or [np.full(0, -np.inf)])
+
+
+def _bounds(obj: Any, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """:func:`joint_lower_bound` over one chunk of boxes."""
     B, n = lo.shape
     out = np.full(B, -np.inf)
-    if B == 0:
-        return out
     with np.errstate(all="ignore"):
         parts = _taylor_parts(obj, lo, hi)
         if parts is None:
