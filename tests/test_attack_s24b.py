@@ -96,6 +96,7 @@ MP_F = {
     "one": lambda t, a: mpmath.sin(a * t),
     "collinear": lambda t, a, b, c: (a + b) * t + c * mpmath.exp(-t),
     "square_a": lambda t, a, b: a * a * t + b,
+    "line": lambda t, a, b: a * t + b,
 }
 MODELS = {"decay": decay, "root": root, "logm": logm, "pole": pole, "kink": kink, "one": one,
           "collinear": collinear, "square_a": square_a}
@@ -279,6 +280,33 @@ def test_a_perfect_fit_gets_no_positive_bound_on_boxes_holding_the_truth():
         assert not (lb > 0).any(), (w, lb.max())
 
 
+@model(inputs=["t"], params=["a", "b"])
+def line(t, a, b):
+    return a * t + b
+
+
+def test_a_perfect_fit_to_decimal_data_that_no_double_holds():
+    """y = 0.1 t + 0.3 at decimal t, as Decimals (the exact line: S = 0 at a = 0.1, b = 0.3,
+    which are not doubles): point boxes at the nearest doubles have S ~ 1e-33 > 0 and the
+    bound must stay below it; boxes straddling (0.1, 0.3) must have no positive bound."""
+    t_text = ["0.5", "1.5", "2.25", "3.1", "4.7"]
+    y_text = [str(Decimal("0.1") * Decimal(v) + Decimal("0.3")) for v in t_text]
+    obj = _Objective(line, Data({"t": [Decimal(v) for v in t_text]},
+                                y=[Decimal(v) for v in y_text]))
+    a0, b0 = 0.1, 0.3
+    pts = np.array([[np.nextafter(a0, s_a), np.nextafter(b0, s_b)]
+                     for s_a in (0, 1) for s_b in (0, 1)] + [[a0, b0]])
+    lb = joint_lower_bound(obj, pts, pts.copy())
+    for p, b in zip(pts, lb):
+        s = exact_S(MP_F["line"], t_text, y_text, p)
+        assert 0 < s < 1e-28
+        assert MP(float(b)) <= s, (p, b, s)
+    for w in (0.0, 1e-17, 1e-12, 1e-3):
+        lo = np.array([[np.nextafter(a0, 0) - w, np.nextafter(b0, 0) - w]])
+        hi = np.array([[np.nextafter(a0, 1) + w, np.nextafter(b0, 1) + w]])
+        assert not joint_lower_bound(obj, lo, hi)[0] > 0, w
+
+
 def test_collinear_columns_and_sign_changing_residuals():
     """(a + b) t + c e^-t: the columns of a and b are equal (A singular), the data chosen so
     the residuals change sign along t; the bound stays below S, and is positive away from
@@ -426,7 +454,7 @@ GROWTH = (np.array([0.1, 0.1, 0.1]), np.array([1.0, 2.0, 3.0]))
 GROWTH_BOX = {"a": (-100, 100), "b": (7060, 7070)}    # exp(b t) up to about 1e307: finite
 FINDING_NAN_WEIGHTS = (
     "FINDING: joint_bound._weights returns NaN (or inf) weights where a column of "
-    "A = mid grad f(c) * box width overflows (here df/da = exp(b t) ~ 1e306 at the centre "
+    "A = mid grad f(c) * box width overflows (here df/da = exp(b t) ~ 6.7e306 at the centre "
     "times a's width 200 = inf, every Hessian entry still finite so ok is True): u = 0 "
     "there and inf * 0 = NaN in b - A u, and iv.IntervalArray(v) in _bounds raises "
     "ValueError('interval bounds must not be NaN'). global_lsq then dies with that "
@@ -540,6 +568,54 @@ def test_search_on_a_flat_valley_of_minimisers():
     for a in (-0.5, 0.25, s / 2, 1.5):
         if -1 <= a <= 2 and -1 <= s - a <= 2:
             assert res.contains({"a": a, "b": s - a, "c": float(sol[1])}), a
+
+
+@model(inputs=["t"], params=["a", "b"], outputs=["u", "v"])
+def two_lines(t, a, b):
+    return a * t + b, a - b * t
+
+
+def test_search_on_a_vector_model_with_a_closed_form_minimum():
+    """Two outputs linear in (a, b), y given as decimals that are not doubles: S* from the
+    normal equations in 80 digits (the decimals exact); minimum and contains hold it."""
+    t_text = ["0.1", "0.4", "0.9", "1.3", "2.2"]
+    u_text = ["0.41", "1.07", "1.93", "2.71", "4.42"]
+    v_text = ["1.83", "1.41", "0.62", "0.11", "-1.29"]
+    rows, rhs = [], []
+    for tk, uk, vk in zip(t_text, u_text, v_text):
+        rows += [[MP(tk), MP(1)], [MP(1), -MP(tk)]]
+        rhs += [MP(uk), MP(vk)]
+    A, Y = mpmath.matrix(rows), mpmath.matrix(rhs)
+    sol = mpmath.lu_solve(A.T * A, A.T * Y)
+    s_min = sum((Y[k] - (A[k, 0] * sol[0] + A[k, 1] * sol[1])) ** 2 for k in range(len(rhs)))
+    data = Data({"t": [Decimal(v) for v in t_text]},
+                y={"u": [Decimal(v) for v in u_text], "v": [Decimal(v) for v in v_text]})
+    res = global_lsq(two_lines, data, {"a": (-5, 5), "b": (-5, 5)}, max_boxes=20000)
+    assert res.status == "complete"
+    assert MP(float(res.minimum.lo)) <= s_min <= MP(float(res.minimum.hi))
+    assert res.contains({"a": float(sol[0]), "b": float(sol[1])})
+
+
+def test_search_on_a_perfect_fit_and_on_one_measurement_one_parameter():
+    """S* = 0 (y from a line at dyadic points): the enclosure starts at 0 and the search
+    holds the truth; N = 1, n = 1: sin(a t) = y has the solutions a = asin(y)/t (+ 2 pi k /
+    t) inside the box, S* = 0 at each."""
+    t = np.array([0.0, 0.5, 1.0, 2.0, 4.0])
+    y = 1.5 * t - 0.25
+    res = global_lsq(line, Data({"t": t}, y=y), {"a": (-4, 4), "b": (-4, 4)}, tol=1e-20)
+    assert res.status == "complete"
+    assert float(res.minimum.lo) == 0.0
+    assert res.contains({"a": 1.5, "b": -0.25})
+    res = global_lsq(one, Data({"t": [2.0]}, y=[0.5]), {"a": (-4, 4)}, tol=1e-20,
+                     max_boxes=20000)
+    assert float(res.minimum.lo) == 0.0
+    roots = [(mpmath.asin(MP("0.5")) + 2 * mpmath.pi * k) / 2 for k in range(-2, 3)]
+    roots += [(mpmath.pi - mpmath.asin(MP("0.5")) + 2 * mpmath.pi * k) / 2
+              for k in range(-2, 3)]
+    inside = [float(r) for r in roots if -4 <= r <= 4]
+    assert len(inside) == 5
+    for r in inside:
+        assert res.contains({"a": r}), r
 
 
 def test_every_filed_box_carries_a_bound_below_S(monkeypatch):
