@@ -31,7 +31,8 @@ import mpmath
 import numpy as np
 import pytest
 
-from boundfit import Data, exp, global_lsq, log, model, sin, sqrt
+from boundfit import (Data, atan, atan2, cosh, exp, global_lsq, log, model, pown, sin, sinh,
+                      sqrt, tan, tanh)
 from boundfit.estimate import joint_bound
 from boundfit.estimate.global_lsq import _Objective, stack_outputs
 from boundfit.estimate.joint_bound import box_least_squares, joint_lower_bound
@@ -87,6 +88,18 @@ def pair(t, a, b):
     return a * exp(-b * t), a * sin(b * t)
 
 
+@model(inputs=["t"], params=["a", "b", "c"])
+def mixture(t, a, b, c):
+    return (atan2(b, a * t + 2) + tanh(a - t) * cosh(b) + tan(0.3 * a * t) / (1 + b * b)
+            + sinh(c * t) * atan(a) + pown(c - t, -2) + log(2 + a * a) * sqrt(4 + c))
+
+
+def mp_mixture(t, a, b, c):
+    return (mpmath.atan2(b, a * t + 2) + mpmath.tanh(a - t) * mpmath.cosh(b)
+            + mpmath.tan(MP(0.3) * a * t) / (1 + b * b) + mpmath.sinh(c * t) * mpmath.atan(a)
+            + (c - t) ** -2 + mpmath.log(2 + a * a) * mpmath.sqrt(4 + c))
+
+
 MP_F = {
     "decay": lambda t, a, b: a * mpmath.exp(-b * t),
     "root": lambda t, a, b: mpmath.sqrt(a - t) + b,
@@ -97,6 +110,7 @@ MP_F = {
     "collinear": lambda t, a, b, c: (a + b) * t + c * mpmath.exp(-t),
     "square_a": lambda t, a, b: a * a * t + b,
     "line": lambda t, a, b: a * t + b,
+    "mixture": mp_mixture,
 }
 MODELS = {"decay": decay, "root": root, "logm": logm, "pole": pole, "kink": kink, "one": one,
           "collinear": collinear, "square_a": square_a}
@@ -263,6 +277,26 @@ def test_near_the_edges_of_smoothness(name, a_lo, a_hi, t_max):
         for p in points_of(rng, lo[b], hi[b]):
             s = exact_S(MP_F[name], t, y, p)
             assert MP(float(lb[b])) <= s, (name, lo[b], hi[b], p, lb[b], s)
+
+
+def test_every_curvature_rule_at_once():
+    """atan2, tanh, cosh, tan, a quotient, sinh, atan, a negative pown, log and sqrt in one
+    model (the Hessian records the bound's remainder relies on), boxes of several widths
+    around noisy data's generating point and at random: below S exactly, positive on some."""
+    t = np.linspace(0.1, 1.5, 10)
+    y = np.asarray(mixture.func(t=t, a=0.8, b=0.4, c=-0.6), dtype=float)
+    y = y + np.random.default_rng(15).uniform(-0.02, 0.02, t.size)
+    obj = _Objective(mixture, Data({"t": t}, y=y))
+    rng = np.random.default_rng(16)
+    centres = np.vstack([np.array([0.8, 0.4, -0.6]) + rng.uniform(-0.05, 0.05, (20, 3)),
+                         rng.uniform([-1, -1, -2], [2, 2, 0], (20, 3))])
+    positive = 0
+    for w in (1e-1, 1e-3, 1e-6):
+        lo, hi = centres - w, centres + w
+        lb = joint_lower_bound(obj, lo, hi)
+        positive += int((lb > 0).sum())
+        assert_below_S("mixture", obj, t, y, lo, hi, lb)
+    assert positive >= 20
 
 
 def test_a_perfect_fit_gets_no_positive_bound_on_boxes_holding_the_truth():
@@ -641,7 +675,10 @@ def test_every_filed_box_carries_a_bound_below_S(monkeypatch):
     lb = np.concatenate([f[2] for f in filed])
     finite = np.flatnonzero(np.isfinite(lb) & (lb > 0))
     assert finite.size >= 10
+    on_face = np.flatnonzero(np.isfinite(lb) & (lo[:, 1] == 0.5) & (hi[:, 1] == 0.5))
+    assert on_face.size >= 1          # the monotonicity test reduced boxes to the face
     pick = finite[np.linspace(0, finite.size - 1, min(finite.size, 60)).astype(int)]
+    pick = np.concatenate([pick, on_face[:20]])
     rng = np.random.default_rng(14)
     for b in pick:
         for p in points_of(rng, lo[b], hi[b], 2):
