@@ -582,6 +582,25 @@ def test_search_with_the_minimum_on_the_box_face():
     assert res.contains({"a": float(a_star), "b": 0.5})
 
 
+def test_search_with_the_minimum_on_a_decimal_face_that_no_double_holds():
+    """b in ["0.71", 2] (decimal text: the outward box starts below 0.71, the exact range at
+    0.71) while the unconstrained minimiser has b = 0.7: the minimum over the exact range is
+    on the face b = 0.71 exactly, where S is not stationary (a box holding that face must
+    not be dropped by the Krawczyk test or by the joint bound)."""
+    t = np.linspace(0.0, 3.0, 8)
+    y = np.asarray(decay.func(t=t, a=2.0, b=0.7), dtype=float)
+    res = global_lsq(decay, Data({"t": t}, y=y), {"a": (0, 4), "b": ("0.71", 2)},
+                     max_boxes=20000)
+    e = [mpmath.exp(-MP("0.71") * MP(float(tk))) for tk in t]
+    a_star = sum(MP(float(v)) * ek for v, ek in zip(y, e)) / sum(ek * ek for ek in e)
+    s_face = sum((MP(float(v)) - a_star * ek) ** 2 for v, ek in zip(y, e))
+    assert res.status == "complete"
+    assert MP(float(res.minimum.lo)) <= s_face <= MP(float(res.minimum.hi))
+    holds = [MP(float(a[0])) <= a_star <= MP(float(a[1]))
+             and MP(float(b[0])) <= MP("0.71") <= MP(float(b[1])) for a, b in res.minimizers]
+    assert any(holds)
+
+
 def test_search_on_a_flat_valley_of_minimisers():
     """(a + b) t + c e^-t: S depends on a + b only, every point of a segment of the box is
     a global minimiser; linear least squares in (a + b, c) gives S* exactly (mpmath)."""
