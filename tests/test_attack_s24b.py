@@ -518,6 +518,33 @@ def test_search_whose_first_box_overflows_the_linearisation():
     assert float(res.minimum.lo) <= 2.0 <= float(res.minimum.hi)
 
 
+FINDING_WIDE_BOX = (
+    "FINDING: a search range wider than the largest double (a in (-1e308, 1e308)) makes "
+    "_weights' scale = d_hi - d_lo overflow to inf, A = grad * inf and b - A u NaN (0 * "
+    "inf, inf - inf), so iv.IntervalArray(v) in joint_bound._bounds raises ValueError("
+    "'interval bounds must not be NaN') on the first box: global_lsq on a straight line "
+    "with that finite box dies, where without the joint bound it completes (minimum "
+    "[0.0266666, 0.0266667] holding the exact S* = 0.02666... of the doubles).")
+
+
+@pytest.mark.xfail(strict=True, raises=ValueError, reason=FINDING_WIDE_BOX)
+def test_search_on_a_box_wider_than_the_largest_double():
+    """Straight line through (0, 0.1), (1, 1.2), (2, 1.9): S* exactly from the normal
+    equations in Fractions (the doubles exact), a = 0.9 and b = 1/6 to rounding."""
+    from fractions import Fraction
+    t = np.array([0.0, 1.0, 2.0])
+    y = np.array([0.1, 1.2, 1.9])
+    ty = [(Fraction(a), Fraction(b)) for a, b in zip(t, y)]
+    s_t, s_tt = sum(a for a, _ in ty), sum(a * a for a, _ in ty)
+    s_y, s_ty = sum(b for _, b in ty), sum(a * b for a, b in ty)
+    det = 3 * s_tt - s_t**2
+    a, b = (3 * s_ty - s_t * s_y) / det, (s_tt * s_y - s_t * s_ty) / det
+    s_min = sum((yk - a * tk - b) ** 2 for tk, yk in ty)
+    res = global_lsq(line, Data({"t": t}, y=y), {"a": (-1e308, 1e308), "b": (-1, 1)},
+                     max_boxes=3000)
+    assert Fraction(float(res.minimum.lo)) <= s_min <= Fraction(float(res.minimum.hi))
+
+
 def test_box_least_squares_on_degenerate_batches():
     """A zero, rank one, with NaN rows, and u ranges of zero width: finite u inside the
     ranges wherever A and b are finite."""
