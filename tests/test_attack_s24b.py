@@ -698,6 +698,50 @@ def test_search_on_a_perfect_fit_and_on_one_measurement_one_parameter():
         assert res.contains({"a": r}), r
 
 
+@model(inputs=["t"], params=["a", "b"])
+def unused_b(t, a, b):
+    return a * t + (b - b)
+
+
+def test_search_with_a_parameter_S_does_not_depend_on():
+    """f = a t + (b - b) (a parameter that cancels: the interval b - b is not 0, its
+    derivatives are): S* from the 1-d normal equation (Fractions), every b a
+    minimiser."""
+    from fractions import Fraction
+    t = np.array([0.5, 1.0, 2.0, 3.0])
+    y = np.array([0.6, 0.9, 2.2, 2.9])
+    ft, fy = [Fraction(v) for v in t], [Fraction(v) for v in y]
+    a = sum(p * q for p, q in zip(ft, fy)) / sum(p * p for p in ft)
+    s_min = sum((q - a * p) ** 2 for p, q in zip(ft, fy))
+    res = global_lsq(unused_b, Data({"t": t}, y=y), {"a": (-3, 3), "b": (-1, 1)},
+                     xtol=1e-4, max_boxes=20000)
+    assert Fraction(float(res.minimum.lo)) <= s_min <= Fraction(float(res.minimum.hi))
+    for b in (-1.0, -0.3, 0.0, 0.77, 1.0):
+        assert res.contains({"a": float(a), "b": b}), b
+
+
+def test_search_with_the_minimum_next_to_the_domain_edge_of_sqrt():
+    """sqrt(a - t) + b, data from a = 3 + 2**-20 with t up to 3 (at the minimiser sqrt's
+    argument is 2**-20 at the last point, its curvature ~ 1e9) and the search range reaching
+    a < 3 where S is undefined: minimum.lo stays below S at the generating point (exact),
+    and the minimiser boxes hold the least-squares point."""
+    t = np.linspace(0.5, 3.0, 6)
+    a_true = 3.0 + 2.0**-20
+    y = np.asarray(root.func(t=t, a=a_true, b=0.5), dtype=float)
+    y = y + np.array([1e-4, -2e-4, 1e-4, 3e-4, -1e-4, 0.0])
+    obj = _Objective(root, Data({"t": t}, y=y))
+    p_loc = constrained_minimiser(obj, np.array([3.0 + 2.0**-30, 0.0]), np.array([4.0, 1.0]))
+    res = global_lsq(root, Data({"t": t}, y=y), {"a": (2.5, 4), "b": (0, 1)},
+                     max_boxes=40000)
+    s_loc = exact_S(MP_F["root"], t, y, p_loc)
+    assert res.status == "complete"
+    assert MP(float(res.minimum.lo)) <= s_loc
+    assert MP(float(res.minimum.lo)) <= exact_S(MP_F["root"], t, y, (a_true, 0.5))
+    near = [np.all((box[:, 0] - 1e-6 <= p_loc) & (p_loc <= box[:, 1] + 1e-6))
+            for box in res.minimizers]
+    assert any(near)
+
+
 def test_every_filed_box_carries_a_bound_below_S(monkeypatch):
     """Record (lo, hi, lb) of every box the search files after discarding, face reduction,
     residual contraction and Krawczyk narrowing (_Search._finish_or_halve's arguments: the
