@@ -100,6 +100,11 @@ def mp_mixture(t, a, b, c):
             + (c - t) ** -2 + mpmath.log(2 + a * a) * mpmath.sqrt(4 + c))
 
 
+@model(inputs=["t"], params=["a", "b"])
+def smoothed_kink(t, a, b):
+    return a * t + sqrt(b * b + 1e-200) * t
+
+
 MP_F = {
     "decay": lambda t, a, b: a * mpmath.exp(-b * t),
     "root": lambda t, a, b: mpmath.sqrt(a - t) + b,
@@ -111,6 +116,7 @@ MP_F = {
     "square_a": lambda t, a, b: a * a * t + b,
     "line": lambda t, a, b: a * t + b,
     "mixture": mp_mixture,
+    "smoothed_kink": lambda t, a, b: a * t + mpmath.sqrt(b * b + MP(1e-200)) * t,
 }
 MODELS = {"decay": decay, "root": root, "logm": logm, "pole": pole, "kink": kink, "one": one,
           "collinear": collinear, "square_a": square_a}
@@ -297,6 +303,24 @@ def test_every_curvature_rule_at_once():
         positive += int((lb > 0).sum())
         assert_below_S("mixture", obj, t, y, lo, hi, lb)
     assert positive >= 20
+
+
+def test_a_smoothed_kink_whose_curvature_is_1e100():
+    """sqrt(b^2 + 1e-200): twice differentiable everywhere, |b| to 1e-100, curvature
+    1e100 at b = 0: boxes straddling, touching and near b = 0, at widths 1e-90 to 1."""
+    t = np.linspace(0.5, 2.0, 5)
+    y = 0.7 * t + 0.3 * np.array([1.0, -1.0, 1.0, -1.0, 1.0])
+    obj = _Objective(smoothed_kink, Data({"t": t}, y=y))
+    los, his = [], []
+    for w in (1.0, 1e-3, 1e-50, 1e-90):
+        for b0 in (-w, -w / 2, 0.0, w / 3, 2 * w):
+            for a0 in (0.5, 0.7, 0.9):
+                los.append([a0 - 0.01 * w, b0])
+                his.append([a0 + 0.01 * w, b0 + w])
+    lo, hi = np.array(los), np.array(his)
+    lb = joint_lower_bound(obj, lo, hi)
+    assert not np.isnan(lb).any()
+    assert assert_below_S("smoothed_kink", obj, t, y, lo, hi, lb) >= 10
 
 
 def test_a_perfect_fit_gets_no_positive_bound_on_boxes_holding_the_truth():
