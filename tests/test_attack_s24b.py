@@ -228,8 +228,9 @@ def test_degenerate_boxes_zero_width_and_single_points():
 
 @pytest.mark.parametrize("scale", [2.0**-1000, 2.0**-1060, 1e150, 1e-150])
 def test_tiny_and_huge_magnitudes(scale):
-    """a and y scaled by 2**-1000, a subnormal 2**-1060, 1e150 and 1e-150 (S near the
-    bottom of the doubles' range or near their top): the bound stays below S."""
+    """a and y scaled by 2**-1000, a subnormal 2**-1060, 1e150 and 1e-150 (S below the
+    doubles' range, near 1e300 or near 1e-300): the bound stays below S, positive where
+    S is a normal double."""
     t = np.linspace(0.0, 2.0, 7)
     m = MODELS["decay"]
     y = np.asarray(m.func(t=t, a=2.0 * scale, b=0.5), dtype=float)
@@ -242,8 +243,12 @@ def test_tiny_and_huge_magnitudes(scale):
         lo = np.column_stack([a_lo, b_lo])
         hi = np.column_stack([a_lo * (1 + w), b_lo + w])
         lb = joint_lower_bound(obj, lo, hi)
-        assert_below_S("decay", obj, t, y, lo, hi, lb)
+        checked = assert_below_S("decay", obj, t, y, lo, hi, lb)
         assert not np.isnan(lb).any()
+        if scale < 1e-300:      # S < 1e-600: no positive double is a lower bound
+            assert not (lb > 0).any()
+        else:
+            assert checked == 30 and (lb > 0).all()
 
 
 @pytest.mark.parametrize("name, a_lo, a_hi, t_max", [
