@@ -252,7 +252,7 @@ def test_tiny_and_huge_magnitudes(scale):
 
 
 @pytest.mark.parametrize("name, a_lo, a_hi, t_max", [
-    ("root", 3.0 - 1e-12, 3.5, 3.0),   # sqrt(a - t): a - t reaches 1e-12 (finite bound)
+    ("root", 3.0 + 1e-12, 3.5, 3.0),   # sqrt(a - t): a - t reaches 1e-12 (finite bound)
     ("root", 3.0, 3.5, 3.0),           # ... reaches 0: not twice differentiable
     ("root", 2.9, 3.5, 3.0),           # ... below 0: S undefined in part of the box
     ("logm", 1e-300, 1.0, 2.0),        # log(a t) near 0
