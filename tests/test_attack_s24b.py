@@ -515,21 +515,12 @@ def growth(t, a, b):
 
 GROWTH = (np.array([0.1, 0.1, 0.1]), np.array([1.0, 2.0, 3.0]))
 GROWTH_BOX = {"a": (-100, 100), "b": (7060, 7070)}    # exp(b t) up to about 1e307: finite
-FINDING_NAN_WEIGHTS = (
-    "FINDING: joint_bound._weights returns NaN (or inf) weights where a column of "
-    "A = mid grad f(c) * box width overflows (here df/da = exp(b t) ~ 6.7e306 at the centre "
-    "times a's width 200 = inf, every Hessian entry still finite so ok is True): u = 0 "
-    "there and inf * 0 = NaN in b - A u, and iv.IntervalArray(v) in _bounds raises "
-    "ValueError('interval bounds must not be NaN'). global_lsq then dies with that "
-    "traceback on its first box, a search that without the joint bound runs normally "
-    "(budget_exhausted, minimum [0.67, 2.0] holding the exact 2). Non-finite v rows "
-    "should get -inf (no bound) instead.")
 
-
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=FINDING_NAN_WEIGHTS)
 def test_overflowing_linearisation_gives_no_bound_rather_than_an_error():
-    """The joint bound of the box where A overflows: -inf (or a bound below S = 2 at
-    every point, S's minimum over the box: y's mean is reachable, f is constant in t)."""
+    """The joint bound of the box where A overflows (df/da = exp(b t) ~ 6.7e306 at the
+    centre times a's width 200): -inf (or a bound below S = 2 at every point, S's minimum
+    over the box). Was a FINDING: the weights came out NaN and iv.IntervalArray raised
+    ValueError('interval bounds must not be NaN') on global_lsq's first box."""
     t, y = GROWTH
     obj = _Objective(growth, Data({"t": t}, y=y))
     lo = np.array([[GROWTH_BOX["a"][0], GROWTH_BOX["b"][0]]], dtype=float)
@@ -538,7 +529,6 @@ def test_overflowing_linearisation_gives_no_bound_rather_than_an_error():
     assert lb[0] == -np.inf or lb[0] <= 2.0
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=FINDING_NAN_WEIGHTS)
 def test_search_whose_first_box_overflows_the_linearisation():
     """global_lsq on the same problem: min S = 2 exactly (three equal t, y = 1, 2, 3: the
     best constant is 2, reached at a = 2 exp(-b t)); the enclosure must hold it."""
@@ -547,19 +537,12 @@ def test_search_whose_first_box_overflows_the_linearisation():
     assert float(res.minimum.lo) <= 2.0 <= float(res.minimum.hi)
 
 
-FINDING_WIDE_BOX = (
-    "FINDING: a search range wider than the largest double (a in (-1e308, 1e308)) makes "
-    "_weights' scale = d_hi - d_lo overflow to inf, A = grad * inf and b - A u NaN (0 * "
-    "inf, inf - inf), so iv.IntervalArray(v) in joint_bound._bounds raises ValueError("
-    "'interval bounds must not be NaN') on the first box: global_lsq on a straight line "
-    "with that finite box dies, where without the joint bound it completes (minimum "
-    "[0.0266666, 0.0266667] holding the exact S* = 0.02666... of the doubles).")
 
-
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=FINDING_WIDE_BOX)
 def test_search_on_a_box_wider_than_the_largest_double():
-    """Straight line through (0, 0.1), (1, 1.2), (2, 1.9): S* exactly from the normal
-    equations in Fractions (the doubles exact), a = 0.9 and b = 1/6 to rounding."""
+    """Straight line through (0, 0.1), (1, 1.2), (2, 1.9) on a in (-1e308, 1e308), whose
+    width overflows: S* exactly from the normal equations in Fractions (the doubles exact),
+    a = 0.9 and b = 1/6 to rounding. Was a FINDING: NaN weights (0 * inf) raised a
+    ValueError on the first box."""
     from fractions import Fraction
     t = np.array([0.0, 1.0, 2.0])
     y = np.array([0.1, 1.2, 1.9])

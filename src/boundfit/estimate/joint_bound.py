@@ -66,7 +66,8 @@ def _bounds(obj: Any, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
             return out
         ok, a, grad_c, hess_x, d = parts
         v = _weights(a, grad_c, d, ok)
-        V = iv.IntervalArray(v)
+        ok &= np.isfinite(v).all(axis=1)        # the linearisation overflowed: no bound
+        V = iv.IntervalArray(np.where(ok[:, None], v, 0.0))
         total = iv.sum(iv.mul(V, a), axis=-1)
         for g, dj in zip(grad_c, d):
             total = iv.sub(total, iv.mul(iv.sum(iv.mul(V, g), axis=-1), dj))
