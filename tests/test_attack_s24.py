@@ -40,7 +40,8 @@ from boundfit.models import planar_arm
 from paths import needs_tape
 
 distributed = pytest.importorskip("distributed")
-from boundfit.distributed import SchedulerUnreachable, cluster, connect  # noqa: E402
+from boundfit.distributed import (PROBE_THREAD, SchedulerUnreachable, cluster,  # noqa: E402
+                                  connect)
 
 pytestmark = needs_tape
 
@@ -526,36 +527,27 @@ def test_a_huge_timeout_is_a_clear_error(timeout):
     assert calls == []
 
 
-def test_a_server_that_speaks_something_else_is_unreachable(client):
-    """A server that answers each connection with an HTTP error page (not Dask's framing):
-    SchedulerUnreachable within the timeout, no Client made, three times. (Dask reads the
-    text as a frame length: the reason given is MemoryError.)"""
-    with listening("http") as port, no_client_made() as calls:
-        for _ in range(3):
-            start = time.perf_counter()
-            with pytest.raises(SchedulerUnreachable, match="within 2 s"):
-                connect(f"tcp://127.0.0.1:{port}", timeout=2.0)
-            assert time.perf_counter() - start < 12.0         # a hang guard
-    assert calls == []
-    assert client.submit(int, "13").result() == 13
-
-
-def test_a_silent_server_in_this_process_fails_each_time_and_leaves_nothing(client):
-    """Three connects to a server that accepts and never answers, with a cluster open:
-    SchedulerUnreachable within about the timeout each time, no Client made, no handshake
+@pytest.mark.parametrize("mode, timeout, reason", [
+    ("http", 2.0, "HTTP error pages, not Dask's framing (Dask reads the text as a frame "
+                  "length: the reason given is MemoryError)"),
+    ("silent", 1.0, "accepts and never answers")])
+def test_a_server_that_is_no_scheduler_fails_each_time_and_leaves_nothing(client, mode,
+                                                                         timeout, reason):
+    """Three connects, with a cluster open, to a server that ``reason``:
+    SchedulerUnreachable within about the timeout each time, no Client made, no probe
     thread left running after, and the cluster still works."""
-    with listening("silent") as port, no_client_made() as calls:
+    with listening(mode) as port, no_client_made() as calls:
         for _ in range(3):
             start = time.perf_counter()
-            with pytest.raises(SchedulerUnreachable, match="within 1 s"):
-                connect(f"tcp://127.0.0.1:{port}", timeout=1.0)
+            with pytest.raises(SchedulerUnreachable, match=f"within {timeout:g} s"):
+                connect(f"tcp://127.0.0.1:{port}", timeout=timeout)
             assert time.perf_counter() - start < 12.0         # a hang guard
     assert calls == []
     deadline = time.perf_counter() + 2.0
     while time.perf_counter() < deadline and any(
-            "handshake" in t.name for t in threading.enumerate()):
+            t.name == PROBE_THREAD for t in threading.enumerate()):
         time.sleep(0.05)
-    assert not any("handshake" in t.name for t in threading.enumerate())
+    assert not any(t.name == PROBE_THREAD for t in threading.enumerate())
     assert client.submit(int, "15").result() == 15
 
 

@@ -606,16 +606,22 @@ def test_search_with_two_symmetric_global_minima():
     assert res.contains({"a": -root_a, "b": float(b_exact)})
 
 
+def search_with_a_face(box: dict, face: str):
+    """global_lsq on decay data with the unconstrained minimiser at b = 0.7 and ``box``,
+    whose face b = ``face`` (decimal text) holds the minimum: (result, a* and S* on that
+    face, exact from the 1-d linear least squares there, mpmath)."""
+    t = np.linspace(0.0, 3.0, 8)
+    y = np.asarray(decay.func(t=t, a=2.0, b=0.7), dtype=float)
+    res = global_lsq(decay, Data({"t": t}, y=y), box, max_boxes=20000)
+    e = [mpmath.exp(-MP(face) * MP(float(tk))) for tk in t]
+    a_star = sum(MP(float(v)) * ek for v, ek in zip(y, e)) / sum(ek * ek for ek in e)
+    return res, a_star, sum((MP(float(v)) - a_star * ek) ** 2 for v, ek in zip(y, e))
+
+
 def test_search_with_the_minimum_on_the_box_face():
     """decay whose unconstrained minimiser has b = 0.7, searched with b in [0, 0.5]: the
     minimum sits on the face b = 0.5, a from the 1-d linear least squares there (exact)."""
-    t = np.linspace(0.0, 3.0, 8)
-    y = np.asarray(decay.func(t=t, a=2.0, b=0.7), dtype=float)
-    res = global_lsq(decay, Data({"t": t}, y=y), {"a": (0, 4), "b": (0, 0.5)},
-                     max_boxes=20000)
-    e = [mpmath.exp(-MP("0.5") * MP(float(tk))) for tk in t]
-    a_star = sum(MP(float(v)) * ek for v, ek in zip(y, e)) / sum(ek * ek for ek in e)
-    s_face = sum((MP(float(v)) - a_star * ek) ** 2 for v, ek in zip(y, e))
+    res, a_star, s_face = search_with_a_face({"a": (0, 4), "b": (0, 0.5)}, "0.5")
     assert res.status == "complete"
     assert MP(float(res.minimum.lo)) <= s_face <= MP(float(res.minimum.hi))
     assert res.contains({"a": float(a_star), "b": 0.5})
@@ -626,13 +632,7 @@ def test_search_with_the_minimum_on_a_decimal_face_that_no_double_holds():
     0.71) while the unconstrained minimiser has b = 0.7: the minimum over the exact range is
     on the face b = 0.71 exactly, where S is not stationary (a box holding that face must
     not be dropped by the Krawczyk test or by the joint bound)."""
-    t = np.linspace(0.0, 3.0, 8)
-    y = np.asarray(decay.func(t=t, a=2.0, b=0.7), dtype=float)
-    res = global_lsq(decay, Data({"t": t}, y=y), {"a": (0, 4), "b": ("0.71", 2)},
-                     max_boxes=20000)
-    e = [mpmath.exp(-MP("0.71") * MP(float(tk))) for tk in t]
-    a_star = sum(MP(float(v)) * ek for v, ek in zip(y, e)) / sum(ek * ek for ek in e)
-    s_face = sum((MP(float(v)) - a_star * ek) ** 2 for v, ek in zip(y, e))
+    res, a_star, s_face = search_with_a_face({"a": (0, 4), "b": ("0.71", 2)}, "0.71")
     assert res.status == "complete"
     assert MP(float(res.minimum.lo)) <= s_face <= MP(float(res.minimum.hi))
     holds = [MP(float(a[0])) <= a_star <= MP(float(a[1]))

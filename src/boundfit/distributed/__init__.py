@@ -21,6 +21,7 @@ __all__ = ["SchedulerUnreachable", "cluster", "connect", "require_distributed"]
 
 INSTALL_HINT = "pip install 'boundfit[dask]'"
 CONNECT_TIMEOUT = 10.0          # seconds to reach a scheduler, by default
+PROBE_THREAD = "boundfit scheduler probe"      # the name of _probe's thread
 
 
 class SchedulerUnreachable(ValueError):
@@ -127,7 +128,7 @@ def _probe(distributed: Any, address: str, host_port: tuple[str, int],
         except BaseException as exc:      # reported by the caller below
             outcome["error"] = type(exc).__name__
 
-    thread = threading.Thread(target=attempt, name="boundfit scheduler probe", daemon=True)
+    thread = threading.Thread(target=attempt, name=PROBE_THREAD, daemon=True)
     thread.start()
     thread.join(timeout + 1.0)
     kind = outcome.get("type")
