@@ -229,13 +229,10 @@ class _Objective:
         n x n lists of IntervalArrays (B,) enclosing sum_k (grad f_k grad f_k^T - r_k
         hess f_k) over the box; None where hessian() does not cover the model."""
         B, n = lo.shape
-        leaves = self.model.box_leaves(iv.IntervalArray(lo, hi), self.inputs)
-        values = ev.evaluate(self.graph, leaves, interval=True, known=self.static)
-        out = hessian(self.graph, leaves, self.params, values)
-        if out is None:
+        pieces = self.taylor_pieces(lo, hi, c)
+        if pieces is None:
             return None
-        (f,), (grad,), (hess,) = out
-        ok = np.broadcast_to(twice_differentiable(self.graph, values), (B, self.N)).all(axis=1)
+        ok, f, grad, hess, fc, gc = pieces
         shape = (B, self.N)
         r = iv.sub(self.y_iv, full_rows(f, shape))
         d = [None if g is None else full_rows(g, shape) for g in grad]
@@ -251,14 +248,32 @@ class _Objective:
                     term = iv.neg(rh) if term is None else iv.sub(term, rh)
                 H[i][j] = H[j][i] = (iv.sum(term, axis=-1) if term is not None
                                      else iv.IntervalArray(np.zeros(B)))
-        c_leaves = self.model.box_leaves(iv.IntervalArray(c, c), self.inputs)
-        (fc,), (gc,) = ev.gradient(self.graph, c_leaves, self.params, interval=True,
-                                   values=ev.evaluate(self.graph, c_leaves, interval=True,
-                                                      known=self.static))
         rc = iv.sub(self.y_iv, full_rows(fc, shape))
         g_c = [iv.IntervalArray(np.zeros(B)) if p is None else
                iv.neg(iv.sum(iv.mul(rc, full_rows(p, shape)), axis=-1)) for p in gc]
         return ok, iv.sum(iv.sqr(rc), axis=-1), g_c, H
+
+    def taylor_pieces(self, lo: np.ndarray, hi: np.ndarray, c: np.ndarray):
+        """Each measurement's pieces of second-order Taylor forms about the centres c over
+        the boxes [lo, hi] ((B, n) each), by the numpy second-order AD of expr/hessian.py:
+        (ok, f, grad f, hess f over the box, f(c), grad f(c) with c as point intervals) as
+        hessian() and ev.gradient give them (broadcastable to (B, N); None for a structural
+        zero), ok (B,) where every f_k is proved twice differentiable on the box; None where
+        hessian() does not cover the model. The Krawczyk step's numpy path and the joint
+        lower bound (estimate/joint_bound.py) are built on them."""
+        leaves = self.model.box_leaves(iv.IntervalArray(lo, hi), self.inputs)
+        values = ev.evaluate(self.graph, leaves, interval=True, known=self.static)
+        out = hessian(self.graph, leaves, self.params, values)
+        if out is None:
+            return None
+        (f,), (grad,), (hess,) = out
+        ok = np.broadcast_to(twice_differentiable(self.graph, values),
+                             (lo.shape[0], self.N)).all(axis=1)
+        c_leaves = self.model.box_leaves(iv.IntervalArray(c, c), self.inputs)
+        (fc,), (gc,) = ev.gradient(self.graph, c_leaves, self.params, interval=True,
+                                   values=ev.evaluate(self.graph, c_leaves, interval=True,
+                                                      known=self.static))
+        return ok, f, grad, hess, fc, gc
 
     def second_order_c(self, lo: np.ndarray, hi: np.ndarray, c: np.ndarray):
         """:meth:`second_order_numpy` over the compiled tape (contract/tape_hessian.h: the

@@ -33,8 +33,6 @@ from typing import Any
 import numpy as np
 
 from .. import interval as iv
-from ..expr import evaluate as ev
-from ..expr.hessian import hessian, twice_differentiable
 
 __all__ = ["box_least_squares", "full_rows", "joint_lower_bound"]
 
@@ -85,25 +83,19 @@ def _bounds(obj: Any, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 
 def _taylor_parts(obj: Any, lo: np.ndarray, hi: np.ndarray):
-    """(ok, a, grad f(c), hess f(X), d) of the module's docstring over the boxes, each
-    measurement's quantities as IntervalArrays (B, N) (grad: n of them, None-free; hess: a
-    dict (i, j) -> (B, N) for i <= j, the structurally nonzero ones), d the n offsets
-    [X_j] - c_j (B,); ok (B,) where S is twice differentiable on the box and everything is
-    finite. None where expr/hessian.py does not cover the model."""
+    """(ok, a, grad f(c), hess f(X), d) of the module's docstring over the boxes (from
+    ``obj.taylor_pieces``), each measurement's quantities as IntervalArrays (B, N) (grad:
+    n of them, None-free; hess: a dict (i, j) -> (B, N) for i <= j, the structurally
+    nonzero ones), d the n offsets [X_j] - c_j (B,); ok (B,) where S is twice
+    differentiable on the box and everything is finite. None where expr/hessian.py does not
+    cover the model."""
     B, n = lo.shape
     shape = (B, obj.N)
-    leaves = obj.model.box_leaves(iv.IntervalArray(lo, hi), obj.inputs)
-    values = ev.evaluate(obj.graph, leaves, interval=True, known=obj.static)
-    second = hessian(obj.graph, leaves, obj.params, values)
-    if second is None:
-        return None
-    _, _, (hess,) = second
-    ok = np.broadcast_to(twice_differentiable(obj.graph, values), shape).all(axis=1)
     c = np.clip(0.5 * lo + 0.5 * hi, lo, hi)
-    c_leaves = obj.model.box_leaves(iv.IntervalArray(c, c), obj.inputs)
-    (f_c,), (g_c,) = ev.gradient(obj.graph, c_leaves, obj.params, interval=True,
-                                 values=ev.evaluate(obj.graph, c_leaves, interval=True,
-                                                    known=obj.static))
+    pieces = obj.taylor_pieces(lo, hi, c)
+    if pieces is None:
+        return None
+    ok, _, _, hess, f_c, g_c = pieces
     a = iv.sub(obj.y_iv, full_rows(f_c, shape))
     grad_c = [full_rows(iv.IntervalArray(np.zeros(1)) if g is None else g, shape) for g in g_c]
     hess_x = {key: full_rows(h, shape) for key, h in hess.items() if h is not None}
