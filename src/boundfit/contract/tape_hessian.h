@@ -60,10 +60,12 @@ static int second_setup(Second *s, const Tape *t)
     s->gl = malloc(d * nodes * (size_t)(s->n + s->P) * N * 2);
     s->fl = malloc(d * N * (16 + 2 * (size_t)(s->n + s->P)));
     s->gd = calloc(nodes * (size_t)(s->n + s->P) + (size_t)(s->n + s->P), 1);
-    if (!s->gl || !s->fl || !s->gd) {
+    if (!s->gl || !s->fl || !s->gd) {     /* none kept: second_teardown stays safe */
         free(s->gl);
         free(s->fl);
         free(s->gd);
+        s->gl = s->fl = NULL;
+        s->gd = NULL;
         PyErr_NoMemory();
         return -1;
     }
@@ -473,9 +475,7 @@ VECTOR_CLONES static void hessian_box(Tape *t, Second *s, const double *pl, cons
 
 static int hessian_scratch_setup(void *s, const Tape *t)
 {
-    if (!second_setup(s, t)) return 0;
-    memset(s, 0, sizeof(Second));     /* second_setup freed what it had */
-    return -1;
+    return second_setup(s, t);
 }
 
 static void hessian_scratch_teardown(void *s)
